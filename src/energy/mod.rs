@@ -1,0 +1,313 @@
+//! The vertex-model energy (MODEL.md, "Energy"; paper, Materials and Methods):
+//!
+//! e = sum_i [ kA (A_i - a)^2 + (Gamma+Delta)/2 la_i + (Gamma-Delta)/2 lb_i + l_i
+//!           + B/2 rho_i^-2 (lb_{i-1} + lb_i)/2 + K_bar/2 yb_i^2 lb_i ]
+//!
+//! Each term lives in its own module, written once generic over the number
+//! type ([`Scalar`]): with `f64` it is the energy, with num-dual's dual numbers
+//! it gives exact gradients and Hessians. [`Model::energy_gradient`] is the
+//! hand-written analytic gradient, the fast path, tested against both.
+
+pub mod area;
+pub mod bending;
+mod hessian;
+pub mod stroma;
+pub mod tension;
+
+pub use hessian::{LocalHessian, TermKind};
+
+use crate::error::Result;
+use crate::params::Params;
+use crate::tissue::Tissue;
+use num_dual::{Dual64, DualNum};
+use serde::Serialize;
+
+/// Number types the energy is generic over: `f64` and num-dual's duals.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// The coefficients of the energy, derived once from validated [`Params`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// Apical tension (Gamma + Delta)/2.
+    pub apical: f64,
+    /// Basal tension (Gamma - Delta)/2.
+    pub basal: f64,
+    /// Area modulus kappa_A.
+    pub area_modulus: f64,
+    /// Preferred area a.
+    pub cell_area: f64,
+    /// BM bending rigidity B.
+    pub bm_rigidity: f64,
+    /// Stroma stiffness K_bar = K q1.
+    pub k_bar: f64,
+}
+
+/// Energy per term, summed over the tissue.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Terms {
+    /// kA (A_i - a)^2
+    pub area: f64,
+    /// (Gamma + Delta)/2 la_i
+    pub apical: f64,
+    /// (Gamma - Delta)/2 lb_i
+    pub basal: f64,
+    /// l_i
+    pub lateral: f64,
+    /// B/2 rho_i^-2 (lb_{i-1} + lb_i)/2
+    pub bending: f64,
+    /// K_bar/2 yb_i^2 lb_i
+    pub stroma: f64,
+}
+
+impl Terms {
+    /// Sum of all terms.
+    pub fn total(&self) -> f64 {
+        self.area + self.apical + self.basal + self.lateral + self.bending + self.stroma
+    }
+}
+
+/// The discrete vertex model for one parameter set: energy, gradient, Hessian, load.
+///
+/// ```
+/// use epiflex::{Model, Params, Tissue};
+/// let p = Params::new(10);
+/// let model = Model::new(&p).unwrap();
+/// let t = Tissue::stress_free(&p).unwrap();
+/// let mut g = vec![0.0; t.dofs.len()];
+/// let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+/// assert!((e - model.energy(&t)).abs() < 1e-12);
+/// assert!(g.iter().all(|x| x.abs() < 1e-10)); // the stress-free state is in equilibrium
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// The validated parameters.
+    pub params: Params,
+    /// Energy coefficients derived from them.
+    pub coef: Coefficients,
+}
+
+/// The unwrapped stencil of site i: b_{i-1}, b_i, a_i, b_{i+1}, a_{i+1}.
+#[derive(Clone, Copy)]
+struct Site<D> {
+    bp: [D; 2],
+    b: [D; 2],
+    a: [D; 2],
+    bn: [D; 2],
+    an: [D; 2],
+}
+
+/// Reads the stencil of site i from a flat dof slice, with image shifts; `sx`
+/// scales every x (the affine box deformation of [`Model::load`]).
+#[inline]
+fn site<D: Scalar>(x: &[D], lx: D, i: usize) -> Site<D> {
+    let n = x.len() / 4;
+    let ip = if i == 0 { n - 1 } else { i - 1 };
+    let inx = if i + 1 == n { 0 } else { i + 1 };
+    let zero = D::from(0.0);
+    let sp = if i == 0 { -lx } else { zero };
+    let sn = if i + 1 == n { lx } else { zero };
+    Site {
+        bp: [x[4 * ip] + sp, x[4 * ip + 1]],
+        b: [x[4 * i], x[4 * i + 1]],
+        a: [x[4 * i + 2], x[4 * i + 3]],
+        bn: [x[4 * inx] + sn, x[4 * inx + 1]],
+        an: [x[4 * inx + 2] + sn, x[4 * inx + 3]],
+    }
+}
+
+impl Coefficients {
+    /// Coefficients of the energy for validated parameters.
+    pub fn new(p: &Params) -> Self {
+        Coefficients {
+            apical: 0.5 * (p.gamma + p.delta),
+            basal: 0.5 * (p.gamma - p.delta),
+            area_modulus: p.area_modulus,
+            cell_area: p.cell_area,
+            bm_rigidity: p.bm_rigidity,
+            k_bar: p.k_bar(),
+        }
+    }
+
+    /// The six terms of site i, generic: cell i's area, apical, basal and
+    /// stroma terms, lateral edge i, and BM bending at basal vertex i.
+    #[inline]
+    fn site_terms<D: Scalar>(&self, s: &Site<D>) -> [D; 6] {
+        let area = area::area_energy(
+            self.area_modulus,
+            self.cell_area,
+            area::cell_area(s.b, s.bn, s.an, s.a),
+        );
+        let apical = tension::length(s.a, s.an) * self.apical;
+        let basal = tension::length(s.b, s.bn) * self.basal;
+        let lateral = tension::length(s.b, s.a);
+        let bending = if self.bm_rigidity != 0.0 {
+            bending::bending_energy(self.bm_rigidity, s.bp, s.b, s.bn)
+        } else {
+            D::from(0.0)
+        };
+        let stroma = if self.k_bar != 0.0 {
+            stroma::stroma_energy(self.k_bar, s.b, s.bn)
+        } else {
+            D::from(0.0)
+        };
+        [area, apical, basal, lateral, bending, stroma]
+    }
+
+    /// Total energy of a dof vector, generic over the number type.
+    pub fn total<D: Scalar>(&self, x: &[D], lx: D) -> D {
+        let mut e = D::from(0.0);
+        for i in 0..x.len() / 4 {
+            for t in self.site_terms(&site(x, lx, i)) {
+                e += t;
+            }
+        }
+        e
+    }
+}
+
+impl Model {
+    /// Validates the parameters and derives the energy coefficients.
+    pub fn new(p: &Params) -> Result<Self> {
+        p.validate()?;
+        Ok(Model {
+            params: *p,
+            coef: Coefficients::new(p),
+        })
+    }
+
+    /// Checks that a tissue belongs to this model (same N, finite coordinates).
+    pub fn check(&self, t: &Tissue) -> Result<()> {
+        t.check()?;
+        if t.n_cells() != self.params.n_cells {
+            return Err(crate::Error::state(format!(
+                "tissue has {} cells but the parameters say n_cells = {}",
+                t.n_cells(),
+                self.params.n_cells
+            )));
+        }
+        Ok(())
+    }
+
+    /// Total energy.
+    pub fn energy(&self, t: &Tissue) -> f64 {
+        self.coef.total(&t.dofs, t.box_length)
+    }
+
+    /// Energy per term.
+    pub fn terms(&self, t: &Tissue) -> Terms {
+        let mut s = [0.0; 6];
+        for i in 0..t.n_cells() {
+            for (acc, v) in s
+                .iter_mut()
+                .zip(self.coef.site_terms(&site(&t.dofs, t.box_length, i)))
+            {
+                *acc += v;
+            }
+        }
+        Terms {
+            area: s[0],
+            apical: s[1],
+            basal: s[2],
+            lateral: s[3],
+            bending: s[4],
+            stroma: s[5],
+        }
+    }
+
+    /// Energy and its analytic gradient (the fast path); `g` must have the length of `x`.
+    pub fn energy_gradient(&self, x: &[f64], lx: f64, g: &mut [f64]) -> f64 {
+        debug_assert_eq!(x.len(), g.len());
+        let c = &self.coef;
+        let n = x.len() / 4;
+        g.fill(0.0);
+        let mut e = 0.0;
+        for i in 0..n {
+            let inx = if i + 1 == n { 0 } else { i + 1 };
+            let ip = if i == 0 { n - 1 } else { i - 1 };
+            let s = site(x, lx, i);
+            let (oi, on, op) = (4 * i, 4 * inx, 4 * ip);
+
+            let (area, da) = area::cell_area_grad(s.b, s.bn, s.an, s.a);
+            let dev = area - c.cell_area;
+            e += c.area_modulus * dev * dev;
+            let f = 2.0 * c.area_modulus * dev;
+            for k in 0..2 {
+                g[oi + k] += f * da[0][k];
+                g[on + k] += f * da[1][k];
+                g[on + 2 + k] += f * da[2][k];
+                g[oi + 2 + k] += f * da[3][k];
+            }
+
+            let (la, ua) = tension::length_grad(s.a, s.an);
+            e += c.apical * la;
+            let (lb, ub) = tension::length_grad(s.b, s.bn);
+            e += c.basal * lb;
+            let (ll, ul) = tension::length_grad(s.b, s.a);
+            e += ll;
+            for k in 0..2 {
+                g[on + 2 + k] += c.apical * ua[k];
+                g[oi + 2 + k] -= c.apical * ua[k];
+                g[on + k] += c.basal * ub[k];
+                g[oi + k] -= c.basal * ub[k];
+                g[oi + 2 + k] += ul[k];
+                g[oi + k] -= ul[k];
+            }
+
+            if c.k_bar != 0.0 {
+                let (es, gs) = stroma::stroma_grad(c.k_bar, s.b, s.bn);
+                e += es;
+                for k in 0..2 {
+                    g[oi + k] += gs[0][k];
+                    g[on + k] += gs[1][k];
+                }
+            }
+            if c.bm_rigidity != 0.0 {
+                let (eb, gb) = bending::bending_grad(c.bm_rigidity, s.bp, s.b, s.bn);
+                e += eb;
+                for k in 0..2 {
+                    g[op + k] += gb[0][k];
+                    g[oi + k] += gb[1][k];
+                    g[on + k] += gb[2][k];
+                }
+            }
+        }
+        e
+    }
+
+    /// In-plane load mu = -dE/dLx under an affine stretch of the box (x -> x (1+s),
+    /// Lx -> Lx (1+s)); at equilibrium this is the total derivative (MODEL.md, "Strain").
+    pub fn load(&self, t: &Tissue) -> f64 {
+        let s = Dual64::from(0.0).derivative();
+        let scale = s + 1.0;
+        let x: Vec<Dual64> = t
+            .dofs
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                if k % 2 == 0 {
+                    scale * v
+                } else {
+                    Dual64::from(v)
+                }
+            })
+            .collect();
+        let e = self.coef.total(&x, scale * t.box_length);
+        -e.eps / t.box_length
+    }
+
+    /// The flat state with the area term relaxed in the same box as `t`.
+    pub fn flat_like(&self, t: &Tissue) -> Tissue {
+        Tissue::flat_in_box(&self.params, t.box_length)
+    }
+}
+
+/// Largest per-vertex force |F_v| = |(g_x, g_y)| over all vertices of a gradient.
+pub fn max_force(g: &[f64]) -> f64 {
+    g.chunks_exact(2)
+        .map(|v| v[0].hypot(v[1]))
+        .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests;

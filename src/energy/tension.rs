@@ -1,0 +1,42 @@
+//! Surface tensions: (Gamma + Delta)/2 la_i + (Gamma - Delta)/2 lb_i + l_i
+//! (MODEL.md, "Energy"; paper, Materials and Methods).
+
+use super::Scalar;
+
+/// Edge length |q - p|, generic over the number type (exact derivatives with duals).
+#[inline]
+pub fn length<D: Scalar>(p: [D; 2], q: [D; 2]) -> D {
+    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// Edge length and its gradient with respect to q (the gradient with respect to p is minus it).
+#[inline]
+pub fn length_grad(p: [f64; 2], q: [f64; 2]) -> (f64, [f64; 2]) {
+    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+    let l = (dx * dx + dy * dy).sqrt();
+    (l, [dx / l, dy / l])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SVector;
+    use num_dual::{Dual2SVec64, hessian};
+
+    #[test]
+    fn gradient_matches_dual_numbers() {
+        let (p, q) = ([0.3, -0.2], [1.1, 0.5]);
+        let (l, g) = length_grad(p, q);
+        let x = SVector::from([p[0], p[1], q[0], q[1]]);
+        let (e, dg, h) = hessian(
+            |v: SVector<Dual2SVec64<4>, 4>| length([v[0], v[1]], [v[2], v[3]]),
+            &x,
+        );
+        assert!((e - l).abs() < 1e-15);
+        assert!((dg[2] - g[0]).abs() < 1e-15 && (dg[3] - g[1]).abs() < 1e-15);
+        // Hessian of |d| wrt q is (I - n n^T)/|d|.
+        assert!((h[(2, 2)] - (1.0 - g[0] * g[0]) / l).abs() < 1e-14);
+        assert!((h[(2, 3)] + g[0] * g[1] / l).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,246 @@
+//! Property tests of the energy: analytic gradients against central finite
+//! differences and dual numbers, the Hessian against finite differences of the
+//! gradient, and the flat-state identities of MODEL.md.
+
+use super::*;
+use crate::params::Params;
+use proptest::prelude::*;
+
+/// A random tissue: noisy flat state, shifted so vertices cross the periodic boundary.
+fn random_state(p: &Params, noise: f64, seed: u64, shift: f64) -> Tissue {
+    let mut t = Tissue::flat(p)
+        .unwrap()
+        .with_mode(0.1)
+        .with_noise(noise, seed);
+    for k in (0..t.dofs.len()).step_by(2) {
+        t.dofs[k] += shift;
+    }
+    t
+}
+
+fn params_strategy() -> impl Strategy<Value = Params> {
+    (
+        3usize..12,
+        2.0..6.0f64,
+        -1.5..1.5f64,
+        0.0..1.0f64,
+        0.0..1.0f64,
+        0.5..2.0f64,
+        -0.1..0.1f64,
+    )
+        .prop_map(|(n, gamma, delta, b, k, a, eps)| Params {
+            gamma,
+            delta,
+            bm_rigidity: b,
+            stroma_modulus: k,
+            cell_area: a,
+            strain: eps,
+            ..Params::new(n)
+        })
+}
+
+fn central_difference(f: impl Fn(&[f64]) -> f64, x: &[f64], k: usize, h: f64) -> f64 {
+    let mut xp = x.to_vec();
+    let mut xm = x.to_vec();
+    xp[k] += h;
+    xm[k] -= h;
+    (f(&xp) - f(&xm)) / (2.0 * h)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn total_gradient_matches_central_differences(p in params_strategy(), seed in 0u64..1000, shift in -0.7..0.7f64) {
+        let model = Model::new(&p).unwrap();
+        let t = random_state(&p, 0.08, seed, shift);
+        let mut g = vec![0.0; t.dofs.len()];
+        let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+        prop_assert!((e - model.energy(&t)).abs() <= 1e-12 * e.abs().max(1.0));
+        let f = |x: &[f64]| model.coef.total(x, t.box_length);
+        for k in 0..t.dofs.len() {
+            let fd = central_difference(f, &t.dofs, k, 1e-6);
+            prop_assert!((fd - g[k]).abs() <= 1e-6 * (1.0 + g[k].abs()), "dof {k}: fd {fd} vs {}", g[k]);
+        }
+    }
+
+    #[test]
+    fn gradient_matches_dual_numbers_and_hessian_matches_gradient_differences(
+        p in params_strategy(), seed in 0u64..1000, shift in -0.7..0.7f64
+    ) {
+        let model = Model::new(&p).unwrap();
+        let t = random_state(&p, 0.08, seed, shift);
+        let n = t.dofs.len();
+        let mut g = vec![0.0; n];
+        model.energy_gradient(&t.dofs, t.box_length, &mut g);
+        // gradient assembled from the exact (dual-number) local pieces
+        let mut gd = vec![0.0; n];
+        let nc = (n / 4) as isize;
+        model.for_each_local_hessian(&t.dofs, t.box_length, |lh| {
+            for (k, &(off, comp)) in lh.vars.iter().enumerate() {
+                gd[4 * (lh.site as isize + off).rem_euclid(nc) as usize + comp] += lh.grad[k];
+            }
+        });
+        for k in 0..n {
+            prop_assert!((gd[k] - g[k]).abs() <= 1e-10 * (1.0 + g[k].abs()), "dof {k}");
+        }
+        let h = model.hessian_dense(&t.dofs, t.box_length);
+        let hs = model.hessian_sparse(&t.dofs, t.box_length);
+        let step = 1e-6;
+        for k in 0..n {
+            let mut xp = t.dofs.clone();
+            let mut xm = t.dofs.clone();
+            xp[k] += step;
+            xm[k] -= step;
+            let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
+            model.energy_gradient(&xp, t.box_length, &mut gp);
+            model.energy_gradient(&xm, t.box_length, &mut gm);
+            for r in 0..n {
+                let fd = (gp[r] - gm[r]) / (2.0 * step);
+                prop_assert!((fd - h[(r, k)]).abs() <= 1e-5 * (1.0 + h[(r, k)].abs()), "H[{r},{k}] = {} vs fd {fd}", h[(r, k)]);
+                prop_assert!((h[(r, k)] - h[(k, r)]).abs() <= 1e-12 * (1.0 + h[(r, k)].abs()));
+            }
+        }
+        let dense_from_sparse = nalgebra::DMatrix::from(&hs);
+        prop_assert!((dense_from_sparse - &h).abs().max() <= 1e-12 * (1.0 + h.abs().max()));
+    }
+
+    #[test]
+    fn term_gradients_match_central_differences(
+        r in proptest::collection::vec(-1.0..1.0f64, 8), b in 0.0..2.0f64, kb in 0.0..2.0f64
+    ) {
+        // Points of a plausible basal chain / cell: base layout plus random displacement.
+        let base = [0.0, 0.0, 0.5, 0.1, 1.0, -0.1, 0.4, 2.0];
+        let x: Vec<f64> = base.iter().zip(&r).map(|(a, d)| a + 0.2 * d).collect();
+        let pt = |x: &[f64], k: usize| [x[2 * k], x[2 * k + 1]];
+        let h = 1e-6;
+        let check = |f: &dyn Fn(&[f64]) -> f64, grad: &[[f64; 2]], pts: &[usize]| -> std::result::Result<(), TestCaseError> {
+            for (gi, &k) in pts.iter().enumerate() {
+                for c in 0..2 {
+                    let fd = central_difference(f, &x, 2 * k + c, h);
+                    prop_assert!((fd - grad[gi][c]).abs() <= 1e-6 * (1.0 + fd.abs()), "point {k} comp {c}: {fd} vs {}", grad[gi][c]);
+                }
+            }
+            Ok(())
+        };
+        // tension
+        let (_, u) = tension::length_grad(pt(&x, 0), pt(&x, 1));
+        check(&|y: &[f64]| tension::length(pt(y, 0), pt(y, 1)), &[[-u[0], -u[1]], u], &[0, 1])?;
+        // area (b0, b1, a1, a0) = points 0, 1, 3... use 0,1,3,2 order as a cell
+        let (_, ga) = area::cell_area_grad(pt(&x, 0), pt(&x, 2), pt(&x, 3), pt(&x, 1));
+        check(&|y: &[f64]| area::cell_area(pt(y, 0), pt(y, 2), pt(y, 3), pt(y, 1)), &ga, &[0, 2, 3, 1])?;
+        // stroma
+        let (_, gs) = stroma::stroma_grad(kb, pt(&x, 0), pt(&x, 1));
+        check(&|y: &[f64]| stroma::stroma_energy(kb, pt(y, 0), pt(y, 1)), &gs, &[0, 1])?;
+        // bending on the chain (0, 1, 2)
+        let (_, gb) = bending::bending_grad(b, pt(&x, 0), pt(&x, 1), pt(&x, 2));
+        check(&|y: &[f64]| bending::bending_energy(b, pt(y, 0), pt(y, 1), pt(y, 2)), &gb, &[0, 1, 2])?;
+    }
+}
+
+#[test]
+fn flat_energy_per_cell_tends_to_gamma_over_h_plus_h() {
+    let mut last = f64::INFINITY;
+    for ka in [1e2, 1e3, 1e4, 1e5] {
+        let p = Params {
+            area_modulus: ka,
+            ..Params::new(10)
+        };
+        let model = Model::new(&p).unwrap();
+        let t = Tissue::stress_free(&p).unwrap();
+        let per_cell = model.energy(&t) / 10.0;
+        let exact = p.gamma / p.h() + p.h();
+        let err = exact - per_cell;
+        // The area term's compliance lowers the energy by Gamma/(4 kA a) to
+        // leading order (w* = w0 - 1/(4 kA a)).
+        let leading = p.gamma / (4.0 * ka * p.cell_area);
+        assert!(err > 0.0 && (err / leading - 1.0).abs() < 0.05, "kA = {ka}: {per_cell} vs {exact}");
+        assert!(err < last / 5.0);
+        last = err;
+    }
+}
+
+#[test]
+fn stress_free_state_has_zero_force_and_zero_load() {
+    for (gamma, delta, b, k) in [
+        (4.0, 0.0, 0.0, 0.0),
+        (3.5, 0.7, 0.3, 0.2),
+        (6.0, -1.0, 1.0, 1.0),
+    ] {
+        let p = Params {
+            gamma,
+            delta,
+            bm_rigidity: b,
+            stroma_modulus: k,
+            ..Params::new(9)
+        };
+        let model = Model::new(&p).unwrap();
+        let t = Tissue::stress_free(&p).unwrap();
+        let mut g = vec![0.0; t.dofs.len()];
+        model.energy_gradient(&t.dofs, t.box_length, &mut g);
+        assert!(max_force(&g) < 1e-12, "force {}", max_force(&g));
+        assert!(model.load(&t).abs() < 1e-12, "load {}", model.load(&t));
+    }
+}
+
+#[test]
+fn flat_load_matches_the_analytic_derivative() {
+    // E_flat(Lx) = N [kA (wH - a)^2 + Gamma w + H] with H relaxed: mu = H/w - Gamma.
+    for eps in [-0.02, 0.003, 0.05] {
+        let p = Params {
+            strain: eps,
+            delta: 0.4,
+            ..Params::new(15)
+        };
+        let model = Model::new(&p).unwrap();
+        let t = Tissue::flat(&p).unwrap();
+        let w = p.flat_width();
+        let expected = p.flat_height(w) / w - p.gamma;
+        assert!((model.load(&t) - expected).abs() < 1e-11);
+        // and by a central difference of the flat energy in the box length
+        let e = |lx: f64| model.energy(&Tissue::flat_in_box(&p, lx));
+        let h = 1e-6;
+        let fd = -(e(t.box_length + h) - e(t.box_length - h)) / (2.0 * h);
+        assert!((fd - expected).abs() < 1e-6);
+        // mu = 2 h^2 eps to leading order
+        if eps > 0.0 && eps < 0.01 {
+            assert!((expected / (2.0 * p.gamma * eps) - 1.0).abs() < 0.05);
+        }
+    }
+}
+
+#[test]
+fn energy_is_invariant_under_x_shift_and_relabelling() {
+    let p = Params {
+        delta: 0.5,
+        bm_rigidity: 0.2,
+        stroma_modulus: 0.3,
+        ..Params::new(8)
+    };
+    let model = Model::new(&p).unwrap();
+    let t = random_state(&p, 0.05, 11, 0.0);
+    let e0 = model.energy(&t);
+    let mut s = t.clone();
+    for k in (0..s.dofs.len()).step_by(2) {
+        s.dofs[k] += 0.37;
+    }
+    assert!((model.energy(&s) - e0).abs() < 1e-12 * e0.abs());
+    for k in 1..8 {
+        assert!((model.energy(&t.relabelled(k)) - e0).abs() < 1e-12 * e0.abs());
+    }
+}
+
+#[test]
+fn terms_sum_to_the_energy() {
+    let p = Params {
+        delta: -0.5,
+        bm_rigidity: 0.2,
+        stroma_modulus: 0.3,
+        ..Params::new(8)
+    };
+    let model = Model::new(&p).unwrap();
+    let t = random_state(&p, 0.05, 2, 0.1);
+    let terms = model.terms(&t);
+    assert!((terms.total() - model.energy(&t)).abs() < 1e-12);
+    assert!(terms.bending > 0.0 && terms.stroma > 0.0);
+}

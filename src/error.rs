@@ -1,0 +1,80 @@
+//! The library's error type: every failure says what went wrong and where.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in epiflex.
+///
+/// Errors fall in two classes, told apart by [`Error::is_bad_input`]: bad input
+/// (a parameter out of range, a malformed state file), and a computation that
+/// failed (no convergence, an inverted cell, a non-finite energy).
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter outside its valid range (MODEL.md, "Units and parameters").
+    #[error("parameter {name} = {value} is out of range: allowed {range}")]
+    InvalidParameter {
+        name: &'static str,
+        value: String,
+        range: String,
+    },
+    /// A state file or state that is not a valid tissue.
+    #[error("invalid state{}: {message}", location.as_ref().map(|p| format!(" in {}", p.display())).unwrap_or_default())]
+    InvalidState {
+        location: Option<PathBuf>,
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("cannot {action} {}: {source}", path.display())]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A relaxation stopped before the force criterion was met.
+    #[error(
+        "{method} did not converge in {iterations} iterations: max force {max_force:.3e} > tol {tol:.1e} (energy {energy:.12})"
+    )]
+    NotConverged {
+        method: &'static str,
+        iterations: usize,
+        max_force: f64,
+        tol: f64,
+        energy: f64,
+    },
+    /// A relaxation produced an inverted cell (area <= 0).
+    #[error("{method} produced an inverted cell: cell {cell} has area {area:.3e} <= 0")]
+    InvertedCell {
+        method: &'static str,
+        cell: usize,
+        area: f64,
+    },
+    /// The energy or force became NaN or infinite.
+    #[error("{what} is not finite ({context})")]
+    NonFinite { what: &'static str, context: String },
+    /// A numerical procedure (root bracketing, factorisation) failed.
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+    /// Rendering a picture failed.
+    #[error("cannot draw {}: {message}", path.display())]
+    Render { path: PathBuf, message: String },
+}
+
+impl Error {
+    /// True for errors caused by the caller's input (exit code 2 in the CLI).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            Error::InvalidParameter { .. } | Error::InvalidState { .. }
+        ) || matches!(self, Error::Io { action, .. } if *action == "read")
+    }
+
+    pub(crate) fn state(message: impl Into<String>) -> Self {
+        Error::InvalidState {
+            location: None,
+            message: message.into(),
+        }
+    }
+}
+
+/// Result alias used throughout the crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,31 @@
+//! # epiflex
+//!
+//! Mechanics of epithelial tissue cross-sections: the discrete 2D vertex model
+//! of a chain of quadrilateral cells with apical, basal and lateral surface
+//! tensions, an area term, a bending basement membrane and an elastic stroma,
+//! under periodic boundaries and imposed strain (Andrensek & Krajnc, "Emergent
+//! epithelial elasticity governed by interfacial surface mechanics and
+//! substrate interaction"; conventions fixed by MODEL.md).
+//!
+//! ```
+//! use epiflex::{Model, Params, Tissue};
+//! let p = Params { gamma: 4.0, strain: 0.02, ..Params::new(12) };
+//! let model = Model::new(&p)?;
+//! let flat = Tissue::flat(&p)?;
+//! println!("E = {}, mu = {}", model.energy(&flat), model.load(&flat));
+//! # Ok::<(), epiflex::Error>(())
+//! ```
+
+pub mod energy;
+pub mod error;
+pub mod io;
+pub mod minimize;
+pub mod params;
+pub mod relax;
+pub mod render;
+pub mod tissue;
+
+pub use energy::Model;
+pub use error::{Error, Result};
+pub use params::{Params, StrainReference};
+pub use tissue::{Phase, Tissue};

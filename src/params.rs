@@ -1,0 +1,329 @@
+//! Model parameters and their validation (MODEL.md, "Units and parameters").
+//!
+//! Every range of MODEL.md is enforced here and only here: a [`Params`] that
+//! passed [`Params::validate`] is safe to hand to every other module.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Which length the strain is measured from (MODEL.md, "Stress-free reference and strain").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StrainReference {
+    /// L* = N w*, the length of the relaxed flat tissue at finite kappa_A (the spec).
+    #[default]
+    StressFree,
+    /// The paper's literal L0 = N w0 = N sqrt(a/Gamma) (N/h for a = 1).
+    Paper,
+}
+
+/// All parameters of one vertex-model problem, in units of sqrt(A0) and Gamma_l sqrt(A0).
+///
+/// ```
+/// use epiflex::Params;
+/// let p = Params { delta: 0.5, ..Params::new(20) };
+/// p.validate().unwrap();
+/// assert!((p.h() - 2.0).abs() < 1e-15);
+/// assert!(Params { delta: 5.0, ..p }.validate().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    /// Gamma = (Gamma_a + Gamma_b)/Gamma_l, > 0.
+    pub gamma: f64,
+    /// Delta = (Gamma_a - Gamma_b)/Gamma_l, |Delta| < Gamma.
+    pub delta: f64,
+    /// BM bending rigidity B >= 0.
+    pub bm_rigidity: f64,
+    /// Stroma modulus K >= 0 (K_bar = K q1).
+    pub stroma_modulus: f64,
+    /// Cell-area modulus kappa_A > 0.
+    pub area_modulus: f64,
+    /// Preferred cell area a > 0.
+    pub cell_area: f64,
+    /// Cells in the periodic box, N >= 3.
+    pub n_cells: usize,
+    /// Compressive strain eps, -1 < eps < 1 (positive compresses).
+    pub strain: f64,
+    /// Length the strain is measured from.
+    pub reference: StrainReference,
+}
+
+/// Largest N accepted: beyond this a state would not fit comfortably in memory.
+pub const MAX_CELLS: usize = 10_000_000;
+
+impl Params {
+    /// MODEL.md defaults (Gamma = 4, Delta = B = K = 0, kappa_A = 100, a = 1, eps = 0) for N cells.
+    pub fn new(n_cells: usize) -> Self {
+        Params {
+            gamma: 4.0,
+            delta: 0.0,
+            bm_rigidity: 0.0,
+            stroma_modulus: 0.0,
+            area_modulus: 100.0,
+            cell_area: 1.0,
+            n_cells,
+            strain: 0.0,
+            reference: StrainReference::StressFree,
+        }
+    }
+
+    /// Check every range of MODEL.md; the error names the parameter, its value and the range.
+    pub fn validate(&self) -> Result<()> {
+        fn bad(name: &'static str, value: impl ToString, range: impl Into<String>) -> Error {
+            Error::InvalidParameter {
+                name,
+                value: value.to_string(),
+                range: range.into(),
+            }
+        }
+        let finite = |name: &'static str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(bad(name, v, "a finite number"))
+            }
+        };
+        finite("gamma", self.gamma)?;
+        finite("delta", self.delta)?;
+        finite("bm_rigidity", self.bm_rigidity)?;
+        finite("stroma_modulus", self.stroma_modulus)?;
+        finite("area_modulus", self.area_modulus)?;
+        finite("cell_area", self.cell_area)?;
+        finite("strain", self.strain)?;
+        if self.gamma <= 0.0 {
+            return Err(bad("gamma", self.gamma, "gamma > 0"));
+        }
+        if self.delta.abs() >= self.gamma {
+            return Err(bad(
+                "delta",
+                self.delta,
+                format!("|delta| < gamma = {} (both tensions positive)", self.gamma),
+            ));
+        }
+        if self.bm_rigidity < 0.0 {
+            return Err(bad("bm_rigidity", self.bm_rigidity, "bm_rigidity >= 0"));
+        }
+        if self.stroma_modulus < 0.0 {
+            return Err(bad(
+                "stroma_modulus",
+                self.stroma_modulus,
+                "stroma_modulus >= 0",
+            ));
+        }
+        if self.area_modulus <= 0.0 {
+            return Err(bad("area_modulus", self.area_modulus, "area_modulus > 0"));
+        }
+        if self.cell_area <= 0.0 {
+            return Err(bad("cell_area", self.cell_area, "cell_area > 0"));
+        }
+        if self.n_cells < 3 || self.n_cells > MAX_CELLS {
+            return Err(bad(
+                "n_cells",
+                self.n_cells,
+                format!("integer 3 <= n_cells <= {MAX_CELLS}"),
+            ));
+        }
+        if self.strain <= -1.0 || self.strain >= 1.0 {
+            return Err(bad("strain", self.strain, "-1 < strain < 1"));
+        }
+        // The stress-free flat state must exist (cubic of MODEL.md has a root).
+        let w_min = (self.cell_area / (3.0 * self.gamma)).sqrt();
+        if 1.0 - 4.0 / 3.0 * self.area_modulus * self.cell_area * w_min >= 0.0 {
+            return Err(bad(
+                "area_modulus",
+                self.area_modulus,
+                format!(
+                    "area_modulus > {:.6} for these gamma and cell_area (else no flat stress-free state)",
+                    0.75 / (self.cell_area * w_min)
+                ),
+            ));
+        }
+        // The flat state at this strain must have cells of positive height.
+        let w = self.flat_width();
+        if self.flat_height(w) <= 0.0 {
+            let w_c = 1.0 / (2.0 * self.area_modulus * self.cell_area);
+            let eps_max = 1.0 - w_c * self.n_cells as f64 / self.reference_length();
+            return Err(bad(
+                "strain",
+                self.strain,
+                format!("-1 < strain < {eps_max:.6} (flat cells must keep a positive height)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reference height h = sqrt(Gamma a) of the incompressible flat cell.
+    pub fn h(&self) -> f64 {
+        (self.gamma * self.cell_area).sqrt()
+    }
+
+    /// Reference width w0 = sqrt(a / Gamma); the tissue length is L = N w0.
+    pub fn w0(&self) -> f64 {
+        (self.cell_area / self.gamma).sqrt()
+    }
+
+    /// Theory's tissue length L = N w0 (= N/h for a = 1).
+    pub fn theory_length(&self) -> f64 {
+        self.n_cells as f64 * self.w0()
+    }
+
+    /// Stress-free cell width w*: the root near w0 of 2 kA Gamma w^3 - 2 kA a w + 1 = 0.
+    pub fn stress_free_width(&self) -> f64 {
+        let (k, g, a) = (self.area_modulus, self.gamma, self.cell_area);
+        let f = |w: f64| 2.0 * k * g * w * w * w - 2.0 * k * a * w + 1.0;
+        let df = |w: f64| 6.0 * k * g * w * w - 2.0 * k * a;
+        // f is convex for w > 0 and f(w0) = 1 > 0: Newton from w0 falls monotonically
+        // onto the larger root (the energy minimum).
+        let mut w = self.w0();
+        for _ in 0..100 {
+            let step = f(w) / df(w);
+            w -= step;
+            if step.abs() <= 1e-16 * w {
+                break;
+            }
+        }
+        w
+    }
+
+    /// Stress-free cell height H* = Gamma w*.
+    pub fn stress_free_height(&self) -> f64 {
+        self.gamma * self.stress_free_width()
+    }
+
+    /// Length the strain is measured from (L* = N w* by default, or the paper's N w0).
+    pub fn reference_length(&self) -> f64 {
+        let w = match self.reference {
+            StrainReference::StressFree => self.stress_free_width(),
+            StrainReference::Paper => self.w0(),
+        };
+        self.n_cells as f64 * w
+    }
+
+    /// Box length Lx = (1 - eps) L_ref.
+    pub fn box_length(&self) -> f64 {
+        (1.0 - self.strain) * self.reference_length()
+    }
+
+    /// Strain of a box of length `lx` for these parameters: eps = 1 - Lx / L_ref.
+    pub fn strain_of_box(&self, lx: f64) -> f64 {
+        1.0 - lx / self.reference_length()
+    }
+
+    /// Cell width of the flat state at the current strain.
+    pub fn flat_width(&self) -> f64 {
+        self.box_length() / self.n_cells as f64
+    }
+
+    /// Height of a flat cell of width w with the area term relaxed: H = a/w - 1/(2 kA w^2).
+    pub fn flat_height(&self, w: f64) -> f64 {
+        self.cell_area / w - 1.0 / (2.0 * self.area_modulus * w * w)
+    }
+
+    /// Wavenumber of the box's fundamental mode in the theory's frame, q1 = 2 pi / (N w0).
+    pub fn q1(&self) -> f64 {
+        2.0 * PI / self.theory_length()
+    }
+
+    /// Winkler stiffness of the stroma for the fundamental mode, K_bar = K q1.
+    pub fn k_bar(&self) -> f64 {
+        self.stroma_modulus * self.q1()
+    }
+
+    /// Same parameters at another strain.
+    pub fn with_strain(&self, strain: f64) -> Self {
+        Params { strain, ..*self }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stress_free_width_matches_model_md() {
+        let p = Params::new(20);
+        // MODEL.md: w* h = 0.99496 for Gamma = 4, kappa_A = 100, a = 1.
+        assert!((p.stress_free_width() * p.h() - 0.99496).abs() < 1e-5);
+        let w = p.stress_free_width();
+        let r = 2.0 * 100.0 * 4.0 * w.powi(3) - 2.0 * 100.0 * w + 1.0;
+        assert!(r.abs() < 1e-12);
+    }
+
+    #[test]
+    fn each_range_is_enforced_with_a_named_error() {
+        let ok = Params::new(10);
+        ok.validate().unwrap();
+        let cases: Vec<(Params, &str)> = vec![
+            (Params { gamma: 0.0, ..ok }, "gamma"),
+            (
+                Params {
+                    gamma: f64::NAN,
+                    ..ok
+                },
+                "gamma",
+            ),
+            (Params { delta: 4.0, ..ok }, "delta"),
+            (Params { delta: -4.5, ..ok }, "delta"),
+            (
+                Params {
+                    bm_rigidity: -0.1,
+                    ..ok
+                },
+                "bm_rigidity",
+            ),
+            (
+                Params {
+                    stroma_modulus: -1.0,
+                    ..ok
+                },
+                "stroma_modulus",
+            ),
+            (
+                Params {
+                    area_modulus: 0.0,
+                    ..ok
+                },
+                "area_modulus",
+            ),
+            (
+                Params {
+                    area_modulus: 0.5,
+                    ..ok
+                },
+                "area_modulus",
+            ),
+            (
+                Params {
+                    cell_area: -1.0,
+                    ..ok
+                },
+                "cell_area",
+            ),
+            (Params { n_cells: 2, ..ok }, "n_cells"),
+            (Params { strain: 1.0, ..ok }, "strain"),
+            (Params { strain: -1.0, ..ok }, "strain"),
+            (
+                Params {
+                    strain: 0.999,
+                    ..ok
+                },
+                "strain",
+            ),
+        ];
+        for (p, name) in cases {
+            match p.validate() {
+                Err(Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name, "{p:?}"),
+                other => panic!("{name}: expected InvalidParameter, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn flat_state_at_zero_strain_is_stress_free() {
+        let p = Params::new(12);
+        let w = p.flat_width();
+        assert!((w - p.stress_free_width()).abs() < 1e-14);
+        assert!((p.flat_height(w) - p.stress_free_height()).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,369 @@
+//! Tissue state and geometry: vertex arrays in a periodic box, flat and
+//! perturbed states, and the observables of MODEL.md ("Geometry", "Modes").
+//!
+//! Degrees of freedom are stored flat, four per lateral edge i:
+//! `[bx_i, by_i, ax_i, ay_i]`. Vertex i + N is vertex i shifted by (Lx, 0).
+
+use crate::error::{Error, Result};
+use crate::params::Params;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Offsets of the components of lateral edge i inside its four dofs.
+pub const BX: usize = 0;
+/// y of the basal vertex.
+pub const BY: usize = 1;
+/// x of the apical vertex.
+pub const AX: usize = 2;
+/// y of the apical vertex.
+pub const AY: usize = 3;
+
+/// A chain of N quadrilateral cells in a periodic box of length `box_length`.
+///
+/// ```
+/// use epiflex::{Params, Tissue};
+/// let p = Params { strain: 0.01, ..Params::new(10) };
+/// let t = Tissue::flat(&p).unwrap();
+/// assert_eq!(t.n_cells(), 10);
+/// assert!(t.areas().iter().all(|&a| (a - 1.0).abs() < 0.01));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tissue {
+    /// Flat dof vector, `[bx, by, ax, ay]` per lateral edge.
+    pub dofs: Vec<f64>,
+    /// Periodic box length Lx.
+    pub box_length: f64,
+}
+
+/// Phase of the thickness modulation relative to the basal undulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// tau > 0: thicker where the basal surface is highest.
+    In,
+    /// tau < 0: thicker in the grooves.
+    Anti,
+    /// No measurable modulation (flat tissue, or |tau| at round-off).
+    None,
+}
+
+impl Phase {
+    /// Phase from a thickness modulation; |tau| <= `PHASE_TOL` counts as none.
+    pub fn of(tau: Option<f64>) -> Phase {
+        match tau {
+            Some(t) if t > PHASE_TOL => Phase::In,
+            Some(t) if t < -PHASE_TOL => Phase::Anti,
+            _ => Phase::None,
+        }
+    }
+
+    /// "in", "anti" or "none".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Phase::In => "in",
+            Phase::Anti => "anti",
+            Phase::None => "none",
+        }
+    }
+}
+
+/// |tau| below this is reported as phase "none": round-off of l_j / y_j
+/// amplitudes sits around 1e-12 for amplitudes down to 1e-4.
+pub const PHASE_TOL: f64 = 1e-9;
+
+/// Amplitudes below this (in sqrt(A0)) count as a flat tissue: no tau.
+pub const FLAT_AMPLITUDE: f64 = 1e-9;
+
+/// m = 1 Fourier observables of a shape (MODEL.md, "Modes and linear stability").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModeShape {
+    /// Buckling amplitude |Y| of the basal height.
+    pub amplitude: f64,
+    /// Complex m = 1 amplitude Y of yb_j, as (re, im).
+    pub y1: [f64; 2],
+    /// Complex m = 1 amplitude Lambda of l_j, as (re, im).
+    pub lambda1: [f64; 2],
+    /// tau = Re(Lambda / Y); None for a flat tissue.
+    pub tau: Option<f64>,
+    /// Im(Lambda / Y), a numerical check (0 for a clean mode).
+    pub tau_imag: Option<f64>,
+    /// sign(tau).
+    pub phase: Phase,
+}
+
+/// Complex amplitude of the m = 1 Fourier mode of a periodic sequence:
+/// f_j = Re(c e^{2 pi i j / N}) + other modes gives c = (2/N) sum_j f_j e^{-2 pi i j / N}.
+pub fn fourier_m1(values: &[f64]) -> [f64; 2] {
+    let n = values.len() as f64;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (j, v) in values.iter().enumerate() {
+        let (s, c) = (2.0 * PI * j as f64 / n).sin_cos();
+        re += v * c;
+        im -= v * s;
+    }
+    [2.0 * re / n, 2.0 * im / n]
+}
+
+impl ModeShape {
+    /// tau = Lambda / Y from the complex m = 1 amplitudes of l_j and yb_j.
+    pub fn from_amplitudes(y1: [f64; 2], lambda1: [f64; 2]) -> Self {
+        let amplitude = y1[0].hypot(y1[1]);
+        let (tau, tau_imag) = if amplitude > FLAT_AMPLITUDE {
+            let d = y1[0] * y1[0] + y1[1] * y1[1];
+            let re = (lambda1[0] * y1[0] + lambda1[1] * y1[1]) / d;
+            let im = (lambda1[1] * y1[0] - lambda1[0] * y1[1]) / d;
+            (Some(re), Some(im))
+        } else {
+            (None, None)
+        };
+        ModeShape {
+            amplitude,
+            y1,
+            lambda1,
+            tau,
+            tau_imag,
+            phase: Phase::of(tau),
+        }
+    }
+}
+
+fn norm(d: [f64; 2]) -> f64 {
+    d[0].hypot(d[1])
+}
+
+impl Tissue {
+    /// Flat state at the strain of `p`: cells of width w = Lx/N and height
+    /// H = a/w - 1/(2 kA w^2), basal vertices on y = 0.
+    pub fn flat(p: &Params) -> Result<Self> {
+        p.validate()?;
+        Ok(Self::flat_in_box(p, p.box_length()))
+    }
+
+    /// Flat state with the area term relaxed in a box of length `lx` (no validation).
+    pub(crate) fn flat_in_box(p: &Params, lx: f64) -> Self {
+        let n = p.n_cells;
+        let w = lx / n as f64;
+        let h = p.flat_height(w);
+        let mut dofs = vec![0.0; 4 * n];
+        for i in 0..n {
+            let x = i as f64 * w;
+            dofs[4 * i + BX] = x;
+            dofs[4 * i + BY] = 0.0;
+            dofs[4 * i + AX] = x;
+            dofs[4 * i + AY] = h;
+        }
+        Tissue {
+            dofs,
+            box_length: lx,
+        }
+    }
+
+    /// Stress-free flat state: box L* = N w*, cells w* by H* = Gamma w*.
+    pub fn stress_free(p: &Params) -> Result<Self> {
+        p.validate()?;
+        Ok(Self::flat_in_box(
+            p,
+            p.n_cells as f64 * p.stress_free_width(),
+        ))
+    }
+
+    /// Adds a fundamental-mode undulation: every vertex of lateral edge i is
+    /// moved up by `amplitude` cos(2 pi i / N).
+    pub fn with_mode(mut self, amplitude: f64) -> Self {
+        let n = self.n_cells();
+        for i in 0..n {
+            let dy = amplitude * (2.0 * PI * i as f64 / n as f64).cos();
+            self.dofs[4 * i + BY] += dy;
+            self.dofs[4 * i + AY] += dy;
+        }
+        self
+    }
+
+    /// Adds seeded uniform noise in [-amplitude, amplitude] to every coordinate.
+    pub fn with_noise(mut self, amplitude: f64, seed: u64) -> Self {
+        if amplitude != 0.0 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            for x in &mut self.dofs {
+                *x += amplitude * (2.0 * rng.random::<f64>() - 1.0);
+            }
+        }
+        self
+    }
+
+    /// Number of cells N.
+    pub fn n_cells(&self) -> usize {
+        self.dofs.len() / 4
+    }
+
+    /// Basal vertex b_i for any integer i, with the periodic image shift.
+    pub fn basal(&self, i: isize) -> [f64; 2] {
+        self.vertex(i, BX)
+    }
+
+    /// Apical vertex a_i for any integer i, with the periodic image shift.
+    pub fn apical(&self, i: isize) -> [f64; 2] {
+        self.vertex(i, AX)
+    }
+
+    fn vertex(&self, i: isize, off: usize) -> [f64; 2] {
+        let n = self.n_cells() as isize;
+        let k = i.rem_euclid(n) as usize;
+        let shift = i.div_euclid(n) as f64 * self.box_length;
+        [self.dofs[4 * k + off] + shift, self.dofs[4 * k + off + 1]]
+    }
+
+    /// Apical edge lengths la_i = |a_{i+1} - a_i|.
+    pub fn apical_lengths(&self) -> Vec<f64> {
+        self.edge_lengths(AX)
+    }
+
+    /// Basal edge lengths lb_i = |b_{i+1} - b_i|.
+    pub fn basal_lengths(&self) -> Vec<f64> {
+        self.edge_lengths(BX)
+    }
+
+    fn edge_lengths(&self, off: usize) -> Vec<f64> {
+        (0..self.n_cells() as isize)
+            .map(|i| {
+                let (p, q) = (self.vertex(i, off), self.vertex(i + 1, off));
+                norm([q[0] - p[0], q[1] - p[1]])
+            })
+            .collect()
+    }
+
+    /// Lateral edge lengths l_i = |a_i - b_i|.
+    pub fn lateral_lengths(&self) -> Vec<f64> {
+        self.dofs
+            .chunks_exact(4)
+            .map(|d| norm([d[AX] - d[BX], d[AY] - d[BY]]))
+            .collect()
+    }
+
+    /// Cell areas A_i by the shoelace formula over (b_i, b_{i+1}, a_{i+1}, a_i).
+    pub fn areas(&self) -> Vec<f64> {
+        (0..self.n_cells() as isize)
+            .map(|i| {
+                crate::energy::area::cell_area(
+                    self.basal(i),
+                    self.basal(i + 1),
+                    self.apical(i + 1),
+                    self.apical(i),
+                )
+            })
+            .collect()
+    }
+
+    /// Squared BM curvature rho_i^-2 at every basal vertex (MODEL.md, "Energy").
+    pub fn bm_curvature_sq(&self) -> Vec<f64> {
+        (0..self.n_cells() as isize)
+            .map(|i| {
+                crate::energy::bending::curvature_sq(
+                    self.basal(i - 1),
+                    self.basal(i),
+                    self.basal(i + 1),
+                )
+            })
+            .collect()
+    }
+
+    /// Basal heights yb_i.
+    pub fn basal_heights(&self) -> Vec<f64> {
+        self.dofs.chunks_exact(4).map(|d| d[BY]).collect()
+    }
+
+    /// m = 1 amplitudes of l_j and yb_j, the buckling amplitude |Y| and tau = Lambda/Y.
+    pub fn mode_shape(&self) -> ModeShape {
+        ModeShape::from_amplitudes(
+            fourier_m1(&self.basal_heights()),
+            fourier_m1(&self.lateral_lengths()),
+        )
+    }
+
+    /// First inverted cell (area <= 0 or not finite), if any, as (cell, area).
+    pub fn inverted_cell(&self) -> Option<(usize, f64)> {
+        self.areas()
+            .into_iter()
+            .enumerate()
+            .find(|&(_, a)| !(a > 0.0))
+    }
+
+    /// Relabel the lateral edges so that edge `k` becomes edge 0 (the same tissue).
+    pub fn relabelled(&self, k: usize) -> Tissue {
+        let n = self.n_cells();
+        let mut dofs = Vec::with_capacity(4 * n);
+        for i in 0..n {
+            let b = self.basal((i + k) as isize);
+            let a = self.apical((i + k) as isize);
+            dofs.extend_from_slice(&[b[0], b[1], a[0], a[1]]);
+        }
+        Tissue {
+            dofs,
+            box_length: self.box_length,
+        }
+    }
+
+    /// Check the dof vector is consistent and finite.
+    pub fn check(&self) -> Result<()> {
+        if self.dofs.len() % 4 != 0 || self.dofs.len() < 12 {
+            return Err(Error::state(format!(
+                "dof vector of length {} is not 4 N with N >= 3",
+                self.dofs.len()
+            )));
+        }
+        if let Some(k) = self.dofs.iter().position(|x| !x.is_finite()) {
+            return Err(Error::state(format!(
+                "coordinate {} of lateral edge {} is not finite",
+                k % 4,
+                k / 4
+            )));
+        }
+        if !(self.box_length.is_finite() && self.box_length > 0.0) {
+            return Err(Error::state(format!(
+                "box_length = {} must be a positive finite number",
+                self.box_length
+            )));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fourier_recovers_a_cosine_with_phase() {
+        let n = 16;
+        let v: Vec<f64> = (0..n)
+            .map(|j| 0.3 * (2.0 * PI * j as f64 / n as f64 + 0.7).cos() + 0.1)
+            .collect();
+        let c = fourier_m1(&v);
+        assert!((c[0].hypot(c[1]) - 0.3).abs() < 1e-14);
+        assert!((c[1].atan2(c[0]) - 0.7).abs() < 1e-13);
+    }
+
+    #[test]
+    fn tau_sign_follows_the_phase() {
+        let s = ModeShape::from_amplitudes([0.1, 0.0], [-0.02, 0.0]);
+        assert_eq!(s.phase, Phase::Anti);
+        assert!((s.tau.unwrap() + 0.2).abs() < 1e-15);
+        let flat = ModeShape::from_amplitudes([0.0, 0.0], [0.0, 0.0]);
+        assert_eq!(flat.tau, None);
+        assert_eq!(flat.phase, Phase::None);
+    }
+
+    #[test]
+    fn relabelling_keeps_lengths() {
+        let p = Params::new(7);
+        let t = Tissue::flat(&p).unwrap().with_noise(0.05, 3);
+        let r = t.relabelled(3);
+        let mut a = t.basal_lengths();
+        let mut b = r.basal_lengths();
+        a.rotate_left(3);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-14);
+        }
+        b.clear();
+    }
+}
