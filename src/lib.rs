@@ -16,6 +16,10 @@
 //! # Ok::<(), epiflex::Error>(())
 //! ```
 
+// Index loops over coupled arrays (dofs, gradients, stencils) read like the
+// formulas they implement; iterator chains would hide the indices.
+#![allow(clippy::needless_range_loop)]
+
 pub mod energy;
 pub mod error;
 pub mod io;

@@ -285,7 +285,7 @@ impl Tissue {
         self.areas()
             .into_iter()
             .enumerate()
-            .find(|&(_, a)| !(a > 0.0))
+            .find(|&(_, a)| a.is_nan() || a <= 0.0)
     }
 
     /// Relabel the lateral edges so that edge `k` becomes edge 0 (the same tissue).
@@ -305,7 +305,7 @@ impl Tissue {
 
     /// Check the dof vector is consistent and finite.
     pub fn check(&self) -> Result<()> {
-        if self.dofs.len() % 4 != 0 || self.dofs.len() < 12 {
+        if !self.dofs.len().is_multiple_of(4) || self.dofs.len() < 12 {
             return Err(Error::state(format!(
                 "dof vector of length {} is not 4 N with N >= 3",
                 self.dofs.len()

@@ -1,1 +1,96 @@
+//! Relaxations against the physics: symmetry of tau, the supercritical
+//! pitchfork, and agreement of the three minimisers.
 
+use super::*;
+use crate::minimize::Silent;
+use crate::params::Params;
+
+/// eps_0 = pi^2 / (2 h^2 L^2) with L = N w0 (MODEL.md table), the scale of the threshold.
+fn eps0(p: &Params) -> f64 {
+    let l = p.theory_length();
+    std::f64::consts::PI.powi(2) / (2.0 * p.h().powi(2) * l * l)
+}
+
+fn relaxed(p: &Params, method: Method, tol: f64) -> Relaxed {
+    let model = Model::new(p).unwrap();
+    let start = Tissue::flat(p).unwrap().with_mode(0.05);
+    let s = Settings {
+        tol,
+        max_iter: method.default_max_iter(),
+    };
+    relax(&model, &start, method, &s, &mut Silent).unwrap()
+}
+
+#[test]
+fn symmetric_tissue_has_no_thickness_modulation_and_delta_makes_it_anti_phase() {
+    let base = Params::new(16);
+    let p = base.with_strain(1.3 * eps0(&base));
+    let r = relaxed(&p, Method::Newton, 1e-11);
+    assert!(r.amplitude > 0.05, "buckled: amplitude {}", r.amplitude);
+    let tau = r.tau.unwrap();
+    assert!(tau.abs() < 1e-9, "tau = {tau} should vanish by apico-basal symmetry");
+    assert_eq!(r.phase, Phase::None);
+
+    let pd = Params { delta: 0.5, ..p };
+    let rd = relaxed(&pd, Method::Newton, 1e-11);
+    let tau = rd.tau.unwrap();
+    assert!(tau < -1e-4, "Delta > 0 must give anti-phase, tau = {tau}");
+    assert_eq!(rd.phase, Phase::Anti);
+}
+
+#[test]
+fn amplitude_squared_grows_linearly_above_threshold() {
+    let base = Params::new(20);
+    let e0 = eps0(&base);
+    let eps: Vec<f64> = (0..5).map(|k| e0 * (1.04 + 0.03 * k as f64)).collect();
+    let mut amp2 = Vec::new();
+    for &e in &eps {
+        let p = base.with_strain(e);
+        let r = relaxed(&p, Method::Newton, 1e-11);
+        assert!(r.energy < r.flat_energy, "buckled state below the flat one at eps = {e}");
+        amp2.push(r.amplitude * r.amplitude);
+    }
+    // least-squares line amp^2 = s (eps - eps_c)
+    let n = eps.len() as f64;
+    let (mx, my) = (eps.iter().sum::<f64>() / n, amp2.iter().sum::<f64>() / n);
+    let sxy: f64 = eps.iter().zip(&amp2).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = eps.iter().map(|x| (x - mx).powi(2)).sum();
+    let slope = sxy / sxx;
+    let eps_c = mx - my / slope;
+    let resid = eps
+        .iter()
+        .zip(&amp2)
+        .map(|(x, y)| (y - slope * (x - eps_c)).abs())
+        .fold(0.0, f64::max);
+    let span = amp2.last().unwrap() - amp2[0];
+    assert!(resid < 0.01 * span, "amp^2 not linear: residual {resid} of span {span}");
+    // the extrapolated threshold is the discrete model's, within a few % of eps_0 at N = 20
+    assert!((eps_c / e0 - 1.0).abs() < 0.05, "eps_c = {eps_c}, eps_0 = {e0}");
+    assert!(eps_c < eps[0]);
+}
+
+#[test]
+fn newton_fire_and_gradient_descent_agree() {
+    let base = Params { delta: 0.3, bm_rigidity: 0.05, stroma_modulus: 0.01, ..Params::new(12) };
+    let p = base.with_strain(1.5 * eps0(&base) + 0.005);
+    let rn = relaxed(&p, Method::Newton, 1e-10);
+    let rf = relaxed(&p, Method::Fire, 1e-7);
+    let rg = relaxed(&p, Method::Gd, 1e-7);
+    assert!(rn.amplitude > 0.05);
+    for r in [&rf, &rg] {
+        let rel = (r.energy - rn.energy).abs() / rn.energy.abs();
+        assert!(rel < 1e-9, "{:?}: {} vs newton {} (rel {rel:e})", r.method, r.energy, rn.energy);
+        assert!((r.amplitude - rn.amplitude).abs() < 1e-4);
+    }
+    assert!(rn.iterations < rf.iterations && rf.iterations < rg.iterations);
+}
+
+#[test]
+fn below_threshold_the_flat_state_is_recovered() {
+    let base = Params::new(12);
+    let p = base.with_strain(0.5 * eps0(&base));
+    let r = relaxed(&p, Method::Newton, 1e-11);
+    assert!(r.amplitude < 1e-8, "amplitude {}", r.amplitude);
+    assert!((r.energy - r.flat_energy).abs() < 1e-10 * r.energy.abs());
+    assert_eq!(r.tau, None);
+}
