@@ -24,9 +24,12 @@ pub mod energy;
 pub mod error;
 pub mod io;
 pub mod minimize;
+pub mod numeric;
 pub mod params;
 pub mod relax;
 pub mod render;
+pub mod stability;
+pub mod theory;
 pub mod tissue;
 
 pub use energy::Model;

@@ -220,6 +220,13 @@ impl Params {
         self.cell_area / w - 1.0 / (2.0 * self.area_modulus * w * w)
     }
 
+    /// In-plane load of the flat state at the current strain, mu = -dE/dLx = H/w - Gamma
+    /// (the area term relaxed; zero at the stress-free state).
+    pub fn flat_load(&self) -> f64 {
+        let w = self.flat_width();
+        self.flat_height(w) / w - self.gamma
+    }
+
     /// Wavenumber of the box's fundamental mode in the theory's frame, q1 = 2 pi / (N w0).
     pub fn q1(&self) -> f64 {
         2.0 * PI / self.theory_length()

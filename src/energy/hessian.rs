@@ -114,32 +114,29 @@ fn emit<const M: usize, F: FnMut(&LocalHessian)>(
 impl Model {
     /// Calls `f` with every local piece of the energy, its exact gradient and Hessian.
     pub fn for_each_local_hessian<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, mut f: F) {
-        let c = self.coef;
         for i in 0..x.len() / 4 {
-            let cell = hessian(
-                |v: SVector<D2<8>, 8>| c.cell_piece(&v),
-                &gather(x, lx, i, &CELL_VARS),
+            self.for_site(x, lx, i, &mut f);
+        }
+    }
+
+    /// The local pieces of site i only (O(1) work: the Bloch blocks need one site).
+    pub fn for_site<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, i: usize, f: &mut F) {
+        let c = self.coef;
+        let cell = hessian(|v: SVector<D2<8>, 8>| c.cell_piece(&v), &gather(x, lx, i, &CELL_VARS));
+        emit(i, TermKind::Cell, &CELL_VARS, cell, f);
+        let lat = hessian(
+            |v: SVector<D2<4>, 4>| tension::length([v[0], v[1]], [v[2], v[3]]),
+            &gather(x, lx, i, &LATERAL_VARS),
+        );
+        emit(i, TermKind::Lateral, &LATERAL_VARS, lat, f);
+        if c.bm_rigidity != 0.0 {
+            let bend = hessian(
+                |v: SVector<D2<6>, 6>| {
+                    bending::bending_energy(c.bm_rigidity, [v[0], v[1]], [v[2], v[3]], [v[4], v[5]])
+                },
+                &gather(x, lx, i, &BENDING_VARS),
             );
-            emit(i, TermKind::Cell, &CELL_VARS, cell, &mut f);
-            let lat = hessian(
-                |v: SVector<D2<4>, 4>| tension::length([v[0], v[1]], [v[2], v[3]]),
-                &gather(x, lx, i, &LATERAL_VARS),
-            );
-            emit(i, TermKind::Lateral, &LATERAL_VARS, lat, &mut f);
-            if c.bm_rigidity != 0.0 {
-                let bend = hessian(
-                    |v: SVector<D2<6>, 6>| {
-                        bending::bending_energy(
-                            c.bm_rigidity,
-                            [v[0], v[1]],
-                            [v[2], v[3]],
-                            [v[4], v[5]],
-                        )
-                    },
-                    &gather(x, lx, i, &BENDING_VARS),
-                );
-                emit(i, TermKind::Bending, &BENDING_VARS, bend, &mut f);
-            }
+            emit(i, TermKind::Bending, &BENDING_VARS, bend, f);
         }
     }
 

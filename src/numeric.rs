@@ -1,0 +1,122 @@
+//! Small numerical helpers: Brent's root finder and a parabola vertex.
+//!
+//! Brent is written here because the `roots` crate's version returns an
+//! iterate that may lie outside its final bracket on convergence and
+//! re-evaluates the function at the bracket ends every step; ours keeps the
+//! bracket, evaluates once per step and reaches 1e-13 in a handful of steps.
+
+use crate::error::{Error, Result};
+
+/// Root of `f` in [a, b] (f(a) f(b) <= 0) to absolute tolerance `xtol` in x (Brent 1973).
+///
+/// ```
+/// let r = epiflex::numeric::brent(|x| x * x - 2.0, 0.0, 2.0, 1e-14, 100).unwrap();
+/// assert!((r - 2f64.sqrt()).abs() < 1e-13);
+/// ```
+pub fn brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, xtol: f64, max_iter: usize) -> Result<f64> {
+    let (mut a, mut b) = (a, b);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if !(fa.is_finite() && fb.is_finite()) {
+        return Err(Error::Numerical(format!("brent: f is not finite at the bracket [{a}, {b}]")));
+    }
+    if fa * fb > 0.0 {
+        return Err(Error::Numerical(format!(
+            "brent: [{a}, {b}] does not bracket a root (f = {fa:e}, {fb:e})"
+        )));
+    }
+    let (mut c, mut fc) = (a, fa);
+    let (mut d, mut e) = (b - a, b - a);
+    for _ in 0..max_iter {
+        if fb * fc > 0.0 {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return Ok(b);
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            // inverse quadratic interpolation (secant when a == c)
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = f(b);
+        if !fb.is_finite() {
+            return Err(Error::Numerical(format!("brent: f is not finite at {b}")));
+        }
+    }
+    Err(Error::Numerical(format!("brent: no convergence in {max_iter} iterations")))
+}
+
+/// Vertex (x, y) of the parabola through three points.
+pub fn parabola_vertex(p: [(f64, f64); 3]) -> Option<(f64, f64)> {
+    let [(x0, y0), (x1, y1), (x2, y2)] = p;
+    let d = (x0 - x1) * (x0 - x2) * (x1 - x2);
+    let a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / d;
+    let b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / d;
+    let c = (x1 * x2 * (x1 - x2) * y0 + x2 * x0 * (x2 - x0) * y1 + x0 * x1 * (x0 - x1) * y2) / d;
+    if !(a.is_finite() && a != 0.0) {
+        return None;
+    }
+    let xv = -b / (2.0 * a);
+    Some((xv, c - b * b / (4.0 * a)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn brent_finds_roots_and_rejects_bad_brackets() {
+        let r = brent(|x: f64| x.cos() - x, 0.0, 1.0, 1e-14, 100).unwrap();
+        assert!((r.cos() - r).abs() < 1e-13);
+        let r = brent(|x: f64| (x - 0.3).powi(3), -1.0, 2.0, 1e-13, 200).unwrap();
+        assert!((r - 0.3).abs() < 1e-4);
+        assert!(brent(|x| x * x + 1.0, -1.0, 1.0, 1e-12, 50).is_err());
+    }
+
+    #[test]
+    fn parabola_vertex_is_exact_for_a_parabola() {
+        let f = |x: f64| 2.0 * (x - 1.5).powi(2) + 0.25;
+        let (x, y) = parabola_vertex([(0.0, f(0.0)), (1.0, f(1.0)), (3.0, f(3.0))]).unwrap();
+        assert!((x - 1.5).abs() < 1e-13 && (y - 0.25).abs() < 1e-13);
+    }
+}

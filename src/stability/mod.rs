@@ -1,0 +1,348 @@
+//! Exact linear stability of the discrete model (MODEL.md, "Modes and linear stability").
+//!
+//! The flat state is invariant under a shift by one cell, so its Hessian is
+//! block-circulant: a displacement u_j = U e^{i theta j}, theta = 2 pi m / N,
+//! sees the 4x4 Hermitian block H(m)_{ab} = sum over local pieces of site 0 of
+//! h_{rs} e^{i theta (o_s - o_r)} (o the pieces' lateral-edge offsets). One site's
+//! pieces give every block in O(1) work; no 4N x 4N matrix is ever formed.
+
+use crate::energy::Model;
+use crate::error::{Error, Result};
+use crate::numeric::{brent, parabola_vertex};
+use crate::params::Params;
+use crate::tissue::{AY, BY, ModeShape, Phase, Tissue};
+use nalgebra::{Complex, Matrix4, Vector4};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Complex numbers of the Bloch blocks.
+pub type C64 = Complex<f64>;
+
+/// The local Hessian pieces of one site of the flat state: everything the
+/// Bloch blocks need.
+#[derive(Debug, Clone)]
+pub struct FlatPieces {
+    n_cells: usize,
+    /// (lateral-edge offsets, components, row-major Hessian) per piece.
+    pieces: Vec<(Vec<(isize, usize)>, Vec<f64>)>,
+}
+
+impl FlatPieces {
+    /// Pieces of the flat state of `p` at its strain (validated).
+    pub fn new(p: &Params) -> Result<Self> {
+        let model = Model::new(p)?;
+        // Three lateral edges suffice: site 0 reaches edges -1, 0 and 1 only.
+        let w = p.flat_width();
+        let stencil = Tissue::flat_in_box(&Params { n_cells: 3, ..*p }, 3.0 * w);
+        let mut pieces = Vec::with_capacity(3);
+        model.for_site(&stencil.dofs, stencil.box_length, 0, &mut |lh| {
+            pieces.push((lh.vars.to_vec(), lh.hess.to_vec()));
+        });
+        Ok(FlatPieces {
+            n_cells: p.n_cells,
+            pieces,
+        })
+    }
+
+    /// The 4x4 Hermitian block H(m) (dofs bx, by, ax, ay of one lateral edge).
+    pub fn block(&self, m: usize) -> Matrix4<C64> {
+        let theta = 2.0 * PI * m as f64 / self.n_cells as f64;
+        let mut h = Matrix4::<C64>::zeros();
+        for (vars, hess) in &self.pieces {
+            let k = vars.len();
+            for (r, &(or, cr)) in vars.iter().enumerate() {
+                for (s, &(os, cs)) in vars.iter().enumerate() {
+                    let v = hess[r * k + s];
+                    if v != 0.0 {
+                        h[(cr, cs)] += C64::from_polar(v, theta * (os - or) as f64);
+                    }
+                }
+            }
+        }
+        h
+    }
+
+    /// Eigenvalues of H(m), ascending.
+    pub fn spectrum(&self, m: usize) -> [f64; 4] {
+        let e = self.block(m).symmetric_eigenvalues();
+        let mut v = [e[0], e[1], e[2], e[3]];
+        v.sort_by(f64::total_cmp);
+        v
+    }
+
+    /// Lowest eigenvalue of H(m) and its eigenvector.
+    pub fn lowest(&self, m: usize) -> (f64, Vector4<C64>) {
+        let eig = self.block(m).symmetric_eigen();
+        let k = eig.eigenvalues.imin();
+        (eig.eigenvalues[k], eig.eigenvectors.column(k).into_owned())
+    }
+}
+
+/// Thickness modulation of a Bloch eigenvector: tau = Lambda / Y with
+/// Lambda = U_ay - U_by (lateral-length change) and Y = U_by (basal height).
+pub fn mode_tau(u: &Vector4<C64>) -> ModeShape {
+    let y = u[BY];
+    let lam = u[AY] - u[BY];
+    // normalise the arbitrary complex phase so that Y is real and positive
+    let ph = if y.norm() > 0.0 { y.conj() / y.norm() } else { C64::new(1.0, 0.0) };
+    let (y, lam) = (y * ph, lam * ph);
+    ModeShape::from_amplitudes([y.re, y.im], [lam.re, lam.im])
+}
+
+/// The threshold of one mode of the discrete model.
+#[derive(Debug, Clone, Serialize)]
+pub struct Threshold {
+    /// Critical strain eps_c (from the stress-free length unless the paper's reference is chosen).
+    pub eps_c: f64,
+    /// Load of the flat state at threshold, mu_c = -dE/dLx.
+    pub mu_c: f64,
+    /// 2 h^2 eps_c, the theory's leading-order relation (MODEL.md).
+    pub mu_c_from_strain: f64,
+    /// Wavenumber q = 2 pi m / (N w0).
+    pub q: f64,
+    /// Thickness modulation of the critical mode.
+    pub tau: Option<f64>,
+    /// Imaginary part of Lambda / Y (a check: 0 for a clean mode).
+    pub tau_imag: Option<f64>,
+    /// sign(tau).
+    pub phase: Phase,
+    /// Fourier mode m.
+    pub mode: usize,
+    /// Cells in the box.
+    pub n_cells: usize,
+    /// How it was found ("bloch" or "relax").
+    pub method: &'static str,
+}
+
+/// Lowest eigenvalue of H(m) at strain eps (NaN where the flat state does not exist).
+pub fn lowest_eigenvalue(p: &Params, m: usize, eps: f64) -> f64 {
+    match FlatPieces::new(&p.with_strain(eps)) {
+        Ok(f) => f.lowest(m).0,
+        Err(_) => f64::NAN,
+    }
+}
+
+/// Brackets the zero of `f` (decreasing through zero as eps grows) starting at `guess`.
+fn bracket(f: &mut impl FnMut(f64) -> f64, guess: f64, scale: f64) -> Result<(f64, f64)> {
+    let f0 = f(guess);
+    if !f0.is_finite() {
+        return Err(Error::Numerical(format!("flat state undefined at strain {guess}")));
+    }
+    let dir = if f0 > 0.0 { 1.0 } else { -1.0 };
+    let mut step = scale.max(1e-6);
+    let (mut a, mut fa) = (guess, f0);
+    for _ in 0..80 {
+        let b = (a + dir * step).clamp(-0.99, 0.99);
+        let fb = f(b);
+        if !fb.is_finite() {
+            // ran past the flat state's existence: shrink the step
+            step *= 0.5;
+            continue;
+        }
+        if fa * fb <= 0.0 {
+            return Ok(if a < b { (a, b) } else { (b, a) });
+        }
+        if b == a {
+            break;
+        }
+        a = b;
+        fa = fb;
+        step *= 2.0;
+    }
+    Err(Error::Numerical(format!(
+        "no stability threshold found for strains in (-0.99, 0.99) starting from {guess}"
+    )))
+}
+
+/// Critical strain of mode m: the root in eps of the lowest eigenvalue of H(m),
+/// bracketed from `guess` and refined by Brent to 1e-13.
+pub fn critical_strain(p: &Params, m: usize, guess: f64) -> Result<f64> {
+    p.validate()?;
+    if m == 0 || m >= p.n_cells {
+        return Err(Error::InvalidParameter {
+            name: "mode",
+            value: m.to_string(),
+            range: format!("1 <= mode <= {}", p.n_cells - 1),
+        });
+    }
+    let mut f = |e: f64| lowest_eigenvalue(p, m, e);
+    let scale = 0.25 * guess.abs().max(1e-4);
+    let (a, b) = bracket(&mut f, guess, scale)?;
+    brent(f, a, b, 1e-13, 200)
+}
+
+/// Threshold, mode shape and load of mode m (Bloch analysis).
+///
+/// ```
+/// use epiflex::{Params, stability::threshold};
+/// let t = threshold(&Params::new(40), 1, None).unwrap();
+/// // eps_0 = pi^2 / (2 h^2 L^2), L = 20: the discrete model is within a few per cent
+/// let eps0 = std::f64::consts::PI.powi(2) / (2.0 * 4.0 * 400.0);
+/// assert!((t.eps_c / eps0 - 1.0).abs() < 0.03);
+/// ```
+pub fn threshold(p: &Params, m: usize, guess: Option<f64>) -> Result<Threshold> {
+    let guess = guess.unwrap_or_else(|| crate::theory::eps_c_estimate(p, m));
+    let eps_c = critical_strain(p, m, guess)?;
+    let at = p.with_strain(eps_c);
+    let pieces = FlatPieces::new(&at)?;
+    let (_, u) = pieces.lowest(m);
+    let shape = mode_tau(&u);
+    Ok(Threshold {
+        eps_c,
+        mu_c: at.flat_load(),
+        mu_c_from_strain: 2.0 * p.h().powi(2) * eps_c,
+        q: 2.0 * PI * m as f64 / p.theory_length(),
+        tau: shape.tau,
+        tau_imag: shape.tau_imag,
+        phase: shape.phase,
+        mode: m,
+        n_cells: p.n_cells,
+        method: "bloch",
+    })
+}
+
+/// The first mode to go unstable under increasing compression (lowest eps_c
+/// over m = 1..N/2; modes m and N - m are conjugate).
+pub fn first_unstable_mode(p: &Params) -> Result<Threshold> {
+    p.validate()?;
+    let ms: Vec<usize> = (1..=p.n_cells / 2).collect();
+    // A short mode may stay stable for every strain the flat state exists at:
+    // it simply has no threshold and cannot be first.
+    let all: Vec<Option<Threshold>> = ms.par_iter().map(|&m| threshold(p, m, None).ok()).collect();
+    all.into_iter()
+        .flatten()
+        .min_by(|a, b| a.eps_c.total_cmp(&b.eps_c))
+        .ok_or_else(|| Error::Numerical("no mode becomes unstable for strains in (-0.99, 0.99)".into()))
+}
+
+/// Buckling (the box length sets the mode) or wrinkling (an intrinsic wavelength).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Regime {
+    /// eps_c(N) keeps falling as N grows: q = 2 pi / L.
+    Buckling,
+    /// eps_c(N) has an interior minimum at N_opt.
+    Wrinkling,
+}
+
+/// The optimal wavelength over N (MODEL.md: q0 = 2 pi / (N_opt w0)).
+#[derive(Debug, Clone, Serialize)]
+pub struct Optimum {
+    /// Buckling or wrinkling.
+    pub regime: Regime,
+    /// N minimising eps_c(N) on the scanned range.
+    pub n_opt: usize,
+    /// q0 = 2 pi / (N_opt w0).
+    pub q0: f64,
+    /// Continuous q0 from a parabola through eps_c(q) at N_opt - 1, N_opt, N_opt + 1
+    /// (null in the buckling regime).
+    pub q0_continuous: Option<f64>,
+    /// eps_c at N_opt.
+    pub eps_c: f64,
+    /// tau at N_opt.
+    pub tau: Option<f64>,
+    /// sign(tau) at N_opt.
+    pub phase: Phase,
+    /// (N, eps_c(N)) over the range.
+    pub scan: Vec<(usize, f64)>,
+}
+
+/// Default N range: around the theory's estimate of the wavelength, or 3..=120 for buckling.
+pub fn default_range(p: &Params) -> (usize, usize) {
+    match crate::theory::q0_estimate(p) {
+        Some(q) if q > 0.0 => {
+            let n = 2.0 * PI / (q * p.w0());
+            let lo = ((n / 3.0).floor() as usize).max(3);
+            let hi = ((3.0 * n).ceil() as usize).clamp(lo + 8, 4000);
+            (lo, hi)
+        }
+        _ => (3, 120),
+    }
+}
+
+/// eps_c(N) for N in `range` (inclusive; default from [`default_range`]), its minimum and the regime.
+pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
+    let (lo, hi) = range.unwrap_or_else(|| default_range(p));
+    if lo < 3 || hi < lo + 2 {
+        return Err(Error::InvalidParameter {
+            name: "n_range",
+            value: format!("{lo}..{hi}"),
+            range: "3 <= n_min and n_min + 2 <= n_max".into(),
+        });
+    }
+    let ns: Vec<usize> = (lo..=hi).collect();
+    let eps: Vec<Result<f64>> = ns
+        .par_iter()
+        .map(|&n| {
+            let q = Params { n_cells: n, ..*p };
+            critical_strain(&q, 1, crate::theory::eps_c_estimate(&q, 1))
+        })
+        .collect();
+    let mut scan = Vec::with_capacity(ns.len());
+    for (n, e) in ns.iter().zip(eps) {
+        scan.push((*n, e?));
+    }
+    let k = (0..scan.len())
+        .min_by(|&a, &b| scan[a].1.total_cmp(&scan[b].1))
+        .expect("non-empty scan");
+    let n_opt = scan[k].0;
+    let interior = k > 0 && k + 1 < scan.len();
+    let regime = if k + 1 == scan.len() {
+        Regime::Buckling
+    } else {
+        Regime::Wrinkling
+    };
+    let w0 = p.w0();
+    let q_of = |n: usize| 2.0 * PI / (n as f64 * w0);
+    let q0_continuous = if interior {
+        parabola_vertex([
+            (q_of(scan[k - 1].0), scan[k - 1].1),
+            (q_of(scan[k].0), scan[k].1),
+            (q_of(scan[k + 1].0), scan[k + 1].1),
+        ])
+        .map(|v| v.0)
+    } else {
+        None
+    };
+    let best = threshold(&Params { n_cells: n_opt, ..*p }, 1, Some(scan[k].1))?;
+    Ok(Optimum {
+        regime,
+        n_opt,
+        q0: q_of(n_opt),
+        q0_continuous,
+        eps_c: best.eps_c,
+        tau: best.tau,
+        phase: best.phase,
+        scan,
+    })
+}
+
+/// Displacement field of mode m's critical eigenvector, scaled so that the
+/// largest vertex displacement is `amplitude`, added to the flat state at eps_c.
+pub fn mode_state(p: &Params, t: &Threshold, amplitude: f64) -> Result<Tissue> {
+    let at = p.with_strain(t.eps_c);
+    let (_, u) = FlatPieces::new(&at)?.lowest(t.mode);
+    let mut tissue = Tissue::flat(&at)?;
+    let n = p.n_cells;
+    let theta = 2.0 * PI * t.mode as f64 / n as f64;
+    let mut disp = vec![0.0; 4 * n];
+    for j in 0..n {
+        let ph = C64::from_polar(1.0, theta * j as f64);
+        for c in 0..4 {
+            disp[4 * j + c] = (u[c] * ph).re;
+        }
+    }
+    let big = disp
+        .chunks_exact(2)
+        .map(|v| v[0].hypot(v[1]))
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    for (x, d) in tissue.dofs.iter_mut().zip(&disp) {
+        *x += amplitude / big * d;
+    }
+    Ok(tissue)
+}
+
+#[cfg(test)]
+mod tests;
