@@ -13,11 +13,19 @@ use crate::error::{Error, Result};
 /// let r = epiflex::numeric::brent(|x| x * x - 2.0, 0.0, 2.0, 1e-14, 100).unwrap();
 /// assert!((r - 2f64.sqrt()).abs() < 1e-13);
 /// ```
-pub fn brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, xtol: f64, max_iter: usize) -> Result<f64> {
+pub fn brent(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    xtol: f64,
+    max_iter: usize,
+) -> Result<f64> {
     let (mut a, mut b) = (a, b);
     let (mut fa, mut fb) = (f(a), f(b));
     if !(fa.is_finite() && fb.is_finite()) {
-        return Err(Error::Numerical(format!("brent: f is not finite at the bracket [{a}, {b}]")));
+        return Err(Error::Numerical(format!(
+            "brent: f is not finite at the bracket [{a}, {b}]"
+        )));
     }
     if fa * fb > 0.0 {
         return Err(Error::Numerical(format!(
@@ -83,7 +91,9 @@ pub fn brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, xtol: f64, max_iter:
             return Err(Error::Numerical(format!("brent: f is not finite at {b}")));
         }
     }
-    Err(Error::Numerical(format!("brent: no convergence in {max_iter} iterations")))
+    Err(Error::Numerical(format!(
+        "brent: no convergence in {max_iter} iterations"
+    )))
 }
 
 /// Vertex (x, y) of the parabola through three points.

@@ -24,7 +24,9 @@ pub fn check_pictures(stem: &Path) {
     let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
     roxmltree::Document::parse(&svg).expect("SVG is well-formed XML");
     let file = std::fs::File::open(stem.with_extension("png")).unwrap();
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let info = reader.next_frame(&mut buf).unwrap();
     assert!(info.width > 100 && info.height > 100);
@@ -35,11 +37,29 @@ fn relax_prints_the_summary_and_writes_state_and_pictures() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let o = epiflex(&[
-        "relax", "--n-cells", "16", "--strain", "0.02", "--delta", "0.4", "--json", "--out",
+        "relax",
+        "--n-cells",
+        "16",
+        "--strain",
+        "0.02",
+        "--delta",
+        "0.4",
+        "--json",
+        "--out",
         out.to_str().unwrap(),
     ]);
     let v = json(&o);
-    for key in ["energy", "flat_energy", "amplitude", "tau", "phase", "max_force", "iterations", "converged", "method"] {
+    for key in [
+        "energy",
+        "flat_energy",
+        "amplitude",
+        "tau",
+        "phase",
+        "max_force",
+        "iterations",
+        "converged",
+        "method",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["converged"], true);
@@ -51,14 +71,24 @@ fn relax_prints_the_summary_and_writes_state_and_pictures() {
 
     // the written state relaxes nowhere and its energy matches
     let state = out.join("state.json");
-    let e = json(&epiflex(&["energy", "--state", state.to_str().unwrap(), "--json"]));
+    let e = json(&epiflex(&[
+        "energy",
+        "--state",
+        state.to_str().unwrap(),
+        "--json",
+    ]));
     assert!((e["energy"].as_f64().unwrap() - v["energy"].as_f64().unwrap()).abs() < 1e-10);
     let basal = e["gradient"]["basal"].as_array().unwrap();
     assert_eq!(basal.len(), 16);
     for key in ["area", "apical", "basal", "lateral", "bending", "stroma"] {
         assert!(e["terms"][key].is_number(), "{key}");
     }
-    let again = json(&epiflex(&["relax", "--from-state", state.to_str().unwrap(), "--json"]));
+    let again = json(&epiflex(&[
+        "relax",
+        "--from-state",
+        state.to_str().unwrap(),
+        "--json",
+    ]));
     assert!(again["iterations"].as_u64().unwrap() <= 1);
 }
 
@@ -84,7 +114,10 @@ fn each_invalid_parameter_exits_2_and_names_it() {
         let o = epiflex(&all);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         let msg = stderr(&o);
-        assert!(msg.contains(name) && msg.contains("range"), "{args:?}: {msg}");
+        assert!(
+            msg.contains(name) && msg.contains("range"),
+            "{args:?}: {msg}"
+        );
         assert!(!msg.contains("panicked"), "{msg}");
         assert!(o.stdout.is_empty());
     }
@@ -101,13 +134,23 @@ fn each_malformed_state_file_exits_2_with_a_reason() {
         "basal": [[0, 0], [0.5, 0], [1, 0]], "apical": [[0, 2], [0.5, 2], [1, 2]]}"#;
     let path = dir.path().join("good.json");
     std::fs::write(&path, good).unwrap();
-    assert!(epiflex(&["energy", "--state", path.to_str().unwrap()]).status.success());
+    assert!(
+        epiflex(&["energy", "--state", path.to_str().unwrap()])
+            .status
+            .success()
+    );
     let cases = [
         (good.replace("\"gamma\": 4, ", ""), "gamma"),
-        (good.replace("[[0, 0], [0.5, 0], [1, 0]]", "[[0, 0], [0.5, 0]]"), "basal"),
+        (
+            good.replace("[[0, 0], [0.5, 0], [1, 0]]", "[[0, 0], [0.5, 0]]"),
+            "basal",
+        ),
         (good.replace("\"n_cells\": 3", "\"n_cells\": 2"), "n_cells"),
         (good.replace("[1, 2]]", "[1, 1e999]]"), "line"),
-        (good.replace("\"box_length\": 1.5", "\"box_length\": 0"), "box_length"),
+        (
+            good.replace("\"box_length\": 1.5", "\"box_length\": 0"),
+            "box_length",
+        ),
         (good.replace("\"delta\": 0", "\"delta\": 7"), "delta"),
         (good.replace("[0.5, 2]", "[0.5]"), "line"),
         ("{not json".to_string(), "line"),
@@ -127,10 +170,23 @@ fn each_malformed_state_file_exits_2_with_a_reason() {
 
 #[test]
 fn a_relaxation_that_does_not_converge_exits_1_and_says_so() {
-    let o = epiflex(&["relax", "--n-cells", "12", "--strain", "0.05", "--method", "gd", "--max-iter", "10"]);
+    let o = epiflex(&[
+        "relax",
+        "--n-cells",
+        "12",
+        "--strain",
+        "0.05",
+        "--method",
+        "gd",
+        "--max-iter",
+        "10",
+    ]);
     assert_eq!(o.status.code(), Some(1));
     let msg = stderr(&o);
-    assert!(msg.contains("did not converge") && msg.contains("gd"), "{msg}");
+    assert!(
+        msg.contains("did not converge") && msg.contains("gd"),
+        "{msg}"
+    );
     assert!(o.stdout.is_empty());
 }
 

@@ -3,6 +3,7 @@
 
 mod args;
 mod progress;
+mod stability_cmd;
 
 use anyhow::{Context, Result};
 use args::{ParamArgs, Usage};
@@ -32,6 +33,14 @@ enum Command {
     Energy(EnergyArgs),
     /// Relax a tissue to its energy minimum at fixed strain.
     Relax(Box<RelaxArgs>),
+    /// Critical strain, load, wavenumber and thickness modulation of one box (exact Bloch analysis).
+    Threshold(Box<stability_cmd::ThresholdArgs>),
+    /// Optimal wavelength: eps_c(N) over a range of N, its minimum and the regime.
+    Optimum(Box<stability_cmd::OptimumArgs>),
+    /// Draw the critical mode shape of one box (SVG and PNG).
+    Mode(Box<stability_cmd::ModeArgs>),
+    /// The continuum theory: every closed form with its regime, or mu(q) as CSV.
+    Theory(Box<stability_cmd::TheoryArgs>),
 }
 
 #[derive(clap::Args)]
@@ -86,19 +95,24 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Energy(a) => energy(a),
         Command::Relax(a) => relax_cmd(*a),
+        Command::Threshold(a) => stability_cmd::threshold(*a),
+        Command::Optimum(a) => stability_cmd::optimum(*a),
+        Command::Mode(a) => stability_cmd::mode(*a),
+        Command::Theory(a) => stability_cmd::theory(*a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             let bad_input = e.downcast_ref::<Usage>().is_some()
-                || e.downcast_ref::<epiflex::Error>().is_some_and(|x| x.is_bad_input());
+                || e.downcast_ref::<epiflex::Error>()
+                    .is_some_and(|x| x.is_bad_input());
             ExitCode::from(if bad_input { 2 } else { 1 })
         }
     }
 }
 
-fn print_json(v: &serde_json::Value) {
+pub(crate) fn print_json(v: &serde_json::Value) {
     println!("{}", serde_json::to_string_pretty(v).expect("json"));
 }
 
@@ -155,7 +169,9 @@ fn relax_cmd(a: RelaxArgs) -> Result<()> {
         }
         None => {
             let p = a.params.resolve(None)?;
-            let t = Tissue::flat(&p)?.with_mode(a.perturb).with_noise(a.noise, a.seed);
+            let t = Tissue::flat(&p)?
+                .with_mode(a.perturb)
+                .with_noise(a.noise, a.seed);
             (p, t)
         }
     };
@@ -199,7 +215,12 @@ fn relax_cmd(a: RelaxArgs) -> Result<()> {
         )?;
         let title = format!(
             "Gamma = {}, Delta = {}, B = {}, K = {}, N = {}, eps = {:.4}",
-            params.gamma, params.delta, params.bm_rigidity, params.stroma_modulus, params.n_cells, r.strain
+            params.gamma,
+            params.delta,
+            params.bm_rigidity,
+            params.stroma_modulus,
+            params.n_cells,
+            r.strain
         );
         render::save_tissue(&dir.join("tissue"), &r.tissue, &title)
             .with_context(|| format!("drawing into {}", dir.display()))?;
@@ -219,7 +240,10 @@ fn relax_cmd(a: RelaxArgs) -> Result<()> {
         }
         println!("load mu      {:.6e}", r.load);
         if let Some(dir) = &a.out {
-            println!("wrote        {}/{{state.json,summary.json,tissue.svg,tissue.png}}", dir.display());
+            println!(
+                "wrote        {}/{{state.json,summary.json,tissue.svg,tissue.png}}",
+                dir.display()
+            );
         }
     }
     Ok(())

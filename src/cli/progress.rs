@@ -13,7 +13,9 @@ pub struct Spinner {
 impl Spinner {
     pub fn new(name: &'static str) -> Self {
         let bar = ProgressBar::new_spinner();
-        bar.set_style(ProgressStyle::with_template("{spinner} {msg} [{elapsed}]").expect("template"));
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {msg} [{elapsed}]").expect("template"),
+        );
         bar.enable_steady_tick(Duration::from_millis(200));
         Spinner { bar, name }
     }

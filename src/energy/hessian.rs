@@ -122,7 +122,10 @@ impl Model {
     /// The local pieces of site i only (O(1) work: the Bloch blocks need one site).
     pub fn for_site<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, i: usize, f: &mut F) {
         let c = self.coef;
-        let cell = hessian(|v: SVector<D2<8>, 8>| c.cell_piece(&v), &gather(x, lx, i, &CELL_VARS));
+        let cell = hessian(
+            |v: SVector<D2<8>, 8>| c.cell_piece(&v),
+            &gather(x, lx, i, &CELL_VARS),
+        );
         emit(i, TermKind::Cell, &CELL_VARS, cell, f);
         let lat = hessian(
             |v: SVector<D2<4>, 4>| tension::length([v[0], v[1]], [v[2], v[3]]),

@@ -154,7 +154,10 @@ fn flat_energy_per_cell_tends_to_gamma_over_h_plus_h() {
         // The area term's compliance lowers the energy by Gamma/(4 kA a) to
         // leading order (w* = w0 - 1/(4 kA a)).
         let leading = p.gamma / (4.0 * ka * p.cell_area);
-        assert!(err > 0.0 && (err / leading - 1.0).abs() < 0.05, "kA = {ka}: {per_cell} vs {exact}");
+        assert!(
+            err > 0.0 && (err / leading - 1.0).abs() < 0.05,
+            "kA = {ka}: {per_cell} vs {exact}"
+        );
         assert!(err < last / 5.0);
         last = err;
     }

@@ -28,7 +28,10 @@ fn symmetric_tissue_has_no_thickness_modulation_and_delta_makes_it_anti_phase() 
     let r = relaxed(&p, Method::Newton, 1e-11);
     assert!(r.amplitude > 0.05, "buckled: amplitude {}", r.amplitude);
     let tau = r.tau.unwrap();
-    assert!(tau.abs() < 1e-9, "tau = {tau} should vanish by apico-basal symmetry");
+    assert!(
+        tau.abs() < 1e-9,
+        "tau = {tau} should vanish by apico-basal symmetry"
+    );
     assert_eq!(r.phase, Phase::None);
 
     let pd = Params { delta: 0.5, ..p };
@@ -47,13 +50,20 @@ fn amplitude_squared_grows_linearly_above_threshold() {
     for &e in &eps {
         let p = base.with_strain(e);
         let r = relaxed(&p, Method::Newton, 1e-11);
-        assert!(r.energy < r.flat_energy, "buckled state below the flat one at eps = {e}");
+        assert!(
+            r.energy < r.flat_energy,
+            "buckled state below the flat one at eps = {e}"
+        );
         amp2.push(r.amplitude * r.amplitude);
     }
     // least-squares line amp^2 = s (eps - eps_c)
     let n = eps.len() as f64;
     let (mx, my) = (eps.iter().sum::<f64>() / n, amp2.iter().sum::<f64>() / n);
-    let sxy: f64 = eps.iter().zip(&amp2).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxy: f64 = eps
+        .iter()
+        .zip(&amp2)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum();
     let sxx: f64 = eps.iter().map(|x| (x - mx).powi(2)).sum();
     let slope = sxy / sxx;
     let eps_c = mx - my / slope;
@@ -63,15 +73,26 @@ fn amplitude_squared_grows_linearly_above_threshold() {
         .map(|(x, y)| (y - slope * (x - eps_c)).abs())
         .fold(0.0, f64::max);
     let span = amp2.last().unwrap() - amp2[0];
-    assert!(resid < 0.01 * span, "amp^2 not linear: residual {resid} of span {span}");
+    assert!(
+        resid < 0.01 * span,
+        "amp^2 not linear: residual {resid} of span {span}"
+    );
     // the extrapolated threshold is the discrete model's, within a few % of eps_0 at N = 20
-    assert!((eps_c / e0 - 1.0).abs() < 0.05, "eps_c = {eps_c}, eps_0 = {e0}");
+    assert!(
+        (eps_c / e0 - 1.0).abs() < 0.05,
+        "eps_c = {eps_c}, eps_0 = {e0}"
+    );
     assert!(eps_c < eps[0]);
 }
 
 #[test]
 fn newton_fire_and_gradient_descent_agree() {
-    let base = Params { delta: 0.3, bm_rigidity: 0.05, stroma_modulus: 0.01, ..Params::new(12) };
+    let base = Params {
+        delta: 0.3,
+        bm_rigidity: 0.05,
+        stroma_modulus: 0.01,
+        ..Params::new(12)
+    };
     let p = base.with_strain(1.5 * eps0(&base) + 0.005);
     let rn = relaxed(&p, Method::Newton, 1e-10);
     let rf = relaxed(&p, Method::Fire, 1e-7);
@@ -79,7 +100,13 @@ fn newton_fire_and_gradient_descent_agree() {
     assert!(rn.amplitude > 0.05);
     for r in [&rf, &rg] {
         let rel = (r.energy - rn.energy).abs() / rn.energy.abs();
-        assert!(rel < 1e-9, "{:?}: {} vs newton {} (rel {rel:e})", r.method, r.energy, rn.energy);
+        assert!(
+            rel < 1e-9,
+            "{:?}: {} vs newton {} (rel {rel:e})",
+            r.method,
+            r.energy,
+            rn.energy
+        );
         assert!((r.amplitude - rn.amplitude).abs() < 1e-4);
     }
     assert!(rn.iterations < rf.iterations && rf.iterations < rg.iterations);

@@ -6,6 +6,9 @@
 //! h_{rs} e^{i theta (o_s - o_r)} (o the pieces' lateral-edge offsets). One site's
 //! pieces give every block in O(1) work; no 4N x 4N matrix is ever formed.
 
+mod protocol;
+pub use protocol::threshold_by_relaxation;
+
 use crate::energy::Model;
 use crate::error::{Error, Result};
 use crate::numeric::{brent, parabola_vertex};
@@ -85,7 +88,11 @@ pub fn mode_tau(u: &Vector4<C64>) -> ModeShape {
     let y = u[BY];
     let lam = u[AY] - u[BY];
     // normalise the arbitrary complex phase so that Y is real and positive
-    let ph = if y.norm() > 0.0 { y.conj() / y.norm() } else { C64::new(1.0, 0.0) };
+    let ph = if y.norm() > 0.0 {
+        y.conj() / y.norm()
+    } else {
+        C64::new(1.0, 0.0)
+    };
     let (y, lam) = (y * ph, lam * ph);
     ModeShape::from_amplitudes([y.re, y.im], [lam.re, lam.im])
 }
@@ -127,7 +134,9 @@ pub fn lowest_eigenvalue(p: &Params, m: usize, eps: f64) -> f64 {
 fn bracket(f: &mut impl FnMut(f64) -> f64, guess: f64, scale: f64) -> Result<(f64, f64)> {
     let f0 = f(guess);
     if !f0.is_finite() {
-        return Err(Error::Numerical(format!("flat state undefined at strain {guess}")));
+        return Err(Error::Numerical(format!(
+            "flat state undefined at strain {guess}"
+        )));
     }
     let dir = if f0 > 0.0 { 1.0 } else { -1.0 };
     let mut step = scale.max(1e-6);
@@ -213,7 +222,9 @@ pub fn first_unstable_mode(p: &Params) -> Result<Threshold> {
     all.into_iter()
         .flatten()
         .min_by(|a, b| a.eps_c.total_cmp(&b.eps_c))
-        .ok_or_else(|| Error::Numerical("no mode becomes unstable for strains in (-0.99, 0.99)".into()))
+        .ok_or_else(|| {
+            Error::Numerical("no mode becomes unstable for strains in (-0.99, 0.99)".into())
+        })
 }
 
 /// Buckling (the box length sets the mode) or wrinkling (an intrinsic wavelength).
@@ -305,7 +316,14 @@ pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
     } else {
         None
     };
-    let best = threshold(&Params { n_cells: n_opt, ..*p }, 1, Some(scan[k].1))?;
+    let best = threshold(
+        &Params {
+            n_cells: n_opt,
+            ..*p
+        },
+        1,
+        Some(scan[k].1),
+    )?;
     Ok(Optimum {
         regime,
         n_opt,

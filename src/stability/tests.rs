@@ -51,7 +51,10 @@ fn eps_0_for_the_bare_tissue() {
         assert!(rel(t.mu_c, t.mu_c_from_strain) < 0.02);
     }
     // the residual offset is the area term's compliance: it vanishes as kappa_A grows
-    let p = Params { area_modulus: 1e4, ..Params::new(80) };
+    let p = Params {
+        area_modulus: 1e4,
+        ..Params::new(80)
+    };
     let t = threshold(&p, 1, None).unwrap();
     assert!(rel(t.eps_c, Theory::new(&p).eps_0(p.theory_length())) < 1e-3);
 }
@@ -59,27 +62,43 @@ fn eps_0_for_the_bare_tissue() {
 #[test]
 fn bm_rigidity_raises_the_threshold_by_one_plus_4b() {
     for b in [0.1, 0.5] {
-        let p = Params { bm_rigidity: b, ..Params::new(40) };
+        let p = Params {
+            bm_rigidity: b,
+            ..Params::new(40)
+        };
         let t = threshold(&p, 1, None).unwrap();
         let th = Theory::new(&p);
         let l = p.theory_length();
         assert!(rel(t.eps_c, th.eps_c_b(l)) < 0.02, "B = {b}");
         // tau^[B] = 4 pi^4 B / L^4: in phase, within 3 %
         assert_eq!(t.phase, Phase::In);
-        assert!(rel(t.tau.unwrap(), th.tau_b(l)) < 0.03, "tau {:?} vs {}", t.tau, th.tau_b(l));
+        assert!(
+            rel(t.tau.unwrap(), th.tau_b(l)) < 0.03,
+            "tau {:?} vs {}",
+            t.tau,
+            th.tau_b(l)
+        );
     }
 }
 
 #[test]
 fn differential_tension_lowers_the_threshold_by_one_minus_delta_squared_over_2() {
     for d in [0.3, 0.5, -0.5] {
-        let p = Params { delta: d, ..Params::new(40) };
+        let p = Params {
+            delta: d,
+            ..Params::new(40)
+        };
         let t = threshold(&p, 1, None).unwrap();
         let th = Theory::new(&p);
         let l = p.theory_length();
         assert!(rel(t.eps_c, th.eps_buck(l)) < 0.015, "Delta = {d}");
         // tau_buck = -pi^2 Delta / L^2 (+ L^-4): anti-phase for Delta > 0
-        assert!(rel(t.tau.unwrap(), th.tau_buck(l)) < 0.02, "tau {:?} vs {}", t.tau, th.tau_buck(l));
+        assert!(
+            rel(t.tau.unwrap(), th.tau_buck(l)) < 0.02,
+            "tau {:?} vs {}",
+            t.tau,
+            th.tau_buck(l)
+        );
         assert_eq!(t.phase, if d > 0.0 { Phase::Anti } else { Phase::In });
         assert!(t.tau_imag.unwrap().abs() < 1e-10);
     }
@@ -87,7 +106,19 @@ fn differential_tension_lowers_the_threshold_by_one_minus_delta_squared_over_2()
 
 /// Delta where eps_c of a long box (N = 200, q = 0.06) changes sign, by bisection.
 fn zero_strain_delta(b: f64) -> f64 {
-    let f = |d: f64| threshold(&Params { delta: d, bm_rigidity: b, ..Params::new(200) }, 1, None).unwrap().eps_c;
+    let f = |d: f64| {
+        threshold(
+            &Params {
+                delta: d,
+                bm_rigidity: b,
+                ..Params::new(200)
+            },
+            1,
+            None,
+        )
+        .unwrap()
+        .eps_c
+    };
     let (mut lo, mut hi) = (1.0, 2.5);
     assert!(f(lo) > 0.0 && f(hi) < 0.0);
     for _ in 0..40 {
@@ -100,7 +131,14 @@ fn zero_strain_delta(b: f64) -> f64 {
 #[test]
 fn wrinkling_sets_in_at_delta_c() {
     for b in [0.0, 0.1] {
-        let dc = Theory { gamma: 4.0, delta: 0.0, b, k: 0.0, a: 1.0 }.delta_c();
+        let dc = Theory {
+            gamma: 4.0,
+            delta: 0.0,
+            b,
+            k: 0.0,
+            a: 1.0,
+        }
+        .delta_c();
         let d = zero_strain_delta(b);
         // O(q^2) and O(1/kappa_A) shifts at N = 200
         assert!((d - dc).abs() < 0.02, "B = {b}: {d} vs {dc}");
@@ -114,20 +152,36 @@ fn wrinkling_wavenumber_and_strain_follow_the_closed_forms() {
     // first-order expansions in |Delta| - Delta_c improve as Delta -> Delta_c.
     let mut last = f64::INFINITY;
     for d in [1.8, 1.6, 1.5] {
-        let p = Params { delta: d, area_modulus: 1e4, ..Params::new(20) };
+        let p = Params {
+            delta: d,
+            area_modulus: 1e4,
+            ..Params::new(20)
+        };
         let o = optimum(&p, None).unwrap();
         assert_eq!(o.regime, Regime::Wrinkling);
         let th = Theory::new(&p);
         let q = o.q0_continuous.unwrap();
-        assert!(rel(q, th.q0_delta_b()) < 0.015, "Delta = {d}: q0 {q} vs {}", th.q0_delta_b());
+        assert!(
+            rel(q, th.q0_delta_b()) < 0.015,
+            "Delta = {d}: q0 {q} vs {}",
+            th.q0_delta_b()
+        );
         let err = rel(o.eps_c, th.eps_wrink());
-        assert!(o.eps_c < 0.0 && err < 0.01, "Delta = {d}: eps_c {} vs {}", o.eps_c, th.eps_wrink());
+        assert!(
+            o.eps_c < 0.0 && err < 0.01,
+            "Delta = {d}: eps_c {} vs {}",
+            o.eps_c,
+            th.eps_wrink()
+        );
         assert!(err < last, "Delta = {d}: {err} after {last}");
         last = err;
         assert_eq!(o.phase, Phase::Anti);
     }
     // the paper's kappa_A = 100, away from Delta_c
-    let p = Params { delta: 1.6, ..Params::new(20) };
+    let p = Params {
+        delta: 1.6,
+        ..Params::new(20)
+    };
     let o = optimum(&p, None).unwrap();
     let th = Theory::new(&p);
     assert!(rel(o.q0_continuous.unwrap(), th.q0_delta_b()) < 0.03);
@@ -138,19 +192,39 @@ fn wrinkling_wavenumber_and_strain_follow_the_closed_forms() {
 fn stroma_wavenumber_strain_and_tau_follow_the_small_k_forms() {
     let mut last = f64::INFINITY;
     for k in [1e-2, 1e-3, 1e-4] {
-        let p = Params { stroma_modulus: k, ..Params::new(20) };
+        let p = Params {
+            stroma_modulus: k,
+            ..Params::new(20)
+        };
         let o = optimum(&p, None).unwrap();
         let th = Theory::new(&p);
         let q = o.q0_continuous.unwrap();
         let err = rel(q, th.q0_k()).max(rel(o.eps_c, th.eps_c_k()));
-        assert!(err < 0.02, "K = {k}: q0 {q} vs {}, eps_c {} vs {}", th.q0_k(), o.eps_c, th.eps_c_k());
-        assert!(rel(o.tau.unwrap(), th.tau_k()) < 0.06, "tau {:?} vs {}", o.tau, th.tau_k());
+        assert!(
+            err < 0.02,
+            "K = {k}: q0 {q} vs {}, eps_c {} vs {}",
+            th.q0_k(),
+            o.eps_c,
+            th.eps_c_k()
+        );
+        assert!(
+            rel(o.tau.unwrap(), th.tau_k()) < 0.06,
+            "tau {:?} vs {}",
+            o.tau,
+            th.tau_k()
+        );
         assert_eq!(o.phase, Phase::In);
         assert!(err < last);
         last = err;
     }
     // the numerical minimum of the series sits on the SI's exact cubic root
-    let th = Theory { gamma: 4.0, delta: 0.0, b: 0.0, k: 1e-3, a: 1.0 };
+    let th = Theory {
+        gamma: 4.0,
+        delta: 0.0,
+        b: 0.0,
+        k: 1e-3,
+        a: 1.0,
+    };
     assert!(rel(th.q0(MuForm::Series).unwrap().unwrap(), th.q0_k_exact()) < 0.01);
 }
 
@@ -159,13 +233,22 @@ fn critical_force_does_not_depend_on_thickness_at_fixed_length() {
     // L = N w0 = 10 for each (Gamma, N): h from 1.5 to 3, an Euler plate would change mu_c 8-fold
     let mut mus = Vec::new();
     for (g, n) in [(2.25, 15), (4.0, 20), (6.25, 25), (9.0, 30)] {
-        let p = Params { gamma: g, ..Params::new(n) };
+        let p = Params {
+            gamma: g,
+            ..Params::new(n)
+        };
         assert!((p.theory_length() - 10.0).abs() < 1e-12);
         let t = threshold(&p, 1, None).unwrap();
-        assert!(rel(t.mu_c, Theory::new(&p).mu_0(10.0)) < 0.04, "Gamma = {g}: {}", t.mu_c);
+        assert!(
+            rel(t.mu_c, Theory::new(&p).mu_0(10.0)) < 0.04,
+            "Gamma = {g}: {}",
+            t.mu_c
+        );
         mus.push(t.mu_c);
     }
-    let (lo, hi) = mus.iter().fold((f64::MAX, f64::MIN), |(a, b), &m| (a.min(m), b.max(m)));
+    let (lo, hi) = mus
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &m| (a.min(m), b.max(m)));
     assert!(hi / lo < 1.03, "{mus:?}");
 }
 
@@ -173,7 +256,10 @@ fn critical_force_does_not_depend_on_thickness_at_fixed_length() {
 fn first_unstable_mode_is_the_box_for_buckling_and_intrinsic_for_wrinkling() {
     let t = first_unstable_mode(&Params::new(40)).unwrap();
     assert_eq!(t.mode, 1);
-    let p = Params { delta: 1.8, ..Params::new(64) };
+    let p = Params {
+        delta: 1.8,
+        ..Params::new(64)
+    };
     let t = first_unstable_mode(&p).unwrap();
     // optimum at about 16 cells per wavelength
     assert!((3..=5).contains(&t.mode), "mode {}", t.mode);
@@ -181,7 +267,12 @@ fn first_unstable_mode_is_the_box_for_buckling_and_intrinsic_for_wrinkling() {
 
 #[test]
 fn threshold_is_a_root_of_the_lowest_eigenvalue() {
-    let p = Params { delta: 0.7, bm_rigidity: 0.1, stroma_modulus: 0.05, ..Params::new(30) };
+    let p = Params {
+        delta: 0.7,
+        bm_rigidity: 0.1,
+        stroma_modulus: 0.05,
+        ..Params::new(30)
+    };
     let t = threshold(&p, 1, None).unwrap();
     assert!(lowest_eigenvalue(&p, 1, t.eps_c - 1e-6) > 0.0);
     assert!(lowest_eigenvalue(&p, 1, t.eps_c + 1e-6) < 0.0);

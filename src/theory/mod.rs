@@ -80,7 +80,8 @@ impl Theory {
         let c1 = hh * k * (h4 + 2.0 * d * hh - 2.0) / (8.0 * g2);
         let c2 = b - d * d * h4 / (8.0 * g2) + 0.25;
         let c3 = h4 * k * (g2 + h4 + 10.0) / (32.0 * g2 * g2);
-        let c4 = (4.0 * b * g2 * hh * (h4 + 2.0 * d * hh - 2.0) + hh * h4 * (g2 - d * d)) / (32.0 * g2 * g2);
+        let c4 = (4.0 * b * g2 * hh * (h4 + 2.0 * d * hh - 2.0) + hh * h4 * (g2 - d * d))
+            / (32.0 * g2 * g2);
         q.recip() * k + q * c1 + q * q * c2 + q.powi(3) * c3 + q.powi(4) * c4
     }
 
@@ -93,14 +94,20 @@ impl Theory {
         let c0 = p(15) * (3.0 * k * g_(2))
             + p(14) * (6.0 * g_(4) + 12.0 * g_(2) - 4.0 * g_(2) * d * d + 24.0 * g_(4) * b)
             + p(13) * (16.0 * k * g_(3) + 16.0 * k * g)
-            + p(12) * (40.0 * g_(5) - 16.0 * g_(3) - 32.0 * g_(3) * d * d + 128.0 * g_(5) * b + 128.0 * g_(3) * b)
+            + p(12)
+                * (40.0 * g_(5) - 16.0 * g_(3) - 32.0 * g_(3) * d * d
+                    + 128.0 * g_(5) * b
+                    + 128.0 * g_(3) * b)
             + p(11) * (72.0 * k * g_(4) - 64.0 * k * g_(2) + 64.0 * k * g_(3) * d)
             + p(10)
-                * (96.0 * g_(6) + 128.0 * g_(4) - 96.0 * g_(4) * d * d + 384.0 * g_(6) * b - 512.0 * g_(4) * b
+                * (96.0 * g_(6) + 128.0 * g_(4) - 96.0 * g_(4) * d * d + 384.0 * g_(6) * b
+                    - 512.0 * g_(4) * b
                     + 512.0 * g_(5) * d * b)
             + p(9) * (256.0 * k * g_(5) + 512.0 * k * g_(3))
             + p(8)
-                * (256.0 * g_(7) + 512.0 * g_(5) - 512.0 * g_(5) * d * d + 1024.0 * g_(7) * b + 3072.0 * g_(5) * b)
+                * (256.0 * g_(7) + 512.0 * g_(5) - 512.0 * g_(5) * d * d
+                    + 1024.0 * g_(7) * b
+                    + 3072.0 * g_(5) * b)
             + p(7) * (640.0 * k * g_(6) - 1024.0 * k * g_(4) + 1024.0 * k * g_(5) * d)
             + p(6)
                 * (512.0 * g_(8) - 512.0 * g_(6) * d * d + 2048.0 * g_(8) * b - 4096.0 * g_(6) * b
@@ -126,7 +133,8 @@ impl Theory {
             + p(2) * (-16384.0 * g_(7))
             + q * (16384.0 * k * g_(6));
         // second order in mu
-        let c2 = p(14) * (-4.0) + p(12) * (48.0 * g) - p(10) * (384.0 * g_(2)) + p(8) * (1536.0 * g_(3))
+        let c2 = p(14) * (-4.0) + p(12) * (48.0 * g) - p(10) * (384.0 * g_(2))
+            + p(8) * (1536.0 * g_(3))
             - p(6) * (5120.0 * g_(4))
             + p(4) * (8192.0 * g_(5))
             - p(2) * (16384.0 * g_(6));
@@ -138,7 +146,9 @@ impl Theory {
             return Err(Error::InvalidParameter {
                 name: "cell_area",
                 value: self.a.to_string(),
-                range: format!("cell_area = 1 for the {form:?} form of mu(q) (the SI gives it for a = 1 only)"),
+                range: format!(
+                    "cell_area = 1 for the {form:?} form of mu(q) (the SI gives it for a = 1 only)"
+                ),
             });
         }
         Ok(())
@@ -160,7 +170,10 @@ impl Theory {
                 // series (the other tends to -Gamma).
                 let disc = c1 * c1 - c0 * c2 * 4.0;
                 if disc.re() < 0.0 {
-                    return Err(Error::Numerical(format!("polinom has no real root at q = {}", q.re())));
+                    return Err(Error::Numerical(format!(
+                        "polinom has no real root at q = {}",
+                        q.re()
+                    )));
                 }
                 let s = disc.sqrt();
                 let r1 = (-c1 + s) / (c2 * 2.0);
@@ -175,24 +188,36 @@ impl Theory {
     pub fn q0(&self, form: MuForm) -> Result<Option<f64>> {
         let f = |q: f64| self.mu(form, q);
         // log grid for the global minimum, then Brent on dmu/dq between its neighbours
-        let qs: Vec<f64> = (0..=240).map(|i| 10f64.powf(-4.0 + 4.5 * i as f64 / 240.0)).collect();
+        let qs: Vec<f64> = (0..=240)
+            .map(|i| 10f64.powf(-4.0 + 4.5 * i as f64 / 240.0))
+            .collect();
         let mut vals = Vec::with_capacity(qs.len());
         for &q in &qs {
             vals.push(f(q)?);
         }
-        let k = (0..qs.len())
-            .filter(|&i| vals[i].is_finite())
-            .min_by(|&a, &b| vals[a].total_cmp(&vals[b]))
-            .ok_or_else(|| Error::Numerical("mu(q) not finite on the grid".into()))?;
-        if k == 0 {
-            return Ok(None);
-        }
-        if k + 1 == qs.len() {
+        // The lowest interior local minimum. With a stroma mu > 0 near its minimum,
+        // and the rational form has a pole near q = K/Gamma with negative values
+        // below it, which is no minimum: there only positive values count.
+        let ok = |i: usize| vals[i].is_finite() && (self.k == 0.0 || vals[i] > 0.0);
+        let k = (1..qs.len() - 1)
+            .filter(|&i| {
+                ok(i - 1) && ok(i) && ok(i + 1) && vals[i] <= vals[i - 1] && vals[i] <= vals[i + 1]
+            })
+            .min_by(|&a, &b| vals[a].total_cmp(&vals[b]));
+        let Some(k) = k else {
+            if (0..qs.len()).all(ok) && vals.windows(2).all(|w| w[1] >= w[0]) {
+                return Ok(None); // increasing from q -> 0: buckling
+            }
+            if (0..qs.len()).all(ok) && vals.windows(2).all(|w| w[1] <= w[0]) {
+                return Err(Error::Numerical(format!(
+                    "mu(q) keeps decreasing up to q = {} ({form:?} form): no optimum in its range",
+                    qs[qs.len() - 1]
+                )));
+            }
             return Err(Error::Numerical(format!(
-                "mu(q) keeps decreasing up to q = {} ({form:?} form): no optimum in its range",
-                qs[k]
+                "mu(q) has no minimum on q in [1e-4, 30] ({form:?} form)"
             )));
-        }
+        };
         let dmu = |q: f64| {
             self.mu(form, Dual64::from(q).derivative())
                 .map(|d| d.eps)
@@ -234,17 +259,34 @@ impl Theory {
         -(1.0 + 4.0 * self.b) * x * x / (2.0 * (self.h().powi(4) - 2.0))
     }
 
-    /// q0^[Delta,B] = 2^(5/4) (|Delta| - Delta_c)^(1/2) / sqrt(h^2 - 2/h^2) (eq. optimal_wave_vector_db).
+    /// q0^[Delta,B] = 2^(5/4) (|Delta| - Delta_c)^(1/2) / sqrt(h^2 - 2/h^2) (eq. optimal_wave_vector_db),
+    /// as printed: right to first order at B = 0 only (see [`Theory::q0_delta_b_first_order`]).
     pub fn q0_delta_b(&self) -> f64 {
         let h2 = self.h().powi(2);
-        2f64.powf(1.25) * (self.delta.abs() - self.delta_c()).max(0.0).sqrt() / (h2 - 2.0 / h2).sqrt()
+        2f64.powf(1.25) * (self.delta.abs() - self.delta_c()).max(0.0).sqrt()
+            / (h2 - 2.0 / h2).sqrt()
+    }
+
+    /// q0^[Delta,B] to first order in |Delta| - Delta_c, corrected for B > 0:
+    /// q0^2 = 4 h^2 Delta_c (|Delta| - Delta_c) / (h^4 (1 + 4B) + 8 B h^2 Delta_c - 16 B - 2).
+    ///
+    /// The expansion of both the series' minimiser and the SI's exact q0_D_B. The
+    /// main text's form (see [`Theory::q0_delta_b`]) equals it at B = 0 only: at
+    /// B = 0.1, h = 2 its q0^2 slope is 1.62 against the true 1.11.
+    pub fn q0_delta_b_first_order(&self) -> f64 {
+        let (b, h2, dc) = (self.b, self.h().powi(2), self.delta_c());
+        let den = h2 * h2 * (1.0 + 4.0 * b) + 8.0 * b * h2 * dc - 16.0 * b - 2.0;
+        (4.0 * h2 * dc * (self.delta.abs() - dc).max(0.0) / den).sqrt()
     }
 
     /// q0^[Delta,B], the SI's exact form (SI eq. q0_D_B).
     pub fn q0_delta_b_exact(&self) -> f64 {
         let (d, b, h) = (self.delta, self.b, self.h());
         let num = (-8.0 * b + d * d - 2.0).max(0.0);
-        let den = 64.0 * b * b + 8.0 * b * (2.0 * h * h * d - d * d + 6.0) + (h.powi(4) - 8.0) * d * d + 12.0;
+        let den = 64.0 * b * b
+            + 8.0 * b * (2.0 * h * h * d - d * d + 6.0)
+            + (h.powi(4) - 8.0) * d * d
+            + 12.0;
         2.0 * h * num.sqrt() / den.sqrt()
     }
 
@@ -269,7 +311,10 @@ impl Theory {
         let (g, k) = (self.gamma, self.k);
         let c = g * g - 2.0;
         let inner = 864.0 * g.powi(6) * k * k - g.powi(3) * c.powi(3) * k.powi(4);
-        let eta = (-(c.powi(3)) * k.powi(3) + 24.0 * 6f64.sqrt() * inner.max(0.0).sqrt() + 1728.0 * g.powi(3) * k).cbrt();
+        let eta = (-(c.powi(3)) * k.powi(3)
+            + 24.0 * 6f64.sqrt() * inner.max(0.0).sqrt()
+            + 1728.0 * g.powi(3) * k)
+            .cbrt();
         (eta + c * c * k * k / eta - c * k) / (12.0 * g)
     }
 
@@ -294,7 +339,8 @@ impl Theory {
         let (d, b, g) = (self.delta, self.b, self.gamma);
         let sg = g.sqrt();
         -d * PI * PI / (l * l)
-            + (8.0 * PI.powi(4) * b * (g.powf(1.5) + d) + PI.powi(4) * d * (g.powf(2.5) - 4.0 * sg - d * d + 2.0))
+            + (8.0 * PI.powi(4) * b * (g.powf(1.5) + d)
+                + PI.powi(4) * d * (g.powf(2.5) - 4.0 * sg - d * d + 2.0))
                 / (2.0 * g.powf(1.5) * l.powi(4))
     }
 
@@ -326,7 +372,8 @@ impl Theory {
     pub fn q0_delta_b_area(&self) -> f64 {
         let (d, b, g, hh) = (self.delta, self.b, self.gamma, self.h().powi(2));
         let num = 2.0 * d * d * hh * hh - 4.0 * (4.0 * b + 1.0) * g * g;
-        let den = 4.0 * b * hh * (hh * hh + 2.0 * d * hh - 2.0) + hh.powi(3) * (1.0 - d * d / (g * g));
+        let den =
+            4.0 * b * hh * (hh * hh + 2.0 * d * hh - 2.0) + hh.powi(3) * (1.0 - d * d / (g * g));
         (num.max(0.0) / den).sqrt()
     }
 
@@ -337,6 +384,231 @@ impl Theory {
         let h = self.h();
         let s = ddy + 2.0 * h * dy + 2.0 * h * h * y;
         k_bar * (s * s + 4.0 * h.powi(4) * y * y) / (16.0 * h.powi(4))
+    }
+}
+
+/// One closed form of the paper, with its regime and whether it applies here.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClosedForm {
+    /// Machine name.
+    pub name: &'static str,
+    /// Value (computed even outside its regime).
+    pub value: f64,
+    /// Whether the parameters lie inside the form's regime of validity.
+    pub applicable: bool,
+    /// The regime, in words.
+    pub regime: &'static str,
+    /// Where it comes from in the paper.
+    pub equation: &'static str,
+}
+
+/// Instability and phase predicted by the theory.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Prediction {
+    /// "buckling" (q0 = 2 pi / L) or "wrinkling" (q0 > 0).
+    pub instability: &'static str,
+    /// Predicted phase of the thickness modulation.
+    pub phase: crate::tissue::Phase,
+    /// The tau the phase is read from.
+    pub tau: f64,
+}
+
+/// "Small" for the perturbative forms in Delta and B (q0^[K,Delta,B], tau^[K,Delta,B]).
+pub const SMALL_DELTA: f64 = 0.5;
+/// See [`SMALL_DELTA`].
+pub const SMALL_B: f64 = 0.25;
+/// "Small" K for the asymptotic stroma forms ((2K)^(1/3) <= 0.6).
+pub const SMALL_K: f64 = 0.1;
+
+impl Theory {
+    /// Buckling or wrinkling, and the phase, for a tissue of length `l`.
+    pub fn predict(&self, l: f64) -> Prediction {
+        let wrinkles = self.k > 0.0 || self.delta.abs() > self.delta_c();
+        let tau = if self.k > 0.0 {
+            self.tau_k_delta_b()
+        } else if wrinkles {
+            self.tau_wrink()
+        } else {
+            self.tau_buck(l)
+        };
+        Prediction {
+            instability: if wrinkles { "wrinkling" } else { "buckling" },
+            phase: crate::tissue::Phase::of(Some(tau)),
+            tau,
+        }
+    }
+
+    /// Every closed form of MODEL.md's table for a tissue of length `l`, flagged.
+    pub fn closed_forms(&self, l: f64) -> Vec<ClosedForm> {
+        let (d, b, k) = (self.delta, self.b, self.k);
+        let zero = |x: f64| x == 0.0;
+        let buck = zero(k) && d.abs() < self.delta_c();
+        let wrink = zero(k) && d.abs() > self.delta_c();
+        let small_k = k > 0.0 && k <= SMALL_K;
+        let small_db = d.abs() <= SMALL_DELTA && b <= SMALL_B;
+        let f = |name, value, applicable, regime, equation| ClosedForm {
+            name,
+            value,
+            applicable,
+            regime,
+            equation,
+        };
+        vec![
+            f(
+                "mu_0",
+                self.mu_0(l),
+                zero(k) && zero(b) && zero(d),
+                "K = B = Delta = 0 (buckling)",
+                "SI: mu_0 = pi^2/L^2",
+            ),
+            f(
+                "eps_0",
+                self.eps_0(l),
+                zero(k) && zero(b) && zero(d),
+                "K = B = Delta = 0 (buckling)",
+                "main text eq. crit_strain",
+            ),
+            f(
+                "eps_c_B",
+                self.eps_c_b(l),
+                zero(k) && zero(d),
+                "K = Delta = 0 (buckling)",
+                "SI: eps_c^[B] = eps_0 (1 + 4B)",
+            ),
+            f(
+                "eps_buck_delta_B",
+                self.eps_buck(l),
+                buck,
+                "K = 0, |Delta| < Delta_c^[B]",
+                "main text: eps_c,buck^[Delta,B]",
+            ),
+            f(
+                "delta_c_B",
+                self.delta_c(),
+                zero(k),
+                "K = 0 (buckling -> wrinkling)",
+                "main text eq. optimal_vector_delta_b",
+            ),
+            f(
+                "eps_wrink_delta_B",
+                self.eps_wrink(),
+                wrink,
+                "K = 0, |Delta| > Delta_c^[B] (first order in |Delta| - Delta_c)",
+                "main text: eps_c,wrink^[Delta,B]",
+            ),
+            f(
+                "q0_delta_B",
+                self.q0_delta_b(),
+                wrink && zero(b),
+                "K = B = 0, |Delta| > Delta_c (first order; the printed B > 0 extension is not the expansion)",
+                "main text eq. optimal_wave_vector_db",
+            ),
+            f(
+                "q0_delta_B_first_order",
+                self.q0_delta_b_first_order(),
+                wrink,
+                "K = 0, |Delta| > Delta_c^[B] (first order, corrected for B > 0)",
+                "expansion of SI eq. q0_D_B",
+            ),
+            f(
+                "q0_delta_B_exact",
+                self.q0_delta_b_exact(),
+                wrink,
+                "K = 0, |Delta| > Delta_c^[B]",
+                "SI eq. q0_D_B",
+            ),
+            f(
+                "eps_c_K",
+                self.eps_c_k(),
+                small_k && zero(d) && zero(b),
+                "Delta = B = 0, small K",
+                "main text: eps_c^[K]",
+            ),
+            f(
+                "mu_c_K",
+                self.mu_c_k(),
+                small_k && zero(d) && zero(b),
+                "Delta = B = 0, small K",
+                "main text: mu_c^[K]",
+            ),
+            f(
+                "q0_K",
+                self.q0_k(),
+                small_k && zero(d) && zero(b),
+                "Delta = B = 0, small K",
+                "SI eq. q_K",
+            ),
+            f(
+                "q0_K_exact",
+                self.q0_k_exact(),
+                k > 0.0 && zero(d) && zero(b),
+                "Delta = B = 0, K > 0 (root of the truncated series)",
+                "SI: q0^[K] with eta^[K]",
+            ),
+            f(
+                "q0_K_delta_B",
+                self.q0_k_delta_b(),
+                small_k && small_db,
+                "small K, Delta, B",
+                "main text eq. optimal_wave_vector_k_delta_b",
+            ),
+            f(
+                "tau_B",
+                self.tau_b(l),
+                zero(k) && zero(d) && b > 0.0,
+                "K = Delta = 0, B > 0 (buckling)",
+                "main text eq. tauB",
+            ),
+            f(
+                "tau_K",
+                self.tau_k(),
+                small_k && zero(d) && zero(b),
+                "Delta = B = 0, small K",
+                "main text eq. tauK",
+            ),
+            f(
+                "tau_buck_delta_B",
+                self.tau_buck(l),
+                buck,
+                "K = 0, |Delta| < Delta_c^[B] (buckling)",
+                "SI eq. tau_D_B_buck (main text eq. tauD at B = 0)",
+            ),
+            f(
+                "tau_wrink_delta_B",
+                self.tau_wrink(),
+                wrink,
+                "K = 0, |Delta| > Delta_c^[B] (wrinkling)",
+                "main text eq. tauDw; SI tau_wrink^[Delta,B]",
+            ),
+            f(
+                "tau_K_delta_B",
+                self.tau_k_delta_b(),
+                small_k && small_db,
+                "small K, Delta, B",
+                "main text eq. modulation_k_delta_b",
+            ),
+            f(
+                "delta_i_B_K",
+                self.delta_i(),
+                small_k && b <= SMALL_B,
+                "K > 0, small B (phase inversion)",
+                "main text: Delta_i^[B,K]",
+            ),
+            f(
+                "delta_c_B_area",
+                self.delta_c_area(),
+                zero(k),
+                "K = 0, thickness varied through a (SI)",
+                "SI: Delta_c,a^[B]",
+            ),
+            f(
+                "q0_delta_B_area",
+                self.q0_delta_b_area(),
+                zero(k) && d.abs() > self.delta_c_area(),
+                "K = 0, |Delta| > Delta_c,a^[B] (SI area variant)",
+                "SI: q0,a^[Delta,B]",
+            ),
+        ]
     }
 }
 
@@ -361,7 +633,11 @@ pub fn eps_c_estimate(p: &Params, m: usize) -> f64 {
     let t = Theory::new(p);
     let q = 2.0 * PI * m as f64 / p.theory_length();
     let e = t.mu_series(q) / (2.0 * t.h().powi(2));
-    if e.is_finite() { e.clamp(-0.5, 0.5) } else { 0.0 }
+    if e.is_finite() {
+        e.clamp(-0.5, 0.5)
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
