@@ -1,1 +1,68 @@
-fn main() {}
+//! Relaxation and stability: the reference problems, methods side by side.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use epiflex::minimize::{Method, Settings, Silent};
+use epiflex::relax::relax;
+use epiflex::stability::{optimum, threshold, threshold_by_relaxation};
+use epiflex::{Model, Params, Tissue};
+use std::hint::black_box;
+
+/// N = 20, Gamma = 4, 0.5 % above the exact threshold, from a 0.05 fundamental-mode start.
+fn reference_problem() -> (Model, Tissue) {
+    let base = Params::new(20);
+    let eps_c = threshold(&base, 1, None).unwrap().eps_c;
+    let p = base.with_strain(1.005 * eps_c);
+    let model = Model::new(&p).unwrap();
+    let start = Tissue::flat(&p).unwrap().with_mode(0.05);
+    (model, start)
+}
+
+fn relax_methods(c: &mut Criterion) {
+    let (model, start) = reference_problem();
+    let mut g = c.benchmark_group("relax_n20_0.5pct_above");
+    g.sample_size(10);
+    for (name, method, tol) in [
+        ("newton_tol1e-10", Method::Newton, 1e-10),
+        ("fire_tol1e-10", Method::Fire, 1e-10),
+        // gd cannot reach 1e-10 within 2e7 iterations (31 s) on this problem: the
+        // soft buckling mode and the near-free sliding of the buckle along the chain
+        ("gd_tol1e-6", Method::Gd, 1e-6),
+    ] {
+        let s = Settings {
+            tol,
+            max_iter: method.default_max_iter(),
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| relax(&model, black_box(&start), method, &s, &mut Silent).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn stability(c: &mut Criterion) {
+    let mut g = c.benchmark_group("stability");
+    g.sample_size(20);
+    let p = Params::new(40);
+    g.bench_function("threshold_bloch_n40", |b| {
+        b.iter(|| threshold(black_box(&p), 1, None).unwrap())
+    });
+    g.bench_function("threshold_relax_protocol_n40", |b| {
+        b.iter(|| threshold_by_relaxation(black_box(&p), None).unwrap())
+    });
+    let k = Params {
+        stroma_modulus: 0.05,
+        ..Params::new(20)
+    };
+    g.bench_function("optimum_scan_100_n", |b| {
+        b.iter(|| optimum(black_box(&k), Some((10, 109))).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    // plots would need system fonts; the numbers land in target/criterion/*/new/estimates.json
+    config = Criterion::default().without_plots();
+    targets = relax_methods, stability
+}
+criterion_main!(benches);

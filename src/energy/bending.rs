@@ -49,25 +49,9 @@ pub fn bending_energy<D: Scalar>(bm: f64, p: [D; 2], c: [D; 2], n: [D; 2]) -> D 
 pub fn bending_grad(bm: f64, p: [f64; 2], c: [f64; 2], n: [f64; 2]) -> (f64, [[f64; 2]; 3]) {
     let u = [c[0] - p[0], c[1] - p[1]];
     let v = [n[0] - c[0], n[1] - c[1]];
-    let d = [n[0] - p[0], n[1] - p[1]];
-    let (opc, lu, lv) = one_plus_cos(u, v);
-    let uv = u[0] * v[0] + u[1] * v[1];
-    let d2 = d[0] * d[0] + d[1] * d[1];
-    let s = lu + lv;
-    let e = 2.0 * bm * opc * s / d2;
-    // dC/du = -(v - (u.v/|u|^2) u)/(|u||v|), dC/dv likewise; dS/du = u/|u|; d(d^2)/du = 2d.
-    let inv_p = 1.0 / (lu * lv);
-    let (ru, rv) = (uv / (lu * lu), uv / (lv * lv));
-    let k = 2.0 * bm / d2;
-    let kd = 2.0 * e / d2;
-    let mut gu = [0.0; 2];
-    let mut gv = [0.0; 2];
-    for a in 0..2 {
-        let dcu = -(v[a] - ru * u[a]) * inv_p;
-        let dcv = -(u[a] - rv * v[a]) * inv_p;
-        gu[a] = k * (s * dcu + opc * u[a] / lu) - kd * d[a];
-        gv[a] = k * (s * dcv + opc * v[a] / lv) - kd * d[a];
-    }
+    let lu = (u[0] * u[0] + u[1] * u[1]).sqrt();
+    let lv = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let (e, gu, gv) = bending_grad_edges(bm, u, [lu, 1.0 / lu], v, [lv, 1.0 / lv]);
     (
         e,
         [
@@ -76,6 +60,48 @@ pub fn bending_grad(bm: f64, p: [f64; 2], c: [f64; 2], n: [f64; 2]) -> (f64, [[f
             [gv[0], gv[1]],
         ],
     )
+}
+
+/// Bending energy and its gradient with respect to the edge vectors
+/// u = b_i - b_{i-1} and v = b_{i+1} - b_i, given their lengths and inverse
+/// lengths as [l, 1/l] (the fast path reuses the basal edges it already has).
+#[inline]
+pub fn bending_grad_edges(
+    bm: f64,
+    u: [f64; 2],
+    lu: [f64; 2],
+    v: [f64; 2],
+    lv: [f64; 2],
+) -> (f64, [f64; 2], [f64; 2]) {
+    let ([lu, inv_lu], [lv, inv_lv]) = (lu, lv);
+    let d = [u[0] + v[0], u[1] + v[1]];
+    let uv = u[0] * v[0] + u[1] * v[1];
+    let pr = lu * lv;
+    let inv_p = inv_lu * inv_lv;
+    let d2 = d[0] * d[0] + d[1] * d[1];
+    let (opc, inv_d2) = if uv > 0.0 {
+        let x = u[0] * v[1] - u[1] * v[0];
+        // one division for both 1/(p + u.v) and 1/d^2
+        let r = 1.0 / ((pr + uv) * d2);
+        (x * x * inv_p * r * d2, r * (pr + uv))
+    } else {
+        (1.0 - uv * inv_p, 1.0 / d2)
+    };
+    let s = lu + lv;
+    let k = 2.0 * bm * inv_d2;
+    let e = k * opc * s;
+    // dC/du = -(v - (u.v/|u|^2) u)/(|u||v|), dC/dv likewise; dS/du = u/|u|; d(d^2)/du = 2d.
+    let (ru, rv) = (uv * inv_lu * inv_lu, uv * inv_lv * inv_lv);
+    let kd = 2.0 * e * inv_d2;
+    let (cu, cv) = (k * opc * inv_lu, k * opc * inv_lv);
+    let ks = k * s * inv_p;
+    let mut gu = [0.0; 2];
+    let mut gv = [0.0; 2];
+    for a in 0..2 {
+        gu[a] = -ks * (v[a] - ru * u[a]) + cu * u[a] - kd * d[a];
+        gv[a] = -ks * (u[a] - rv * v[a]) + cv * v[a] - kd * d[a];
+    }
+    (e, gu, gv)
 }
 
 #[cfg(test)]

@@ -216,12 +216,20 @@ impl Model {
     }
 
     /// Energy and its analytic gradient (the fast path); `g` must have the length of `x`.
+    ///
+    /// One pass over the sites; each basal edge is measured once and reused by
+    /// the tension, stroma and both bending terms that share it.
     pub fn energy_gradient(&self, x: &[f64], lx: f64, g: &mut [f64]) -> f64 {
-        debug_assert_eq!(x.len(), g.len());
+        assert_eq!(x.len(), g.len());
         let c = &self.coef;
         let n = x.len() / 4;
         g.fill(0.0);
         let mut e = 0.0;
+        // basal edge i-1 for i = 0: b_0 - (b_{N-1} - (Lx, 0))
+        let s0 = site(x, lx, 0);
+        let mut u_prev = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
+        let l0 = (u_prev[0] * u_prev[0] + u_prev[1] * u_prev[1]).sqrt();
+        let mut l_prev = [l0, 1.0 / l0];
         for i in 0..n {
             let inx = if i + 1 == n { 0 } else { i + 1 };
             let ip = if i == 0 { n - 1 } else { i - 1 };
@@ -232,45 +240,63 @@ impl Model {
             let dev = area - c.cell_area;
             e += c.area_modulus * dev * dev;
             let f = 2.0 * c.area_modulus * dev;
-            for k in 0..2 {
-                g[oi + k] += f * da[0][k];
-                g[on + k] += f * da[1][k];
-                g[on + 2 + k] += f * da[2][k];
-                g[oi + 2 + k] += f * da[3][k];
-            }
 
-            let (la, ua) = tension::length_grad(s.a, s.an);
-            e += c.apical * la;
-            let (lb, ub) = tension::length_grad(s.b, s.bn);
-            e += c.basal * lb;
-            let (ll, ul) = tension::length_grad(s.b, s.a);
-            e += ll;
-            for k in 0..2 {
-                g[on + 2 + k] += c.apical * ua[k];
-                g[oi + 2 + k] -= c.apical * ua[k];
-                g[on + k] += c.basal * ub[k];
-                g[oi + k] -= c.basal * ub[k];
-                g[oi + 2 + k] += ul[k];
-                g[oi + k] -= ul[k];
-            }
-
+            // apical, basal and lateral edges side by side: their square roots and
+            // inverses compile to packed instructions
+            let va = [s.an[0] - s.a[0], s.an[1] - s.a[1]];
+            let v = [s.bn[0] - s.b[0], s.bn[1] - s.b[1]];
+            let vl = [s.a[0] - s.b[0], s.a[1] - s.b[1]];
+            let sq = [
+                va[0] * va[0] + va[1] * va[1],
+                v[0] * v[0] + v[1] * v[1],
+                vl[0] * vl[0] + vl[1] * vl[1],
+                1.0,
+            ];
+            let len = sq.map(f64::sqrt);
+            let inv = len.map(|l| 1.0 / l);
+            let (la, lb, ll, inv_lb) = (len[0], len[1], len[2], inv[1]);
+            let ua = [va[0] * inv[0], va[1] * inv[0]];
+            let ub = [v[0] * inv_lb, v[1] * inv_lb];
+            let ul = [vl[0] * inv[2], vl[1] * inv[2]];
+            e += c.apical * la + c.basal * lb + ll;
+            let mut gb = [0.0; 2]; // extra gradient on b_i from stroma
+            let mut tb = c.basal; // coefficient of the basal edge's unit vector
             if c.k_bar != 0.0 {
-                let (es, gs) = stroma::stroma_grad(c.k_bar, s.b, s.bn);
-                e += es;
-                for k in 0..2 {
-                    g[oi + k] += gs[0][k];
-                    g[on + k] += gs[1][k];
-                }
+                let y = s.b[1];
+                let half = 0.5 * c.k_bar * y * y;
+                e += half * lb;
+                tb += half;
+                gb[1] += c.k_bar * y * lb;
+            }
+            // local gradient of (b_i, a_i) and (b_{i+1}, a_{i+1}), written once below
+            let mut gi = [0.0; 4];
+            let mut gn = [0.0; 4];
+            for k in 0..2 {
+                gi[k] = f * da[0][k] - tb * ub[k] - ul[k] + gb[k];
+                gn[k] = f * da[1][k] + tb * ub[k];
+                gn[2 + k] = f * da[2][k] + c.apical * ua[k];
+                gi[2 + k] = f * da[3][k] - c.apical * ua[k] + ul[k];
             }
             if c.bm_rigidity != 0.0 {
-                let (eb, gb) = bending::bending_grad(c.bm_rigidity, s.bp, s.b, s.bn);
+                let (eb, gu, gv) =
+                    bending::bending_grad_edges(c.bm_rigidity, u_prev, l_prev, v, [lb, inv_lb]);
                 e += eb;
+                let gp = &mut g[op..op + 2];
+                gp[0] -= gu[0];
+                gp[1] -= gu[1];
                 for k in 0..2 {
-                    g[op + k] += gb[0][k];
-                    g[oi + k] += gb[1][k];
-                    g[on + k] += gb[2][k];
+                    gi[k] += gu[k] - gv[k];
+                    gn[k] += gv[k];
                 }
             }
+            for (d, v) in g[oi..oi + 4].iter_mut().zip(gi) {
+                *d += v;
+            }
+            for (d, v) in g[on..on + 4].iter_mut().zip(gn) {
+                *d += v;
+            }
+            u_prev = v;
+            l_prev = [lb, inv_lb];
         }
         e
     }

@@ -14,7 +14,13 @@ pub fn stroma_energy<D: Scalar>(k_bar: f64, b0: [D; 2], b1: [D; 2]) -> D {
 #[inline]
 pub fn stroma_grad(k_bar: f64, b0: [f64; 2], b1: [f64; 2]) -> (f64, [[f64; 2]; 2]) {
     let (l, u) = length_grad(b0, b1);
-    let y = b0[1];
+    stroma_grad_edge(k_bar, b0[1], l, u)
+}
+
+/// Stroma energy and its gradient from the basal height y = yb_i and the basal
+/// edge's length l and unit vector u (the fast path reuses the edge).
+#[inline]
+pub fn stroma_grad_edge(k_bar: f64, y: f64, l: f64, u: [f64; 2]) -> (f64, [[f64; 2]; 2]) {
     let c = 0.5 * k_bar * y * y;
     let g1 = [c * u[0], c * u[1]];
     let g0 = [-g1[0], -g1[1] + k_bar * y * l];

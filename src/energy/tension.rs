@@ -15,7 +15,8 @@ pub fn length<D: Scalar>(p: [D; 2], q: [D; 2]) -> D {
 pub fn length_grad(p: [f64; 2], q: [f64; 2]) -> (f64, [f64; 2]) {
     let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
     let l = (dx * dx + dy * dy).sqrt();
-    (l, [dx / l, dy / l])
+    let inv = 1.0 / l;
+    (l, [dx * inv, dy * inv])
 }
 
 #[cfg(test)]
