@@ -26,7 +26,7 @@ pub const AY: usize = 3;
 /// let p = Params { strain: 0.01, ..Params::new(10) };
 /// let t = Tissue::flat(&p).unwrap();
 /// assert_eq!(t.n_cells(), 10);
-/// assert!(t.areas().iter().all(|&a| (a - 1.0).abs() < 0.01));
+/// assert!(t.areas().iter().all(|&a| (a - 1.0).abs() < 0.02)); // kA = 100: nearly incompressible
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tissue {

@@ -339,10 +339,7 @@ pub fn theory(a: TheoryArgs) -> Result<()> {
             },
             pred.tau
         );
-        println!(
-            "{:<24} {:>14}  {:<4} {}",
-            "quantity", "value", "ok?", "regime / equation"
-        );
+        println!("{:<24} {:>14}  {:<4} regime / equation", "quantity", "value", "ok?");
         for f in &forms {
             println!(
                 "{:<24} {:>14.6e}  {:<4} {} / {}",

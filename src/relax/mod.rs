@@ -93,7 +93,7 @@ pub struct Relaxed {
 ///
 /// ```
 /// use epiflex::{Model, Params, Tissue, relax::relax, minimize::{Method, Settings, Silent}};
-/// let p = Params { strain: 0.02, ..Params::new(12) };
+/// let p = Params { strain: 0.05, ..Params::new(12) }; // eps_c = 0.034 for N = 12
 /// let model = Model::new(&p).unwrap();
 /// let start = Tissue::flat(&p).unwrap().with_mode(0.05);
 /// let r = relax(&model, &start, Method::Newton, &Settings::default(), &mut Silent).unwrap();

@@ -22,13 +22,15 @@ use std::f64::consts::PI;
 /// Complex numbers of the Bloch blocks.
 pub type C64 = Complex<f64>;
 
+/// One local piece: its (lateral-edge offset, component) variables and row-major Hessian.
+type Piece = (Vec<(isize, usize)>, Vec<f64>);
+
 /// The local Hessian pieces of one site of the flat state: everything the
 /// Bloch blocks need.
 #[derive(Debug, Clone)]
 pub struct FlatPieces {
     n_cells: usize,
-    /// (lateral-edge offsets, components, row-major Hessian) per piece.
-    pieces: Vec<(Vec<(isize, usize)>, Vec<f64>)>,
+    pieces: Vec<Piece>,
 }
 
 impl FlatPieces {

@@ -151,10 +151,10 @@ mod tests {
                 relaxed.eps_c,
                 exact.eps_c
             );
-            if let (Some(a), Some(b)) = (relaxed.tau, exact.tau) {
-                if b.abs() > 1e-6 {
-                    assert!((a / b - 1.0).abs() < 0.05, "tau {a} vs {b}");
-                }
+            if let (Some(a), Some(b)) = (relaxed.tau, exact.tau)
+                && b.abs() > 1e-6
+            {
+                assert!((a / b - 1.0).abs() < 0.05, "tau {a} vs {b}");
             }
         }
     }
