@@ -22,6 +22,7 @@
 
 pub mod energy;
 pub mod error;
+pub mod figures;
 pub mod io;
 pub mod minimize;
 pub mod numeric;

@@ -41,6 +41,24 @@ enum Command {
     Mode(Box<stability_cmd::ModeArgs>),
     /// The continuum theory: every closed form with its regime, or mu(q) as CSV.
     Theory(Box<stability_cmd::TheoryArgs>),
+    /// Reproduce every figure panel and Table 1 of the paper, with a report (the main job).
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// Output folder for the CSVs, plots (SVG, PNG), report.md and report.html.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Only these panels, comma-separated (1d,2a,2b,2c,2d,2e,2f,3b,3c,4a,4b,4c,4d,4e,4f,table1).
+    #[arg(long, value_delimiter = ',')]
+    only: Option<Vec<String>>,
+    /// Coarser grids, same panels (seconds instead of tens of seconds).
+    #[arg(long)]
+    quick: bool,
+    /// Worker threads [default: all cores]; the output is the same for any count.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -99,6 +117,7 @@ pub fn run() -> ExitCode {
         Command::Optimum(a) => stability_cmd::optimum(*a),
         Command::Mode(a) => stability_cmd::mode(*a),
         Command::Theory(a) => stability_cmd::theory(*a),
+        Command::Reproduce(a) => reproduce(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -246,6 +265,74 @@ fn relax_cmd(a: RelaxArgs) -> Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+fn reproduce(a: ReproduceArgs) -> Result<()> {
+    use epiflex::figures::{self, Options, PANELS};
+    let ids: Vec<String> = match &a.only {
+        Some(v) => v
+            .iter()
+            .map(|s| s.trim().to_lowercase())
+            .filter(|s| !s.is_empty())
+            .collect(),
+        None => PANELS.iter().map(|s| s.to_string()).collect(),
+    };
+    for id in &ids {
+        if !PANELS.contains(&id.as_str()) {
+            return Err(Usage::new(format!(
+                "--only: unknown panel '{id}' (allowed: {})",
+                PANELS.join(",")
+            ))
+            .into());
+        }
+    }
+    let threads = match a.threads {
+        Some(0) => return Err(Usage::new("--threads = 0: need at least 1").into()),
+        Some(t) => t,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let bar = indicatif::ProgressBar::new(ids.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} panels [{elapsed}] {msg}")
+            .expect("template"),
+    );
+    let id_refs: Vec<&str> = ids.iter().map(|s| s.as_str()).collect();
+    let start = std::time::Instant::now();
+    let records = pool.install(|| {
+        figures::reproduce(&a.out, &id_refs, Options { quick: a.quick }, &|id| {
+            bar.inc(1);
+            bar.set_message(format!("done {id}"));
+        })
+    });
+    bar.finish_and_clear();
+    let records = records?;
+    let total: usize = records.iter().map(|r| r.checks.len()).sum();
+    let bad: Vec<String> = records
+        .iter()
+        .flat_map(|r| {
+            r.checks
+                .iter()
+                .filter(|c| !c.passed())
+                .map(move |c| format!("{}: {}", r.id, c.what))
+        })
+        .collect();
+    println!(
+        "wrote {} panels into {} in {:.1} s; {} of {total} comparisons within tolerance",
+        records.len(),
+        a.out.display(),
+        start.elapsed().as_secs_f64(),
+        total - bad.len()
+    );
+    for b in &bad {
+        println!("  exceeds tolerance: {b}");
+    }
+    println!("report: {}", a.out.join("report.html").display());
     Ok(())
 }
 

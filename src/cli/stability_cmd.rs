@@ -339,7 +339,10 @@ pub fn theory(a: TheoryArgs) -> Result<()> {
             },
             pred.tau
         );
-        println!("{:<24} {:>14}  {:<4} regime / equation", "quantity", "value", "ok?");
+        println!(
+            "{:<24} {:>14}  {:<4} regime / equation",
+            "quantity", "value", "ok?"
+        );
         for f in &forms {
             println!(
                 "{:<24} {:>14.6e}  {:<4} {} / {}",

@@ -1,0 +1,135 @@
+//! `epiflex reproduce --quick`: every panel's files exist and parse, the report's
+//! deviations are within the tolerances it states, and the output does not
+//! depend on the thread count.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+const PANELS: [&str; 16] = [
+    "1d", "2a", "2b", "2c", "2d", "2e", "2f", "3b", "3c", "4a", "4b", "4c", "4d", "4e", "4f",
+    "table1",
+];
+
+fn run(out: &Path, threads: &str) {
+    let o = Command::new(env!("CARGO_BIN_EXE_epiflex"))
+        .args([
+            "reproduce",
+            "--quick",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn check_png(path: &Path) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert!(
+        info.width >= 600 && info.height >= 200,
+        "{}",
+        path.display()
+    );
+}
+
+fn check_svg(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+}
+
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn quick_reproduce_writes_every_panel_and_a_consistent_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run(&out, "2");
+    for id in PANELS {
+        let csv = std::fs::read_to_string(out.join(format!("{id}.csv"))).unwrap();
+        let mut lines = csv.lines();
+        let header = lines.next().unwrap();
+        let cols = header.split(',').count();
+        let rows: Vec<&str> = lines.collect();
+        assert!(rows.len() >= 3, "{id}: {} rows", rows.len());
+        for r in &rows {
+            assert_eq!(r.split(',').count(), cols, "{id}: {r}");
+            assert!(!r.contains("NaN") && !r.contains("inf"), "{id}: {r}");
+        }
+        if id != "table1" {
+            assert!(
+                rows.iter().any(|r| r.contains(",model,")),
+                "{id}: no model points"
+            );
+            assert!(
+                rows.iter().any(|r| r.contains(",theory,")) || id == "3c",
+                "{id}: no theory curve"
+            );
+        }
+        check_png(&out.join(format!("{id}.png")));
+        check_svg(&out.join(format!("{id}.svg")));
+    }
+    for shapes in ["1d_shapes", "3c_shapes"] {
+        check_png(&out.join(format!("{shapes}.png")));
+        check_svg(&out.join(format!("{shapes}.svg")));
+    }
+    assert!(out.join("table1.md").exists());
+    // the report: every panel present; every comparison within its stated tolerance,
+    // except the ones it marks as known disagreements with the paper (which must exceed)
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for id in PANELS {
+        assert!(md.contains(&format!("## {id} ")), "report lacks {id}");
+    }
+    let mut compared = 0;
+    for line in md.lines().filter(|l| {
+        l.starts_with("| ") && l.contains("tolerance |") && !l.starts_with("| comparison")
+    }) {
+        let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
+        let n = cells.len();
+        let (dev, tol): (f64, f64) = (cells[n - 3].parse().unwrap(), cells[n - 2].parse().unwrap());
+        let status = cells[n - 1];
+        if status.contains("known disagreement") {
+            assert!(dev > tol, "{line}");
+        } else {
+            assert_eq!(status, "within tolerance", "{line}");
+            assert!(dev <= tol, "{line}");
+        }
+        compared += 1;
+    }
+    assert!(compared >= 30, "only {compared} comparisons in the report");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("data:image/png;base64,") && !html.contains("src=\"http"));
+    assert!(html.matches("<img").count() >= 18);
+}
+
+#[test]
+fn output_is_the_same_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    run(&a, "1");
+    run(&b, "2");
+    let (fa, fb) = (files(&a), files(&b));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
+    for (name, bytes) in &fa {
+        assert!(bytes == &fb[name], "{name} differs between 1 and 2 threads");
+    }
+}
