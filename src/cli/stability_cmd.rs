@@ -59,7 +59,7 @@ pub struct ModeArgs {
     #[arg(long, default_value_t = 1)]
     mode: usize,
     /// Largest vertex displacement of the drawn mode, in units of the tissue length L.
-    #[arg(long, default_value_t = 0.04)]
+    #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
     amplitude: f64,
     /// Folder for mode.svg, mode.png, mode.json and state.json.
     #[arg(long)]
@@ -71,16 +71,16 @@ pub struct TheoryArgs {
     #[command(flatten)]
     params: ParamArgs,
     /// Tissue length L for the length-dependent forms [default: N w0].
-    #[arg(long, conflicts_with = "n_cells")]
+    #[arg(long, conflicts_with = "n_cells", allow_negative_numbers = true)]
     length: Option<f64>,
     /// Print mu(q) in the three forms as CSV instead.
     #[arg(long)]
     mu_curve: bool,
     /// Smallest q of the curve.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     q_min: f64,
     /// Largest q of the curve.
-    #[arg(long, default_value_t = 1.5)]
+    #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
     q_max: f64,
     /// Points of the curve.
     #[arg(long, default_value_t = 200)]
