@@ -201,29 +201,74 @@ fn every_subcommand_has_help() {
 
 #[test]
 fn threshold_optimum_mode_and_theory_print_their_fields() {
-    let v = json(&epiflex(&["threshold", "--n-cells", "30", "--delta", "0.4", "--json"]));
-    for key in ["eps_c", "mu_c", "mu_c_from_strain", "q", "tau", "tau_imag", "phase", "mode", "method"] {
+    let v = json(&epiflex(&[
+        "threshold",
+        "--n-cells",
+        "30",
+        "--delta",
+        "0.4",
+        "--json",
+    ]));
+    for key in [
+        "eps_c",
+        "mu_c",
+        "mu_c_from_strain",
+        "q",
+        "tau",
+        "tau_imag",
+        "phase",
+        "mode",
+        "method",
+    ] {
         assert!(v.get(key).is_some(), "threshold lacks {key}");
     }
     assert_eq!(v["phase"], "anti");
     assert_eq!(v["first_unstable_mode"]["mode"], 1);
-    let r = json(&epiflex(&["threshold", "--n-cells", "30", "--delta", "0.4", "--method", "relax", "--json"]));
+    let r = json(&epiflex(&[
+        "threshold",
+        "--n-cells",
+        "30",
+        "--delta",
+        "0.4",
+        "--method",
+        "relax",
+        "--json",
+    ]));
     let (a, b) = (v["eps_c"].as_f64().unwrap(), r["eps_c"].as_f64().unwrap());
     assert!((a / b - 1.0).abs() < 0.02, "bloch {a} vs relax {b}");
 
     let o = json(&epiflex(&["optimum", "--delta", "1.6", "--json"]));
-    for key in ["regime", "n_opt", "q0", "q0_continuous", "eps_c", "tau", "phase", "scan"] {
+    for key in [
+        "regime",
+        "n_opt",
+        "q0",
+        "q0_continuous",
+        "eps_c",
+        "tau",
+        "phase",
+        "scan",
+    ] {
         assert!(o.get(key).is_some(), "optimum lacks {key}");
     }
     assert_eq!(o["regime"], "wrinkling");
-    let o = json(&epiflex(&["optimum", "--n-min", "10", "--n-max", "40", "--json"]));
+    let o = json(&epiflex(&[
+        "optimum", "--n-min", "10", "--n-max", "40", "--json",
+    ]));
     assert_eq!(o["regime"], "buckling");
     assert_eq!(o["n_opt"], 40);
     assert_eq!(o["scan"].as_array().unwrap().len(), 31);
 
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("mode");
-    let m = epiflex(&["mode", "--n-cells", "24", "--bm-rigidity", "0.2", "--out", out.to_str().unwrap()]);
+    let m = epiflex(&[
+        "mode",
+        "--n-cells",
+        "24",
+        "--bm-rigidity",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(m.status.success(), "{}", stderr(&m));
     check_pictures(&out.join("mode"));
     assert!(out.join("mode.json").exists() && out.join("state.json").exists());
@@ -235,7 +280,16 @@ fn threshold_optimum_mode_and_theory_print_their_fields() {
     let q0k = forms.iter().find(|f| f["name"] == "q0_K").unwrap();
     assert_eq!(q0k["applicable"], true);
     assert!((q0k["value"].as_f64().unwrap() - 0.02f64.cbrt()).abs() < 1e-12);
-    let c = epiflex(&["theory", "--mu-curve", "--q-min", "0.1", "--q-max", "1", "--points", "10"]);
+    let c = epiflex(&[
+        "theory",
+        "--mu-curve",
+        "--q-min",
+        "0.1",
+        "--q-max",
+        "1",
+        "--points",
+        "10",
+    ]);
     let text = String::from_utf8(c.stdout).unwrap();
     assert_eq!(text.lines().count(), 11);
     assert!(text.starts_with("q,mu_series,mu_rational,mu_polynomial"));

@@ -143,12 +143,60 @@ impl Model {
         }
     }
 
+    /// Like [`Model::for_each_local_hessian`], the fast path: cell and lateral pieces
+    /// by hand-written second derivatives (checked against the dual numbers in the
+    /// tests), bending by num-dual.
+    pub fn for_each_local_hessian_fast<F: FnMut(&LocalHessian)>(
+        &self,
+        x: &[f64],
+        lx: f64,
+        mut f: F,
+    ) {
+        let c = self.coef;
+        for i in 0..x.len() / 4 {
+            let v = gather(x, lx, i, &CELL_VARS);
+            let (value, grad, hess) = analytic::cell(&c, v.as_slice());
+            f(&LocalHessian {
+                site: i,
+                kind: TermKind::Cell,
+                vars: &CELL_VARS,
+                value,
+                grad: &grad,
+                hess: hess.as_flattened(),
+            });
+            let v = gather(x, lx, i, &LATERAL_VARS);
+            let (value, grad, hess) = analytic::lateral(v.as_slice());
+            f(&LocalHessian {
+                site: i,
+                kind: TermKind::Lateral,
+                vars: &LATERAL_VARS,
+                value,
+                grad: &grad,
+                hess: hess.as_flattened(),
+            });
+            if c.bm_rigidity != 0.0 {
+                let bend = hessian(
+                    |v: SVector<D2<6>, 6>| {
+                        bending::bending_energy(
+                            c.bm_rigidity,
+                            [v[0], v[1]],
+                            [v[2], v[3]],
+                            [v[4], v[5]],
+                        )
+                    },
+                    &gather(x, lx, i, &BENDING_VARS),
+                );
+                emit(i, TermKind::Bending, &BENDING_VARS, bend, &mut f);
+            }
+        }
+    }
+
     fn scatter(&self, x: &[f64], lx: f64, mut put: impl FnMut(usize, usize, f64)) {
         let n = (x.len() / 4) as isize;
         let dof = |i: usize, (off, comp): (isize, usize)| {
             4 * (i as isize + off).rem_euclid(n) as usize + comp
         };
-        self.for_each_local_hessian(x, lx, |lh| {
+        self.for_each_local_hessian_fast(x, lx, |lh| {
             let m = lh.vars.len();
             for r in 0..m {
                 let gr = dof(lh.site, lh.vars[r]);
@@ -176,5 +224,111 @@ impl Model {
         let mut h = DMatrix::zeros(n, n);
         self.scatter(x, lx, |r, c, v| h[(r, c)] += v);
         h
+    }
+}
+
+/// Hand-written local Hessians of the cell and lateral pieces.
+mod analytic {
+    use super::super::{Coefficients, area};
+
+    /// Adds the Hessian of coef |q - p| (p, q at var offsets ip, iq) and returns (l, u).
+    fn length<const M: usize>(
+        h: &mut [[f64; M]; M],
+        v: &[f64],
+        ip: usize,
+        iq: usize,
+        coef: f64,
+    ) -> (f64, [f64; 2]) {
+        let d = [v[iq] - v[ip], v[iq + 1] - v[ip + 1]];
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        let u = [d[0] / l, d[1] / l];
+        for a in 0..2 {
+            for b in 0..2 {
+                // d^2 |d| = (I - u u^T) / l
+                let k = coef * ((a == b) as u8 as f64 - u[a] * u[b]) / l;
+                h[ip + a][ip + b] += k;
+                h[iq + a][iq + b] += k;
+                h[ip + a][iq + b] -= k;
+                h[iq + a][ip + b] -= k;
+            }
+        }
+        (l, u)
+    }
+
+    /// Cell piece (area, apical, basal, stroma) over vars b, a, bn, an (x, y each).
+    pub(super) fn cell(c: &Coefficients, v: &[f64]) -> (f64, [f64; 8], [[f64; 8]; 8]) {
+        const B: usize = 0;
+        const A: usize = 2;
+        const BN: usize = 4;
+        const AN: usize = 6;
+        let pt = |k: usize| [v[k], v[k + 1]];
+        let mut h = [[0.0; 8]; 8];
+        let mut g = [0.0; 8];
+        // area: 2 kA (grad A grad A^T + (A - a) d2A)
+        let (ar, da) = area::cell_area_grad(pt(B), pt(BN), pt(AN), pt(A));
+        let dev = ar - c.cell_area;
+        let mut e = c.area_modulus * dev * dev;
+        let mut ga = [0.0; 8];
+        for (k, &o) in [B, BN, AN, A].iter().enumerate() {
+            ga[o] = da[k][0];
+            ga[o + 1] = da[k][1];
+        }
+        let f = 2.0 * c.area_modulus;
+        for r in 0..8 {
+            g[r] += f * dev * ga[r];
+            for s in 0..8 {
+                h[r][s] += f * ga[r] * ga[s];
+            }
+        }
+        // 2A = (b - an) x (bn - a): the constant second derivatives
+        for (r, s, val) in [
+            (B, BN + 1, 0.5),
+            (B, A + 1, -0.5),
+            (AN, BN + 1, -0.5),
+            (AN, A + 1, 0.5),
+            (B + 1, BN, -0.5),
+            (B + 1, A, 0.5),
+            (AN + 1, BN, 0.5),
+            (AN + 1, A, -0.5),
+        ] {
+            h[r][s] += f * dev * val;
+            h[s][r] += f * dev * val;
+        }
+        // tensions
+        let (la, ua) = length(&mut h, v, A, AN, c.apical);
+        let (lb, ub) = length(&mut h, v, B, BN, c.basal);
+        e += c.apical * la + c.basal * lb;
+        for k in 0..2 {
+            g[AN + k] += c.apical * ua[k];
+            g[A + k] -= c.apical * ua[k];
+            g[BN + k] += c.basal * ub[k];
+            g[B + k] -= c.basal * ub[k];
+        }
+        // stroma K_bar/2 y^2 lb with y = b_y
+        if c.k_bar != 0.0 {
+            let y = v[B + 1];
+            let fy = 0.5 * c.k_bar * y * y;
+            length(&mut h, v, B, BN, fy);
+            e += fy * lb;
+            let dfy = c.k_bar * y;
+            for k in 0..2 {
+                g[BN + k] += fy * ub[k];
+                g[B + k] -= fy * ub[k];
+                for (z, sign) in [(B + k, -1.0), (BN + k, 1.0)] {
+                    h[B + 1][z] += dfy * sign * ub[k];
+                    h[z][B + 1] += dfy * sign * ub[k];
+                }
+            }
+            g[B + 1] += dfy * lb;
+            h[B + 1][B + 1] += c.k_bar * lb;
+        }
+        (e, g, h)
+    }
+
+    /// Lateral piece |a - b| over vars b, a.
+    pub(super) fn lateral(v: &[f64]) -> (f64, [f64; 4], [[f64; 4]; 4]) {
+        let mut h = [[0.0; 4]; 4];
+        let (l, u) = length(&mut h, v, 0, 2, 1.0);
+        (l, [-u[0], -u[1], u[0], u[1]], h)
     }
 }

@@ -106,6 +106,25 @@ proptest! {
     }
 
     #[test]
+    fn hand_written_local_hessians_equal_the_dual_number_ones(
+        p in params_strategy(), seed in 0u64..1000, shift in -0.7..0.7f64
+    ) {
+        let model = Model::new(&p).unwrap();
+        let t = random_state(&p, 0.08, seed, shift);
+        let mut dual = Vec::new();
+        model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
+        let mut fast = Vec::new();
+        model.for_each_local_hessian_fast(&t.dofs, t.box_length, |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
+        prop_assert_eq!(dual.len(), fast.len());
+        for ((v1, g1, h1), (v2, g2, h2)) in dual.iter().zip(&fast) {
+            prop_assert!((v1 - v2).abs() <= 1e-12 * (1.0 + v1.abs()));
+            for (a, b) in g1.iter().zip(g2).chain(h1.iter().zip(h2)) {
+                prop_assert!((a - b).abs() <= 1e-10 * (1.0 + a.abs()), "{} vs {}", a, b);
+            }
+        }
+    }
+
+    #[test]
     fn term_gradients_match_central_differences(
         r in proptest::collection::vec(-1.0..1.0f64, 8), b in 0.0..2.0f64, kb in 0.0..2.0f64
     ) {
