@@ -44,18 +44,32 @@ fn hessian_and_newton_step(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("hessian", n), &n, |b, _| {
             b.iter(|| model.hessian_sparse(black_box(&t.dofs), t.box_length))
         });
-        // one Newton iteration: gradient, Hessian, factorisation, solve, line search
-        let f = TissueObjective::new(&model, t.box_length);
-        let s = Settings {
-            tol: 0.0,
-            max_iter: 1,
+        // a Newton relaxation of a stretched (stable) state with noise: the Hessian is
+        // positive definite, so each iteration is one gradient, one Hessian, one
+        // numerical factorisation (the symbolic one is reused), one solve
+        let p = Params {
+            strain: -0.01,
+            ..model.params
         };
-        g.bench_with_input(BenchmarkId::new("step", n), &n, |b, _| {
+        let stretched = Model::new(&p).unwrap();
+        let start = Tissue::flat(&p).unwrap().with_noise(1e-3, 2);
+        let f = TissueObjective::new(&stretched, start.box_length);
+        let s = Settings {
+            tol: 1e-8,
+            max_iter: 50,
+        };
+        let iters = Method::Newton
+            .minimizer()
+            .minimize(&f, start.dofs.clone(), &s, &mut Silent)
+            .unwrap()
+            .iterations;
+        println!("newton_relax_stretched/{n}: {iters} iterations");
+        g.bench_with_input(BenchmarkId::new("relax_stretched", n), &n, |b, _| {
             b.iter(|| {
                 Method::Newton
                     .minimizer()
-                    .minimize(&f, t.dofs.clone(), &s, &mut Silent)
-                    .ok()
+                    .minimize(&f, start.dofs.clone(), &s, &mut Silent)
+                    .unwrap()
             })
         });
     }

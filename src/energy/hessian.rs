@@ -200,11 +200,10 @@ impl Model {
             let m = lh.vars.len();
             for r in 0..m {
                 let gr = dof(lh.site, lh.vars[r]);
+                // zeros too: the sparsity pattern must not depend on the values, so
+                // Newton can reuse one symbolic factorisation
                 for c in 0..m {
-                    let v = lh.hess[r * m + c];
-                    if v != 0.0 {
-                        put(gr, dof(lh.site, lh.vars[c]), v);
-                    }
+                    put(gr, dof(lh.site, lh.vars[c]), lh.hess[r * m + c]);
                 }
             }
         });

@@ -5,8 +5,10 @@
 use super::{Check, Minimizer, Objective, Observer, Outcome, Settings, checkpoint};
 use crate::error::{Error, Result};
 use nalgebra::DMatrix;
-use nalgebra_sparse::factorization::CscCholesky;
+use nalgebra_sparse::factorization::{CscCholesky, CscSymbolicCholesky};
+use nalgebra_sparse::pattern::SparsityPattern;
 use nalgebra_sparse::{CooMatrix, CscMatrix};
+use std::cell::RefCell;
 
 /// Newton-type minimiser (the robust choice near a threshold).
 #[derive(Debug, Clone, Copy)]
@@ -66,15 +68,34 @@ impl Reduced {
         Reduced { base, diag, scale }
     }
 
-    fn factor(&self, shift: f64) -> Option<CscCholesky<f64>> {
-        let mut m = self.base.clone();
+    fn factor(&self, shift: f64, symbolic: &CscSymbolicCholesky) -> Option<CscCholesky<f64>> {
+        let mut vals = self.base.values().to_vec();
         if shift != 0.0 {
-            let vals = m.values_mut();
             for &d in &self.diag {
                 vals[d] += shift;
             }
         }
-        CscCholesky::factor(&m).ok()
+        CscCholesky::factor_numerical(symbolic.clone(), &vals).ok()
+    }
+}
+
+/// The symbolic factorisation of the last pattern seen: nalgebra-sparse's symbolic
+/// step costs O(n) per column (it resets a mark array of length n), so it is done
+/// once per pattern, not once per iteration and shift.
+#[derive(Default)]
+struct SymbolicCache(RefCell<Option<(SparsityPattern, CscSymbolicCholesky)>>);
+
+impl SymbolicCache {
+    fn get(&self, p: &SparsityPattern) -> CscSymbolicCholesky {
+        let mut c = self.0.borrow_mut();
+        match &*c {
+            Some((q, s)) if q == p => s.clone(),
+            _ => {
+                let s = CscSymbolicCholesky::factor(p.clone());
+                *c = Some((p.clone(), s.clone()));
+                s
+            }
+        }
     }
 }
 
@@ -98,6 +119,7 @@ impl Minimizer for Newton {
         let mut shift = 0.0;
         let mut trial = vec![0.0; n];
         let mut gt = vec![0.0; n];
+        let cache = SymbolicCache::default();
         for it in 0..=s.max_iter {
             let mf = match checkpoint(self.name(), f, s, obs, it, e, &g)? {
                 Check::Converged(mf) => {
@@ -111,6 +133,7 @@ impl Minimizer for Newton {
                 Check::Continue(mf) => mf,
             };
             let red = Reduced::new(&f.hessian(&x), &pinned);
+            let symbolic = cache.get(red.base.pattern());
             let floor = 1e-10 * red.scale.max(1e-300);
             let mut rhs = DMatrix::from_iterator(n, 1, g.iter().map(|v| -v));
             for &p in &pinned {
@@ -118,7 +141,7 @@ impl Minimizer for Newton {
             }
             // Levenberg: the smallest shift (from the last one, tenfold up) that factorises.
             let chol = loop {
-                if let Some(c) = red.factor(shift) {
+                if let Some(c) = red.factor(shift, &symbolic) {
                     break c;
                 }
                 shift = if shift == 0.0 { floor } else { shift * 10.0 };
