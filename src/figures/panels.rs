@@ -245,6 +245,76 @@ pub fn fig1d(o: Options) -> Result<PanelOutput> {
     Ok(b.finish())
 }
 
+/// One mechanism of a thickness sweep (Figs 2A, 4F).
+struct HCase {
+    label: &'static str,
+    delta: f64,
+    b: f64,
+    k: f64,
+    /// Wrinkling: measured at N_opt; else buckling at L = 20.
+    wrinkling: bool,
+    tol: f64,
+    regime: &'static str,
+}
+
+/// Model points against h = sqrt(Gamma) (N = 20 h, L = 20, or N_opt when wrinkling)
+/// for each case, the theory curve `theory(case index, Theory)` and a check each.
+fn thickness_sweep(
+    b: &mut Builder,
+    o: Options,
+    cases: &[HCase],
+    value: impl Fn(&Threshold) -> Option<f64> + Sync + Send,
+    theory: impl Fn(usize, &Theory) -> f64,
+    color_offset: usize,
+) -> Result<()> {
+    let ns = pick(&[32usize, 36, 40, 44, 50, 56, 60], o.quick, 3);
+    for (k, c) in cases.iter().enumerate() {
+        let pts = par_map(&ns, |&n| {
+            let h = n as f64 / L20;
+            let p = Params {
+                gamma: h * h,
+                delta: c.delta,
+                bm_rigidity: c.b,
+                stroma_modulus: c.k,
+                ..base(n)
+            };
+            let p = if c.wrinkling {
+                Params {
+                    n_cells: opt(&p)?.n_opt,
+                    ..p
+                }
+            } else {
+                p
+            };
+            Ok((h, value(&thr(&p)?).unwrap_or(f64::NAN).abs(), p))
+        })?;
+        let th = |h: f64| {
+            theory(
+                k,
+                &Theory {
+                    gamma: h * h,
+                    delta: c.delta,
+                    b: c.b,
+                    k: c.k,
+                    a: 1.0,
+                },
+            )
+            .abs()
+        };
+        let color = COLORS[k + color_offset];
+        b.model(&format!("model {}", c.label), &pts, color);
+        b.theory(
+            &format!("theory {}", c.label),
+            curve(1.55, 3.05, 60, true, th),
+            color,
+            false,
+        );
+        let pairs: Vec<(f64, f64)> = pts.iter().map(|(h, v, _)| (*v, th(*h))).collect();
+        b.check(c.label, c.regime, &pairs, 0.0, c.tol);
+    }
+    Ok(())
+}
+
 /// Fig 2A: eps_c vs h in each limit.
 pub fn fig2a(o: Options) -> Result<PanelOutput> {
     let mut plot = Plot::new(
@@ -255,68 +325,63 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
     plot.log_x = true;
     plot.log_y = true;
     let mut b = Builder::new("2a", plot);
-    let ns = pick(&[32usize, 36, 40, 44, 50, 56, 60], o.quick, 3);
-    type Case = (&'static str, f64, f64, f64, bool, f64);
-    // label, Delta, B, K, optimum (wrinkling), tolerance
-    let cases: [Case; 5] = [
-        ("eps_0 (K = B = Delta = 0)", 0.0, 0.0, 0.0, false, 0.02),
-        ("eps^[B] (B = 0.1)", 0.0, 0.1, 0.0, false, 0.03),
-        ("eps^[K] (K = 0.01)", 0.0, 0.0, 0.01, true, 0.03),
-        ("eps_buck^[Delta] (Delta = 0.5)", 0.5, 0.0, 0.0, false, 0.03),
-        (
+    let buck = "buckling, L = 20";
+    let case = |label, delta, bm, k, wrinkling, tol, regime| HCase {
+        label,
+        delta,
+        b: bm,
+        k,
+        wrinkling,
+        tol,
+        regime,
+    };
+    let cases = [
+        case(
+            "eps_0 (K = B = Delta = 0)",
+            0.0,
+            0.0,
+            0.0,
+            false,
+            0.02,
+            buck,
+        ),
+        case("eps^[B] (B = 0.1)", 0.0, 0.1, 0.0, false, 0.03, buck),
+        case(
+            "eps^[K] (K = 0.01)",
+            0.0,
+            0.0,
+            0.01,
+            true,
+            0.03,
+            "Delta = B = 0, small K; wrinkling at N_opt",
+        ),
+        case(
+            "eps_buck^[Delta] (Delta = 0.5)",
+            0.5,
+            0.0,
+            0.0,
+            false,
+            0.03,
+            buck,
+        ),
+        case(
             "|eps_wrink^[Delta]| (Delta = 1.6)",
             1.6,
             0.0,
             0.0,
             true,
             0.15,
+            "K = B = 0, |Delta| - sqrt 2 = 0.19 (first order); wrinkling at N_opt",
         ),
     ];
-    for (k, (label, d, bm, kk, wr, tol)) in cases.iter().enumerate() {
-        let pts = par_map(&ns, |&n| {
-            let h = n as f64 / L20;
-            let p = Params {
-                gamma: h * h,
-                delta: *d,
-                bm_rigidity: *bm,
-                stroma_modulus: *kk,
-                ..base(n)
-            };
-            let e = if *wr { opt(&p)?.eps_c } else { thr(&p)?.eps_c };
-            Ok((h, e.abs(), p))
-        })?;
-        let th = |h: f64| {
-            let t = Theory {
-                gamma: h * h,
-                delta: *d,
-                b: *bm,
-                k: *kk,
-                a: 1.0,
-            };
-            match k {
-                0 => t.eps_0(L20),
-                1 => t.eps_c_b(L20),
-                2 => t.eps_c_k(),
-                3 => t.eps_buck(L20),
-                _ => t.eps_wrink().abs(),
-            }
-        };
-        let c = COLORS[k];
-        b.model(&format!("model {label}"), &pts, c);
-        b.theory(
-            &format!("theory {label}"),
-            curve(1.5, 3.1, 60, true, th),
-            c,
-            false,
-        );
-        let pairs: Vec<(f64, f64)> = pts.iter().map(|(h, e, _)| (*e, th(*h))).collect();
-        let regime = match k {
-            2 => "Delta = B = 0, small K; wrinkling at N_opt",
-            4 => "K = B = 0, |Delta| - sqrt 2 = 0.19 (first order); wrinkling at N_opt",
-            _ => "buckling, L = 20",
-        };
-        b.check(label, regime, &pairs, 0.0, *tol);
-    }
+    let theory = |k: usize, t: &Theory| match k {
+        0 => t.eps_0(L20),
+        1 => t.eps_c_b(L20),
+        2 => t.eps_c_k(),
+        3 => t.eps_buck(L20),
+        _ => t.eps_wrink(),
+    };
+    thickness_sweep(&mut b, o, &cases, |t| Some(t.eps_c), theory, 0)?;
     Ok(b.finish())
 }
 
@@ -1052,63 +1117,45 @@ pub fn fig4f(o: Options) -> Result<PanelOutput> {
     );
     plot.log_y = true;
     let mut b = Builder::new("4f", plot);
-    let ns = pick(&[32usize, 36, 40, 44, 50, 56, 60], o.quick, 3);
-    type Case = (&'static str, f64, f64, f64, bool, f64);
-    let cases: [Case; 4] = [
-        ("tau^[B] (B = 0.1)", 0.0, 0.1, 0.0, false, 0.1),
-        ("tau^[K] (K = 0.1)", 0.0, 0.0, 0.1, true, 0.3),
-        ("tau_buck^[Delta] (Delta = 0.6)", 0.6, 0.0, 0.0, false, 0.1),
-        ("tau_wrink^[Delta] (Delta = 1.6)", 1.6, 0.0, 0.0, true, 0.3),
-    ];
-    for (k, (label, d, bm, kk, wr, tol)) in cases.iter().enumerate() {
-        let pts = par_map(&ns, |&n| {
-            let h = n as f64 / L20;
-            let p = Params {
-                gamma: h * h,
-                delta: *d,
-                bm_rigidity: *bm,
-                stroma_modulus: *kk,
-                ..base(n)
-            };
-            let (tau, n) = if *wr {
-                let o = opt(&p)?;
-                (o.tau, o.n_opt)
-            } else {
-                (thr(&p)?.tau, n)
-            };
-            Ok((h, tau.unwrap_or(f64::NAN).abs(), Params { n_cells: n, ..p }))
-        })?;
-        let th = |h: f64| {
-            let t = Theory {
-                gamma: h * h,
-                delta: *d,
-                b: *bm,
-                k: *kk,
-                a: 1.0,
-            };
-            match k {
-                0 => t.tau_b(L20),
-                1 => t.tau_k(),
-                2 => t.tau_buck(L20),
-                _ => t.tau_wrink(),
-            }
-            .abs()
-        };
-        let c = COLORS[k + 1];
-        b.model(&format!("model {label}"), &pts, c);
-        b.theory(
-            &format!("theory {label}"),
-            curve(1.55, 3.05, 40, false, th),
-            c,
+    let wr = "one mechanism alone; K = 0.1 and Delta - sqrt 2 = 0.19 lie beyond the small-parameter expansions";
+    let bk = "one mechanism alone; q = 0.31 but q h reaches 0.94 at h = 3: O((q h)^2) corrections";
+    let case = |label, delta, bm, k, wrinkling, tol, regime| HCase {
+        label,
+        delta,
+        b: bm,
+        k,
+        wrinkling,
+        tol,
+        regime,
+    };
+    let cases = [
+        case("tau^[B] (B = 0.1)", 0.0, 0.1, 0.0, false, 0.1, bk),
+        case("tau^[K] (K = 0.1)", 0.0, 0.0, 0.1, true, 0.3, wr),
+        case(
+            "tau_buck^[Delta] (Delta = 0.6)",
+            0.6,
+            0.0,
+            0.0,
             false,
-        );
-        let pairs: Vec<(f64, f64)> = pts.iter().map(|(h, t, _)| (*t, th(*h))).collect();
-        let regime = if *wr {
-            "one mechanism alone; K = 0.1 and Delta - sqrt 2 = 0.19 lie beyond the small-parameter expansions"
-        } else {
-            "one mechanism alone; q = 0.31 but q h reaches 0.94 at h = 3: O((q h)^2) corrections"
-        };
-        b.check(label, regime, &pairs, 0.0, *tol);
-    }
+            0.1,
+            bk,
+        ),
+        case(
+            "tau_wrink^[Delta] (Delta = 1.6)",
+            1.6,
+            0.0,
+            0.0,
+            true,
+            0.3,
+            wr,
+        ),
+    ];
+    let theory = |k: usize, t: &Theory| match k {
+        0 => t.tau_b(L20),
+        1 => t.tau_k(),
+        2 => t.tau_buck(L20),
+        _ => t.tau_wrink(),
+    };
+    thickness_sweep(&mut b, o, &cases, |t| t.tau, theory, 1)?;
     Ok(b.finish())
 }
