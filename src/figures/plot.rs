@@ -165,11 +165,51 @@ fn fmt_tick(v: f64, log: bool) -> String {
     }
 }
 
+impl Plot {
+    /// The corner whose box (45 % x 40 % of the axes) holds the fewest points, and
+    /// whether even that one is crowded (then room is made above the data).
+    fn legend_corner(&self) -> (SeriesLabelPosition, bool) {
+        let ((xa, xb), (ya, yb)) = self.bounds();
+        let pts: Vec<(f64, f64)> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter_map(|&p| self.map(p)))
+            .map(|(x, y)| ((x - xa) / (xb - xa), (y - ya) / (yb - ya)))
+            .collect();
+        let count = |left: bool, top: bool| {
+            pts.iter()
+                .filter(|(x, y)| {
+                    (if left { *x < 0.45 } else { *x > 0.55 })
+                        && (if top { *y > 0.6 } else { *y < 0.4 })
+                })
+                .count()
+        };
+        [
+            (SeriesLabelPosition::UpperLeft, count(true, true)),
+            (SeriesLabelPosition::UpperRight, count(false, true)),
+            (SeriesLabelPosition::LowerLeft, count(true, false)),
+            (SeriesLabelPosition::LowerRight, count(false, false)),
+        ]
+        .into_iter()
+        .min_by_key(|c| c.1)
+        .map(|c| (c.0, c.1 > 0))
+        .unwrap_or((SeriesLabelPosition::UpperLeft, false))
+    }
+}
+
 impl Figure for Plot {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let ((xa, xb), (ya, yb)) = self.bounds();
+        let ((xa, xb), (ya, mut yb)) = self.bounds();
+        let (mut corner, crowded) = self.legend_corner();
+        if crowded {
+            // raise the top so that the legend (about 4.5 % of the height a line) sits above the data
+            let lines = self.series.len() as f64;
+            let frac = (0.045 * lines + 0.05).min(0.6);
+            yb += (yb - ya) * frac / (1.0 - frac);
+            corner = SeriesLabelPosition::UpperRight;
+        }
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 20))
             .margin(14)
@@ -227,7 +267,7 @@ impl Figure for Plot {
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
             .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(corner)
             .draw()
             .map_err(e)?;
         Ok(())
