@@ -133,3 +133,51 @@ fn output_is_the_same_for_any_thread_count() {
         assert!(bytes == &fb[name], "{name} differs between 1 and 2 threads");
     }
 }
+
+#[test]
+fn resume_keeps_finished_panels_and_recomputes_missing_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run_with = |extra: &[&str]| {
+        let mut args = vec![
+            "reproduce",
+            "--quick",
+            "--only",
+            "2a,4a",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_epiflex"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run_with(&[]);
+    let marker = "# kept by --resume\n";
+    let csv = out.join("2a.csv");
+    let mut text = std::fs::read_to_string(&csv).unwrap();
+    text.push_str(marker);
+    std::fs::write(&csv, &text).unwrap();
+    std::fs::remove_file(out.join("4a.png")).unwrap();
+    run_with(&["--resume"]);
+    assert!(
+        std::fs::read_to_string(&csv).unwrap().ends_with(marker),
+        "2a was recomputed"
+    );
+    assert!(
+        out.join("4a.png").exists(),
+        "4a lost a file and must be recomputed"
+    );
+    assert!(
+        std::fs::read_to_string(out.join("report.md"))
+            .unwrap()
+            .contains("## 4a ")
+    );
+    run_with(&[]);
+    assert!(
+        !std::fs::read_to_string(&csv).unwrap().contains(marker),
+        "without --resume everything is recomputed"
+    );
+}

@@ -59,6 +59,9 @@ struct ReproduceArgs {
     /// Worker threads [default: all cores]; the output is the same for any count.
     #[arg(long)]
     threads: Option<usize>,
+    /// Keep the panels an earlier (interrupted) run of this version and mode finished in --out.
+    #[arg(long)]
+    resume: bool,
 }
 
 #[derive(clap::Args)]
@@ -305,10 +308,18 @@ fn reproduce(a: ReproduceArgs) -> Result<()> {
     let id_refs: Vec<&str> = ids.iter().map(|s| s.as_str()).collect();
     let start = std::time::Instant::now();
     let records = pool.install(|| {
-        figures::reproduce(&a.out, &id_refs, Options { quick: a.quick }, &|id| {
-            bar.inc(1);
-            bar.set_message(format!("done {id}"));
-        })
+        figures::reproduce(
+            &a.out,
+            &id_refs,
+            Options {
+                quick: a.quick,
+                resume: a.resume,
+            },
+            &|id| {
+                bar.inc(1);
+                bar.set_message(format!("done {id}"));
+            },
+        )
     });
     bar.finish_and_clear();
     let records = records?;

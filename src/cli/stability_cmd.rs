@@ -345,9 +345,11 @@ pub fn theory(a: TheoryArgs) -> Result<()> {
         );
         for f in &forms {
             println!(
-                "{:<24} {:>14.6e}  {:<4} {} / {}",
+                "{:<24} {:>14}  {:<4} {} / {}",
                 f.name,
-                f.value,
+                f.value
+                    .map(|v| format!("{v:.6e}"))
+                    .unwrap_or_else(|| "undefined".into()),
                 if f.applicable { "yes" } else { "no" },
                 f.regime,
                 f.equation

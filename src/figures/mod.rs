@@ -20,7 +20,7 @@ use plot::Plot;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -29,10 +29,12 @@ use std::path::{Path, PathBuf};
 pub struct Options {
     /// Coarser grids, same panels (for tests).
     pub quick: bool,
+    /// Reuse panels an earlier run of the same version and mode finished in the same folder.
+    pub resume: bool,
 }
 
 /// One model-versus-theory comparison of a panel.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Check {
     /// What is compared.
     pub what: String,
@@ -267,7 +269,7 @@ impl Figure for Shapes<'_> {
 }
 
 /// What a run wrote for one panel.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PanelRecord {
     /// Panel id.
     pub id: String,
@@ -319,8 +321,36 @@ pub fn write_panel(dir: &Path, p: &PanelOutput) -> Result<PanelRecord> {
     })
 }
 
+/// Where finished panels are recorded, for `--resume`.
+fn record_path(dir: &Path, id: &str, o: Options) -> PathBuf {
+    let mode = if o.quick { "quick" } else { "full" };
+    dir.join(".epiflex-done")
+        .join(format!("{id}-{mode}-v{}.json", env!("CARGO_PKG_VERSION")))
+}
+
+/// A panel finished earlier whose files are all still there.
+fn finished(dir: &Path, id: &str, o: Options) -> Option<PanelRecord> {
+    let text = std::fs::read_to_string(record_path(dir, id, o)).ok()?;
+    let r: PanelRecord = serde_json::from_str(&text).ok()?;
+    r.files.iter().all(|f| f.exists()).then_some(r)
+}
+
+/// Computes and writes one panel, and records it as finished.
+fn run_panel(dir: &Path, id: &str, o: Options) -> Result<PanelRecord> {
+    if o.resume
+        && let Some(r) = finished(dir, id, o)
+    {
+        return Ok(r);
+    }
+    let r = compute(id, o).and_then(|p| write_panel(dir, &p))?;
+    let json = serde_json::to_string_pretty(&r).expect("record serialises");
+    write_atomic(&record_path(dir, id, o), json.as_bytes())?;
+    Ok(r)
+}
+
 /// Computes and writes the panels `ids` in parallel (deterministic output for any
-/// thread count), calling `progress` as each finishes; then the reports.
+/// thread count), calling `progress` as each finishes; then the reports. Each
+/// finished panel is recorded, so an interrupted run resumes with `resume`.
 pub fn reproduce(
     dir: &Path,
     ids: &[&str],
@@ -335,7 +365,7 @@ pub fn reproduce(
     let records: Vec<Result<PanelRecord>> = ids
         .par_iter()
         .map(|id| {
-            let r = compute(id, o).and_then(|p| write_panel(dir, &p));
+            let r = run_panel(dir, id, o);
             progress(id);
             r
         })

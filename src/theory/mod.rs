@@ -392,8 +392,9 @@ impl Theory {
 pub struct ClosedForm {
     /// Machine name.
     pub name: &'static str,
-    /// Value (computed even outside its regime).
-    pub value: f64,
+    /// Value (computed even outside its regime); None where the form is undefined
+    /// for these parameters (e.g. K^(-2/3) at K = 0).
+    pub value: Option<f64>,
     /// Whether the parameters lie inside the form's regime of validity.
     pub applicable: bool,
     /// The regime, in words.
@@ -446,10 +447,10 @@ impl Theory {
         let wrink = zero(k) && d.abs() > self.delta_c();
         let small_k = k > 0.0 && k <= SMALL_K;
         let small_db = d.abs() <= SMALL_DELTA && b <= SMALL_B;
-        let f = |name, value, applicable, regime, equation| ClosedForm {
+        let f = |name, value: f64, applicable, regime, equation| ClosedForm {
             name,
-            value,
-            applicable,
+            value: value.is_finite().then_some(value),
+            applicable: applicable && value.is_finite(),
             regime,
             equation,
         };
