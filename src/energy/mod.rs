@@ -97,8 +97,7 @@ struct Site<D> {
     an: [D; 2],
 }
 
-/// Reads the stencil of site i from a flat dof slice, with image shifts; `sx`
-/// scales every x (the affine box deformation of [`Model::load`]).
+/// Reads the stencil of site i from a flat dof slice, with the periodic image shifts.
 #[inline]
 fn site<D: Scalar>(x: &[D], lx: D, i: usize) -> Site<D> {
     let n = x.len() / 4;
@@ -114,6 +113,16 @@ fn site<D: Scalar>(x: &[D], lx: D, i: usize) -> Site<D> {
         bn: [x[4 * inx] + sn, x[4 * inx + 1]],
         an: [x[4 * inx + 2] + sn, x[4 * inx + 3]],
     }
+}
+
+/// One site's share of the energy and of the gradient of b_{i-1} (x, y), edge i and
+/// edge i+1 (bx, by, ax, ay each), and its basal edge for the next site.
+struct SiteGrad {
+    e: f64,
+    gp: [f64; 2],
+    gi: [f64; 4],
+    gn: [f64; 4],
+    next: ([f64; 2], [f64; 2]),
 }
 
 impl Coefficients {
@@ -218,87 +227,125 @@ impl Model {
     /// Energy and its analytic gradient (the fast path); `g` must have the length of `x`.
     ///
     /// One pass over the sites; each basal edge is measured once and reused by
-    /// the tension, stroma and both bending terms that share it.
+    /// the tension, stroma and both bending terms that share it. Interior sites
+    /// read and write fixed 12-dof windows (one bounds check, no image shifts):
+    /// per-element bounds checks and wrap branches cost twice the arithmetic.
     pub fn energy_gradient(&self, x: &[f64], lx: f64, g: &mut [f64]) -> f64 {
         assert_eq!(x.len(), g.len());
-        let c = &self.coef;
         let n = x.len() / 4;
         g.fill(0.0);
         let mut e = 0.0;
         // basal edge i-1 for i = 0: b_0 - (b_{N-1} - (Lx, 0))
         let s0 = site(x, lx, 0);
-        let mut u_prev = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
-        let l0 = (u_prev[0] * u_prev[0] + u_prev[1] * u_prev[1]).sqrt();
-        let mut l_prev = [l0, 1.0 / l0];
-        for i in 0..n {
-            let inx = if i + 1 == n { 0 } else { i + 1 };
+        let u0 = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
+        let l0 = (u0[0] * u0[0] + u0[1] * u0[1]).sqrt();
+        let mut prev = (u0, [l0, 1.0 / l0]);
+        let add = |g: &mut [f64], i: usize, r: &SiteGrad| {
             let ip = if i == 0 { n - 1 } else { i - 1 };
-            let s = site(x, lx, i);
-            let (oi, on, op) = (4 * i, 4 * inx, 4 * ip);
-
-            let (area, da) = area::cell_area_grad(s.b, s.bn, s.an, s.a);
-            let dev = area - c.cell_area;
-            e += c.area_modulus * dev * dev;
-            let f = 2.0 * c.area_modulus * dev;
-
-            // apical, basal and lateral edges side by side: their square roots and
-            // inverses compile to packed instructions
-            let va = [s.an[0] - s.a[0], s.an[1] - s.a[1]];
-            let v = [s.bn[0] - s.b[0], s.bn[1] - s.b[1]];
-            let vl = [s.a[0] - s.b[0], s.a[1] - s.b[1]];
-            let sq = [
-                va[0] * va[0] + va[1] * va[1],
-                v[0] * v[0] + v[1] * v[1],
-                vl[0] * vl[0] + vl[1] * vl[1],
-                1.0,
-            ];
-            let len = sq.map(f64::sqrt);
-            let inv = len.map(|l| 1.0 / l);
-            let (la, lb, ll, inv_lb) = (len[0], len[1], len[2], inv[1]);
-            let ua = [va[0] * inv[0], va[1] * inv[0]];
-            let ub = [v[0] * inv_lb, v[1] * inv_lb];
-            let ul = [vl[0] * inv[2], vl[1] * inv[2]];
-            e += c.apical * la + c.basal * lb + ll;
-            let mut gb = [0.0; 2]; // extra gradient on b_i from stroma
-            let mut tb = c.basal; // coefficient of the basal edge's unit vector
-            if c.k_bar != 0.0 {
-                let y = s.b[1];
-                let half = 0.5 * c.k_bar * y * y;
-                e += half * lb;
-                tb += half;
-                gb[1] += c.k_bar * y * lb;
+            let inx = if i + 1 == n { 0 } else { i + 1 };
+            g[4 * ip] += r.gp[0];
+            g[4 * ip + 1] += r.gp[1];
+            for k in 0..4 {
+                g[4 * i + k] += r.gi[k];
+                g[4 * inx + k] += r.gn[k];
             }
-            // local gradient of (b_i, a_i) and (b_{i+1}, a_{i+1}), written once below
-            let mut gi = [0.0; 4];
-            let mut gn = [0.0; 4];
-            for k in 0..2 {
-                gi[k] = f * da[0][k] - tb * ub[k] - ul[k] + gb[k];
-                gn[k] = f * da[1][k] + tb * ub[k];
-                gn[2 + k] = f * da[2][k] + c.apical * ua[k];
-                gi[2 + k] = f * da[3][k] - c.apical * ua[k] + ul[k];
+        };
+        // site 0, the interior sites (no image shifts, one bounds check each), site N-1
+        let r = self.site_grad(&s0, prev);
+        e += r.e;
+        prev = r.next;
+        add(g, 0, &r);
+        for i in 1..n - 1 {
+            let w: &[f64; 12] = x[4 * (i - 1)..4 * (i + 2)].try_into().expect("12 dofs");
+            let s = Site {
+                bp: [w[0], w[1]],
+                b: [w[4], w[5]],
+                a: [w[6], w[7]],
+                bn: [w[8], w[9]],
+                an: [w[10], w[11]],
+            };
+            let r = self.site_grad(&s, prev);
+            e += r.e;
+            prev = r.next;
+            let d: &mut [f64; 12] = (&mut g[4 * (i - 1)..4 * (i + 2)])
+                .try_into()
+                .expect("12 dofs");
+            d[0] += r.gp[0];
+            d[1] += r.gp[1];
+            for k in 0..4 {
+                d[4 + k] += r.gi[k];
+                d[8 + k] += r.gn[k];
             }
-            if c.bm_rigidity != 0.0 {
-                let (eb, gu, gv) =
-                    bending::bending_grad_edges(c.bm_rigidity, u_prev, l_prev, v, [lb, inv_lb]);
-                e += eb;
-                let gp = &mut g[op..op + 2];
-                gp[0] -= gu[0];
-                gp[1] -= gu[1];
-                for k in 0..2 {
-                    gi[k] += gu[k] - gv[k];
-                    gn[k] += gv[k];
-                }
-            }
-            for (d, v) in g[oi..oi + 4].iter_mut().zip(gi) {
-                *d += v;
-            }
-            for (d, v) in g[on..on + 4].iter_mut().zip(gn) {
-                *d += v;
-            }
-            u_prev = v;
-            l_prev = [lb, inv_lb];
         }
+        let r = self.site_grad(&site(x, lx, n - 1), prev);
+        e += r.e;
+        add(g, n - 1, &r);
         e
+    }
+
+    /// Energy and gradient contributions of one site; `prev` is basal edge i-1
+    /// (vector, [length, 1/length]), reused from the previous site.
+    #[inline(always)]
+    fn site_grad(&self, s: &Site<f64>, prev: ([f64; 2], [f64; 2])) -> SiteGrad {
+        let c = &self.coef;
+        let (u_prev, l_prev) = prev;
+        let (area, da) = area::cell_area_grad(s.b, s.bn, s.an, s.a);
+        let dev = area - c.cell_area;
+        let mut e = c.area_modulus * dev * dev;
+        let f = 2.0 * c.area_modulus * dev;
+        // apical, basal and lateral edges side by side: their square roots and
+        // inverses compile to packed instructions
+        let va = [s.an[0] - s.a[0], s.an[1] - s.a[1]];
+        let v = [s.bn[0] - s.b[0], s.bn[1] - s.b[1]];
+        let vl = [s.a[0] - s.b[0], s.a[1] - s.b[1]];
+        let sq = [
+            va[0] * va[0] + va[1] * va[1],
+            v[0] * v[0] + v[1] * v[1],
+            vl[0] * vl[0] + vl[1] * vl[1],
+            1.0,
+        ];
+        let len = sq.map(f64::sqrt);
+        let inv = len.map(|l| 1.0 / l);
+        let (la, lb, ll, inv_lb) = (len[0], len[1], len[2], inv[1]);
+        let ua = [va[0] * inv[0], va[1] * inv[0]];
+        let ub = [v[0] * inv_lb, v[1] * inv_lb];
+        let ul = [vl[0] * inv[2], vl[1] * inv[2]];
+        e += c.apical * la + c.basal * lb + ll;
+        let mut gb = [0.0; 2]; // extra gradient on b_i from the stroma
+        let mut tb = c.basal; // coefficient of the basal edge's unit vector
+        if c.k_bar != 0.0 {
+            let y = s.b[1];
+            let half = 0.5 * c.k_bar * y * y;
+            e += half * lb;
+            tb += half;
+            gb[1] += c.k_bar * y * lb;
+        }
+        let mut gi = [0.0; 4];
+        let mut gn = [0.0; 4];
+        for k in 0..2 {
+            gi[k] = f * da[0][k] - tb * ub[k] - ul[k] + gb[k];
+            gn[k] = f * da[1][k] + tb * ub[k];
+            gn[2 + k] = f * da[2][k] + c.apical * ua[k];
+            gi[2 + k] = f * da[3][k] - c.apical * ua[k] + ul[k];
+        }
+        let mut gp = [0.0; 2];
+        if c.bm_rigidity != 0.0 {
+            let (eb, gu, gv) =
+                bending::bending_grad_edges(c.bm_rigidity, u_prev, l_prev, v, [lb, inv_lb]);
+            e += eb;
+            for k in 0..2 {
+                gp[k] = -gu[k];
+                gi[k] += gu[k] - gv[k];
+                gn[k] += gv[k];
+            }
+        }
+        SiteGrad {
+            e,
+            gp,
+            gi,
+            gn,
+            next: (v, [lb, inv_lb]),
+        }
     }
 
     /// In-plane load mu = -dE/dLx under an affine stretch of the box (x -> x (1+s),
