@@ -34,6 +34,38 @@ fn opt(p: &Params) -> Result<Optimum> {
     optimum(p, None)
 }
 
+/// A Bloch-threshold sweep: (x, value(threshold at params(x)), params(x)) for each x.
+fn thr_sweep(
+    xs: &[f64],
+    params: impl Fn(f64) -> Params + Sync + Send,
+    value: impl Fn(&Threshold) -> Option<f64> + Sync + Send,
+) -> Result<Vec<(f64, f64, Params)>> {
+    par_map(xs, |&x| {
+        let p = params(x);
+        Ok((x, value(&thr(&p)?).unwrap_or(f64::NAN), p))
+    })
+}
+
+/// A sweep at the optimal wavelength: (x, value(optimum at params(x)), params(x) at N_opt).
+fn opt_sweep(
+    xs: &[f64],
+    params: impl Fn(f64) -> Params + Sync + Send,
+    value: impl Fn(&Optimum) -> Option<f64> + Sync + Send,
+) -> Result<Vec<(f64, f64, Params)>> {
+    par_map(xs, |&x| {
+        let p = params(x);
+        let o = opt(&p)?;
+        Ok((
+            x,
+            value(&o).unwrap_or(f64::NAN),
+            Params {
+                n_cells: o.n_opt,
+                ..p
+            },
+        ))
+    })
+}
+
 /// Gamma = 4 defaults for N cells.
 fn base(n: usize) -> Params {
     Params::new(n)
@@ -400,17 +432,16 @@ pub fn fig2b(o: Options) -> Result<PanelOutput> {
     let e0 = thr(&p0)?.eps_c;
     let bs = pick(&linspace(0.0, 1.0, 11), o.quick, 3);
     let ds = pick(&linspace(0.0, 1.3, 14), o.quick, 3);
-    let pb = par_map(&bs, |&x| {
-        let p = Params {
+    let ratio = |t: &Threshold| Some(t.eps_c / e0);
+    let pb = thr_sweep(
+        &bs,
+        |x| Params {
             bm_rigidity: x,
             ..p0
-        };
-        Ok((x, thr(&p)?.eps_c / e0, p))
-    })?;
-    let pd = par_map(&ds, |&x| {
-        let p = Params { delta: x, ..p0 };
-        Ok((x, thr(&p)?.eps_c / e0, p))
-    })?;
+        },
+        ratio,
+    )?;
+    let pd = thr_sweep(&ds, |x| Params { delta: x, ..p0 }, ratio)?;
     b.model("model vs B", &pb, COLORS[0]);
     b.theory(
         "theory 1 + 4B",
@@ -521,16 +552,24 @@ pub fn fig2d(o: Options) -> Result<PanelOutput> {
     );
     let mut b = Builder::new("2d", plot);
     let ds = pick(&[1.45, 1.5, 1.55, 1.6, 1.7, 1.8, 1.9, 2.0, 2.2], o.quick, 3);
-    let q_of = |d: f64, ka: f64| -> Result<(f64, f64, Params)> {
-        let p = Params {
+    let q0 = |o: &Optimum| o.q0_continuous;
+    let pts = opt_sweep(
+        &ds,
+        |d| Params {
             delta: d,
-            area_modulus: ka,
             ..base(20)
-        };
-        Ok((d, opt(&p)?.q0_continuous.unwrap_or(f64::NAN), p))
-    };
-    let pts = par_map(&ds, |&d| q_of(d, 100.0))?;
-    let inc = par_map(&ds, |&d| q_of(d, 1e4))?;
+        },
+        q0,
+    )?;
+    let inc = opt_sweep(
+        &ds,
+        |d| Params {
+            delta: d,
+            area_modulus: 1e4,
+            ..base(20)
+        },
+        q0,
+    )?;
     let th = |d: f64| Theory {
         gamma: 4.0,
         delta: d,
@@ -606,13 +645,14 @@ pub fn fig2e(o: Options) -> Result<PanelOutput> {
     plot.log_y = true;
     let mut b = Builder::new("2e", plot);
     let ks = pick(&logspace(1e-4, 0.1, 7), o.quick, 3);
-    let pts = par_map(&ks, |&k| {
-        let p = Params {
+    let pts = opt_sweep(
+        &ks,
+        |k| Params {
             stroma_modulus: k,
             ..base(20)
-        };
-        Ok((k, opt(&p)?.q0_continuous.unwrap_or(f64::NAN), p))
-    })?;
+        },
+        |o| o.q0_continuous,
+    )?;
     let th = |k: f64| Theory {
         gamma: 4.0,
         delta: 0.0,
@@ -664,17 +704,16 @@ pub fn fig2f(o: Options) -> Result<PanelOutput> {
     let q0 = opt(&p0)?.q0_continuous.unwrap_or(f64::NAN);
     let bs = pick(&linspace(0.0, 0.15, 7), o.quick, 3);
     let ds = pick(&linspace(-0.6, 0.6, 9), o.quick, 2);
-    let qb = par_map(&bs, |&x| {
-        let p = Params {
+    let ratio = |o: &Optimum| o.q0_continuous.map(|q| q / q0);
+    let qb = opt_sweep(
+        &bs,
+        |x| Params {
             bm_rigidity: x,
             ..p0
-        };
-        Ok((x, opt(&p)?.q0_continuous.unwrap_or(f64::NAN) / q0, p))
-    })?;
-    let qd = par_map(&ds, |&x| {
-        let p = Params { delta: x, ..p0 };
-        Ok((x, opt(&p)?.q0_continuous.unwrap_or(f64::NAN) / q0, p))
-    })?;
+        },
+        ratio,
+    )?;
+    let qd = opt_sweep(&ds, |x| Params { delta: x, ..p0 }, ratio)?;
     b.model("model vs B", &qb, COLORS[0]);
     b.theory(
         "theory 1 - 8B/6",
@@ -844,13 +883,14 @@ pub fn fig4a(o: Options) -> Result<PanelOutput> {
     );
     let mut b = Builder::new("4a", plot);
     let bs = pick(&linspace(0.0, 1.0, 11), o.quick, 3);
-    let pts = par_map(&bs, |&x| {
-        let p = Params {
+    let pts = thr_sweep(
+        &bs,
+        |x| Params {
             bm_rigidity: x,
             ..base(40)
-        };
-        Ok((x, thr(&p)?.tau.unwrap_or(0.0), p))
-    })?;
+        },
+        |t| Some(t.tau.unwrap_or(0.0)),
+    )?;
     let th = |x: f64| {
         Theory {
             gamma: 4.0,
@@ -894,21 +934,14 @@ pub fn fig4b(o: Options) -> Result<PanelOutput> {
     plot.log_y = true;
     let mut b = Builder::new("4b", plot);
     let ks = pick(&logspace(1e-4, 0.1, 7), o.quick, 3);
-    let pts = par_map(&ks, |&k| {
-        let p = Params {
+    let pts = opt_sweep(
+        &ks,
+        |k| Params {
             stroma_modulus: k,
             ..base(20)
-        };
-        let o = opt(&p)?;
-        Ok((
-            k,
-            o.tau.unwrap_or(f64::NAN),
-            Params {
-                n_cells: o.n_opt,
-                ..p
-            },
-        ))
-    })?;
+        },
+        |o| o.tau,
+    )?;
     let th = |k: f64| {
         Theory {
             gamma: 4.0,
@@ -950,13 +983,14 @@ pub fn fig4c(o: Options) -> Result<PanelOutput> {
     );
     let mut b = Builder::new("4c", plot);
     let ds = pick(&linspace(-1.2, 1.2, 13), o.quick, 3);
-    let pts = par_map(&ds, |&d| {
-        let p = Params {
+    let pts = thr_sweep(
+        &ds,
+        |d| Params {
             delta: d,
             ..base(40)
-        };
-        Ok((d, thr(&p)?.tau.unwrap_or(0.0), p))
-    })?;
+        },
+        |t| Some(t.tau.unwrap_or(0.0)),
+    )?;
     let th = |d: f64| {
         Theory {
             gamma: 4.0,
@@ -1007,21 +1041,14 @@ pub fn fig4d(o: Options) -> Result<PanelOutput> {
         .rev()
         .chain(half.iter().copied())
         .collect();
-    let pts = par_map(&ds, |&d| {
-        let p = Params {
+    let pts = opt_sweep(
+        &ds,
+        |d| Params {
             delta: d,
             ..base(20)
-        };
-        let o = opt(&p)?;
-        Ok((
-            d,
-            o.tau.unwrap_or(f64::NAN),
-            Params {
-                n_cells: o.n_opt,
-                ..p
-            },
-        ))
-    })?;
+        },
+        |o| o.tau,
+    )?;
     let th = |d: f64| {
         Theory {
             gamma: 4.0,
