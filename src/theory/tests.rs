@@ -229,6 +229,40 @@ fn theory_against_the_discrete_model() {
         t.q0_delta_b_exact()
     );
     assert!(rel(q, t.q0_delta_b()) > 0.1);
+    // the same for eps_wrink: the printed (1 + 4B) form is off for B > 0, the corrected
+    // first-order form follows the model (incompressible cells, Delta - Delta_c = 0.1)
+    for b in [0.0, 0.1, 0.3] {
+        let dc = Theory {
+            gamma: 4.0,
+            delta: 0.0,
+            b,
+            k: 0.0,
+            a: 1.0,
+        }
+        .delta_c();
+        let p = Params {
+            delta: dc + 0.1,
+            bm_rigidity: b,
+            area_modulus: 1e4,
+            ..Params::new(20)
+        };
+        let o = optimum(&p, None).unwrap();
+        let t = Theory::new(&p);
+        assert!(
+            rel(o.eps_c, t.eps_wrink_first_order()) < 0.05,
+            "B = {b}: {} vs {}",
+            o.eps_c,
+            t.eps_wrink_first_order()
+        );
+        if b > 0.0 {
+            assert!(
+                rel(o.eps_c, t.eps_wrink()) > 0.4,
+                "B = {b}: the printed form should be off"
+            );
+        } else {
+            assert!(rel(o.eps_c, t.eps_wrink()) < 0.01);
+        }
+    }
     // stroma with small Delta and B: q0^[K,Delta,B] within 3 %
     let p = Params {
         delta: 0.2,
