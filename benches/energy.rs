@@ -60,7 +60,7 @@ fn hessian_and_newton_step(c: &mut Criterion) {
         };
         let iters = Method::Newton
             .minimizer()
-            .minimize(&f, start.dofs.clone(), &s, &mut Silent)
+            .minimize(&f, f.variables(&start), &s, &mut Silent)
             .unwrap()
             .iterations;
         println!("newton_relax_stretched/{n}: {iters} iterations");
@@ -68,7 +68,7 @@ fn hessian_and_newton_step(c: &mut Criterion) {
             b.iter(|| {
                 Method::Newton
                     .minimizer()
-                    .minimize(&f, start.dofs.clone(), &s, &mut Silent)
+                    .minimize(&f, f.variables(&start), &s, &mut Silent)
                     .unwrap()
             })
         });

@@ -214,20 +214,7 @@ fn relax_cmd(a: RelaxArgs) -> Result<()> {
     let mut obs = progress::Spinner::new(method.as_str());
     let r = relax(&model, &start, method, &settings, &mut obs);
     obs.finish();
-    // Coordinates are absolute: their round-off, about |x| eps, floors the force at
-    // roughly 4 kA Lx eps (3.6e-10 measured at N = 1e4, 2.9e-9 at 1e5).
-    let floor = 4.0 * params.area_modulus * start.box_length * f64::EPSILON;
-    let r = match r {
-        Err(e @ epiflex::Error::NotConverged { .. }) if settings.tol < floor => {
-            return Err(anyhow::Error::new(e).context(format!(
-                "--tol {:.1e} is below the round-off floor of the force for a box of length {:.0} (about {floor:.0e}); use --tol {:.0e}",
-                settings.tol,
-                start.box_length,
-                10f64.powf((4.0 * floor).log10().ceil())
-            )));
-        }
-        r => r?,
-    };
+    let r = r?;
     let summary = json!({
         "energy": r.energy,
         "flat_energy": r.flat_energy,

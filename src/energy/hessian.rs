@@ -5,7 +5,7 @@
 //! vertex i (6 dofs). The same pieces serve the sparse Hessian (Newton), the
 //! dense one (tests) and the Bloch blocks of the stability analysis.
 
-use super::{Coefficients, Model, area, bending, stroma, tension};
+use super::{Coefficients, Frame, Model, area, bending, stroma, tension};
 use crate::tissue::{AX, AY, BX, BY};
 use nalgebra::{DMatrix, SVector};
 use nalgebra_sparse::{CooMatrix, CscMatrix};
@@ -54,7 +54,7 @@ const BENDING_VARS: [(isize, usize); 6] = [(-1, BX), (-1, BY), (0, BX), (0, BY),
 /// Unwrapped values of `vars` around site i.
 fn gather<const M: usize>(
     x: &[f64],
-    lx: f64,
+    fr: Frame<f64>,
     i: usize,
     vars: &[(isize, usize); M],
 ) -> SVector<f64, M> {
@@ -63,7 +63,7 @@ fn gather<const M: usize>(
         let (off, comp) = vars[k];
         let j = i as isize + off;
         let shift = if comp == BX || comp == AX {
-            j.div_euclid(n) as f64 * lx
+            off as f64 * fr.step + j.div_euclid(n) as f64 * fr.wrap
         } else {
             0.0
         };
@@ -115,21 +115,27 @@ impl Model {
     /// Calls `f` with every local piece of the energy, its exact gradient and Hessian.
     pub fn for_each_local_hessian<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, mut f: F) {
         for i in 0..x.len() / 4 {
-            self.for_site(x, lx, i, &mut f);
+            self.for_site(x, Frame::absolute(lx), i, &mut f);
         }
     }
 
     /// The local pieces of site i only (O(1) work: the Bloch blocks need one site).
-    pub fn for_site<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, i: usize, f: &mut F) {
+    pub fn for_site<F: FnMut(&LocalHessian)>(
+        &self,
+        x: &[f64],
+        fr: Frame<f64>,
+        i: usize,
+        f: &mut F,
+    ) {
         let c = self.coef;
         let cell = hessian(
             |v: SVector<D2<8>, 8>| c.cell_piece(&v),
-            &gather(x, lx, i, &CELL_VARS),
+            &gather(x, fr, i, &CELL_VARS),
         );
         emit(i, TermKind::Cell, &CELL_VARS, cell, f);
         let lat = hessian(
             |v: SVector<D2<4>, 4>| tension::length([v[0], v[1]], [v[2], v[3]]),
-            &gather(x, lx, i, &LATERAL_VARS),
+            &gather(x, fr, i, &LATERAL_VARS),
         );
         emit(i, TermKind::Lateral, &LATERAL_VARS, lat, f);
         if c.bm_rigidity != 0.0 {
@@ -137,7 +143,7 @@ impl Model {
                 |v: SVector<D2<6>, 6>| {
                     bending::bending_energy(c.bm_rigidity, [v[0], v[1]], [v[2], v[3]], [v[4], v[5]])
                 },
-                &gather(x, lx, i, &BENDING_VARS),
+                &gather(x, fr, i, &BENDING_VARS),
             );
             emit(i, TermKind::Bending, &BENDING_VARS, bend, f);
         }
@@ -149,12 +155,12 @@ impl Model {
     pub fn for_each_local_hessian_fast<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
-        lx: f64,
+        fr: Frame<f64>,
         mut f: F,
     ) {
         let c = self.coef;
         for i in 0..x.len() / 4 {
-            let v = gather(x, lx, i, &CELL_VARS);
+            let v = gather(x, fr, i, &CELL_VARS);
             let (value, grad, hess) = analytic::cell(&c, v.as_slice());
             f(&LocalHessian {
                 site: i,
@@ -164,7 +170,7 @@ impl Model {
                 grad: &grad,
                 hess: hess.as_flattened(),
             });
-            let v = gather(x, lx, i, &LATERAL_VARS);
+            let v = gather(x, fr, i, &LATERAL_VARS);
             let (value, grad, hess) = analytic::lateral(v.as_slice());
             f(&LocalHessian {
                 site: i,
@@ -184,19 +190,19 @@ impl Model {
                             [v[4], v[5]],
                         )
                     },
-                    &gather(x, lx, i, &BENDING_VARS),
+                    &gather(x, fr, i, &BENDING_VARS),
                 );
                 emit(i, TermKind::Bending, &BENDING_VARS, bend, &mut f);
             }
         }
     }
 
-    fn scatter(&self, x: &[f64], lx: f64, mut put: impl FnMut(usize, usize, f64)) {
+    fn scatter(&self, x: &[f64], fr: Frame<f64>, mut put: impl FnMut(usize, usize, f64)) {
         let n = (x.len() / 4) as isize;
         let dof = |i: usize, (off, comp): (isize, usize)| {
             4 * (i as isize + off).rem_euclid(n) as usize + comp
         };
-        self.for_each_local_hessian_fast(x, lx, |lh| {
+        self.for_each_local_hessian_fast(x, fr, |lh| {
             let m = lh.vars.len();
             for r in 0..m {
                 let gr = dof(lh.site, lh.vars[r]);
@@ -211,9 +217,14 @@ impl Model {
 
     /// Exact Hessian as a sparse matrix (duplicates summed), O(N) work and memory.
     pub fn hessian_sparse(&self, x: &[f64], lx: f64) -> CscMatrix<f64> {
+        self.hessian_sparse_in(x, Frame::absolute(lx))
+    }
+
+    /// [`Model::hessian_sparse`] of stored coordinates in a frame.
+    pub fn hessian_sparse_in(&self, x: &[f64], fr: Frame<f64>) -> CscMatrix<f64> {
         let n = x.len();
         let mut coo = CooMatrix::new(n, n);
-        self.scatter(x, lx, |r, c, v| coo.push(r, c, v));
+        self.scatter(x, fr, |r, c, v| coo.push(r, c, v));
         CscMatrix::from(&coo)
     }
 
@@ -221,7 +232,7 @@ impl Model {
     pub fn hessian_dense(&self, x: &[f64], lx: f64) -> DMatrix<f64> {
         let n = x.len();
         let mut h = DMatrix::zeros(n, n);
-        self.scatter(x, lx, |r, c, v| h[(r, c)] += v);
+        self.scatter(x, Frame::absolute(lx), |r, c, v| h[(r, c)] += v);
         h
     }
 }

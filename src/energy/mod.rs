@@ -97,15 +97,85 @@ struct Site<D> {
     an: [D; 2],
 }
 
-/// Reads the stencil of site i from a flat dof slice, with the periodic image shifts.
+/// How stored x coordinates map to positions. The energy depends only on
+/// differences, so a neighbour j = i +- 1 of site i sits at x_j +- `step`, plus
+/// +- `wrap` across the periodic seam.
+///
+/// - absolute positions (state files): step 0, wrap Lx;
+/// - displacements u_k = x_k - k w from the lattice k w (the minimisers' variables):
+///   step w = Lx/N, wrap 0. Displacements stay small, so their round-off does
+///   not grow with the box (absolute coordinates floor the force at about
+///   4 kA Lx eps: 4e-10 at N = 1e4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame<D> {
+    /// Shift of each neighbour.
+    pub step: D,
+    /// Extra shift across the seam.
+    pub wrap: D,
+}
+
+impl<D: Scalar> Frame<D> {
+    /// Absolute positions in a box of length `lx`.
+    pub fn absolute(lx: D) -> Self {
+        Frame {
+            step: D::from(0.0),
+            wrap: lx,
+        }
+    }
+}
+
+impl Frame<f64> {
+    /// Displacements from the lattice of spacing lx / n.
+    pub fn lattice(lx: f64, n: usize) -> Self {
+        Frame {
+            step: lx / n as f64,
+            wrap: 0.0,
+        }
+    }
+
+    /// Displacements u of absolute positions x (x components only).
+    pub fn to_lattice(lx: f64, x: &[f64]) -> Vec<f64> {
+        let w = lx / (x.len() / 4) as f64;
+        x.iter()
+            .enumerate()
+            .map(|(k, v)| {
+                if k % 2 == 0 {
+                    v - (k / 4) as f64 * w
+                } else {
+                    *v
+                }
+            })
+            .collect()
+    }
+
+    /// Absolute positions of displacements u.
+    pub fn from_lattice(lx: f64, u: &[f64]) -> Vec<f64> {
+        let w = lx / (u.len() / 4) as f64;
+        u.iter()
+            .enumerate()
+            .map(|(k, v)| {
+                if k % 2 == 0 {
+                    v + (k / 4) as f64 * w
+                } else {
+                    *v
+                }
+            })
+            .collect()
+    }
+}
+
+/// Reads the stencil of site i from a flat dof slice, with the frame's shifts.
 #[inline]
-fn site<D: Scalar>(x: &[D], lx: D, i: usize) -> Site<D> {
+fn site<D: Scalar>(x: &[D], fr: Frame<D>, i: usize) -> Site<D> {
     let n = x.len() / 4;
     let ip = if i == 0 { n - 1 } else { i - 1 };
     let inx = if i + 1 == n { 0 } else { i + 1 };
-    let zero = D::from(0.0);
-    let sp = if i == 0 { -lx } else { zero };
-    let sn = if i + 1 == n { lx } else { zero };
+    let sp = if i == 0 { -fr.step - fr.wrap } else { -fr.step };
+    let sn = if i + 1 == n {
+        fr.step + fr.wrap
+    } else {
+        fr.step
+    };
     Site {
         bp: [x[4 * ip] + sp, x[4 * ip + 1]],
         b: [x[4 * i], x[4 * i + 1]],
@@ -165,9 +235,14 @@ impl Coefficients {
 
     /// Total energy of a dof vector, generic over the number type.
     pub fn total<D: Scalar>(&self, x: &[D], lx: D) -> D {
+        self.total_in(x, Frame::absolute(lx))
+    }
+
+    /// Total energy of stored coordinates in a frame.
+    pub fn total_in<D: Scalar>(&self, x: &[D], fr: Frame<D>) -> D {
         let mut e = D::from(0.0);
         for i in 0..x.len() / 4 {
-            for t in self.site_terms(&site(x, lx, i)) {
+            for t in self.site_terms(&site(x, fr, i)) {
                 e += t;
             }
         }
@@ -207,10 +282,11 @@ impl Model {
     pub fn terms(&self, t: &Tissue) -> Terms {
         let mut s = [0.0; 6];
         for i in 0..t.n_cells() {
-            for (acc, v) in s
-                .iter_mut()
-                .zip(self.coef.site_terms(&site(&t.dofs, t.box_length, i)))
-            {
+            for (acc, v) in s.iter_mut().zip(self.coef.site_terms(&site(
+                &t.dofs,
+                Frame::absolute(t.box_length),
+                i,
+            ))) {
                 *acc += v;
             }
         }
@@ -231,12 +307,17 @@ impl Model {
     /// read and write fixed 12-dof windows (one bounds check, no image shifts):
     /// per-element bounds checks and wrap branches cost twice the arithmetic.
     pub fn energy_gradient(&self, x: &[f64], lx: f64, g: &mut [f64]) -> f64 {
+        self.energy_gradient_in(x, Frame::absolute(lx), g)
+    }
+
+    /// [`Model::energy_gradient`] of stored coordinates in a frame.
+    pub fn energy_gradient_in(&self, x: &[f64], fr: Frame<f64>, g: &mut [f64]) -> f64 {
         assert_eq!(x.len(), g.len());
         let n = x.len() / 4;
         g.fill(0.0);
         let mut e = 0.0;
         // basal edge i-1 for i = 0: b_0 - (b_{N-1} - (Lx, 0))
-        let s0 = site(x, lx, 0);
+        let s0 = site(x, fr, 0);
         let u0 = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
         let l0 = (u0[0] * u0[0] + u0[1] * u0[1]).sqrt();
         let mut prev = (u0, [l0, 1.0 / l0]);
@@ -257,12 +338,13 @@ impl Model {
         add(g, 0, &r);
         for i in 1..n - 1 {
             let w: &[f64; 12] = x[4 * (i - 1)..4 * (i + 2)].try_into().expect("12 dofs");
+            let d = fr.step;
             let s = Site {
-                bp: [w[0], w[1]],
+                bp: [w[0] - d, w[1]],
                 b: [w[4], w[5]],
                 a: [w[6], w[7]],
-                bn: [w[8], w[9]],
-                an: [w[10], w[11]],
+                bn: [w[8] + d, w[9]],
+                an: [w[10] + d, w[11]],
             };
             let r = self.site_grad(&s, prev);
             e += r.e;
@@ -277,7 +359,7 @@ impl Model {
                 d[8 + k] += r.gn[k];
             }
         }
-        let r = self.site_grad(&site(x, lx, n - 1), prev);
+        let r = self.site_grad(&site(x, fr, n - 1), prev);
         e += r.e;
         add(g, n - 1, &r);
         e

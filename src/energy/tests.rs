@@ -114,7 +114,7 @@ proptest! {
         let mut dual = Vec::new();
         model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
         let mut fast = Vec::new();
-        model.for_each_local_hessian_fast(&t.dofs, t.box_length, |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
+        model.for_each_local_hessian_fast(&t.dofs, Frame::absolute(t.box_length), |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
         prop_assert_eq!(dual.len(), fast.len());
         for ((v1, g1, h1), (v2, g2, h2)) in dual.iter().zip(&fast) {
             prop_assert!((v1 - v2).abs() <= 1e-12 * (1.0 + v1.abs()));

@@ -1,33 +1,44 @@
 //! Relaxation of a tissue: the vertex model as an [`Objective`] for the
 //! minimisers, and the summary a physicist wants from a relaxed shape.
 
-use crate::energy::{Model, max_force};
+use crate::energy::{Frame, Model, max_force};
 use crate::error::{Error, Result};
 use crate::minimize::{Method, Objective, Observer, Settings};
 use crate::tissue::{Phase, Tissue};
 use nalgebra_sparse::CscMatrix;
 use serde::Serialize;
 
-/// The energy of a tissue in a fixed box as a function of its dofs.
+/// The energy of a tissue in a fixed box as a function of its displacements
+/// from the lattice k Lx/N ([`Frame::lattice`]): small numbers whose round-off
+/// does not grow with the box, so forces converge to 1e-10 at any N.
 pub struct TissueObjective<'a> {
     model: &'a Model,
     box_length: f64,
+    frame: Frame<f64>,
     n: usize,
 }
 
 impl<'a> TissueObjective<'a> {
     /// The objective for tissues of `model` in a box of length `box_length`.
     pub fn new(model: &'a Model, box_length: f64) -> Self {
+        let n = model.params.n_cells;
         TissueObjective {
             model,
             box_length,
-            n: model.params.n_cells,
+            frame: Frame::lattice(box_length, n),
+            n,
         }
     }
 
-    fn tissue(&self, x: &[f64]) -> Tissue {
+    /// The objective's variables for a tissue (displacements from the lattice).
+    pub fn variables(&self, t: &Tissue) -> Vec<f64> {
+        Frame::to_lattice(self.box_length, &t.dofs)
+    }
+
+    /// The tissue of the objective's variables.
+    pub fn tissue(&self, u: &[f64]) -> Tissue {
         Tissue {
-            dofs: x.to_vec(),
+            dofs: Frame::from_lattice(self.box_length, u),
             box_length: self.box_length,
         }
     }
@@ -37,11 +48,11 @@ impl Objective for TissueObjective<'_> {
     fn dim(&self) -> usize {
         4 * self.n
     }
-    fn gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
-        self.model.energy_gradient(x, self.box_length, g)
+    fn gradient(&self, u: &[f64], g: &mut [f64]) -> f64 {
+        self.model.energy_gradient_in(u, self.frame, g)
     }
-    fn hessian(&self, x: &[f64]) -> CscMatrix<f64> {
-        self.model.hessian_sparse(x, self.box_length)
+    fn hessian(&self, u: &[f64]) -> CscMatrix<f64> {
+        self.model.hessian_sparse_in(u, self.frame)
     }
     /// x of b_0 always (x translation); y of b_0 too when K = 0 (y translation).
     fn pinned(&self) -> Vec<usize> {
@@ -114,11 +125,8 @@ pub fn relax(
     }
     let f = TissueObjective::new(model, start.box_length);
     let m = method.minimizer();
-    let out = m.minimize(&f, start.dofs.clone(), settings, obs)?;
-    let tissue = Tissue {
-        dofs: out.x,
-        box_length: start.box_length,
-    };
+    let out = m.minimize(&f, f.variables(start), settings, obs)?;
+    let tissue = f.tissue(&out.x);
     if let Some((cell, area)) = tissue.inverted_cell() {
         return Err(Error::InvertedCell {
             method: m.name(),

@@ -121,3 +121,22 @@ fn below_threshold_the_flat_state_is_recovered() {
     assert!((r.energy - r.flat_energy).abs() < 1e-10 * r.energy.abs());
     assert_eq!(r.tau, None);
 }
+
+#[test]
+fn long_boxes_converge_to_tight_forces() {
+    // Absolute coordinates near x = 2500 carry round-off of 5e-13 and would floor the
+    // force at about 4 kA Lx eps = 2e-10; the minimisers work on lattice displacements.
+    let p = Params {
+        strain: -0.01,
+        ..Params::new(5000)
+    };
+    let model = Model::new(&p).unwrap();
+    let start = Tissue::flat(&p).unwrap().with_noise(1e-3, 7);
+    let s = Settings {
+        tol: 1e-11,
+        max_iter: 50,
+    };
+    let r = relax(&model, &start, Method::Newton, &s, &mut Silent).unwrap();
+    assert!(r.max_force < 1e-11);
+    assert!((r.energy - r.flat_energy).abs() < 1e-9 * r.energy);
+}

@@ -41,9 +41,14 @@ impl FlatPieces {
         let w = p.flat_width();
         let stencil = Tissue::flat_in_box(&Params { n_cells: 3, ..*p }, 3.0 * w);
         let mut pieces = Vec::with_capacity(3);
-        model.for_site(&stencil.dofs, stencil.box_length, 0, &mut |lh| {
-            pieces.push((lh.vars.to_vec(), lh.hess.to_vec()));
-        });
+        model.for_site(
+            &stencil.dofs,
+            crate::energy::Frame::absolute(stencil.box_length),
+            0,
+            &mut |lh| {
+                pieces.push((lh.vars.to_vec(), lh.hess.to_vec()));
+            },
+        );
         Ok(FlatPieces {
             n_cells: p.n_cells,
             pieces,
