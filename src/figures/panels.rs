@@ -485,14 +485,7 @@ pub(crate) fn delta_c_model(bm: f64) -> Result<f64> {
         })?
         .eps_c)
     };
-    let dc = Theory {
-        gamma: 4.0,
-        delta: 0.0,
-        b: bm,
-        k: 0.0,
-        a: 1.0,
-    }
-    .delta_c();
+    let dc = crate::theory::delta_c(bm);
     let (mut lo, mut hi) = (dc - 0.3, (dc + 0.3).min(3.9));
     for _ in 0..30 {
         let mid = 0.5 * (lo + hi);

@@ -131,14 +131,7 @@ fn zero_strain_delta(b: f64) -> f64 {
 #[test]
 fn wrinkling_sets_in_at_delta_c() {
     for b in [0.0, 0.1] {
-        let dc = Theory {
-            gamma: 4.0,
-            delta: 0.0,
-            b,
-            k: 0.0,
-            a: 1.0,
-        }
-        .delta_c();
+        let dc = crate::theory::delta_c(b);
         let d = zero_strain_delta(b);
         // O(q^2) and O(1/kappa_A) shifts at N = 200
         assert!((d - dc).abs() < 0.02, "B = {b}: {d} vs {dc}");

@@ -250,7 +250,7 @@ impl Theory {
 
     /// Delta_c^[B] = sqrt(2 (1 + 4B)) (eq. optimal_vector_delta_b).
     pub fn delta_c(&self) -> f64 {
-        (2.0 * (1.0 + 4.0 * self.b)).sqrt()
+        delta_c(self.b)
     }
 
     /// eps_wrink^[Delta,B] = -(1 + 4B)(|Delta| - Delta_c)^2 / (2 (h^4 - 2)).
@@ -625,6 +625,11 @@ impl Theory {
             ),
         ]
     }
+}
+
+/// Delta_c^[B] = sqrt(2 (1 + 4B)), the buckling-to-wrinkling threshold (it depends on B only).
+pub fn delta_c(b: f64) -> f64 {
+    (2.0 * (1.0 + 4.0 * b)).sqrt()
 }
 
 /// Buckling or wrinkling in the theory.

@@ -86,7 +86,7 @@ fn critical_strain_is_critical_force_over_2h2() {
 #[test]
 fn wrinkling_starts_where_the_q2_coefficient_changes_sign() {
     for b in [0.0, 0.2] {
-        let dc = th(4.0, 0.0, b, 0.0).delta_c();
+        let dc = delta_c(b);
         assert!(
             th(4.0, dc - 1e-3, b, 0.0)
                 .q0(MuForm::Series)
@@ -126,7 +126,7 @@ fn exact_forms_reduce_to_the_asymptotic_ones() {
     // q0^[Delta,B]: the SI's exact form, the series' minimiser and the first-order
     // form meet at Delta_c; the main text's first-order form only at B = 0
     for b in [0.0, 0.1, 0.3] {
-        let dc = th(4.0, 0.0, b, 0.0).delta_c();
+        let dc = delta_c(b);
         let t = th(4.0, dc + 1e-6, b, 0.0);
         let num = t.q0(MuForm::Series).unwrap().unwrap();
         assert!(rel(t.q0_delta_b_exact(), num) < 1e-3, "B = {b}");
@@ -206,14 +206,7 @@ fn theory_against_the_discrete_model() {
     assert!(rel(o.q0_continuous.unwrap(), Theory::new(&p).q0_delta_b()) < 0.03);
     // wrinkling with B: the discrete model follows the SI's exact q0 and the corrected
     // first-order form, not the main text's B > 0 extension
-    let dc = Theory {
-        gamma: 4.0,
-        delta: 0.0,
-        b: 0.1,
-        k: 0.0,
-        a: 1.0,
-    }
-    .delta_c();
+    let dc = delta_c(0.1);
     let p = Params {
         delta: dc + 0.15,
         bm_rigidity: 0.1,
@@ -232,14 +225,7 @@ fn theory_against_the_discrete_model() {
     // the same for eps_wrink: the printed (1 + 4B) form is off for B > 0, the corrected
     // first-order form follows the model (incompressible cells, Delta - Delta_c = 0.1)
     for b in [0.0, 0.1, 0.3] {
-        let dc = Theory {
-            gamma: 4.0,
-            delta: 0.0,
-            b,
-            k: 0.0,
-            a: 1.0,
-        }
-        .delta_c();
+        let dc = delta_c(b);
         let p = Params {
             delta: dc + 0.1,
             bm_rigidity: b,
