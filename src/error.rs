@@ -22,13 +22,13 @@ pub enum Error {
         location: Option<PathBuf>,
         message: String,
     },
-    /// Reading or writing a file failed.
-    #[error("cannot {action} {}: {source}", path.display())]
+    /// Reading or writing a file failed. The OS error is part of the message and
+    /// not a separate error source, so that a chain of causes prints it once.
+    #[error("cannot {action} {}: {cause}", path.display())]
     Io {
         action: &'static str,
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A relaxation stopped before the force criterion was met.
     #[error(

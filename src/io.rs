@@ -134,17 +134,24 @@ impl StateFile {
 
 /// Reads and validates a state file.
 pub fn read_state(path: &Path, reference: StrainReference) -> Result<(Params, Tissue)> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
         action: "read",
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     let invalid = |message: String| Error::InvalidState {
         location: Some(path.to_path_buf()),
         message,
     };
     let file: StateFile = serde_json::from_str(&text).map_err(|e| invalid(e.to_string()))?;
-    file.into_state(reference).map_err(invalid)
+    let (p, t) = file.into_state(reference).map_err(invalid)?;
+    crate::energy::Model::new(&p)?
+        .check_state(&t)
+        .map_err(|e| match e {
+            Error::InvalidState { message, .. } => invalid(message),
+            other => other,
+        })?;
+    Ok((p, t))
 }
 
 /// Writes a state file atomically.
@@ -156,10 +163,10 @@ pub fn write_state(path: &Path, p: &Params, t: &Tissue) -> Result<()> {
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename,
 /// so a reader never sees a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| Error::Io {
+    let io = |cause| Error::Io {
         action: "write",
         path: path.to_path_buf(),
-        source,
+        cause,
     };
     let dir = path
         .parent()

@@ -20,6 +20,7 @@
 // formulas they implement; iterator chains would hide the indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod contact;
 pub mod energy;
 pub mod error;
 pub mod figures;
@@ -27,6 +28,7 @@ pub mod io;
 pub mod minimize;
 pub mod numeric;
 pub mod params;
+pub mod plot;
 pub mod relax;
 pub mod render;
 pub mod stability;

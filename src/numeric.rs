@@ -96,6 +96,100 @@ pub fn brent(
     )))
 }
 
+/// Minimum (x, f(x)) of a unimodal `f` on [a, b] to absolute tolerance `xtol` in x
+/// (Brent 1973: golden section with parabolic steps).
+///
+/// ```
+/// let (x, y) = epiflex::numeric::minimize(|x| (x - 0.3f64).powi(2) + 1.0, 0.0, 1.0, 1e-10, 100).unwrap();
+/// assert!((x - 0.3).abs() < 1e-8 && (y - 1.0).abs() < 1e-15);
+/// ```
+pub fn minimize(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    xtol: f64,
+    max_iter: usize,
+) -> Result<(f64, f64)> {
+    const GOLD: f64 = 0.381_966_011_250_105_1;
+    let (mut a, mut b) = (a.min(b), a.max(b));
+    let mut x = a + GOLD * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = f(x);
+    if !fx.is_finite() {
+        return Err(Error::Numerical(format!(
+            "minimize: f is not finite at {x}"
+        )));
+    }
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..max_iter {
+        let m = 0.5 * (a + b);
+        let tol = 1e-10 * x.abs() + 0.25 * xtol;
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            return Ok((x, fx));
+        }
+        let mut golden = true;
+        if e.abs() > tol {
+            // parabola through x, w, v
+            let r = (x - w) * (fx - fv);
+            let q0 = (x - v) * (fx - fw);
+            let mut p = (x - v) * q0 - (x - w) * r;
+            let mut q = 2.0 * (q0 - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = tol.copysign(m - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x < m { b - x } else { a - x };
+            d = GOLD * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
+        } else {
+            x + tol.copysign(d)
+        };
+        let fu = f(u);
+        if !fu.is_finite() {
+            return Err(Error::Numerical(format!(
+                "minimize: f is not finite at {u}"
+            )));
+        }
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    Err(Error::Numerical(format!(
+        "minimize: no convergence in {max_iter} iterations"
+    )))
+}
+
 /// Vertex (x, y) of the parabola through three points.
 pub fn parabola_vertex(p: [(f64, f64); 3]) -> Option<(f64, f64)> {
     let [(x0, y0), (x1, y1), (x2, y2)] = p;

@@ -272,6 +272,35 @@ impl Tissue {
         self.dofs.chunks_exact(4).map(|d| d[BY]).collect()
     }
 
+    /// Thickness of each lateral edge normal to the tissue's mid-line: (a_i - b_i) . n_i,
+    /// with n_i the unit normal of the mid-line through the edge midpoints
+    /// m_j = (a_j + b_j)/2, along m_{i+1} - m_{i-1}. Unlike the lateral length, it
+    /// does not grow when an edge tilts.
+    pub fn normal_thickness(&self) -> Vec<f64> {
+        let mid = |i: isize| {
+            let (a, b) = (self.apical(i), self.basal(i));
+            [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+        };
+        (0..self.n_cells() as isize)
+            .map(|i| {
+                let (p, q) = (mid(i - 1), mid(i + 1));
+                let t = [q[0] - p[0], q[1] - p[1]];
+                let len = norm(t);
+                let nrm = [-t[1] / len, t[0] / len];
+                let (a, b) = (self.apical(i), self.basal(i));
+                (a[0] - b[0]) * nrm[0] + (a[1] - b[1]) * nrm[1]
+            })
+            .collect()
+    }
+
+    /// Thickness of each cell normal to the mid-line: the mean of its two lateral
+    /// edges' [`Tissue::normal_thickness`].
+    pub fn cell_thickness(&self) -> Vec<f64> {
+        let d = self.normal_thickness();
+        let n = d.len();
+        (0..n).map(|i| 0.5 * (d[i] + d[(i + 1) % n])).collect()
+    }
+
     /// m = 1 amplitudes of l_j and yb_j, the buckling amplitude |Y| and tau = Lambda/Y.
     pub fn mode_shape(&self) -> ModeShape {
         ModeShape::from_amplitudes(
@@ -286,6 +315,59 @@ impl Tissue {
             .into_iter()
             .enumerate()
             .find(|&(_, a)| a.is_nan() || a <= 0.0)
+    }
+
+    /// What makes this state unusable as a tissue, if anything: inverted cells
+    /// (area <= 0), coincident vertices (a zero-length edge, where the force is
+    /// undefined) or self-contact (edges that touch or cross, see
+    /// [`crate::contact`]). Says which cell, vertices or edges.
+    pub fn geometry_problem(&self) -> Option<String> {
+        let n = self.n_cells();
+        let areas = self.areas();
+        let inverted: Vec<usize> = (0..n)
+            .filter(|&i| areas[i].is_nan() || areas[i] <= 0.0)
+            .collect();
+        if inverted.len() == n {
+            return Some(format!(
+                "every cell is inverted (cell 0 has area {:.3e}): are the apical and basal vertices swapped?",
+                areas[0]
+            ));
+        }
+        if let Some(&i) = inverted.first() {
+            return Some(format!(
+                "cell {i} (between lateral edges {i} and {}) has area {:.3e} <= 0: it is inverted ({} inverted cells)",
+                (i + 1) % n,
+                areas[i],
+                inverted.len()
+            ));
+        }
+        let scale = self.box_length / n as f64;
+        for (name, lengths) in [
+            ("basal", self.basal_lengths()),
+            ("apical", self.apical_lengths()),
+        ] {
+            if let Some(i) = lengths
+                .iter()
+                .position(|&l| l.is_nan() || l <= 1e-12 * scale)
+            {
+                return Some(format!(
+                    "{name} vertices {i} and {} coincide ({name} edge {i} has length {:.1e}): the force is undefined there",
+                    (i + 1) % n,
+                    lengths[i]
+                ));
+            }
+        }
+        if let Some(i) = self
+            .lateral_lengths()
+            .iter()
+            .position(|&l| l.is_nan() || l <= 1e-12 * scale)
+        {
+            return Some(format!(
+                "basal and apical vertex {i} coincide (lateral edge {i} has zero length)"
+            ));
+        }
+        let c = crate::contact::contacts(self, 1);
+        c.first().map(|c| format!("self-contact: {c}"))
     }
 
     /// Relabel the lateral edges so that edge `k` becomes edge 0 (the same tissue).

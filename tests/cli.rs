@@ -311,3 +311,295 @@ fn stability_commands_reject_bad_input() {
         assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
     }
 }
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn energy_rejects_states_that_relax_rejects_and_says_where() {
+    let dir = tempfile::tempdir().unwrap();
+    let head = r#"{"params": {"gamma": 4, "delta": 0, "bm_rigidity": 0, "stroma_modulus": 0,
+        "area_modulus": 100, "n_cells": 3}, "box_length": 1.5,"#;
+    let cases = [
+        // apical and basal swapped: every cell inverted
+        (
+            r#""basal": [[0, 2], [0.5, 2], [1, 2]], "apical": [[0, 0], [0.5, 0], [1, 0]]}"#,
+            "swapped",
+        ),
+        // all basal vertices at the origin
+        (
+            r#""basal": [[0, 0], [0, 0], [0, 0]], "apical": [[0, 2], [0.5, 2], [1, 2]]}"#,
+            "vertices",
+        ),
+        // a coordinate of 1e300
+        (
+            r#""basal": [[0, 0], [0.5, 0], [1, 0]], "apical": [[0, 2], [0.5, 1e300], [1, 2]]}"#,
+            "vertex",
+        ),
+        // one cell turned inside out
+        (
+            r#""basal": [[0, 0], [0.5, 0], [1, 0]], "apical": [[0, 2], [1.2, 2], [1, 2]]}"#,
+            "lateral edge",
+        ),
+    ];
+    for (i, (body, what)) in cases.iter().enumerate() {
+        let path = write(dir.path(), &format!("s{i}.json"), &format!("{head}{body}"));
+        for cmd in [
+            &["energy", "--state", &path][..],
+            &["relax", "--from-state", &path],
+        ] {
+            let o = epiflex(cmd);
+            assert_eq!(o.status.code(), Some(2), "case {i} {cmd:?}: {}", stderr(&o));
+            let msg = stderr(&o);
+            assert!(msg.contains(what), "case {i}: {msg}");
+            assert!(
+                !msg.contains("NaN") && !msg.contains("inf "),
+                "case {i}: {msg}"
+            );
+            assert!(o.stdout.is_empty(), "case {i}");
+        }
+    }
+}
+
+#[test]
+fn error_messages_say_what_is_wrong_once() {
+    let o = epiflex(&["energy", "--state", "/nonexistent/state.json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o).matches("No such file").count(),
+        1,
+        "{}",
+        stderr(&o)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "a_file", "x");
+    for cmd in [
+        &["relax", "--out", &file][..],
+        &["mode", "--out", &file],
+        &["reproduce", "--out", &file, "--only", "2a"],
+    ] {
+        let o = epiflex(cmd);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}");
+        let msg = stderr(&o);
+        assert!(
+            msg.contains("not a directory") && !msg.contains("File exists"),
+            "{msg}"
+        );
+    }
+    for cmd in [
+        &["reproduce", "--threads", "-1"][..],
+        &["threshold", "--mode", "-1"],
+        &["theory", "--mu-curve", "--points", "-3"],
+        &["relax", "--max-iter", "-5"],
+    ] {
+        let o = epiflex(cmd);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}");
+        let msg = stderr(&o);
+        assert!(
+            msg.contains("out of range") && !msg.contains("unexpected argument"),
+            "{msg}"
+        );
+    }
+    let out = dir.path().join("run");
+    let o = epiflex(&[
+        "relax",
+        "--n-cells",
+        "8",
+        "--out",
+        &format!("{}/", out.display()),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        !text.contains("//") && text.contains("state.json"),
+        "{text}"
+    );
+}
+
+#[test]
+fn help_matches_what_each_command_accepts() {
+    let help = |args: &[&str]| String::from_utf8(epiflex(args).stdout).unwrap();
+    assert!(!help(&["reproduce", "--help"]).contains("tens of seconds"));
+    for cmd in ["threshold", "optimum", "mode", "theory"] {
+        assert!(
+            !help(&[cmd, "--help"]).contains("--strain <"),
+            "{cmd} lists --strain"
+        );
+    }
+    assert!(!help(&["theory", "--help"]).contains("--area-modulus"));
+    for args in [
+        &["theory", "--strain", "0.9"][..],
+        &["theory", "--q-min", "-1"],
+        &["theory", "--area-modulus", "50"],
+        &["relax", "--from-state", "x.json", "--perturb", "0.1"],
+        &["threshold", "--strain", "0.1"],
+    ] {
+        assert_eq!(epiflex(args).status.code(), Some(2), "{args:?}");
+    }
+    // the one-line description is the same with no arguments and with --help
+    let none = epiflex(&[]);
+    let bare = String::from_utf8_lossy(&none.stderr)
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    let long = help(&["--help"]).lines().next().unwrap().to_string();
+    assert_eq!(bare.trim_end_matches('.'), long.trim_end_matches('.'));
+}
+
+#[test]
+fn theory_prints_undefined_json_and_marks_the_rational_form() {
+    let t = json(&epiflex(&["theory", "--delta", "0.3", "--json"]));
+    for name in [
+        "q0_delta_B",
+        "q0_delta_B_exact",
+        "q0_delta_B_area",
+        "q0_delta_B_first_order",
+    ] {
+        let f = t["closed_forms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["name"] == name)
+            .unwrap();
+        assert!(f["value"].is_null(), "{name}: {f}");
+    }
+    let text = String::from_utf8(epiflex(&["theory", "--delta", "0.3"]).stdout).unwrap();
+    for l in text
+        .lines()
+        .filter(|l| l.starts_with("q0_") || l.contains("_K "))
+    {
+        assert!(!l.contains("0.000000e0"), "{l}");
+    }
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("q0_delta_B ") && l.contains("undefined"))
+    );
+    let v = json(&epiflex(&[
+        "theory",
+        "--mu-curve",
+        "--json",
+        "--stroma-modulus",
+        "0.01",
+        "--q-min",
+        "0.001",
+        "--q-max",
+        "0.1",
+        "--points",
+        "3",
+    ]));
+    let rows = v["curve"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    // q = 0.001: below the rational form's pole the truncation fails: null, not -6.67
+    assert!(rows[0]["mu_rational"].is_null(), "{}", rows[0]);
+    assert!((rows[0]["mu_series"].as_f64().unwrap() - 10.0).abs() < 0.1);
+    assert!(rows[0]["rational_truncation"].as_f64().unwrap() > 0.05);
+    // q = 0.1: valid, and off the exact root by about the truncation it reports
+    let (r, p) = (
+        rows[2]["mu_rational"].as_f64().unwrap(),
+        rows[2]["mu_polynomial"].as_f64().unwrap(),
+    );
+    let trunc = rows[2]["rational_truncation"].as_f64().unwrap();
+    assert!(
+        trunc <= 0.05 && (r / p - 1.0).abs() < 1.5 * trunc,
+        "{r} vs {p}, truncation {trunc}"
+    );
+    let csv =
+        String::from_utf8(epiflex(&["theory", "--mu-curve", "--points", "2"]).stdout).unwrap();
+    assert!(csv.starts_with("q,mu_series,mu_rational,mu_polynomial,rational_truncation"));
+}
+
+#[test]
+fn mode_pictures_show_the_thickness_tau_describes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let o = epiflex(&[
+        "mode",
+        "--n-cells",
+        "40",
+        "--delta",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, t) = epiflex::io::read_state(
+        &out.join("state.json"),
+        epiflex::StrainReference::StressFree,
+    )
+    .unwrap();
+    // anti-phase: the thickest cell sits in the groove (lowest basal surface), the thinnest on the crest
+    let th = t.cell_thickness();
+    let yb: Vec<f64> = (0..40)
+        .map(|i| 0.5 * (t.dofs[4 * i + 1] + t.dofs[4 * ((i + 1) % 40) + 1]))
+        .collect();
+    let arg = |v: &[f64], max: bool| {
+        (0..v.len())
+            .max_by(|&a, &b| {
+                if max {
+                    v[a].total_cmp(&v[b])
+                } else {
+                    v[b].total_cmp(&v[a])
+                }
+            })
+            .unwrap()
+    };
+    let (thick, thin) = (arg(&th, true), arg(&th, false));
+    let (groove, crest) = (arg(&yb, false), arg(&yb, true));
+    let near = |a: usize, b: usize| {
+        (a as i64 - b as i64)
+            .rem_euclid(40)
+            .min((b as i64 - a as i64).rem_euclid(40))
+            <= 1
+    };
+    assert!(
+        near(thick, groove) && near(thin, crest),
+        "thick {thick} groove {groove}, thin {thin} crest {crest}"
+    );
+    check_pictures(&out.join("mode"));
+    let svg = std::fs::read_to_string(out.join("mode.svg")).unwrap();
+    assert!(!svg.contains("class=\"stroma\""));
+    let o = epiflex(&[
+        "mode",
+        "--n-cells",
+        "40",
+        "--delta",
+        "0.5",
+        "--amplitude",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("largest admissible amplitude"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn the_stroma_is_drawn_when_and_only_when_k_is_positive() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, want) in [("0", 0), ("0.05", 1)] {
+        let out = dir.path().join(format!("k{k}"));
+        let o = epiflex(&[
+            "relax",
+            "--n-cells",
+            "12",
+            "--strain",
+            "0.05",
+            "--stroma-modulus",
+            k,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let svg = std::fs::read_to_string(out.join("tissue.svg")).unwrap();
+        assert_eq!(svg.matches("class=\"stroma\"").count(), want, "K = {k}");
+        check_pictures(&out.join("tissue"));
+    }
+}

@@ -93,29 +93,11 @@ fn quick_reproduce_writes_every_panel_and_a_consistent_report() {
         check_svg(&out.join(format!("{shapes}.svg")));
     }
     assert!(out.join("table1.md").exists());
-    // the report: every panel present; every comparison within its stated tolerance,
-    // except the ones it marks as known disagreements with the paper (which must exceed)
+    // the report: every panel present (the strict per-row checks are in tests/figures.rs)
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for id in PANELS {
         assert!(md.contains(&format!("## {id} ")), "report lacks {id}");
     }
-    let mut compared = 0;
-    for line in md.lines().filter(|l| {
-        l.starts_with("| ") && l.contains("tolerance |") && !l.starts_with("| comparison")
-    }) {
-        let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
-        let n = cells.len();
-        let (dev, tol): (f64, f64) = (cells[n - 3].parse().unwrap(), cells[n - 2].parse().unwrap());
-        let status = cells[n - 1];
-        if status.contains("known disagreement") {
-            assert!(dev > tol, "{line}");
-        } else {
-            assert_eq!(status, "within tolerance", "{line}");
-            assert!(dev <= tol, "{line}");
-        }
-        compared += 1;
-    }
-    assert!(compared >= 30, "only {compared} comparisons in the report");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("data:image/png;base64,") && !html.contains("src=\"http"));
     assert!(html.matches("<img").count() >= 18);
@@ -175,9 +157,92 @@ fn resume_keeps_finished_panels_and_recomputes_missing_ones() {
             .unwrap()
             .contains("## 4a ")
     );
+    // a later run of other panels keeps these in the one report
+    let o = Command::new(env!("CARGO_BIN_EXE_epiflex"))
+        .args([
+            "reproduce",
+            "--quick",
+            "--only",
+            "4c",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for id in ["2a", "4a", "4c"] {
+        assert!(md.contains(&format!("## {id} ")), "report lost {id}");
+    }
     run_with(&[]);
     assert!(
         !std::fs::read_to_string(&csv).unwrap().contains(marker),
         "without --resume everything is recomputed"
+    );
+}
+
+#[test]
+fn only_selects_each_panel_once_and_must_name_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run = |only: &str| {
+        Command::new(env!("CARGO_BIN_EXE_epiflex"))
+            .args([
+                "reproduce",
+                "--quick",
+                "--only",
+                only,
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap()
+    };
+    for bad in ["", ",", " , "] {
+        let o = run(bad);
+        assert_eq!(o.status.code(), Some(2), "--only {bad:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--only"));
+    }
+    let o = run("2a,2a");
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    // 2a has 5 comparisons: counted once
+    assert!(
+        text.contains("wrote 1 panel ") && text.contains("5 of 5 comparisons"),
+        "{text}"
+    );
+}
+
+#[test]
+fn known_disagreements_and_progress_read_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_epiflex"))
+        .args([
+            "reproduce",
+            "--quick",
+            "--only",
+            "1d,2b",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout.lines().find(|l| l.contains("1d:")).expect("1d line");
+    assert!(
+        line.contains("known disagreement with the paper") && line.contains("#note-1d"),
+        "{line}"
+    );
+    assert!(!stdout.contains("EXCEEDS"), "{stdout}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("id=\"note-1d\""));
+    // stderr is not a terminal here: one line per finished panel
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        stderr.lines().filter(|l| l.contains("] panel ")).count(),
+        2,
+        "{stderr}"
     );
 }

@@ -1,4 +1,5 @@
-//! Raw parameter flags and their resolution into one validated [`Params`].
+//! Raw flags and their resolution into one validated [`Params`]; value parsers
+//! that name the allowed range.
 
 use epiflex::minimize::Method;
 use epiflex::{Params, StrainReference};
@@ -30,6 +31,15 @@ pub enum Reference {
     Paper,
 }
 
+impl From<Reference> for StrainReference {
+    fn from(r: Reference) -> Self {
+        match r {
+            Reference::StressFree => StrainReference::StressFree,
+            Reference::Paper => StrainReference::Paper,
+        }
+    }
+}
+
 /// Minimisation method.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum MethodArg {
@@ -51,9 +61,29 @@ impl From<MethodArg> for Method {
     }
 }
 
-/// The model's parameter flags (defaults of MODEL.md).
+/// An integer count >= `MIN`; the message names the allowed range.
+pub fn count<const MIN: usize>(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v >= MIN as i128 && v <= usize::MAX as i128 => Ok(v as usize),
+        Ok(v) => Err(format!("{v} is out of range: must be an integer >= {MIN}")),
+        Err(_) => Err(format!(
+            "'{s}' is not an integer (must be an integer >= {MIN})"
+        )),
+    }
+}
+
+/// A finite number (NaN and infinities named as such).
+pub fn finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// The material flags of the continuum theory and the model alike.
 #[derive(clap::Args, Debug, Clone)]
-pub struct ParamArgs {
+pub struct TheoryMaterial {
     /// Gamma = (Gamma_a + Gamma_b)/Gamma_l, mean apico-basal tension, > 0 [default: 4]
     #[arg(long, allow_negative_numbers = true)]
     pub gamma: Option<f64>,
@@ -66,39 +96,58 @@ pub struct ParamArgs {
     /// K, stroma modulus (K_bar = K q1), >= 0 [default: 0]
     #[arg(long, allow_negative_numbers = true)]
     pub stroma_modulus: Option<f64>,
-    /// kappa_A, cell-area modulus, > 0 [default: 100]
-    #[arg(long, allow_negative_numbers = true)]
-    pub area_modulus: Option<f64>,
     /// a, preferred cell area, > 0 [default: 1]
     #[arg(long, allow_negative_numbers = true)]
     pub cell_area: Option<f64>,
-    /// N, cells in the periodic box (= cells per wavelength), integer >= 3 [default: 20]
+}
+
+/// The material flags every model command takes (defaults of MODEL.md): the
+/// theory's, plus the compressibility of the cells and the strain reference the
+/// theory has no use for (its cells are incompressible).
+#[derive(clap::Args, Debug, Clone)]
+pub struct Material {
+    #[command(flatten)]
+    pub theory: TheoryMaterial,
+    /// kappa_A, cell-area modulus, > 0 [default: 100]
     #[arg(long, allow_negative_numbers = true)]
-    pub n_cells: Option<i64>,
-    /// eps, compressive strain from the stress-free length, -1 < eps < 1 [default: 0]
-    #[arg(long, allow_negative_numbers = true)]
-    pub strain: Option<f64>,
+    pub area_modulus: Option<f64>,
     /// Length the strain is measured from: stress-free L* = N w* (MODEL.md) or the paper's N w0.
     #[arg(long, value_enum, default_value = "stress-free")]
     pub strain_reference: Reference,
 }
 
-impl ParamArgs {
+impl TheoryMaterial {
+    /// As model material flags (the area modulus at its default).
+    pub fn material(&self) -> Material {
+        Material {
+            theory: self.clone(),
+            area_modulus: None,
+            strain_reference: Reference::StressFree,
+        }
+    }
+}
+
+impl Material {
     pub fn reference(&self) -> StrainReference {
         self.strain_reference.into()
     }
 
     /// The one place where flags become validated parameters: flags given override
-    /// `base` (or the defaults), and every range is checked.
-    pub fn resolve(&self, base: Option<Params>) -> epiflex::Result<Params> {
+    /// `base` (or the defaults, N = 20), and every range is checked.
+    pub fn resolve(
+        &self,
+        n_cells: Option<i64>,
+        strain: Option<f64>,
+        base: Option<Params>,
+    ) -> epiflex::Result<Params> {
         let mut p = base.unwrap_or_else(|| Params::new(20));
         p.reference = self.reference();
-        if let Some(n) = self.n_cells {
+        if let Some(n) = n_cells {
             if n < 3 {
                 return Err(epiflex::Error::InvalidParameter {
                     name: "n_cells",
                     value: n.to_string(),
-                    range: "integer n_cells >= 3".into(),
+                    range: format!("integer 3 <= n_cells <= {}", epiflex::params::MAX_CELLS),
                 });
             }
             p.n_cells = usize::try_from(n).unwrap_or(usize::MAX);
@@ -108,13 +157,14 @@ impl ParamArgs {
                 *dst = v;
             }
         };
-        set(&mut p.gamma, self.gamma);
-        set(&mut p.delta, self.delta);
-        set(&mut p.bm_rigidity, self.bm_rigidity);
-        set(&mut p.stroma_modulus, self.stroma_modulus);
+        let t = &self.theory;
+        set(&mut p.gamma, t.gamma);
+        set(&mut p.delta, t.delta);
+        set(&mut p.bm_rigidity, t.bm_rigidity);
+        set(&mut p.stroma_modulus, t.stroma_modulus);
         set(&mut p.area_modulus, self.area_modulus);
-        set(&mut p.cell_area, self.cell_area);
-        set(&mut p.strain, self.strain);
+        set(&mut p.cell_area, t.cell_area);
+        set(&mut p.strain, strain);
         p.validate()?;
         Ok(p)
     }

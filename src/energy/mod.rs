@@ -273,6 +273,29 @@ impl Model {
         Ok(())
     }
 
+    /// Checks that a tissue is a valid state of this model: the right N, finite
+    /// coordinates, no inverted cell, no coincident vertices, a finite energy and
+    /// force. The error says what is wrong and where.
+    pub fn check_state(&self, t: &Tissue) -> Result<()> {
+        self.check(t)?;
+        if let Some(problem) = t.geometry_problem() {
+            return Err(crate::Error::state(problem));
+        }
+        let mut g = vec![0.0; t.dofs.len()];
+        let e = self.energy_gradient(&t.dofs, t.box_length, &mut g);
+        if !e.is_finite() || g.iter().any(|v| !v.is_finite()) {
+            let (k, v) = t.dofs.iter().enumerate().fold((0, 0.0f64), |b, (k, &v)| {
+                if v.abs() > b.1.abs() { (k, v) } else { b }
+            });
+            let what = ["x of basal", "y of basal", "x of apical", "y of apical"][k % 4];
+            return Err(crate::Error::state(format!(
+                "the energy or force is not finite; the largest coordinate is {what} vertex {} = {v:e}",
+                k / 4
+            )));
+        }
+        Ok(())
+    }
+
     /// Total energy.
     pub fn energy(&self, t: &Tissue) -> f64 {
         self.coef.total(&t.dofs, t.box_length)

@@ -4,21 +4,20 @@
 //! thresholds, wavenumbers and tau; Newton relaxations for shapes) and drawn
 //! against the continuum theory's curves. No theory value enters a model series.
 
+mod justify;
 mod panels;
-pub mod plot;
-mod report;
+pub(crate) mod report;
 mod table1;
 
-pub use report::write_reports;
+pub use report::{md_row_cells, write_reports};
 
 use crate::error::{Error, Result};
 use crate::io::write_atomic;
 use crate::params::Params;
-use crate::render::{self, Figure, draw_tissue};
+use crate::plot::svg::Rgb;
+use crate::plot::{self, Chart, MARKS, Series, Style};
+use crate::render::{Coloring, Stack, TissuePicture};
 use crate::tissue::Tissue;
-use plot::Plot;
-use plotters::coord::Shift;
-use plotters::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -42,28 +41,67 @@ pub struct Check {
     pub regime: String,
     /// Largest relative deviation |model - theory| / max(|theory|, floor) over the points.
     pub deviation: f64,
-    /// Stated tolerance.
-    pub tolerance: f64,
+    /// Stated tolerance; None where the error model does not hold (the closed form fails).
+    pub tolerance: Option<f64>,
     /// Points compared.
     pub points: usize,
+    /// The error model the tolerance comes from, stated before the result: which
+    /// neglected terms the deviation should be made of, and how large they are.
+    #[serde(default)]
+    pub error_model: String,
+    /// The deviation at parameters approaching the theory's regime, showing it shrink.
+    #[serde(default)]
+    pub trend: Option<Trend>,
     /// Set when the comparison tests a claim of the paper that the discrete model
     /// contradicts: the reason, stated in the report beside the exceedance.
     pub known_disagreement: Option<String>,
 }
 
-impl Check {
-    /// Whether the deviation is within the tolerance.
-    pub fn passed(&self) -> bool {
-        self.deviation <= self.tolerance
+/// The deviation of a comparison along a path toward the theory's regime.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Trend {
+    /// The parameter varied (e.g. "L", "K", "kappa_A").
+    pub parameter: String,
+    /// What the error model expects (e.g. "~ L^-2").
+    pub expected: String,
+    /// (parameter value, deviation) pairs, toward the regime last.
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Trend {
+    /// Least-squares slope of log(deviation) against log(parameter).
+    pub fn slope(&self) -> Option<f64> {
+        let lp: Vec<(f64, f64)> = self
+            .points
+            .iter()
+            .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+            .map(|(x, y)| (x.ln(), y.ln()))
+            .collect();
+        if lp.len() < 2 {
+            return None;
+        }
+        let n = lp.len() as f64;
+        let (mx, my) = (
+            lp.iter().map(|p| p.0).sum::<f64>() / n,
+            lp.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let sxx: f64 = lp.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        let sxy: f64 = lp.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        (sxx > 0.0).then(|| sxy / sxx)
     }
 }
 
-/// A relaxed (or mode) shape drawn beside a panel.
-pub struct Drawing {
-    /// Caption.
-    pub title: String,
-    /// The tissue.
-    pub tissue: Tissue,
+impl Check {
+    /// Whether the deviation is within the tolerance.
+    pub fn passed(&self) -> bool {
+        self.tolerance.is_some_and(|t| self.deviation <= t)
+    }
+
+    /// Whether the comparison shows the closed form failing: its deviation does not
+    /// shrink toward the theory's regime, so no tolerance applies.
+    pub fn theory_fails(&self) -> bool {
+        self.tolerance.is_none()
+    }
 }
 
 /// Everything one panel produces.
@@ -71,13 +109,15 @@ pub struct PanelOutput {
     /// Panel id ("1d", "2a", ...).
     pub id: &'static str,
     /// The plot.
-    pub plot: Plot,
+    pub plot: Chart,
     /// CSV rows (with header) of every model point and theory curve.
     pub csv: String,
     /// Comparisons.
     pub checks: Vec<Check>,
     /// Tissue drawings, composed into `<id>_shapes.svg/png`.
-    pub drawings: Vec<Drawing>,
+    pub drawings: Vec<TissuePicture>,
+    /// Explanations printed under the panel in the report.
+    pub notes: Vec<String>,
 }
 
 /// CSV header shared by all panels.
@@ -90,7 +130,7 @@ pub(crate) struct Builder {
 }
 
 impl Builder {
-    pub(crate) fn new(id: &'static str, plot: Plot) -> Self {
+    pub(crate) fn new(id: &'static str, plot: Chart) -> Self {
         Builder {
             out: PanelOutput {
                 id,
@@ -98,12 +138,18 @@ impl Builder {
                 csv: format!("{CSV_HEADER}\n"),
                 checks: Vec::new(),
                 drawings: Vec::new(),
+                notes: Vec::new(),
             },
         }
     }
 
     /// Model points with the parameters they were computed at.
-    pub(crate) fn model(&mut self, label: &str, pts: &[(f64, f64, Params)], color: RGBColor) {
+    pub(crate) fn model(
+        &mut self,
+        label: &str,
+        pts: &[(f64, f64, Params)],
+        color: Rgb,
+    ) -> &mut Series {
         let name = csv_field(label);
         for (x, y, p) in pts {
             let _ = writeln!(
@@ -113,10 +159,21 @@ impl Builder {
             );
         }
         let xy = pts.iter().map(|(x, y, _)| (*x, *y)).collect();
-        self.out
+        let k = self
+            .out
             .plot
             .series
-            .push(plot::Series::points(label, xy, color));
+            .iter()
+            .filter(|s| matches!(s.style, Style::Points(_)))
+            .count();
+        let series = &mut self.out.plot.series;
+        series.push(Series::new(
+            label,
+            xy,
+            Style::Points(MARKS[k % MARKS.len()]),
+            color,
+        ));
+        series.last_mut().expect("just pushed")
     }
 
     /// A theory curve (dashed for secondary forms).
@@ -124,18 +181,17 @@ impl Builder {
         &mut self,
         label: &str,
         pts: Vec<(f64, f64)>,
-        color: RGBColor,
+        color: Rgb,
         dashed: bool,
-    ) {
+    ) -> &mut Series {
         let name = csv_field(label);
         for (x, y) in &pts {
             let _ = writeln!(self.out.csv, "{name},theory,{x:.12e},{y:.12e},,,,,,");
         }
-        self.out.plot.series.push(if dashed {
-            plot::Series::dashed(label, pts, color)
-        } else {
-            plot::Series::line(label, pts, color)
-        });
+        let style = if dashed { Style::Dashed } else { Style::Line };
+        let series = &mut self.out.plot.series;
+        series.push(Series::new(label, pts, style, color));
+        series.last_mut().expect("just pushed")
     }
 
     /// Compares model values with theory values point by point. The floor keeps
@@ -158,10 +214,28 @@ impl Builder {
             what: what.into(),
             regime: regime.into(),
             deviation,
-            tolerance,
+            tolerance: Some(tolerance),
             points: pairs.len(),
+            error_model: String::new(),
+            trend: None,
             known_disagreement: None,
         });
+    }
+
+    /// States the error model of the last check (why its tolerance is what it is).
+    pub(crate) fn error_model(&mut self, text: &str) {
+        if let Some(c) = self.out.checks.last_mut() {
+            c.error_model = text.into();
+        }
+    }
+
+    /// An explanation for the report, printed under the panel.
+    pub(crate) fn explain(&mut self, text: &str) {
+        self.out.notes.push(text.into());
+    }
+
+    pub(crate) fn push_check(&mut self, c: Check) {
+        self.out.checks.push(c);
     }
 
     /// Marks the last check as a known disagreement with the paper, with the reason.
@@ -171,12 +245,52 @@ impl Builder {
         }
     }
 
+    /// Shades tau > 0 (in phase, blue) and tau < 0 (anti-phase, orange) on a tau axis.
+    pub(crate) fn phase_regions(&mut self) {
+        use crate::render::{ANTI_PHASE, IN_PHASE};
+        let r = &mut self.out.plot.regions;
+        r.push(plot::Region::y_band(
+            "in phase (tau > 0)",
+            0.0,
+            true,
+            IN_PHASE,
+        ));
+        if self.out.plot.y.scale != plot::Scale::Log {
+            r.push(plot::Region::y_band(
+                "anti-phase (tau < 0)",
+                0.0,
+                false,
+                ANTI_PHASE,
+            ));
+        }
+    }
+
+    /// A shaded region of the plane.
+    pub(crate) fn region(&mut self, label: &str, polygon: Vec<(f64, f64)>, color: Rgb) {
+        self.out.plot.regions.push(plot::Region {
+            label: Some(label.into()),
+            polygon,
+            color,
+        });
+    }
+
+    /// Makes the x axis categorical with these names (points at x = 0, 1, ...).
+    pub(crate) fn set_x_categories(&mut self, names: Vec<String>) {
+        self.out.plot.x.scale = plot::Scale::Category(names);
+    }
+
     pub(crate) fn note(&mut self, x: f64, y: f64, text: &str) {
         self.out.plot.notes.push((x, y, text.into()));
     }
 
-    pub(crate) fn drawing(&mut self, title: String, tissue: Tissue) {
-        self.out.drawings.push(Drawing { title, tissue });
+    /// A relaxed shape of parameters `p`, cells coloured by phase, stroma drawn when K > 0.
+    pub(crate) fn drawing(&mut self, title: String, tissue: Tissue, p: &Params) {
+        self.out.drawings.push(TissuePicture {
+            tissue,
+            title,
+            stroma: p.stroma_modulus > 0.0,
+            coloring: Coloring::Phase,
+        });
     }
 
     pub(crate) fn finish(self) -> PanelOutput {
@@ -244,30 +358,6 @@ pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
     }
 }
 
-/// Shapes stacked vertically, cells coloured by the phase of each shape.
-struct Shapes<'a>(&'a [Drawing]);
-
-impl Figure for Shapes<'_> {
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-    ) -> std::result::Result<(), String> {
-        let heights: Vec<u32> = self
-            .0
-            .iter()
-            .map(|d| render::tissue_size(&d.tissue).1)
-            .collect();
-        let mut area = root.clone();
-        for (d, h) in self.0.iter().zip(heights) {
-            let (top, rest) = area.split_vertically(h);
-            let colors = [render::phase_color(d.tissue.mode_shape().phase)];
-            draw_tissue(&top, &d.tissue, &colors, &d.title)?;
-            area = rest;
-        }
-        Ok(())
-    }
-}
-
 /// What a run wrote for one panel.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PanelRecord {
@@ -275,32 +365,43 @@ pub struct PanelRecord {
     pub id: String,
     /// Caption.
     pub title: String,
-    /// Files written.
-    pub files: Vec<PathBuf>,
+    /// Files written, relative to the output folder.
+    pub files: Vec<String>,
     /// Comparisons.
     pub checks: Vec<Check>,
     /// Extra Markdown (Table 1).
     pub markdown: Option<String>,
+    /// Explanations printed under the panel.
+    #[serde(default)]
+    pub notes: Vec<String>,
+    /// "quick" or "full".
+    pub mode: String,
+    /// epiflex version that wrote it.
+    pub version: String,
+}
+
+fn mode_name(o: Options) -> &'static str {
+    if o.quick { "quick" } else { "full" }
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// Writes one panel's CSV, plot and drawings into `dir`.
-pub fn write_panel(dir: &Path, p: &PanelOutput) -> Result<PanelRecord> {
+pub fn write_panel(dir: &Path, p: &PanelOutput, o: Options) -> Result<PanelRecord> {
     let stem = dir.join(p.id);
     let mut files = Vec::new();
     let csv = stem.with_extension("csv");
     write_atomic(&csv, p.csv.as_bytes())?;
     files.push(csv);
-    files.extend(render::save_both(&stem, plot::SIZE, &p.plot)?);
+    files.extend(plot::save(&stem, &p.plot)?);
     if !p.drawings.is_empty() {
-        let h: u32 = p
-            .drawings
-            .iter()
-            .map(|d| render::tissue_size(&d.tissue).1)
-            .sum();
-        files.extend(render::save_both(
+        files.extend(plot::save(
             &dir.join(format!("{}_shapes", p.id)),
-            (1200, h),
-            &Shapes(&p.drawings),
+            &Stack(p.drawings.clone()),
         )?);
     }
     let markdown = if p.id == "table1" {
@@ -315,52 +416,65 @@ pub fn write_panel(dir: &Path, p: &PanelOutput) -> Result<PanelRecord> {
     Ok(PanelRecord {
         id: p.id.to_string(),
         title: p.plot.title.clone(),
-        files,
+        files: files.iter().map(|f| file_name(f)).collect(),
         checks: p.checks.clone(),
         markdown,
+        notes: p.notes.clone(),
+        mode: mode_name(o).into(),
+        version: env!("CARGO_PKG_VERSION").into(),
     })
 }
 
-/// Where finished panels are recorded, for `--resume`.
-fn record_path(dir: &Path, id: &str, o: Options) -> PathBuf {
-    let mode = if o.quick { "quick" } else { "full" };
-    dir.join(".epiflex-done")
-        .join(format!("{id}-{mode}-v{}.json", env!("CARGO_PKG_VERSION")))
+/// Where a finished panel is recorded (for `--resume` and for the report).
+fn record_path(dir: &Path, id: &str) -> PathBuf {
+    dir.join(".epiflex-done").join(format!("{id}.json"))
 }
 
-/// A panel finished earlier whose files are all still there.
-fn finished(dir: &Path, id: &str, o: Options) -> Option<PanelRecord> {
-    let text = std::fs::read_to_string(record_path(dir, id, o)).ok()?;
+/// The record of a panel written into `dir` by this version, if all its files are still there.
+fn recorded(dir: &Path, id: &str) -> Option<PanelRecord> {
+    let text = std::fs::read_to_string(record_path(dir, id)).ok()?;
     let r: PanelRecord = serde_json::from_str(&text).ok()?;
-    r.files.iter().all(|f| f.exists()).then_some(r)
+    (r.version == env!("CARGO_PKG_VERSION") && r.files.iter().all(|f| dir.join(f).exists()))
+        .then_some(r)
 }
 
 /// Computes and writes one panel, and records it as finished.
 fn run_panel(dir: &Path, id: &str, o: Options) -> Result<PanelRecord> {
     if o.resume
-        && let Some(r) = finished(dir, id, o)
+        && let Some(r) = recorded(dir, id).filter(|r| r.mode == mode_name(o))
     {
         return Ok(r);
     }
-    let r = compute(id, o).and_then(|p| write_panel(dir, &p))?;
+    let r = compute(id, o).and_then(|p| write_panel(dir, &p, o))?;
     let json = serde_json::to_string_pretty(&r).expect("record serialises");
-    write_atomic(&record_path(dir, id, o), json.as_bytes())?;
+    write_atomic(&record_path(dir, id), json.as_bytes())?;
     Ok(r)
 }
 
+/// What [`reproduce`] did.
+pub struct Run {
+    /// The panels computed (or kept by resume) in this run, in the order asked.
+    pub ran: Vec<PanelRecord>,
+    /// Every panel the report now covers: those of this run and those an earlier
+    /// run left in the folder, in the paper's order.
+    pub report: Vec<PanelRecord>,
+}
+
 /// Computes and writes the panels `ids` in parallel (deterministic output for any
-/// thread count), calling `progress` as each finishes; then the reports. Each
-/// finished panel is recorded, so an interrupted run resumes with `resume`.
+/// thread count), calling `progress` as each finishes; then one report of every
+/// panel present in the folder. Each finished panel is recorded, so an
+/// interrupted run resumes with `resume`, and a run of a few panels updates
+/// only those in the report.
 pub fn reproduce(
     dir: &Path,
     ids: &[&str],
     o: Options,
     progress: &(dyn Fn(&str) + Sync),
-) -> Result<Vec<PanelRecord>> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+) -> Result<Run> {
+    std::fs::create_dir_all(dir).map_err(|cause| Error::Io {
         action: "write",
         path: dir.to_path_buf(),
-        source,
+        cause,
     })?;
     let records: Vec<Result<PanelRecord>> = ids
         .par_iter()
@@ -370,7 +484,8 @@ pub fn reproduce(
             r
         })
         .collect();
-    let records = records.into_iter().collect::<Result<Vec<_>>>()?;
-    write_reports(dir, &records, o)?;
-    Ok(records)
+    let ran = records.into_iter().collect::<Result<Vec<_>>>()?;
+    let report: Vec<PanelRecord> = PANELS.iter().filter_map(|id| recorded(dir, id)).collect();
+    write_reports(dir, &report)?;
+    Ok(Run { ran, report })
 }

@@ -2,10 +2,10 @@
 //! beside the paper's exponents for epithelia and those of solid plates.
 
 use super::panels::par_map;
-use super::plot::{COLORS, Plot};
 use super::{Builder, Check, Options, PanelOutput};
 use crate::error::Result;
 use crate::params::Params;
+use crate::plot::{Chart, Mark, PALETTE as COLORS, Scale, Style};
 use crate::stability::{optimum, threshold};
 use std::fmt::Write as _;
 
@@ -15,7 +15,8 @@ struct Row {
     quantity: &'static str,
     against: &'static str,
     regime: &'static str,
-    measured: f64,
+    /// The (x, y) points the exponent is fitted to.
+    data: Vec<(f64, f64)>,
     paper: f64,
     paper_text: &'static str,
     plate: &'static str,
@@ -35,54 +36,73 @@ fn loglog_slope(pts: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
+impl Row {
+    fn measured(&self) -> f64 {
+        loglog_slope(&self.data)
+    }
+
+    /// Local slopes between neighbouring points, ordered toward the regime (small x,
+    /// except for the tissue length L, whose regime is large L).
+    fn local_slopes(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self.data.windows(2).map(loglog_slope).collect();
+        if self.against != "L" {
+            v.reverse();
+        }
+        v
+    }
+}
+
 /// (q0, mu_c, eps_c) of the optimum (wrinkling).
 fn opt3(p: &Params) -> Result<(f64, f64, f64)> {
     let o = optimum(p, None)?;
+    let e = o.eps_c_continuous.unwrap_or(o.eps_c);
     Ok((
         o.q0_continuous.unwrap_or(f64::NAN),
-        p.with_strain(o.eps_c).flat_load(),
-        o.eps_c,
+        p.with_strain(e).flat_load(),
+        e,
     ))
 }
 
-pub fn table1(o: Options) -> Result<PanelOutput> {
-    let hs: Vec<usize> = if o.quick {
-        vec![16, 22, 30]
-    } else {
-        vec![16, 18, 20, 22, 25, 28, 30]
-    };
+/// The rows of Table 1 with cells of area modulus `ka`, and the model's Delta_c.
+fn table_rows(ka: f64) -> Result<(Vec<Row>, f64)> {
+    let hs: Vec<usize> = vec![16, 18, 20, 22, 25, 28, 30];
     // buckling, K = B = Delta = 0: vs h at L = 10 (N = 10 h), vs L at h = 2
     let buck_h = par_map(&hs, |&n| {
         let h = n as f64 / 10.0;
         let t = threshold(
             &Params {
                 gamma: h * h,
-                ..Params::new(n)
+                ..Params {
+                    area_modulus: ka,
+                    ..Params::new(n)
+                }
             },
             1,
             None,
         )?;
         Ok((h, t.mu_c, t.eps_c))
     })?;
-    let ls: Vec<usize> = if o.quick {
-        vec![20, 40, 80]
-    } else {
-        vec![20, 30, 40, 60, 80, 120]
-    };
+    let ls: Vec<usize> = vec![20, 30, 40, 60, 80, 120];
     let buck_l = par_map(&ls, |&n| {
-        let t = threshold(&Params::new(n), 1, None)?;
+        let t = threshold(
+            &Params {
+                area_modulus: ka,
+                ..Params::new(n)
+            },
+            1,
+            None,
+        )?;
         Ok((n as f64 / 2.0, t.mu_c, t.eps_c))
     })?;
     // stroma, Delta = B = 0: vs K at Gamma = 4, vs h at K = 0.01
-    let ks: Vec<f64> = if o.quick {
-        vec![1e-4, 1e-3, 1e-2]
-    } else {
-        vec![1e-4, 3e-4, 1e-3, 3e-3, 1e-2]
-    };
+    let ks: Vec<f64> = vec![1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
     let st_k = par_map(&ks, |&k| {
         let (q, mu, e) = opt3(&Params {
             stroma_modulus: k,
-            ..Params::new(20)
+            ..Params {
+                area_modulus: ka,
+                ..Params::new(20)
+            }
         })?;
         Ok((k, q, mu, e))
     })?;
@@ -91,21 +111,26 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
         let (q, mu, e) = opt3(&Params {
             gamma: h * h,
             stroma_modulus: 0.01,
-            ..Params::new(20)
+            ..Params {
+                area_modulus: ka,
+                ..Params::new(20)
+            }
         })?;
         Ok((h, q, mu, e))
     })?;
     // wrinkling by Delta (K = B = 0) against Delta - Delta_c of the model itself
-    let dc = super::panels::delta_c_model(0.0)?;
-    let dd: Vec<f64> = if o.quick {
-        vec![0.05, 0.1, 0.2]
-    } else {
-        vec![0.03, 0.05, 0.08, 0.12, 0.2]
-    };
+    let dc = super::panels::delta_c_of(&Params {
+        area_modulus: ka,
+        ..Params::new(200)
+    })?;
+    let dd: Vec<f64> = vec![0.03, 0.05, 0.08, 0.12, 0.2];
     let wr = par_map(&dd, |&x| {
         let (q, mu, e) = opt3(&Params {
             delta: dc + x,
-            ..Params::new(20)
+            ..Params {
+                area_modulus: ka,
+                ..Params::new(20)
+            }
         })?;
         Ok((x, q, mu, e))
     })?;
@@ -122,7 +147,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "wavenumber q0",
             against: "K",
             regime: "K > 0 (Delta = B = 0)",
-            measured: loglog_slope(&col4(&st_k, 1)),
+            data: (col4(&st_k, 1)).to_vec(),
             paper: 1.0 / 3.0,
             paper_text: "1/3",
             plate: "- (q = 2 pi/L)",
@@ -132,7 +157,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "wavenumber q0",
             against: "h",
             regime: "K = 0.01",
-            measured: loglog_slope(&col4(&st_h, 1)),
+            data: (col4(&st_h, 1)).to_vec(),
             paper: 0.0,
             paper_text: "0",
             plate: "- (q = 2 pi/L)",
@@ -142,7 +167,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "wavenumber q0",
             against: "Delta - Delta_c",
             regime: "K = 0; wrinkling",
-            measured: loglog_slope(&col4(&wr, 1)),
+            data: (col4(&wr, 1)).to_vec(),
             paper: 0.5,
             paper_text: "1/2",
             plate: "-",
@@ -152,7 +177,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical force mu_c",
             against: "h",
             regime: "K = 0; buckling (L = 10)",
-            measured: loglog_slope(&col(&buck_h, 1)),
+            data: (col(&buck_h, 1)).to_vec(),
             paper: 0.0,
             paper_text: "0",
             plate: "3",
@@ -162,7 +187,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical force mu_c",
             against: "L",
             regime: "K = 0; buckling (h = 2)",
-            measured: loglog_slope(&col(&buck_l, 1)),
+            data: (col(&buck_l, 1)).to_vec(),
             paper: -2.0,
             paper_text: "-2",
             plate: "-2",
@@ -172,7 +197,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical force |mu_c|",
             against: "Delta - Delta_c",
             regime: "K = 0; wrinkling",
-            measured: loglog_slope(&col4(&wr, 2)),
+            data: (col4(&wr, 2)).to_vec(),
             paper: 2.0,
             paper_text: "2",
             plate: "-",
@@ -182,7 +207,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical force mu_c",
             against: "K",
             regime: "K > 0",
-            measured: loglog_slope(&col4(&st_k, 2)),
+            data: (col4(&st_k, 2)).to_vec(),
             paper: 2.0 / 3.0,
             paper_text: "2/3",
             plate: "-",
@@ -192,7 +217,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical force mu_c",
             against: "h",
             regime: "K = 0.01",
-            measured: loglog_slope(&col4(&st_h, 2)),
+            data: (col4(&st_h, 2)).to_vec(),
             paper: 0.0,
             paper_text: "0",
             plate: "-",
@@ -202,7 +227,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical strain eps_c",
             against: "h",
             regime: "K = 0; buckling (L = 10)",
-            measured: loglog_slope(&col(&buck_h, 2)),
+            data: (col(&buck_h, 2)).to_vec(),
             paper: -2.0,
             paper_text: "-2",
             plate: "2",
@@ -212,7 +237,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical strain eps_c",
             against: "L",
             regime: "K = 0; buckling (h = 2)",
-            measured: loglog_slope(&col(&buck_l, 2)),
+            data: (col(&buck_l, 2)).to_vec(),
             paper: -2.0,
             paper_text: "-2",
             plate: "-2",
@@ -222,7 +247,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical strain |eps_c|",
             against: "Delta - Delta_c",
             regime: "K = 0; wrinkling",
-            measured: loglog_slope(&col4(&wr, 3)),
+            data: (col4(&wr, 3)).to_vec(),
             paper: 2.0,
             paper_text: "2",
             plate: "-",
@@ -232,7 +257,7 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical strain eps_c",
             against: "K",
             regime: "K > 0",
-            measured: loglog_slope(&col4(&st_k, 3)),
+            data: (col4(&st_k, 3)).to_vec(),
             paper: 2.0 / 3.0,
             paper_text: "2/3",
             plate: "-",
@@ -242,43 +267,97 @@ pub fn table1(o: Options) -> Result<PanelOutput> {
             quantity: "critical strain eps_c",
             against: "h",
             regime: "K = 0.01",
-            measured: loglog_slope(&col4(&st_h, 3)),
+            data: (col4(&st_h, 3)).to_vec(),
             paper: -2.0,
             paper_text: "-2",
             plate: "-",
             supported_plate: "0",
         },
     ];
-    let mut plot = Plot::new(
-        "Table 1: scaling exponents, vertex model vs theory",
-        "exponent claimed by the paper (epithelia)",
-        "exponent fitted on the vertex model",
+    Ok((rows, dc))
+}
+
+/// Table 1. Always on the full grids, also with `--quick`: the curvature of a fit (its
+/// error model) needs more than three points, and the whole table takes 0.2 s.
+pub fn table1(_o: Options) -> Result<PanelOutput> {
+    let (rows, dc) = table_rows(100.0)?;
+    // the same fits with nearly incompressible cells: the compliance's share of each exponent
+    let (stiff, _) = table_rows(1e4)?;
+    let mut plot = Chart::new(
+        format!("Table 1: scaling exponents, vertex model vs the paper (model Delta_c = {dc:.4})"),
+        "exponent x",
+        "",
     );
-    plot.notes
-        .push((-1.9, 2.2, format!("Delta_c of the model: {dc:.4}")));
-    let mut b = Builder::new("table1", plot);
-    let pts: Vec<(f64, f64, Params)> = rows
+    // one row per exponent, top to bottom in the table's order
+    let names: Vec<String> = rows
         .iter()
-        .map(|r| (r.paper, r.measured, Params::new(20)))
+        .rev()
+        .map(|r| format!("{} ~ ({})^x, {}", r.quantity, r.against, r.regime))
         .collect();
-    b.model("fitted exponents", &pts, COLORS[1]);
-    b.theory("y = x", vec![(-2.3, -2.3), (3.1, 3.1)], COLORS[0], false);
+    plot.y.scale = Scale::Category(names);
+    plot.size = (1000.0, 640.0);
+    let mut b = Builder::new("table1", plot);
+    let at = |k: usize| (rows.len() - 1 - k) as f64;
+    let fit: Vec<(f64, f64, Params)> = rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (r.measured(), at(k), Params::new(20)))
+        .collect();
+    let paper: Vec<(f64, f64, Params)> = rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (r.paper, at(k), Params::new(20)))
+        .collect();
+    let plate: Vec<(f64, f64, Params)> = rows
+        .iter()
+        .enumerate()
+        .filter_map(|(k, r)| Some((r.plate.parse::<f64>().ok()?, at(k), Params::new(20))))
+        .collect();
+    b.model("paper, epithelia", &paper, COLORS[0]).style = Style::Points(Mark::Ring);
+    b.model("solid plate", &plate, COLORS[2]).style = Style::Points(Mark::Square);
+    b.model("vertex model (log-log fit)", &fit, COLORS[1]).style = Style::Points(Mark::Circle);
     let mut out = b.finish();
     out.csv = String::from(
         "quantity,against,regime,measured_exponent,paper_exponent,solid_plate,supported_solid_plate\n",
     );
-    for r in &rows {
+    for (k, r) in rows.iter().enumerate() {
+        let measured = r.measured();
         let _ = writeln!(
             out.csv,
             "{},{},{},{:.4},{},{},{}",
-            r.quantity, r.against, r.regime, r.measured, r.paper_text, r.plate, r.supported_plate
+            r.quantity, r.against, r.regime, measured, r.paper_text, r.plate, r.supported_plate
         );
+        let local = r.local_slopes();
+        let spread = local
+            .iter()
+            .map(|s| (s - measured).abs())
+            .fold(0.0f64, f64::max);
+        let compliance = (measured - stiff[k].measured()).abs();
+        let tolerance = super::justify::round_up(1.5 * (spread + compliance) + 0.005);
         out.checks.push(Check {
             what: format!("{} ~ ({})^x", r.quantity, r.against),
             regime: r.regime.into(),
-            deviation: (r.measured - r.paper).abs(),
-            tolerance: 0.08,
-            points: 0,
+            deviation: (measured - r.paper).abs(),
+            tolerance: Some(tolerance),
+            points: r.data.len(),
+            error_model: format!(
+                "A power law fitted over a finite range picks up the next order of the expansion, which bends \
+                 the log-log curve: the local slopes between neighbouring points span {:.4} .. {:.4}, at most \
+                 {spread:.4} from the fitted {measured:.4}; the area compliance shifts the exponent by {compliance:.4} \
+                 (the same fit at kappa_A = 1e4). If the paper's exponent is the asymptotic one of incompressible \
+                 cells, the fit lies within their sum of it; the tolerance is 1.5 x the sum plus 0.005.",
+                local.iter().copied().fold(f64::INFINITY, f64::min),
+                local.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+            trend: Some(super::Trend {
+                parameter: "local slope k (toward the regime)".into(),
+                expected: format!("local slopes approaching the paper's {}", r.paper_text),
+                points: local
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| ((k + 1) as f64, (s - r.paper).abs()))
+                    .collect(),
+            }),
             known_disagreement: None,
         });
     }
@@ -291,7 +370,7 @@ pub fn markdown(p: &PanelOutput) -> String {
         "| quantity | against | regime | vertex model (fit) | paper, epithelia | solid plate | supported solid plate |\n|---|---|---|---|---|---|---|\n",
     );
     for line in p.csv.lines().skip(1) {
-        let c: Vec<&str> = line.split(',').collect();
+        let c: Vec<String> = line.split(',').map(super::report::md_cell).collect();
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} |",

@@ -117,12 +117,12 @@ pub fn relax(
     settings: &Settings,
     obs: &mut dyn Observer,
 ) -> Result<Relaxed> {
-    model.check(start)?;
-    if let Some((cell, area)) = start.inverted_cell() {
-        return Err(Error::state(format!(
-            "the starting state has an inverted cell: cell {cell} has area {area:.3e} <= 0"
-        )));
-    }
+    model.check_state(start).map_err(|e| match e {
+        Error::InvalidState { message, .. } => {
+            Error::state(format!("the starting state is not valid: {message}"))
+        }
+        other => other,
+    })?;
     let f = TissueObjective::new(model, start.box_length);
     let m = method.minimizer();
     let out = m.minimize(&f, f.variables(start), settings, obs)?;

@@ -11,9 +11,9 @@ pub use protocol::threshold_by_relaxation;
 
 use crate::energy::Model;
 use crate::error::{Error, Result};
-use crate::numeric::{brent, parabola_vertex};
+use crate::numeric::brent;
 use crate::params::Params;
-use crate::tissue::{AY, BY, ModeShape, Phase, Tissue};
+use crate::tissue::{AX, AY, BX, BY, ModeShape, Phase, Tissue};
 use nalgebra::{Complex, Matrix4, Vector4};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -57,7 +57,11 @@ impl FlatPieces {
 
     /// The 4x4 Hermitian block H(m) (dofs bx, by, ax, ay of one lateral edge).
     pub fn block(&self, m: usize) -> Matrix4<C64> {
-        let theta = 2.0 * PI * m as f64 / self.n_cells as f64;
+        self.block_theta(2.0 * PI * m as f64 / self.n_cells as f64)
+    }
+
+    /// The 4x4 block of a continuous Bloch phase theta (theta = 2 pi m / N for mode m).
+    pub fn block_theta(&self, theta: f64) -> Matrix4<C64> {
         let mut h = Matrix4::<C64>::zeros();
         for (vars, hess) in &self.pieces {
             let k = vars.len();
@@ -127,6 +131,95 @@ pub struct Threshold {
     pub n_cells: usize,
     /// How it was found ("bloch" or "relax").
     pub method: &'static str,
+}
+
+/// The flat state's local pieces for a continuous wavenumber q (theory frame): the
+/// infinite chain, with the Winkler stroma tuned to q (K_bar = K q, as K_bar = K q1
+/// for the fundamental mode of a box).
+fn pieces_at_q(p: &Params, q: f64) -> Result<FlatPieces> {
+    FlatPieces::new(&Params {
+        stroma_modulus: p.stroma_modulus * q / p.q1(),
+        ..*p
+    })
+}
+
+/// Lowest eigenvalue of the Bloch block at continuous wavenumber q and strain eps.
+fn lowest_at_q(p: &Params, q: f64, eps: f64) -> f64 {
+    match pieces_at_q(&p.with_strain(eps), q) {
+        Ok(f) => f
+            .block_theta(q * p.w0())
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min),
+        Err(_) => f64::NAN,
+    }
+}
+
+/// The instability of the flat state at a continuous wavenumber.
+#[derive(Debug, Clone, Serialize)]
+pub struct AtWavenumber {
+    /// Wavenumber q (theory frame, 2 pi / (wavelength in units of N w0)).
+    pub q: f64,
+    /// Critical strain.
+    pub eps_c: f64,
+    /// Load of the flat state at eps_c.
+    pub mu_c: f64,
+    /// Thickness modulation of the critical mode.
+    pub tau: Option<f64>,
+    /// sign(tau).
+    pub phase: Phase,
+}
+
+/// Critical strain and mode of the infinite chain at a continuous wavenumber q (with
+/// the stroma tuned to q): the dispersion eps_c(q) whose minimum is the optimal
+/// wavenumber, free of the integer N of a box.
+pub fn at_wavenumber(p: &Params, q: f64) -> Result<AtWavenumber> {
+    p.validate()?;
+    if !(q > 0.0 && q * p.w0() < PI) {
+        return Err(Error::InvalidParameter {
+            name: "q",
+            value: q.to_string(),
+            range: format!("0 < q < pi / w0 = {}", PI / p.w0()),
+        });
+    }
+    let n_equiv = 2.0 * PI / (q * p.w0());
+    let guess = crate::theory::eps_c_estimate(
+        &Params {
+            n_cells: (n_equiv.round() as usize).max(3),
+            ..*p
+        },
+        1,
+    );
+    let mut f = |e: f64| lowest_at_q(p, q, e);
+    let (a, b) = bracket(&mut f, guess, 0.25 * guess.abs().max(1e-4))?;
+    let eps_c = brent(f, a, b, 1e-13, 200)?;
+    let at = p.with_strain(eps_c);
+    let eig = pieces_at_q(&at, q)?
+        .block_theta(q * p.w0())
+        .symmetric_eigen();
+    let k = eig.eigenvalues.imin();
+    let shape = mode_tau(&eig.eigenvectors.column(k).into_owned());
+    Ok(AtWavenumber {
+        q,
+        eps_c,
+        mu_c: at.flat_load(),
+        tau: shape.tau,
+        phase: shape.phase,
+    })
+}
+
+/// The wavenumber in (q_lo, q_hi) that minimises the dispersion eps_c(q) (Brent, to
+/// 1e-9 relative in q), with its threshold.
+pub fn minimum_wavenumber(p: &Params, q_lo: f64, q_hi: f64) -> Result<AtWavenumber> {
+    let (q, _) = crate::numeric::minimize(
+        |q| at_wavenumber(p, q).map(|t| t.eps_c).unwrap_or(f64::NAN),
+        q_lo,
+        q_hi,
+        1e-9 * q_hi,
+        200,
+    )?;
+    at_wavenumber(p, q)
 }
 
 /// Lowest eigenvalue of H(m) at strain eps (NaN where the flat state does not exist).
@@ -253,9 +346,14 @@ pub struct Optimum {
     pub n_opt: usize,
     /// q0 = 2 pi / (N_opt w0).
     pub q0: f64,
-    /// Continuous q0 from a parabola through eps_c(q) at N_opt - 1, N_opt, N_opt + 1
-    /// (null in the buckling regime).
+    /// Continuous q0: the minimum of the dispersion eps_c(q) of the infinite chain
+    /// between the wavenumbers of N_opt + 1 and N_opt - 1 cells
+    /// ([`minimum_wavenumber`]); null in the buckling regime.
     pub q0_continuous: Option<f64>,
+    /// eps_c at the continuous q0.
+    pub eps_c_continuous: Option<f64>,
+    /// tau at the continuous q0.
+    pub tau_continuous: Option<f64>,
     /// eps_c at N_opt.
     pub eps_c: f64,
     /// tau at N_opt.
@@ -313,13 +411,12 @@ pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
     };
     let w0 = p.w0();
     let q_of = |n: usize| 2.0 * PI / (n as f64 * w0);
-    let q0_continuous = if interior {
-        parabola_vertex([
-            (q_of(scan[k - 1].0), scan[k - 1].1),
-            (q_of(scan[k].0), scan[k].1),
-            (q_of(scan[k + 1].0), scan[k + 1].1),
-        ])
-        .map(|v| v.0)
+    let cont = if interior {
+        Some(minimum_wavenumber(
+            p,
+            q_of(scan[k + 1].0),
+            q_of(scan[k - 1].0),
+        )?)
     } else {
         None
     };
@@ -335,7 +432,9 @@ pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
         regime,
         n_opt,
         q0: q_of(n_opt),
-        q0_continuous,
+        q0_continuous: cont.as_ref().map(|c| c.q),
+        eps_c_continuous: cont.as_ref().map(|c| c.eps_c),
+        tau_continuous: cont.as_ref().and_then(|c| c.tau),
         eps_c: best.eps_c,
         tau: best.tau,
         phase: best.phase,
@@ -343,12 +442,17 @@ pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
     })
 }
 
-/// Displacement field of mode m's critical eigenvector, scaled so that the
-/// largest vertex displacement is `amplitude`, added to the flat state at eps_c.
+/// The critical mode m drawn at a finite amplitude: the eigenvector's mid-line
+/// displacement is added to the flat state at eps_c, and each lateral edge is
+/// turned (a finite rotation) to the eigenvector's tilt and given its first-order
+/// length H + (delta ya - delta yb). A plain linear superposition would stretch
+/// every tilted edge by H theta^2 / 2, which at drawing amplitudes swamps the
+/// thickness modulation tau describes. `amplitude` is the largest vertex
+/// displacement of the eigenvector.
 pub fn mode_state(p: &Params, t: &Threshold, amplitude: f64) -> Result<Tissue> {
     let at = p.with_strain(t.eps_c);
     let (_, u) = FlatPieces::new(&at)?.lowest(t.mode);
-    let mut tissue = Tissue::flat(&at)?;
+    let flat = Tissue::flat(&at)?;
     let n = p.n_cells;
     let theta = 2.0 * PI * t.mode as f64 / n as f64;
     let mut disp = vec![0.0; 4 * n];
@@ -363,10 +467,47 @@ pub fn mode_state(p: &Params, t: &Threshold, amplitude: f64) -> Result<Tissue> {
         .map(|v| v[0].hypot(v[1]))
         .fold(0.0, f64::max)
         .max(1e-300);
-    for (x, d) in tissue.dofs.iter_mut().zip(&disp) {
-        *x += amplitude / big * d;
+    let s = amplitude / big;
+    let mut tissue = flat.clone();
+    for j in 0..n {
+        let f = &flat.dofs[4 * j..4 * j + 4];
+        let d: Vec<f64> = disp[4 * j..4 * j + 4].iter().map(|v| s * v).collect();
+        let h = f[AY] - f[BY];
+        let mid = [
+            0.5 * (f[BX] + f[AX] + d[BX] + d[AX]),
+            0.5 * (f[BY] + f[AY] + d[BY] + d[AY]),
+        ];
+        let tilt = [d[AX] - d[BX], h];
+        let norm = tilt[0].hypot(tilt[1]);
+        let e = [tilt[0] / norm, tilt[1] / norm];
+        let l = h + d[AY] - d[BY];
+        let out = &mut tissue.dofs[4 * j..4 * j + 4];
+        out[BX] = mid[0] - 0.5 * l * e[0];
+        out[BY] = mid[1] - 0.5 * l * e[1];
+        out[AX] = mid[0] + 0.5 * l * e[0];
+        out[AY] = mid[1] + 0.5 * l * e[1];
     }
     Ok(tissue)
+}
+
+/// The largest drawing amplitude (as [`mode_state`] takes it) below `limit` at which
+/// the drawn mode keeps every cell valid (no inversion, no coincident vertices),
+/// found by bisection to 0.1 %.
+pub fn max_mode_amplitude(p: &Params, t: &Threshold, limit: f64) -> Result<f64> {
+    let ok = |a: f64| -> Result<bool> { Ok(mode_state(p, t, a)?.geometry_problem().is_none()) };
+    if ok(limit)? {
+        return Ok(limit);
+    }
+    let (mut lo, mut hi) = (0.0, limit);
+    while hi - lo > 1e-3 * hi {
+        let mid = 0.5 * (lo + hi);
+        if ok(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(lo)
 }
 
 #[cfg(test)]

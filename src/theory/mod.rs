@@ -183,6 +183,32 @@ impl Theory {
         }
     }
 
+    /// Size of the term the rational form drops, relative to the one it keeps:
+    /// |c2 mu| / |c1| at mu = -c0/c1 (SI eq. polinom is c0 + c1 mu + c2 mu^2 = 0,
+    /// and the rational form neglects c2 mu^2 against c1 mu).
+    ///
+    /// With a stroma, c1 = 16384 Gamma^6 q (K - Gamma q) + O(q^3) changes sign at
+    /// q ~ K/Gamma: the rational form has a pole there, and below it (where
+    /// mu ~ K/q is not small against Gamma) the dropped term is as large as the
+    /// kept one, so mu_rational is meaningless (e.g. K = 0.01, q = 0.001: -6.67
+    /// against 10.0 from the series and the polynomial).
+    pub fn rational_truncation(&self, q: f64) -> Result<f64> {
+        self.require_unit_area(MuForm::Rational)?;
+        let [c0, c1, c2] = self.polynomial(q);
+        let mu = -c0 / c1;
+        Ok((c2 * mu / c1).abs())
+    }
+
+    /// mu(q) in the rational form where its truncation is valid
+    /// ([`Theory::rational_truncation`] <= [`RATIONAL_MAX_TRUNCATION`]), else None.
+    pub fn mu_rational_checked(&self, q: f64) -> Result<Option<f64>> {
+        let mu = self.mu(MuForm::Rational, q)?;
+        Ok(
+            (self.rational_truncation(q)? <= RATIONAL_MAX_TRUNCATION && mu.is_finite())
+                .then_some(mu),
+        )
+    }
+
     /// Optimal wavenumber: the minimiser of mu(q) over q > 0 in the chosen form, or
     /// None when mu is smallest as q -> 0 (buckling: the tissue length sets q).
     pub fn q0(&self, form: MuForm) -> Result<Option<f64>> {
@@ -193,7 +219,11 @@ impl Theory {
             .collect();
         let mut vals = Vec::with_capacity(qs.len());
         for &q in &qs {
-            vals.push(f(q)?);
+            // the rational form only where its truncation holds
+            vals.push(match form {
+                MuForm::Rational => self.mu_rational_checked(q)?.unwrap_or(f64::NAN),
+                _ => f(q)?,
+            });
         }
         // The lowest interior local minimum. With a stroma mu > 0 near its minimum,
         // and the rational form has a pole near q = K/Gamma with negative values
@@ -268,17 +298,23 @@ impl Theory {
     /// the discrete model), this one follows the model within 5 %.
     pub fn eps_wrink_first_order(&self) -> f64 {
         let (b, h2, dc) = (self.b, self.h().powi(2), self.delta_c());
-        let x = (self.delta.abs() - dc).max(0.0);
+        let x = self.wrinkling_excess();
         let den = h2 * h2 * (1.0 + 4.0 * b) + 8.0 * b * h2 * dc - 16.0 * b - 2.0;
         -dc * dc * x * x / (4.0 * den)
     }
 
     /// q0^[Delta,B] = 2^(5/4) (|Delta| - Delta_c)^(1/2) / sqrt(h^2 - 2/h^2) (eq. optimal_wave_vector_db),
     /// as printed: right to first order at B = 0 only (see [`Theory::q0_delta_b_first_order`]).
+    /// NaN (undefined) outside the wrinkling regime |Delta| > Delta_c.
     pub fn q0_delta_b(&self) -> f64 {
         let h2 = self.h().powi(2);
-        2f64.powf(1.25) * (self.delta.abs() - self.delta_c()).max(0.0).sqrt()
-            / (h2 - 2.0 / h2).sqrt()
+        2f64.powf(1.25) * self.wrinkling_excess().sqrt() / (h2 - 2.0 / h2).sqrt()
+    }
+
+    /// |Delta| - Delta_c^[B] in the wrinkling regime, NaN outside it.
+    fn wrinkling_excess(&self) -> f64 {
+        let x = self.delta.abs() - self.delta_c();
+        if x > 0.0 { x } else { f64::NAN }
     }
 
     /// q0^[Delta,B] to first order in |Delta| - Delta_c, corrected for B > 0:
@@ -290,13 +326,16 @@ impl Theory {
     pub fn q0_delta_b_first_order(&self) -> f64 {
         let (b, h2, dc) = (self.b, self.h().powi(2), self.delta_c());
         let den = h2 * h2 * (1.0 + 4.0 * b) + 8.0 * b * h2 * dc - 16.0 * b - 2.0;
-        (4.0 * h2 * dc * (self.delta.abs() - dc).max(0.0) / den).sqrt()
+        (4.0 * h2 * dc * self.wrinkling_excess() / den).sqrt()
     }
 
     /// q0^[Delta,B], the SI's exact form (SI eq. q0_D_B).
     pub fn q0_delta_b_exact(&self) -> f64 {
         let (d, b, h) = (self.delta, self.b, self.h());
-        let num = (-8.0 * b + d * d - 2.0).max(0.0);
+        let num = -8.0 * b + d * d - 2.0;
+        if num <= 0.0 {
+            return f64::NAN; // buckling: no wrinkling wavenumber
+        }
         let den = 64.0 * b * b
             + 8.0 * b * (2.0 * h * h * d - d * d + 6.0)
             + (h.powi(4) - 8.0) * d * d
@@ -388,7 +427,10 @@ impl Theory {
         let num = 2.0 * d * d * hh * hh - 4.0 * (4.0 * b + 1.0) * g * g;
         let den =
             4.0 * b * hh * (hh * hh + 2.0 * d * hh - 2.0) + hh.powi(3) * (1.0 - d * d / (g * g));
-        (num.max(0.0) / den).sqrt()
+        if num <= 0.0 {
+            return f64::NAN; // buckling: no wrinkling wavenumber
+        }
+        (num / den).sqrt()
     }
 
     /// Stroma Lagrangian density L_K = K_bar [(y'' + 2h y' + 2h^2 y)^2 + 4h^4 y^2] / (16 h^4),
@@ -428,6 +470,10 @@ pub struct Prediction {
     pub tau: f64,
 }
 
+/// Largest relative size of the dropped c2 mu^2 term at which the rational form of
+/// mu(q) is reported (5 %).
+pub const RATIONAL_MAX_TRUNCATION: f64 = 0.05;
+
 /// "Small" for the perturbative forms in Delta and B (q0^[K,Delta,B], tau^[K,Delta,B]).
 pub const SMALL_DELTA: f64 = 0.5;
 /// See [`SMALL_DELTA`].
@@ -461,12 +507,26 @@ impl Theory {
         let wrink = zero(k) && d.abs() > self.delta_c();
         let small_k = k > 0.0 && k <= SMALL_K;
         let small_db = d.abs() <= SMALL_DELTA && b <= SMALL_B;
-        let f = |name, value: f64, applicable, regime, equation| ClosedForm {
-            name,
-            value: value.is_finite().then_some(value),
-            applicable: applicable && value.is_finite(),
-            regime,
-            equation,
+        // the stroma's forms describe its effect: at K = 0 they are undefined, not 0
+        let stroma_forms = [
+            "eps_c_K",
+            "mu_c_K",
+            "q0_K",
+            "q0_K_exact",
+            "q0_K_delta_B",
+            "tau_K",
+            "tau_K_delta_B",
+            "delta_i_B_K",
+        ];
+        let f = |name: &'static str, value: f64, applicable, regime, equation| {
+            let defined = value.is_finite() && !(k == 0.0 && stroma_forms.contains(&name));
+            ClosedForm {
+                name,
+                value: defined.then_some(value),
+                applicable: applicable && defined,
+                regime,
+                equation,
+            }
         };
         vec![
             f(

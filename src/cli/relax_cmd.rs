@@ -1,0 +1,188 @@
+//! The `energy` and `relax` subcommands.
+
+use super::args::{Material, MethodArg, Reference, Usage, count, finite};
+use super::{out_dir, print_json, progress};
+use anyhow::Result;
+use epiflex::io::{read_state, write_atomic, write_state};
+use epiflex::minimize::{Method, Settings};
+use epiflex::render::{Coloring, TissuePicture};
+use epiflex::{Model, Tissue, plot};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct EnergyArgs {
+    /// State file (JSON: params, box_length, basal, apical).
+    #[arg(long)]
+    state: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Length the strain is measured from: stress-free L* = N w* (MODEL.md) or the paper's N w0.
+    #[arg(long, value_enum, default_value = "stress-free")]
+    strain_reference: Reference,
+}
+
+#[derive(clap::Args)]
+pub struct RelaxArgs {
+    #[command(flatten)]
+    material: Material,
+    /// N, cells in the periodic box (= cells per wavelength), integer >= 3 [default: 20]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "from_state")]
+    n_cells: Option<i64>,
+    /// eps, compressive strain from the reference length, -1 < eps < 1 [default: 0]
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "from_state")]
+    strain: Option<f64>,
+    /// Amplitude of the fundamental-mode undulation added to the flat start (sqrt(A0)).
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true, value_parser = finite, conflicts_with = "from_state")]
+    perturb: f64,
+    /// Amplitude of seeded uniform noise added to every coordinate of the flat start.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite, conflicts_with = "from_state")]
+    noise: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = count::<0>, conflicts_with = "from_state")]
+    seed: usize,
+    /// Minimiser: newton (exact Hessian), fire, or gd (the paper's overdamped descent).
+    #[arg(long, value_enum, default_value = "newton")]
+    method: MethodArg,
+    /// Stop when the largest per-vertex force is below this.
+    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    tol: f64,
+    /// Iteration budget [default: newton 500, fire 2e6, gd 2e7].
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<1>)]
+    max_iter: Option<usize>,
+    /// Start from this state file: its N and box length; material flags given override its material.
+    #[arg(long)]
+    from_state: Option<PathBuf>,
+    /// Write the relaxed state (state.json), a summary (summary.json) and a picture (tissue.svg/png) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn energy(a: EnergyArgs) -> Result<()> {
+    let (p, t) = read_state(&a.state, a.strain_reference.into())?;
+    let model = Model::new(&p)?;
+    let mut g = vec![0.0; t.dofs.len()];
+    let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+    let terms = model.terms(&t);
+    let basal: Vec<[f64; 2]> = g.chunks_exact(4).map(|c| [c[0], c[1]]).collect();
+    let apical: Vec<[f64; 2]> = g.chunks_exact(4).map(|c| [c[2], c[3]]).collect();
+    let load = model.load(&t);
+    let mf = epiflex::energy::max_force(&g);
+    if a.json {
+        print_json(&json!({
+            "energy": e,
+            "terms": terms,
+            "gradient": {"basal": basal, "apical": apical},
+            "max_force": mf,
+            "load": load,
+            "strain": p.strain,
+        }));
+    } else {
+        println!("energy      {e:.12}");
+        for (name, v) in [
+            ("area", terms.area),
+            ("apical", terms.apical),
+            ("basal", terms.basal),
+            ("lateral", terms.lateral),
+            ("bending", terms.bending),
+            ("stroma", terms.stroma),
+        ] {
+            println!("  {name:<9} {v:.12}");
+        }
+        println!("max force   {mf:.3e}");
+        println!("load mu     {load:.6e}   (-dE/dLx)");
+        println!("strain      {:.6e}", p.strain);
+    }
+    Ok(())
+}
+
+pub fn relax(a: RelaxArgs) -> Result<()> {
+    if let Some(dir) = &a.out {
+        out_dir("--out", dir)?;
+    }
+    let (params, start) = match &a.from_state {
+        Some(path) => {
+            let (p, t) = read_state(path, a.material.reference())?;
+            (a.material.resolve(None, None, Some(p))?, t)
+        }
+        None => {
+            let p = a.material.resolve(a.n_cells, a.strain, None)?;
+            let t = Tissue::flat(&p)?
+                .with_mode(a.perturb)
+                .with_noise(a.noise, a.seed as u64);
+            (p, t)
+        }
+    };
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        return Err(Usage::new(format!("--tol = {} must be a positive number", a.tol)).into());
+    }
+    let method: Method = a.method.into();
+    let settings = Settings {
+        tol: a.tol,
+        max_iter: a.max_iter.unwrap_or(method.default_max_iter()),
+    };
+    let model = Model::new(&params)?;
+    let mut obs = progress::Spinner::new(method.as_str());
+    let r = epiflex::relax::relax(&model, &start, method, &settings, &mut obs);
+    obs.finish();
+    let r = r?;
+    let summary = json!({
+        "energy": r.energy,
+        "flat_energy": r.flat_energy,
+        "amplitude": r.amplitude,
+        "tau": r.tau,
+        "phase": r.phase,
+        "max_force": r.max_force,
+        "iterations": r.iterations,
+        "converged": r.converged,
+        "method": r.method,
+        "load": r.load,
+        "strain": r.strain,
+        "params": params,
+    });
+    let mut written = Vec::new();
+    if let Some(dir) = &a.out {
+        let state = dir.join("state.json");
+        write_state(&state, &params, &r.tissue)?;
+        let sum = dir.join("summary.json");
+        write_atomic(&sum, serde_json::to_string_pretty(&summary)?.as_bytes())?;
+        let title = format!(
+            "Gamma = {}, Delta = {}, B = {}, K = {}, N = {}, eps = {:.4}",
+            params.gamma,
+            params.delta,
+            params.bm_rigidity,
+            params.stroma_modulus,
+            params.n_cells,
+            r.strain
+        );
+        let pic = TissuePicture {
+            tissue: r.tissue.clone(),
+            title,
+            stroma: params.stroma_modulus > 0.0,
+            coloring: Coloring::Phase,
+        };
+        written.extend([state, sum]);
+        written.extend(plot::save(&dir.join("tissue"), &pic)?);
+    }
+    if a.json {
+        print_json(&summary);
+    } else {
+        println!("method       {}", method.as_str());
+        println!("iterations   {}", r.iterations);
+        println!("max force    {:.3e}", r.max_force);
+        println!("energy       {:.12}", r.energy);
+        println!("flat energy  {:.12}", r.flat_energy);
+        println!("amplitude    {:.6e}", r.amplitude);
+        match r.tau {
+            Some(t) => println!("tau          {t:.6e}  (phase {})", r.phase.as_str()),
+            None => println!("tau          -  (flat)"),
+        }
+        println!("load mu      {:.6e}", r.load);
+        super::print_written(&written);
+    }
+    Ok(())
+}
