@@ -121,7 +121,7 @@ fn axes(doc: &roxmltree::Document) -> Vec<(Axis, Vec<(String, f64)>)> {
                 .filter(|n| n.attribute("class") == Some("tick"))
                 .map(|t| {
                     (
-                        t.text().unwrap_or_default().to_string(),
+                        t.attribute("data-text").unwrap_or_default().to_string(),
                         t.attribute("data-pos").unwrap().parse::<f64>().unwrap(),
                     )
                 })
@@ -393,8 +393,7 @@ fn axes_hug_their_data_and_legends_have_no_twin_entries() {
         {
             let labels: Vec<&str> = legend
                 .descendants()
-                .filter(|n| n.tag_name().name() == "text")
-                .filter_map(|n| n.text())
+                .filter_map(|n| n.attribute("data-text"))
                 .collect();
             let mut sorted = labels.clone();
             sorted.sort();
@@ -456,7 +455,7 @@ fn shape_titles_cannot_be_misread_and_shapes_have_a_phase_legend() {
     let titles: Vec<&str> = doc
         .descendants()
         .filter(|n| n.attribute("class") == Some("title"))
-        .filter_map(|n| n.text())
+        .filter_map(|n| n.attribute("data-text"))
         .collect();
     assert!(!titles.is_empty());
     for t in &titles {

@@ -1,32 +1,10 @@
 //! PNG from SVG with resvg/tiny-skia: the PNG is the same picture as the SVG,
-//! anti-aliased, with the bundled DejaVu fonts (no system font libraries).
-
-use std::sync::{Arc, OnceLock};
-
-fn fontdb() -> Arc<resvg::usvg::fontdb::Database> {
-    static DB: OnceLock<Arc<resvg::usvg::fontdb::Database>> = OnceLock::new();
-    DB.get_or_init(|| {
-        let mut db = resvg::usvg::fontdb::Database::new();
-        for bytes in [
-            dejavu::sans::regular(),
-            dejavu::sans::bold(),
-            dejavu::sans::oblique(),
-        ] {
-            db.load_font_data(bytes.to_vec());
-        }
-        db.set_sans_serif_family(super::svg::FONT);
-        Arc::new(db)
-    })
-    .clone()
-}
+//! anti-aliased. Text is already glyph outlines (see [`super::text`]), so no
+//! fonts are needed here.
 
 /// Rasterises an SVG document at its own size (1 px per SVG unit) into PNG bytes.
 pub fn png(svg: &str) -> Result<Vec<u8>, String> {
-    let opt = resvg::usvg::Options {
-        fontdb: fontdb(),
-        font_family: super::svg::FONT.into(),
-        ..Default::default()
-    };
+    let opt = resvg::usvg::Options::default();
     let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| format!("svg: {e}"))?;
     let size = tree.size().to_int_size();
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())

@@ -139,10 +139,9 @@ pub struct Svg {
     /// Height in px.
     pub height: f64,
     next_id: usize,
+    /// Glyphs used, defined once at the end of the document.
+    glyphs: Vec<(u16, bool)>,
 }
-
-/// The font family every text uses (the bundled DejaVu Sans, see [`super::text`]).
-pub const FONT: &str = "DejaVu Sans";
 
 impl Svg {
     /// A white canvas of `width` x `height` px.
@@ -150,8 +149,8 @@ impl Svg {
         let mut buf = String::new();
         let _ = write!(
             buf,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" \
-             font-family=\"{FONT}\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>\n",
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n\
+             <rect width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>\n",
             w = num(width),
             h = num(height)
         );
@@ -160,6 +159,7 @@ impl Svg {
             width,
             height,
             next_id: 0,
+            glyphs: Vec::new(),
         }
     }
 
@@ -268,39 +268,63 @@ impl Svg {
         );
     }
 
-    /// A text whose anchor point is (x, y), vertically centred on y.
+    /// A text whose anchor point is (x, y), vertically centred on y, drawn as glyph
+    /// outlines (see [`super::text`]); the text itself is in the group's `data-text`
+    /// and its `<title>`.
     pub fn text(&mut self, pos: (f64, f64), s: &str, st: TextStyle, extra: Attrs) {
-        let anchor = match st.anchor {
-            Anchor::Start => "start",
-            Anchor::Middle => "middle",
-            Anchor::End => "end",
+        let em = super::text::units_per_em();
+        let w = super::text::width(s, st.size, st.bold);
+        let start = match st.anchor {
+            Anchor::Start => 0.0,
+            Anchor::Middle => -0.5 * w,
+            Anchor::End => -w,
         };
         // baseline 0.36 em below the centre line: DejaVu's cap height is 0.73 em
+        let k = st.size / em;
         let (x, y) = pos;
-        let (bx, by, rot) = if st.vertical {
-            (
-                x + 0.36 * st.size,
-                y,
-                format!(
-                    " transform=\"rotate(-90 {} {})\"",
-                    num(x + 0.36 * st.size),
-                    num(y)
-                ),
+        let transform = if st.vertical {
+            format!(
+                "translate({} {}) rotate(-90) translate({} 0) scale({} {})",
+                num(x + 0.36 * st.size),
+                num(y),
+                num(start),
+                k,
+                -k
             )
         } else {
-            (x, y + 0.36 * st.size, String::new())
+            format!(
+                "translate({} {}) scale({} {})",
+                num(x + start),
+                num(y + 0.36 * st.size),
+                k,
+                -k
+            )
         };
-        let _ = writeln!(
+        let _ = write!(
             self.buf,
-            "<text x=\"{}\" y=\"{}\" font-size=\"{}\" text-anchor=\"{anchor}\" fill=\"{}\"{}{rot}{}>{}</text>",
-            num(bx),
-            num(by),
-            num(st.size),
+            "<g transform=\"{transform}\" fill=\"{}\" data-text=\"{}\"{}><title>{}</title>",
             st.color.hex(),
-            if st.bold { " font-weight=\"bold\"" } else { "" },
+            escape(s),
             attrs(extra),
             escape(s)
         );
+        let mut at = 0.0;
+        for c in s.chars() {
+            let (g, adv) = super::text::glyph(c, st.bold);
+            let key = (g, st.bold);
+            if !self.glyphs.contains(&key) {
+                self.glyphs.push(key);
+            }
+            if c != ' ' {
+                let _ = write!(
+                    self.buf,
+                    "<use href=\"#g{}{g}\" x=\"{at}\"/>",
+                    if st.bold { "b" } else { "" }
+                );
+            }
+            at += adv;
+        }
+        self.buf.push_str("</g>\n");
     }
 
     /// Opens a group with attributes; close it with [`Svg::close`].
@@ -339,7 +363,16 @@ impl Svg {
 
     /// The finished document.
     pub fn finish(mut self) -> String {
-        self.buf.push_str("</svg>\n");
+        self.buf.push_str("<defs>\n");
+        for &(g, bold) in &self.glyphs {
+            let _ = writeln!(
+                self.buf,
+                "<path id=\"g{}{g}\" d=\"{}\"/>",
+                if bold { "b" } else { "" },
+                super::text::outline(g, bold)
+            );
+        }
+        self.buf.push_str("</defs>\n</svg>\n");
         self.buf
     }
 }
