@@ -57,6 +57,7 @@ fn hessian_and_newton_step(c: &mut Criterion) {
         let s = Settings {
             tol: 1e-8,
             max_iter: 50,
+            ..Settings::default()
         };
         let iters = Method::Newton
             .minimizer()

@@ -30,6 +30,7 @@ fn relax_methods(c: &mut Criterion) {
     ] {
         let s = Settings {
             tol,
+            step_tol: if method == Method::Newton { 1e-6 } else { 1e-3 },
             max_iter: method.default_max_iter(),
         };
         g.bench_function(name, |b| {

@@ -41,6 +41,34 @@ pub enum Error {
         tol: f64,
         energy: f64,
     },
+    /// A minimisation ended at a point it cannot certify as a minimum.
+    #[error(
+        "{method} found no certified minimum ({iterations} iterations): {reason}; max force {max_force:.3e}, Newton step {newton_step:.3e}, lowest eigenvalue {min_eigenvalue:.3e}"
+    )]
+    NotCertified {
+        method: &'static str,
+        iterations: usize,
+        max_force: f64,
+        newton_step: f64,
+        min_eigenvalue: f64,
+        reason: String,
+    },
+    /// A continuation in strain could not take a step.
+    #[error(
+        "continuation in strain stopped at strain {strain:.6}{}: {source}",
+        after.map(|a| format!(" (the last certified minimum was at {a:.6})")).unwrap_or_default()
+    )]
+    NotCertifiedAt {
+        strain: f64,
+        after: Option<f64>,
+        source: Box<Error>,
+    },
+    /// A relaxation ended in a state that is not a valid tissue (contact, inversion).
+    #[error("{method} ended in an invalid shape: {problem}")]
+    InvalidGeometry {
+        method: &'static str,
+        problem: String,
+    },
     /// A relaxation produced an inverted cell (area <= 0).
     #[error("{method} produced an inverted cell: cell {cell} has area {area:.3e} <= 0")]
     InvertedCell {

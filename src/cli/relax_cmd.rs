@@ -45,10 +45,14 @@ pub struct RelaxArgs {
     /// Minimiser: newton (exact Hessian), fire, or gd (the paper's overdamped descent).
     #[arg(long, value_enum, default_value = "newton")]
     method: MethodArg,
-    /// Stop when the largest per-vertex force is below this.
-    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    /// Largest per-vertex force of a minimum.
+    #[arg(long, default_value_t = epiflex::minimize::DEFAULT_TOL, allow_negative_numbers = true)]
     tol: f64,
-    /// Iteration budget [default: newton 500, fire 2e6, gd 2e7].
+    /// Largest component of the Newton step -H^-1 g of a minimum, in sqrt(A0): the
+    /// distance to the minimum, which a small force does not bound near a threshold.
+    #[arg(long, default_value_t = epiflex::minimize::DEFAULT_STEP_TOL, allow_negative_numbers = true)]
+    step_tol: f64,
+    /// Iteration budget of each solve [default: newton 200, fire 2e6, gd 2e7].
     #[arg(long, allow_negative_numbers = true, value_parser = count::<1>)]
     max_iter: Option<usize>,
     /// Start from this state file: its N and box length; material flags given override its material.
@@ -117,12 +121,17 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
             (p, t)
         }
     };
-    if !(a.tol.is_finite() && a.tol > 0.0) {
-        return Err(Usage::new(format!("--tol = {} must be a positive number", a.tol)).into());
+    for (name, v) in [("--tol", a.tol), ("--step-tol", a.step_tol)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(
+                Usage::new(format!("{name} = {v} is out of range: a positive number")).into(),
+            );
+        }
     }
     let method: Method = a.method.into();
     let settings = Settings {
         tol: a.tol,
+        step_tol: a.step_tol,
         max_iter: a.max_iter.unwrap_or(method.default_max_iter()),
     };
     let model = Model::new(&params)?;
@@ -137,8 +146,15 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         "tau": r.tau,
         "phase": r.phase,
         "max_force": r.max_force,
+        "newton_step": r.newton_step,
+        "min_eigenvalue": r.min_eigenvalue,
+        "lowest_eigenvalues": r.lowest_eigenvalues,
+        "sliding_stiffness": r.sliding_stiffness,
         "iterations": r.iterations,
         "converged": r.converged,
+        "certified": r.certified,
+        "continuation": r.continuation,
+        "triangular_cells": r.triangular_cells,
         "method": r.method,
         "load": r.load,
         "strain": r.strain,
@@ -174,6 +190,21 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         println!("method       {}", method.as_str());
         println!("iterations   {}", r.iterations);
         println!("max force    {:.3e}", r.max_force);
+        println!(
+            "certified    yes: Newton step {:.3e}, lowest eigenvalue {:.3e} (sliding of the buckle: {:.1e}, pinned)",
+            r.newton_step, r.min_eigenvalue, r.sliding_stiffness
+        );
+        if r.continuation.len() > 1 {
+            let s: Vec<String> = r.continuation.iter().map(|e| format!("{e:.4}")).collect();
+            println!(
+                "continuation {} solves at strains {}",
+                s.len(),
+                s.join(", ")
+            );
+        }
+        if !r.triangular_cells.is_empty() {
+            println!("triangular   cells {:?}", r.triangular_cells);
+        }
         println!("energy       {:.12}", r.energy);
         println!("flat energy  {:.12}", r.flat_energy);
         println!("amplitude    {:.6e}", r.amplitude);

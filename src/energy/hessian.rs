@@ -197,7 +197,15 @@ impl Model {
         }
     }
 
-    fn scatter(&self, x: &[f64], fr: Frame<f64>, mut put: impl FnMut(usize, usize, f64)) {
+    /// Every contribution (row, column, value) of the exact Hessian of stored
+    /// coordinates in a frame, both (r, c) and (c, r) off the diagonal, in an order
+    /// fixed by N (zeros included: the pattern must not depend on the values).
+    pub fn hessian_entries_in(
+        &self,
+        x: &[f64],
+        fr: Frame<f64>,
+        mut put: impl FnMut(usize, usize, f64),
+    ) {
         let n = (x.len() / 4) as isize;
         let dof = |i: usize, (off, comp): (isize, usize)| {
             4 * (i as isize + off).rem_euclid(n) as usize + comp
@@ -224,7 +232,7 @@ impl Model {
     pub fn hessian_sparse_in(&self, x: &[f64], fr: Frame<f64>) -> CscMatrix<f64> {
         let n = x.len();
         let mut coo = CooMatrix::new(n, n);
-        self.scatter(x, fr, |r, c, v| coo.push(r, c, v));
+        self.hessian_entries_in(x, fr, |r, c, v| coo.push(r, c, v));
         CscMatrix::from(&coo)
     }
 
@@ -232,7 +240,7 @@ impl Model {
     pub fn hessian_dense(&self, x: &[f64], lx: f64) -> DMatrix<f64> {
         let n = x.len();
         let mut h = DMatrix::zeros(n, n);
-        self.scatter(x, Frame::absolute(lx), |r, c, v| h[(r, c)] += v);
+        self.hessian_entries_in(x, Frame::absolute(lx), |r, c, v| h[(r, c)] += v);
         h
     }
 }

@@ -335,10 +335,24 @@ impl Model {
 
     /// [`Model::energy_gradient`] of stored coordinates in a frame.
     pub fn energy_gradient_in(&self, x: &[f64], fr: Frame<f64>, g: &mut [f64]) -> f64 {
+        self.energy_delta_gradient_in(x, fr, g, 0.0)
+    }
+
+    /// The energy relative to `per_site` a site, sum_i (e_i - per_site), and its
+    /// gradient. With `per_site` the flat state's energy a site, this is E - E_flat
+    /// computed as a sum of small per-site differences, compensated (Neumaier), so
+    /// that energy differences far below the round-off of E itself stay resolved.
+    pub fn energy_delta_gradient_in(
+        &self,
+        x: &[f64],
+        fr: Frame<f64>,
+        g: &mut [f64],
+        per_site: f64,
+    ) -> f64 {
         assert_eq!(x.len(), g.len());
+        let mut sum = Neumaier::default();
         let n = x.len() / 4;
         g.fill(0.0);
-        let mut e = 0.0;
         // basal edge i-1 for i = 0: b_0 - (b_{N-1} - (Lx, 0))
         let s0 = site(x, fr, 0);
         let u0 = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
@@ -356,7 +370,7 @@ impl Model {
         };
         // site 0, the interior sites (no image shifts, one bounds check each), site N-1
         let r = self.site_grad(&s0, prev);
-        e += r.e;
+        sum.add(r.e - per_site);
         prev = r.next;
         add(g, 0, &r);
         for i in 1..n - 1 {
@@ -370,7 +384,7 @@ impl Model {
                 an: [w[10] + d, w[11]],
             };
             let r = self.site_grad(&s, prev);
-            e += r.e;
+            sum.add(r.e - per_site);
             prev = r.next;
             let d: &mut [f64; 12] = (&mut g[4 * (i - 1)..4 * (i + 2)])
                 .try_into()
@@ -383,9 +397,9 @@ impl Model {
             }
         }
         let r = self.site_grad(&site(x, fr, n - 1), prev);
-        e += r.e;
+        sum.add(r.e - per_site);
         add(g, n - 1, &r);
-        e
+        sum.value()
     }
 
     /// Energy and gradient contributions of one site; `prev` is basal edge i-1
@@ -477,6 +491,32 @@ impl Model {
     /// The flat state with the area term relaxed in the same box as `t`.
     pub fn flat_like(&self, t: &Tissue) -> Tissue {
         Tissue::flat_in_box(&self.params, t.box_length)
+    }
+}
+
+/// Neumaier's compensated sum (Kahan's, also exact when a term exceeds the sum).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Neumaier {
+    sum: f64,
+    comp: f64,
+}
+
+impl Neumaier {
+    /// Adds a term.
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        self.comp += if self.sum.abs() >= x.abs() {
+            (self.sum - t) + x
+        } else {
+            (x - t) + self.sum
+        };
+        self.sum = t;
+    }
+
+    /// The sum.
+    pub fn value(&self) -> f64 {
+        self.sum + self.comp
     }
 }
 

@@ -82,7 +82,7 @@ pub(crate) fn relaxed_shape(p: &Params, eps: f64) -> Result<Tissue> {
     let start = Tissue::flat(&q)?.with_mode(0.05);
     let s = Settings {
         tol: 1e-10,
-        max_iter: 500,
+        ..Settings::default()
     };
     Ok(relax(&model, &start, Method::Newton, &s, &mut Silent)?.tissue)
 }

@@ -2,7 +2,8 @@
 //! with its published parameters and an Euler-Cromer MD step.
 
 use super::{
-    Check, Minimizer, Objective, Observer, Outcome, Settings, checkpoint, stiffness_bound,
+    Minimizer, Objective, Observer, Outcome, Settings, checkpoint, finish_first_order,
+    stiffness_bound,
 };
 use crate::error::Result;
 
@@ -50,7 +51,7 @@ impl Minimizer for Fire {
         obs: &mut dyn Observer,
     ) -> Result<Outcome> {
         let n = f.dim();
-        let dt_max = self.dt_max_factor / stiffness_bound(&f.hessian(&x0)).sqrt();
+        let dt_max = self.dt_max_factor / stiffness_bound(f, &x0).sqrt();
         let mut dt = 0.1 * dt_max;
         let mut alpha = self.alpha_start;
         let mut n_pos = 0usize;
@@ -59,13 +60,8 @@ impl Minimizer for Fire {
         let mut g = vec![0.0; n];
         let mut e = f.gradient(&x, &mut g);
         for it in 0..=s.max_iter {
-            if let Check::Converged(mf) = checkpoint(self.name(), f, s, obs, it, e, &g)? {
-                return Ok(Outcome {
-                    x,
-                    energy: e,
-                    max_force: mf,
-                    iterations: it,
-                });
+            if checkpoint(self.name(), f, s, obs, it, e, &g)? <= s.tol {
+                return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             // F = -g; P = F.v
             let p: f64 = -v.iter().zip(&g).map(|(a, b)| a * b).sum::<f64>();

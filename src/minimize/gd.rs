@@ -2,7 +2,8 @@
 //! kept as the reference: a fixed step dt = 1/lambda_max from a Gershgorin bound.
 
 use super::{
-    Check, Minimizer, Objective, Observer, Outcome, Settings, checkpoint, stiffness_bound,
+    Minimizer, Objective, Observer, Outcome, Settings, checkpoint, finish_first_order,
+    stiffness_bound,
 };
 use crate::error::Result;
 
@@ -31,18 +32,13 @@ impl Minimizer for GradientDescent {
         s: &Settings,
         obs: &mut dyn Observer,
     ) -> Result<Outcome> {
-        let dt = self.dt_factor / stiffness_bound(&f.hessian(&x0));
+        let dt = self.dt_factor / stiffness_bound(f, &x0);
         let mut x = x0;
         let mut g = vec![0.0; f.dim()];
         let mut e = f.gradient(&x, &mut g);
         for it in 0..=s.max_iter {
-            if let Check::Converged(mf) = checkpoint(self.name(), f, s, obs, it, e, &g)? {
-                return Ok(Outcome {
-                    x,
-                    energy: e,
-                    max_force: mf,
-                    iterations: it,
-                });
+            if checkpoint(self.name(), f, s, obs, it, e, &g)? <= s.tol {
+                return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             for (xk, gk) in x.iter_mut().zip(&g) {
                 *xk -= dt * gk;

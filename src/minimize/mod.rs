@@ -3,10 +3,16 @@
 //! Hessian; a [`Minimizer`] knows only how to walk downhill; an [`Observer`]
 //! sees every iteration (progress bars, logs) without living in the solver loop.
 //!
-//! One stopping rule for all: the largest per-vertex force below `tol`.
+//! A minimiser stops at a *certified* minimum (MODEL.md, "Certified minimum"):
+//! the largest per-vertex force is <= `tol`, every component of the Newton step
+//! -H^-1 g is <= `step_tol` (the distance to the minimum, which a small force
+//! alone does not bound near a threshold), and the Hessian with the pinned and
+//! tied variables removed is positive definite (its Cholesky factorisation
+//! without shift succeeds). Anything else is an error that says which test failed.
 
 mod fire;
 mod gd;
+pub mod linalg;
 mod newton;
 
 pub use fire::Fire;
@@ -14,22 +20,36 @@ pub use gd::GradientDescent;
 pub use newton::Newton;
 
 use crate::error::{Error, Result};
-use nalgebra_sparse::CscMatrix;
+use linalg::{Cholesky, Pattern};
 use serde::{Deserialize, Serialize};
 
 /// A smooth function to minimise.
 pub trait Objective {
     /// Number of variables.
     fn dim(&self) -> usize;
-    /// Value and gradient (written into `g`); the value is returned.
+    /// Value and gradient (written into `g`); the value is returned. It may carry
+    /// any constant offset (the tissue's is relative to its flat state).
     fn gradient(&self, x: &[f64], g: &mut [f64]) -> f64;
-    /// Exact Hessian, sparse.
-    fn hessian(&self, x: &[f64]) -> CscMatrix<f64>;
-    /// Variables pinned by Newton-type methods to remove exact zero modes.
+    /// The exact Hessian as contributions `put(row, col, value)`, summed where they
+    /// repeat, every off-diagonal one listed as (r, c) and (c, r), in an order that
+    /// depends only on the dimension (so one sparsity analysis serves every call).
+    fn hessian_entries(&self, x: &[f64], put: &mut dyn FnMut(usize, usize, f64));
+    /// Variables held fixed by Newton-type methods to remove exact zero modes.
     fn pinned(&self) -> Vec<usize> {
         Vec::new()
     }
-    /// Whether x is an admissible state (e.g. no inverted cell); line searches reject others.
+    /// Pairs (slave, master): the slave moves with its master, which removes a
+    /// near-zero mode (the buckle sliding along the chain) without changing the
+    /// minimum when the minimum is symmetric about the pair.
+    fn ties(&self) -> Vec<(usize, usize)> {
+        Vec::new()
+    }
+    /// The point a step p from x leads to: x + p, or a geometrically exact update
+    /// that agrees with it to first order (finite rotations instead of linearised ones).
+    fn retract(&self, x: &[f64], p: &[f64]) -> Vec<f64> {
+        x.iter().zip(p).map(|(a, b)| a + b).collect()
+    }
+    /// Whether x is an admissible state (e.g. no inverted cell); steps to others are rejected.
     fn admissible(&self, _x: &[f64]) -> bool {
         true
     }
@@ -37,21 +57,33 @@ pub trait Objective {
     fn max_force(&self, g: &[f64]) -> f64 {
         g.iter().fold(0.0, |m, v| m.max(v.abs()))
     }
+    /// Round-off of the value at x: differences below it are not resolved.
+    fn value_noise(&self, _x: &[f64]) -> f64 {
+        0.0
+    }
 }
 
 /// Stopping rule shared by all minimisers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
-    /// Stop when the largest per-vertex force is below this.
+    /// Largest per-vertex force of a minimum.
     pub tol: f64,
+    /// Largest component of the Newton step -H^-1 g of a minimum (a length).
+    pub step_tol: f64,
     /// Give up (as a failure) after this many iterations.
     pub max_iter: usize,
 }
 
+/// Default force tolerance.
+pub const DEFAULT_TOL: f64 = 1e-10;
+/// Default step tolerance, in units of sqrt(A0): a millionth of a cell's size.
+pub const DEFAULT_STEP_TOL: f64 = 1e-6;
+
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            tol: 1e-10,
+            tol: DEFAULT_TOL,
+            step_tol: DEFAULT_STEP_TOL,
             max_iter: 10_000,
         }
     }
@@ -78,17 +110,145 @@ pub trait Observer {
 pub struct Silent;
 impl Observer for Silent {}
 
-/// A converged minimisation.
+/// The evidence that a point is a minimum.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Certificate {
+    /// Largest per-vertex force.
+    pub max_force: f64,
+    /// Largest component of the Newton step -H^-1 g (infinite when H is not positive definite).
+    pub newton_step: f64,
+    /// Lowest eigenvalue of the Hessian with the pinned and tied variables removed
+    /// (when not positive definite: minus the smallest shift that makes it so, a bound).
+    pub min_eigenvalue: f64,
+    /// The few lowest eigenvalues, ascending (empty when not positive definite).
+    pub lowest_eigenvalues: Vec<f64>,
+    /// Whether that Hessian is positive definite (a Cholesky factorisation without shift succeeded).
+    pub positive_definite: bool,
+    /// All three tests passed.
+    pub certified: bool,
+}
+
+impl Certificate {
+    /// Why a point is not a certified minimum, in words; None when it is.
+    pub fn failure(&self, s: &Settings) -> Option<String> {
+        if !self.positive_definite {
+            return Some(format!(
+                "the Hessian is not positive definite (lowest eigenvalue <= {:.3e}): a saddle, not a minimum",
+                self.min_eigenvalue
+            ));
+        }
+        if self.max_force > s.tol {
+            return Some(format!(
+                "max force {:.3e} > tol {:.1e}",
+                self.max_force, s.tol
+            ));
+        }
+        if self.newton_step > s.step_tol {
+            return Some(format!(
+                "the Newton step {:.3e} > step tol {:.1e}: still that far from the minimum along a soft mode \
+                 (lowest eigenvalue {:.3e})",
+                self.newton_step, s.step_tol, self.min_eigenvalue
+            ));
+        }
+        None
+    }
+}
+
+/// A minimisation that ended at a certified minimum.
 #[derive(Debug, Clone)]
 pub struct Outcome {
     /// Minimiser.
     pub x: Vec<f64>,
-    /// Energy at the minimiser.
+    /// Value at the minimiser.
     pub energy: f64,
     /// Largest per-vertex force there (below tol).
     pub max_force: f64,
     /// Iterations used.
     pub iterations: usize,
+    /// The evidence.
+    pub certificate: Certificate,
+}
+
+/// The Hessian of an objective assembled into one sparsity analysis, reused for every point.
+pub struct HessianCache {
+    pattern: Pattern,
+    chol: Cholesky,
+}
+
+impl HessianCache {
+    /// The pattern of f's Hessian at x, with f's pinned and tied variables.
+    pub fn new(f: &dyn Objective, x: &[f64]) -> Result<Self> {
+        let mut entries = Vec::new();
+        f.hessian_entries(x, &mut |r, c, _| entries.push((r, c)));
+        let pattern = Pattern::new(f.dim(), &entries, &f.pinned(), &f.ties());
+        let chol = Cholesky::new(&pattern)
+            .ok_or_else(|| Error::Numerical("symbolic Cholesky factorisation failed".into()))?;
+        Ok(HessianCache { pattern, chol })
+    }
+
+    /// The pattern.
+    pub fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
+    /// The Cholesky factorisations of the pattern.
+    pub fn cholesky(&self) -> &Cholesky {
+        &self.chol
+    }
+
+    /// The reduced Hessian's values at x.
+    pub fn values(&self, f: &dyn Objective, x: &[f64]) -> Vec<f64> {
+        let mut v = Vec::new();
+        f.hessian_entries(x, &mut |_, _, h| v.push(h));
+        self.pattern.assemble(&v)
+    }
+}
+
+/// The certificate of x with gradient g (MODEL.md, "Certified minimum").
+pub fn certify(
+    f: &dyn Objective,
+    x: &[f64],
+    g: &[f64],
+    cache: &HessianCache,
+    s: &Settings,
+) -> Certificate {
+    let p = cache.pattern();
+    let vals = cache.values(f, x);
+    let max_force = f.max_force(g);
+    match cache.cholesky().factor(p, &vals, 0.0) {
+        Some(fac) => {
+            let mut step: Vec<f64> = p.reduce(g).iter().map(|v| -v).collect();
+            fac.solve(&mut step);
+            let newton_step = p.expand(&step).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let lowest = linalg::lowest_eigenvalues(p, &fac, 3);
+            let min_eigenvalue = lowest.first().copied().unwrap_or(f64::INFINITY);
+            let certified = max_force <= s.tol && newton_step <= s.step_tol;
+            Certificate {
+                max_force,
+                newton_step,
+                min_eigenvalue,
+                lowest_eigenvalues: lowest,
+                positive_definite: true,
+                certified,
+            }
+        }
+        None => {
+            // how far from positive definite: the smallest shift (by decades) that factors
+            let scale = p.gershgorin(&vals);
+            let mut shift = 1e-14 * scale;
+            while shift < scale && cache.cholesky().factor(p, &vals, shift).is_none() {
+                shift *= 10.0;
+            }
+            Certificate {
+                max_force,
+                newton_step: f64::INFINITY,
+                min_eigenvalue: -shift,
+                lowest_eigenvalues: Vec::new(),
+                positive_definite: false,
+                certified: false,
+            }
+        }
+    }
 }
 
 /// A minimisation method.
@@ -109,7 +269,7 @@ pub trait Minimizer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// Newton with exact Hessian, Levenberg shift and backtracking line search.
+    /// Trust-region Newton with the exact Hessian.
     #[default]
     Newton,
     /// FIRE (Bitzek et al. 2006).
@@ -140,22 +300,14 @@ impl Method {
     /// A default iteration budget suited to the method's convergence rate.
     pub fn default_max_iter(&self) -> usize {
         match self {
-            Method::Newton => 500,
+            Method::Newton => 200,
             Method::Fire => 2_000_000,
             Method::Gd => 20_000_000,
         }
     }
 }
 
-/// What a minimiser should do after looking at the current point.
-pub(crate) enum Check {
-    /// The force criterion is met (the max force is carried).
-    Converged(f64),
-    /// Keep iterating (the max force is carried).
-    Continue(f64),
-}
-
-/// The shared per-iteration bookkeeping: finiteness, observer, stopping rule, budget.
+/// The shared per-iteration bookkeeping: finiteness, observer, budget. Returns the max force.
 pub(crate) fn checkpoint(
     name: &'static str,
     f: &dyn Objective,
@@ -164,7 +316,7 @@ pub(crate) fn checkpoint(
     it: usize,
     e: f64,
     g: &[f64],
-) -> Result<Check> {
+) -> Result<f64> {
     if !e.is_finite() || g.iter().any(|v| !v.is_finite()) {
         return Err(Error::NonFinite {
             what: if e.is_finite() { "force" } else { "energy" },
@@ -177,10 +329,7 @@ pub(crate) fn checkpoint(
         energy: e,
         max_force: mf,
     });
-    if mf < s.tol {
-        return Ok(Check::Converged(mf));
-    }
-    if it == s.max_iter {
+    if it >= s.max_iter {
         return Err(Error::NotConverged {
             method: name,
             iterations: it,
@@ -189,15 +338,55 @@ pub(crate) fn checkpoint(
             energy: e,
         });
     }
-    Ok(Check::Continue(mf))
+    Ok(mf)
+}
+
+/// For the first-order methods: at a point whose force is below tol, one Hessian
+/// decides. A certified point is the outcome; otherwise the error says why.
+pub(crate) fn finish_first_order(
+    name: &'static str,
+    f: &dyn Objective,
+    x: Vec<f64>,
+    e: f64,
+    g: &[f64],
+    it: usize,
+    s: &Settings,
+) -> Result<Outcome> {
+    let cache = HessianCache::new(f, &x)?;
+    let c = certify(f, &x, g, &cache, s);
+    match c.failure(s) {
+        None => Ok(Outcome {
+            x,
+            energy: e,
+            max_force: c.max_force,
+            iterations: it,
+            certificate: c,
+        }),
+        Some(reason) => Err(not_certified(name, it, &c, reason)),
+    }
+}
+
+/// The error of an uncertified exit.
+pub(crate) fn not_certified(
+    name: &'static str,
+    it: usize,
+    c: &Certificate,
+    reason: String,
+) -> Error {
+    Error::NotCertified {
+        method: name,
+        iterations: it,
+        max_force: c.max_force,
+        newton_step: c.newton_step,
+        min_eigenvalue: c.min_eigenvalue,
+        reason,
+    }
 }
 
 /// Gershgorin bound on the largest Hessian eigenvalue: sets stable explicit step sizes.
-pub(crate) fn stiffness_bound(h: &CscMatrix<f64>) -> f64 {
-    let mut rows = vec![0.0f64; h.nrows()];
-    for (r, _, v) in h.triplet_iter() {
-        rows[r] += v.abs();
-    }
+pub(crate) fn stiffness_bound(f: &dyn Objective, x: &[f64]) -> f64 {
+    let mut rows = vec![0.0f64; f.dim()];
+    f.hessian_entries(x, &mut |r, _, v| rows[r] += v.abs());
     rows.into_iter().fold(0.0, f64::max).max(1e-12)
 }
 
@@ -216,11 +405,9 @@ mod tests {
             g[1] = 20.0 * (x[1] + 0.5);
             (x[0] - 1.0).powi(2) + (x[0] - 1.0).powi(4) + 10.0 * (x[1] + 0.5).powi(2)
         }
-        fn hessian(&self, x: &[f64]) -> CscMatrix<f64> {
-            let mut coo = nalgebra_sparse::CooMatrix::new(2, 2);
-            coo.push(0, 0, 2.0 + 12.0 * (x[0] - 1.0).powi(2));
-            coo.push(1, 1, 20.0);
-            CscMatrix::from(&coo)
+        fn hessian_entries(&self, x: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
+            put(0, 0, 2.0 + 12.0 * (x[0] - 1.0).powi(2));
+            put(1, 1, 20.0);
         }
     }
 
@@ -229,6 +416,7 @@ mod tests {
         for m in [Method::Newton, Method::Fire, Method::Gd] {
             let s = Settings {
                 tol: 1e-10,
+                step_tol: 1e-9,
                 max_iter: m.default_max_iter(),
             };
             let out = m
@@ -247,6 +435,7 @@ mod tests {
     fn running_out_of_iterations_is_an_error() {
         let s = Settings {
             tol: 1e-14,
+            step_tol: 1e-12,
             max_iter: 3,
         };
         let err = Method::Gd

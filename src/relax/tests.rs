@@ -14,8 +14,12 @@ fn eps0(p: &Params) -> f64 {
 fn relaxed(p: &Params, method: Method, tol: f64) -> Relaxed {
     let model = Model::new(p).unwrap();
     let start = Tissue::flat(p).unwrap().with_mode(0.05);
+    // the first-order methods stop at tol 1e-7, where the distance to the minimum
+    // along the soft mode is about 1e-4
+    let step_tol = if method == Method::Newton { 1e-6 } else { 1e-3 };
     let s = Settings {
         tol,
+        step_tol,
         max_iter: method.default_max_iter(),
     };
     relax(&model, &start, method, &s, &mut Silent).unwrap()
@@ -135,6 +139,7 @@ fn long_boxes_converge_to_tight_forces() {
     let s = Settings {
         tol: 1e-11,
         max_iter: 50,
+        ..Settings::default()
     };
     let r = relax(&model, &start, Method::Newton, &s, &mut Silent).unwrap();
     assert!(r.max_force < 1e-11);

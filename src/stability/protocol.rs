@@ -32,7 +32,7 @@ fn relax_at(p: &Params, eps: f64, from: Option<&Tissue>) -> Result<Relaxed> {
     };
     let s = Settings {
         tol: 1e-10,
-        max_iter: 500,
+        ..Settings::default()
     };
     relax(&model, &start, Method::Newton, &s, &mut Silent)
 }
