@@ -9,7 +9,6 @@
 
 use crate::tissue::Tissue;
 use serde::Serialize;
-use std::collections::HashMap;
 
 /// Which edges of a cell chain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -99,86 +98,155 @@ fn ends(e: Edge, n: usize) -> [(u8, usize); 2] {
 }
 
 /// Every pair of edges that share no vertex and touch (closer than 1e-9 of the
-/// mean cell width) or cross, across the periodic seam included; at most `limit`.
+/// mean cell width) or cross, across the periodic seam included; at most `limit`,
+/// in a deterministic order.
+///
+/// The edges go into a uniform grid of cells about one edge long (counting sort,
+/// no hashing); a pair is tested in the lowest grid cell both bounding boxes
+/// cover, so each pair once. Images shifted by one period enter only where they
+/// overlap the tissue's own bounding box.
 pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
     let n = t.n_cells();
     let lx = t.box_length;
-    let mut edges: Vec<(Edge, Seg)> = Vec::with_capacity(3 * n);
+    let mut base: Vec<(Edge, Seg)> = Vec::with_capacity(3 * n);
     for i in 0..n as isize {
         let k = i as usize;
-        edges.push((Edge::Apical(k), (t.apical(i), t.apical(i + 1))));
-        edges.push((Edge::Basal(k), (t.basal(i), t.basal(i + 1))));
-        edges.push((Edge::Lateral(k), (t.basal(i), t.apical(i))));
+        base.push((Edge::Apical(k), (t.apical(i), t.apical(i + 1))));
+        base.push((Edge::Basal(k), (t.basal(i), t.basal(i + 1))));
+        base.push((Edge::Lateral(k), (t.basal(i), t.apical(i))));
     }
-    // grid over one period; each edge also in the images shifted by +-Lx that reach the box
-    let longest = edges
-        .iter()
-        .map(|(_, (a, b))| (b[0] - a[0]).abs().max((b[1] - a[1]).abs()))
-        .fold(0.0f64, f64::max);
-    let cell = longest.max(lx / n as f64).max(1e-12);
     let touch = 1e-9 * lx / n as f64;
-    let mut grid: HashMap<(i64, i64), Vec<(usize, i8)>> = HashMap::new();
-    let key = |x: f64, y: f64| ((x / cell).floor() as i64, (y / cell).floor() as i64);
-    let shifted = |s: Seg, img: i8| -> Seg {
-        let d = img as f64 * lx;
-        ([s.0[0] + d, s.0[1]], [s.1[0] + d, s.1[1]])
+    let bbox = |s: &Seg| {
+        (
+            s.0[0].min(s.1[0]) - touch,
+            s.0[0].max(s.1[0]) + touch,
+            s.0[1].min(s.1[1]) - touch,
+            s.0[1].max(s.1[1]) + touch,
+        )
     };
-    for (k, (_, s)) in edges.iter().enumerate() {
-        for img in [-1i8, 0, 1] {
-            let s = shifted(*s, img);
-            let (x0, x1) = (s.0[0].min(s.1[0]), s.0[0].max(s.1[0]));
-            let (y0, y1) = (s.0[1].min(s.1[1]), s.0[1].max(s.1[1]));
-            let (a, b) = (key(x0 - touch, y0 - touch), key(x1 + touch, y1 + touch));
-            for gx in a.0..=b.0 {
-                for gy in a.1..=b.1 {
-                    grid.entry((gx, gy)).or_default().push((k, img));
-                }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    let mut longest = 0.0f64;
+    for (_, s) in &base {
+        let b = bbox(s);
+        x0 = x0.min(b.0);
+        x1 = x1.max(b.1);
+        y0 = y0.min(b.2);
+        y1 = y1.max(b.3);
+        longest = longest.max(b.1 - b.0).max(b.3 - b.2);
+    }
+    if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
+        return Vec::new();
+    }
+    let cell = longest.max(lx / n as f64).max(1e-12);
+    let nx = (((x1 - x0) / cell).ceil() as usize).clamp(1, 1 << 22);
+    let ny = (((y1 - y0) / cell).ceil() as usize).clamp(1, (1 << 24) / nx.max(1));
+    let col = |x: f64| (((x - x0) / cell).floor().max(0.0) as usize).min(nx - 1);
+    let row = |y: f64| (((y - y0) / cell).floor().max(0.0) as usize).min(ny - 1);
+    // the placed edges: index into base, segment, box and grid range
+    // (first column, last column, first row, last row), images included
+    let mut placed: Vec<Placed> = Vec::with_capacity(3 * n + 16);
+    for (k, (_, s)) in base.iter().enumerate() {
+        for img in [0i8, -1, 1] {
+            let d = img as f64 * lx;
+            let seg = ([s.0[0] + d, s.0[1]], [s.1[0] + d, s.1[1]]);
+            let b = bbox(&seg);
+            if img == 0 || (b.1 >= x0 && b.0 <= x1) {
+                let range = [col(b.0), col(b.1), row(b.2), row(b.3)];
+                placed.push(Placed {
+                    base: k,
+                    seg,
+                    bbox: b,
+                    range,
+                });
             }
         }
     }
-    let mut found: Vec<Contact> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
-    let mut keys: Vec<&(i64, i64)> = grid.keys().collect();
-    keys.sort(); // deterministic order of the report
-    for g in keys {
-        let list = &grid[g];
-        for (u, &(i, ii)) in list.iter().enumerate() {
-            for &(j, jj) in &list[u + 1..] {
-                if i == j {
-                    continue;
-                }
-                let (ea, eb) = (edges[i].0, edges[j].0);
-                // image pairs that differ by a whole period are the same pair of edges
-                let rel = jj - ii;
-                let (lo, hi, r) = if i < j { (i, j, rel) } else { (j, i, -rel) };
-                if !seen.insert((lo, hi, r)) {
-                    continue;
-                }
-                let shares = ends(ea, n).iter().any(|v| ends(eb, n).contains(v));
-                // sharing a vertex matters only for the images that actually share it
-                let s = shifted(edges[i].1, ii);
-                let t2 = shifted(edges[j].1, jj);
-                if shares && joined(s, t2, touch) {
-                    continue;
-                }
-                if meet(s, t2, touch) {
-                    found.push(Contact {
-                        a: ea,
-                        b: eb,
-                        // the midpoint of the first edge, brought into the box [0, Lx)
-                        at: [
-                            (0.5 * (s.0[0] + s.1[0])).rem_euclid(lx),
-                            0.5 * (s.0[1] + s.1[1]),
-                        ],
-                    });
-                    if found.len() >= limit {
-                        return found;
+    // counting sort of (grid cell, placed edge)
+    let mut start = vec![0u32; nx * ny + 1];
+    for p in &placed {
+        let [c0, c1, r0, r1] = p.range;
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                start[r * nx + c + 1] += 1;
+            }
+        }
+    }
+    for i in 0..nx * ny {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut items = vec![0u32; start[nx * ny] as usize];
+    for (k, p) in placed.iter().enumerate() {
+        let [c0, c1, r0, r1] = p.range;
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let at = &mut fill[r * nx + c];
+                items[*at as usize] = k as u32;
+                *at += 1;
+            }
+        }
+    }
+    let mut found: Vec<(usize, usize, Contact)> = Vec::new();
+    'rows: for r in 0..ny {
+        for c in 0..nx {
+            let cellid = r * nx + c;
+            let list = &items[start[cellid] as usize..start[cellid + 1] as usize];
+            for (u, &a) in list.iter().enumerate() {
+                let pa = &placed[a as usize];
+                for &b in &list[u + 1..] {
+                    let pb = &placed[b as usize];
+                    if pa.base == pb.base {
+                        continue;
+                    }
+                    // the pair is tested in the lowest cell both boxes cover
+                    if pa.range[0].max(pb.range[0]) != c || pa.range[2].max(pb.range[2]) != r {
+                        continue;
+                    }
+                    let (ba, bb) = (&pa.bbox, &pb.bbox);
+                    if ba.1 < bb.0 || bb.1 < ba.0 || ba.3 < bb.2 || bb.3 < ba.2 {
+                        continue;
+                    }
+                    let (ea, eb) = (base[pa.base].0, base[pb.base].0);
+                    let shares = ends(ea, n).iter().any(|v| ends(eb, n).contains(v));
+                    if shares && joined(pa.seg, pb.seg, touch) {
+                        continue;
+                    }
+                    if meet(pa.seg, pb.seg, touch) {
+                        let s = pa.seg;
+                        found.push((
+                            pa.base.min(pb.base),
+                            pa.base.max(pb.base),
+                            Contact {
+                                a: ea,
+                                b: eb,
+                                // the midpoint of the first edge, brought into the box [0, Lx)
+                                at: [
+                                    (0.5 * (s.0[0] + s.1[0])).rem_euclid(lx),
+                                    0.5 * (s.0[1] + s.1[1]),
+                                ],
+                            },
+                        ));
+                        // a pair across the seam may be met twice: room for the duplicate
+                        if found.len() >= 2 * limit {
+                            break 'rows;
+                        }
                     }
                 }
             }
         }
     }
-    found
+    // a pair across the seam may be met in two images: once is enough
+    found.sort_by_key(|f| (f.0, f.1));
+    found.dedup_by_key(|f| (f.0, f.1));
+    found.into_iter().take(limit).map(|f| f.2).collect()
+}
+
+/// An edge (or its image one period away) placed in the contact grid.
+struct Placed {
+    base: usize,
+    seg: Seg,
+    bbox: (f64, f64, f64, f64),
+    range: [usize; 4],
 }
 
 /// Whether two segments share an endpoint (as placed).

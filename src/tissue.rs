@@ -168,14 +168,29 @@ impl Tissue {
         ))
     }
 
-    /// Adds a fundamental-mode undulation: every vertex of lateral edge i is
-    /// moved up by `amplitude` cos(2 pi i / N).
+    /// Adds a fundamental-mode undulation of the tissue as a bent sheet: the
+    /// midpoint of lateral edge i moves up by `amplitude` cos(2 pi i / N) and the
+    /// edge turns with the midline's slope, so that it stays normal to it (the
+    /// soft mode of a thin sheet; a plain vertical shift would shear the cells).
     pub fn with_mode(mut self, amplitude: f64) -> Self {
         let n = self.n_cells();
+        let q = 2.0 * PI / n as f64;
         for i in 0..n {
-            let dy = amplitude * (2.0 * PI * i as f64 / n as f64).cos();
-            self.dofs[4 * i + BY] += dy;
-            self.dofs[4 * i + AY] += dy;
+            let phase = q * i as f64;
+            let dy = amplitude * phase.cos();
+            // slope of y = A cos(2 pi x / Lx) at the edge, per unit x
+            let slope = -amplitude * phase.sin() * 2.0 * PI / self.box_length;
+            let (c, s) = (
+                1.0 / (1.0 + slope * slope).sqrt(),
+                slope / (1.0 + slope * slope).sqrt(),
+            );
+            let d = &mut self.dofs[4 * i..4 * i + 4];
+            let mid = [0.5 * (d[BX] + d[AX]), 0.5 * (d[BY] + d[AY])];
+            for (x, y) in [(BX, BY), (AX, AY)] {
+                let (rx, ry) = (d[x] - mid[0], d[y] - mid[1]);
+                d[x] = mid[0] + c * rx - s * ry;
+                d[y] = mid[1] + dy + s * rx + c * ry;
+            }
         }
         self
     }

@@ -339,10 +339,11 @@ fn energy_rejects_states_that_relax_rejects_and_says_where() {
             r#""basal": [[0, 0], [0.5, 0], [1, 0]], "apical": [[0, 2], [0.5, 1e300], [1, 2]]}"#,
             "vertex",
         ),
-        // one cell turned inside out
+        // one cell turned inside out: its lateral edges cross, its apical edge
+        // folds back over the next ones
         (
             r#""basal": [[0, 0], [0.5, 0], [1, 0]], "apical": [[0, 2], [1.2, 2], [1, 2]]}"#,
-            "lateral edge",
+            "touch or cross",
         ),
     ];
     for (i, (body, what)) in cases.iter().enumerate() {

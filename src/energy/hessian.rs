@@ -223,6 +223,13 @@ impl Model {
         });
     }
 
+    /// The values of [`Model::hessian_entries_in`], in its order, into `out` (cleared):
+    /// each local piece's Hessian row by row, without the indices.
+    pub fn hessian_values_in(&self, x: &[f64], fr: Frame<f64>, out: &mut Vec<f64>) {
+        out.clear();
+        self.for_each_local_hessian_fast(x, fr, |lh| out.extend_from_slice(lh.hess));
+    }
+
     /// Exact Hessian as a sparse matrix (duplicates summed), O(N) work and memory.
     pub fn hessian_sparse(&self, x: &[f64], lx: f64) -> CscMatrix<f64> {
         self.hessian_sparse_in(x, Frame::absolute(lx))

@@ -85,6 +85,25 @@ pub struct Model {
     pub params: Params,
     /// Energy coefficients derived from them.
     pub coef: Coefficients,
+    /// The fundamental mode's critical strain, once computed (relax asks for it on
+    /// every call; it does not depend on the strain).
+    pub(crate) fundamental_threshold: Memo<f64>,
+}
+
+/// A value computed at most once; equal to every other (a cache is not state).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Memo<T>(std::sync::OnceLock<T>);
+
+impl<T> Memo<T> {
+    pub(crate) fn get_or_init(&self, f: impl FnOnce() -> T) -> &T {
+        self.0.get_or_init(f)
+    }
+}
+
+impl<T> PartialEq for Memo<T> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The unwrapped stencil of site i: b_{i-1}, b_i, a_i, b_{i+1}, a_{i+1}.
@@ -257,6 +276,7 @@ impl Model {
         Ok(Model {
             params: *p,
             coef: Coefficients::new(p),
+            fundamental_threshold: Memo::default(),
         })
     }
 

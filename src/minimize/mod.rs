@@ -34,6 +34,11 @@ pub trait Objective {
     /// repeat, every off-diagonal one listed as (r, c) and (c, r), in an order that
     /// depends only on the dimension (so one sparsity analysis serves every call).
     fn hessian_entries(&self, x: &[f64], put: &mut dyn FnMut(usize, usize, f64));
+    /// The values of [`Objective::hessian_entries`] in its order, into `out` (cleared).
+    fn hessian_values(&self, x: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        self.hessian_entries(x, &mut |_, _, v| out.push(v));
+    }
     /// Variables held fixed by Newton-type methods to remove exact zero modes.
     fn pinned(&self) -> Vec<usize> {
         Vec::new()
@@ -173,6 +178,7 @@ pub struct Outcome {
 pub struct HessianCache {
     pattern: Pattern,
     chol: Cholesky,
+    scratch: std::cell::RefCell<Vec<f64>>,
 }
 
 impl HessianCache {
@@ -183,7 +189,11 @@ impl HessianCache {
         let pattern = Pattern::new(f.dim(), &entries, &f.pinned(), &f.ties());
         let chol = Cholesky::new(&pattern)
             .ok_or_else(|| Error::Numerical("symbolic Cholesky factorisation failed".into()))?;
-        Ok(HessianCache { pattern, chol })
+        Ok(HessianCache {
+            pattern,
+            chol,
+            scratch: Default::default(),
+        })
     }
 
     /// The pattern.
@@ -198,9 +208,11 @@ impl HessianCache {
 
     /// The reduced Hessian's values at x.
     pub fn values(&self, f: &dyn Objective, x: &[f64]) -> Vec<f64> {
-        let mut v = Vec::new();
-        f.hessian_entries(x, &mut |_, _, h| v.push(h));
-        self.pattern.assemble(&v)
+        let mut v = self.scratch.take();
+        f.hessian_values(x, &mut v);
+        let out = self.pattern.assemble(&v);
+        self.scratch.replace(v);
+        out
     }
 }
 

@@ -172,29 +172,30 @@ fn trial(
 ) -> Option<Trial> {
     let mut t = f.retract(x, step);
     pat.enforce(x, &mut t);
-    if !f.admissible(&t) {
-        return None;
-    }
     let mut g = vec![0.0; t.len()];
     let e = f.gradient(&t, &mut g);
-    if !e.is_finite() {
-        return None;
-    }
-    let mut best = Trial { x: t, g, e };
-    if let Some(fac) = fac {
-        let mut q: Vec<f64> = pat.reduce(&best.g).iter().map(|v| -v).collect();
+    let plain = Trial { x: t, g, e };
+    let mut chord = None;
+    if let Some(fac) = fac
+        && e.is_finite()
+    {
+        let mut q: Vec<f64> = pat.reduce(&plain.g).iter().map(|v| -v).collect();
         fac.solve(&mut q);
         let q = pat.expand(&q);
-        let c: Vec<f64> = best.x.iter().zip(&q).map(|(a, b)| a + b).collect();
-        if f.admissible(&c) {
-            let mut gc = vec![0.0; c.len()];
-            let ec = f.gradient(&c, &mut gc);
-            if ec.is_finite() && ec < best.e {
-                best = Trial { x: c, g: gc, e: ec };
-            }
+        let c: Vec<f64> = plain.x.iter().zip(&q).map(|(a, b)| a + b).collect();
+        let mut gc = vec![0.0; c.len()];
+        let ec = f.gradient(&c, &mut gc);
+        if ec.is_finite() && ec < e {
+            chord = Some(Trial { x: c, g: gc, e: ec });
         }
     }
-    Some(best)
+    // the geometry check (the costliest part) only for the point that would be taken
+    if let Some(c) = chord {
+        if f.admissible(&c.x) {
+            return Some(c);
+        }
+    }
+    (plain.e.is_finite() && f.admissible(&plain.x)).then_some(plain)
 }
 
 impl Minimizer for Newton {

@@ -122,11 +122,15 @@ impl Objective for TissueObjective<'_> {
         4 * self.n
     }
     fn gradient(&self, u: &[f64], g: &mut [f64]) -> f64 {
+        crate::minimize::linalg::PROF[3].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.model
             .energy_delta_gradient_in(u, self.frame, g, self.per_site)
     }
     fn hessian_entries(&self, u: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
         self.model.hessian_entries_in(u, self.frame, put)
+    }
+    fn hessian_values(&self, u: &[f64], out: &mut Vec<f64>) {
+        self.model.hessian_values_in(u, self.frame, out)
     }
     /// x of b_j0 always (x translation); y of b_j0 too when K = 0 (y translation).
     fn pinned(&self) -> Vec<usize> {
@@ -174,6 +178,7 @@ impl Objective for TissueObjective<'_> {
         y
     }
     fn admissible(&self, x: &[f64]) -> bool {
+        crate::minimize::linalg::PROF[2].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let t = self.tissue(x);
         match t.geometry_problem() {
             None => true,
@@ -388,7 +393,7 @@ pub fn relax(
         other => other,
     })?;
     let target = model.params.strain_of_box(start.box_length);
-    let eps_c = first_threshold(&model.params);
+    let eps_c = first_threshold(model);
     // far past the threshold from a small start: the minimum lies outside Newton's
     // basin (the buckle must grow from the start's amplitude to about (L/pi)
     // sqrt(eps - eps_c), the inextensible estimate); go there by continuation
@@ -500,10 +505,12 @@ fn decrement(model: &Model, t: &Tissue) -> Option<f64> {
 }
 
 /// Critical strain of the box's fundamental mode (0 where it has none).
-fn first_threshold(p: &crate::params::Params) -> f64 {
-    crate::stability::threshold(&p.with_strain(0.0), 1, None)
-        .map(|t| t.eps_c)
-        .unwrap_or(0.0)
+fn first_threshold(model: &Model) -> f64 {
+    *model.fundamental_threshold.get_or_init(|| {
+        crate::stability::threshold(&model.params.with_strain(0.0), 1, None)
+            .map(|t| t.eps_c)
+            .unwrap_or(0.0)
+    })
 }
 
 /// Continuation in strain up to `target`: from 3 eps_c (or a tenth of the target

@@ -1,12 +1,16 @@
 //! Sparse linear algebra of the Newton-type methods: the Hessian's pattern with
-//! pinned and tied variables applied, fast assembly into it, sparse Cholesky
-//! (faer: supernodal, AMD ordering, symbolic analysis once per pattern) and the
+//! pinned and tied variables applied, fast assembly into it, Cholesky
+//! factorisation in its envelope (ordering found once per pattern) and the
 //! lowest eigenvalues by Lanczos on the inverse.
 
-use faer::Side;
-use faer::linalg::solvers::SolveCore;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+mod envelope;
+mod lanczos;
+
+pub use envelope::EnvelopeFactor;
+pub use lanczos::lowest_eigenvalues;
+
+use envelope::Envelope;
+use std::sync::Arc;
 
 const DROPPED: usize = usize::MAX;
 
@@ -58,31 +62,51 @@ impl Pattern {
             let (r, c) = (map[r]?, map[c]?);
             (r >= c).then_some((r, c))
         };
-        // columns: sorted unique rows, the diagonal always present
-        let mut cols: Vec<Vec<usize>> = (0..n).map(|c| vec![c]).collect();
-        for &e in entries {
-            if let Some((r, c)) = mapped(e) {
-                cols[c].push(r);
+        // columns: sorted unique rows, the diagonal always present (a counting sort
+        // of the contributions by column, then each column's rows sorted)
+        let keyed: Vec<Option<(usize, usize)>> = entries.iter().map(|&e| mapped(e)).collect();
+        let mut count = vec![1usize; n + 1];
+        for &(_, c) in keyed.iter().flatten() {
+            count[c] += 1;
+        }
+        let mut begin = vec![0usize; n + 1];
+        for c in 0..n {
+            begin[c + 1] = begin[c] + count[c];
+        }
+        // (row, contribution index or usize::MAX for the diagonal), by column
+        let mut items = vec![(0usize, DROPPED); begin[n]];
+        let mut fill = begin.clone();
+        for c in 0..n {
+            items[fill[c]] = (c, DROPPED);
+            fill[c] += 1;
+        }
+        for (k, e) in keyed.iter().enumerate() {
+            if let Some((r, c)) = *e {
+                items[fill[c]] = (r, k);
+                fill[c] += 1;
             }
         }
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
+        let mut row_idx = Vec::with_capacity(begin[n]);
+        let mut slots = vec![DROPPED; entries.len()];
+        let mut diag = vec![0usize; n];
         col_ptr.push(0);
-        for col in &mut cols {
-            col.sort_unstable();
-            col.dedup();
-            row_idx.extend_from_slice(col);
+        for c in 0..n {
+            let seg = &mut items[begin[c]..begin[c + 1]];
+            seg.sort_unstable();
+            for &(r, k) in seg.iter() {
+                if row_idx.len() == *col_ptr.last().unwrap() || *row_idx.last().unwrap() != r {
+                    row_idx.push(r);
+                }
+                let slot = row_idx.len() - 1;
+                if k == DROPPED {
+                    diag[c] = slot;
+                } else {
+                    slots[k] = slot;
+                }
+            }
             col_ptr.push(row_idx.len());
         }
-        let slot = |r: usize, c: usize| -> usize {
-            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-            col_ptr[c] + rows.binary_search(&r).expect("in the pattern")
-        };
-        let slots = entries
-            .iter()
-            .map(|&e| mapped(e).map_or(DROPPED, |(r, c)| slot(r, c)))
-            .collect();
-        let diag = (0..n).map(|c| slot(c, c)).collect();
         Pattern {
             n,
             col_ptr,
@@ -191,132 +215,40 @@ impl Pattern {
         rows.into_iter().fold(0.0, f64::max).max(1e-300)
     }
 
-    fn symbolic(&self) -> SymbolicSparseColMatRef<'_, usize> {
-        SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx)
+    /// The lower triangle's structure in compressed columns: (column pointers,
+    /// row indices); the values of [`Pattern::assemble`] follow it.
+    pub fn csc_lower(&self) -> (&[usize], &[usize]) {
+        (&self.col_ptr, &self.row_idx)
     }
 }
 
-/// Sparse Cholesky factorisations of one pattern: the symbolic analysis (fill-reducing
-/// ordering, elimination tree) is done once, the numeric one per matrix and shift.
+/// Cholesky factorisations of one pattern: the ordering and envelope are found
+/// once, the numeric factorisation per matrix and shift.
 pub struct Cholesky {
-    symbolic: SymbolicLlt<usize>,
+    env: Arc<Envelope>,
 }
 
 /// A numeric factorisation L L^T of A + shift I.
-pub struct Factor(Llt<usize, f64>);
+pub type Factor = EnvelopeFactor;
 
 impl Cholesky {
-    /// The symbolic factorisation of a pattern.
+    /// The symbolic analysis of a pattern.
     pub fn new(p: &Pattern) -> Option<Self> {
-        // sequential: faer's parallel kernels would make the round-off depend on the
-        // thread count, and the results must not
-        faer::set_global_parallelism(faer::Par::Seq);
-        SymbolicLlt::try_new(p.symbolic(), Side::Lower)
-            .ok()
-            .map(|symbolic| Cholesky { symbolic })
+        Some(Cholesky {
+            env: Arc::new(Envelope::new(p.n, &p.col_ptr, &p.row_idx)),
+        })
     }
 
     /// L L^T = A + shift I, or None when that matrix is not positive definite.
-    pub fn factor(&self, p: &Pattern, values: &[f64], shift: f64) -> Option<Factor> {
-        let shifted;
-        let vals = if shift != 0.0 {
-            let mut v = values.to_vec();
-            for &d in &p.diag {
-                v[d] += shift;
-            }
-            shifted = v;
-            &shifted
-        } else {
-            values
-        };
-        let mat = SparseColMatRef::new(p.symbolic(), vals);
-        Llt::try_new_with_symbolic(self.symbolic.clone(), mat, Side::Lower)
-            .ok()
-            .map(Factor)
+    pub fn factor(&self, _p: &Pattern, values: &[f64], shift: f64) -> Option<Factor> {
+        PROF[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        EnvelopeFactor::new(&self.env, values, shift)
     }
-}
 
-impl Factor {
-    /// Solves (A + shift I) x = b in place.
-    pub fn solve(&self, b: &mut [f64]) {
-        let n = b.len();
-        self.0.solve_in_place_with_conj(
-            faer::Conj::No,
-            faer::MatMut::from_column_major_slice_mut(b, n, 1),
-        );
+    /// Storage of the factor L (entries of its envelope).
+    pub fn factor_len(&self) -> usize {
+        self.env.len()
     }
-}
-
-/// The k lowest eigenvalues (ascending) of the free block of the matrix whose
-/// factorisation is `f` (positive definite), by Lanczos with full
-/// reorthogonalisation on its inverse: m = min(4k + 20, free) solves.
-pub fn lowest_eigenvalues(p: &Pattern, f: &Factor, k: usize) -> Vec<f64> {
-    let free: Vec<usize> = (0..p.n).filter(|&i| p.free[i]).collect();
-    let dim = free.len();
-    if dim == 0 {
-        return Vec::new();
-    }
-    let m = (4 * k + 20).min(dim);
-    // a deterministic start with weight on every free variable
-    let mut q: Vec<f64> = (0..p.n)
-        .map(|i| {
-            if p.free[i] {
-                1.0 + 0.5 * ((i as f64) * 0.618_033_988_75).fract()
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let nq = norm(&q);
-    q.iter_mut().for_each(|x| *x /= nq);
-    let mut basis: Vec<Vec<f64>> = Vec::with_capacity(m);
-    let (mut alpha, mut beta) = (Vec::with_capacity(m), Vec::with_capacity(m));
-    for j in 0..m {
-        let mut w = q.clone();
-        f.solve(&mut w);
-        for i in 0..p.n {
-            if !p.free[i] {
-                w[i] = 0.0;
-            }
-        }
-        let a: f64 = w.iter().zip(&q).map(|(x, y)| x * y).sum();
-        alpha.push(a);
-        basis.push(q.clone());
-        // full reorthogonalisation, twice
-        for _ in 0..2 {
-            for b in &basis {
-                let c: f64 = w.iter().zip(b).map(|(x, y)| x * y).sum();
-                w.iter_mut().zip(b).for_each(|(x, y)| *x -= c * y);
-            }
-        }
-        let bn = norm(&w);
-        if j + 1 == m || bn < 1e-14 * a.abs().max(1e-300) {
-            break;
-        }
-        beta.push(bn);
-        q = w.iter().map(|x| x / bn).collect();
-    }
-    // eigenvalues of the tridiagonal T are those of A^-1 (largest first)
-    let n = alpha.len();
-    let t = nalgebra::DMatrix::from_fn(n, n, |r, c| {
-        if r == c {
-            alpha[r]
-        } else if r == c + 1 {
-            beta[c]
-        } else if c == r + 1 {
-            beta[r]
-        } else {
-            0.0
-        }
-    });
-    let mut mu: Vec<f64> = t.symmetric_eigenvalues().iter().copied().collect();
-    mu.sort_by(|a, b| b.total_cmp(a));
-    mu.into_iter()
-        .filter(|&x| x > 0.0)
-        .take(k)
-        .map(|x| 1.0 / x)
-        .collect()
 }
 
 #[cfg(test)]
@@ -398,3 +330,7 @@ mod tests {
         assert_eq!(step[2], step[3]);
     }
 }
+
+#[allow(missing_docs)]
+pub static PROF: [std::sync::atomic::AtomicUsize; 4] =
+    [const { std::sync::atomic::AtomicUsize::new(0) }; 4];

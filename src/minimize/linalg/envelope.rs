@@ -1,0 +1,298 @@
+//! Envelope (skyline) Cholesky factorisation in a bandwidth-reducing ordering.
+//!
+//! Written by hand because the Hessians here are thin rings: a periodic chain of
+//! cells couples each vertex to its neighbours only. In the natural or a reverse
+//! Cuthill–McKee ordering every row of L is one contiguous run of columns (its
+//! envelope, which Cholesky does not fill outside), so the factorisation is dot
+//! products over contiguous slices: O(n w^2) for half-bandwidth w, linear in N,
+//! with no per-column symbolic work. General sparse codes (faer's simplicial and
+//! supernodal LLT, nalgebra-sparse's CscCholesky) pay for a generality this
+//! structure does not need: BENCHMARKS.md has the three side by side.
+
+use std::sync::Arc;
+
+/// The ordering and the envelope of one sparsity pattern (lower triangle, CSC).
+#[derive(Debug)]
+pub(super) struct Envelope {
+    n: usize,
+    /// Position k of the ordering -> variable.
+    perm: Vec<usize>,
+    /// First column (position) of row k's envelope.
+    first: Vec<usize>,
+    /// Where row k's envelope begins in the storage; its diagonal is last.
+    start: Vec<usize>,
+    /// Storage index of each slot of the pattern's values.
+    place: Vec<usize>,
+    /// Storage index of the diagonal of each variable.
+    diag: Vec<usize>,
+}
+
+/// The envelope's cost for an ordering: (storage, multiply-adds of the factorisation).
+fn cost(first: &[usize]) -> (usize, f64) {
+    let mut len = 0usize;
+    let mut flops = 0.0;
+    for (k, &f) in first.iter().enumerate() {
+        let w = k - f;
+        len += w + 1;
+        flops += (w * w) as f64;
+    }
+    (len, flops)
+}
+
+/// A symmetric adjacency in compressed rows, without the diagonal.
+struct Graph {
+    ptr: Vec<usize>,
+    idx: Vec<usize>,
+}
+
+impl Graph {
+    fn of_lower(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Graph {
+        let mut deg = vec![0usize; n];
+        for c in 0..n {
+            for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+                if r != c {
+                    deg[r] += 1;
+                    deg[c] += 1;
+                }
+            }
+        }
+        let mut ptr = vec![0usize; n + 1];
+        for v in 0..n {
+            ptr[v + 1] = ptr[v] + deg[v];
+        }
+        let mut fill = ptr.clone();
+        let mut idx = vec![0usize; ptr[n]];
+        for c in 0..n {
+            for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+                if r != c {
+                    idx[fill[r]] = c;
+                    fill[r] += 1;
+                    idx[fill[c]] = r;
+                    fill[c] += 1;
+                }
+            }
+        }
+        Graph { ptr, idx }
+    }
+
+    fn nb(&self, v: usize) -> &[usize] {
+        &self.idx[self.ptr[v]..self.ptr[v + 1]]
+    }
+
+    fn degree(&self, v: usize) -> usize {
+        self.ptr[v + 1] - self.ptr[v]
+    }
+}
+
+/// First column of each row in the ordering `perm` (position -> variable).
+fn envelope_of(g: &Graph, perm: &[usize]) -> Vec<usize> {
+    let mut pos = vec![0usize; perm.len()];
+    for (k, &v) in perm.iter().enumerate() {
+        pos[v] = k;
+    }
+    perm.iter()
+        .enumerate()
+        .map(|(k, &v)| g.nb(v).iter().map(|&u| pos[u]).fold(k, usize::min))
+        .collect()
+}
+
+/// Breadth-first levels from `root` within unmarked nodes, marking them with
+/// `mark`: (order, number of levels); the last level ends the order at `last`.
+fn bfs(g: &Graph, root: usize, seen: &mut [u32], mark: u32) -> (Vec<usize>, usize, usize) {
+    let mut order = vec![root];
+    seen[root] = mark;
+    let (mut lo, mut depth) = (0usize, 1usize);
+    let mut nb = Vec::new();
+    loop {
+        let hi = order.len();
+        for q in lo..hi {
+            nb.clear();
+            nb.extend(g.nb(order[q]).iter().copied().filter(|&u| seen[u] != mark));
+            // Cuthill–McKee: neighbours by increasing degree (then index, for determinism)
+            nb.sort_unstable_by_key(|&u| (g.degree(u), u));
+            for &u in &nb {
+                if seen[u] != mark {
+                    seen[u] = mark;
+                    order.push(u);
+                }
+            }
+        }
+        if order.len() == hi {
+            return (order, depth, lo);
+        }
+        lo = hi;
+        depth += 1;
+    }
+}
+
+/// Reverse Cuthill–McKee, each component from a pseudo-peripheral node (George & Liu).
+fn reverse_cuthill_mckee(g: &Graph, n: usize) -> Vec<usize> {
+    // seen[v]: 0 unvisited, 1 placed, larger: visited by a trial search
+    let mut seen = vec![0u32; n];
+    let mut mark = 1u32;
+    let mut order = Vec::with_capacity(n);
+    for s in 0..n {
+        if seen[s] == 1 {
+            continue;
+        }
+        let mut root = s;
+        let mut depth = 0usize;
+        for _ in 0..4 {
+            mark += 1;
+            // a trial search must not enter placed nodes: they keep mark 1
+            let mut trial = seen
+                .iter()
+                .map(|&m| if m == 1 { mark } else { 0 })
+                .collect::<Vec<_>>();
+            let (ord, d, last) = bfs(g, root, &mut trial, mark);
+            if d <= depth {
+                break;
+            }
+            depth = d;
+            root = *ord[last..]
+                .iter()
+                .min_by_key(|&&u| (g.degree(u), u))
+                .unwrap();
+        }
+        let (ord, _, _) = bfs(g, root, &mut seen, 1);
+        order.extend_from_slice(&ord);
+    }
+    order.reverse();
+    order
+}
+
+impl Envelope {
+    /// The envelope of the pattern (CSC lower triangle: col_ptr, row_idx) in the
+    /// cheaper of the natural and the reverse Cuthill–McKee orderings.
+    pub(super) fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Envelope {
+        let g = Graph::of_lower(n, col_ptr, row_idx);
+        let natural: Vec<usize> = (0..n).collect();
+        let rcm = reverse_cuthill_mckee(&g, n);
+        let (fa, fb) = (envelope_of(&g, &natural), envelope_of(&g, &rcm));
+        let (perm, first) = if cost(&fb).1 < cost(&fa).1 {
+            (rcm, fb)
+        } else {
+            (natural, fa)
+        };
+        let mut pos = vec![0usize; n];
+        for (k, &v) in perm.iter().enumerate() {
+            pos[v] = k;
+        }
+        let mut start = Vec::with_capacity(n + 1);
+        let mut len = 0usize;
+        for (k, &f) in first.iter().enumerate() {
+            start.push(len);
+            len += k - f + 1;
+        }
+        start.push(len);
+        let at = |a: usize, b: usize| {
+            let (r, c) = (pos[a].max(pos[b]), pos[a].min(pos[b]));
+            start[r] + c - first[r]
+        };
+        let mut place = Vec::with_capacity(row_idx.len());
+        for c in 0..n {
+            for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+                place.push(at(r, c));
+            }
+        }
+        let diag = (0..n).map(|v| at(v, v)).collect();
+        Envelope {
+            n,
+            perm,
+            first,
+            start,
+            place,
+            diag,
+        }
+    }
+
+    /// Storage length of L.
+    pub(super) fn len(&self) -> usize {
+        self.start[self.n]
+    }
+}
+
+/// Sum of products, in order (deterministic; the rows here are short, where
+/// a plain loop beats split accumulators).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(0.0, |s, (x, y)| s + x * y)
+}
+
+/// A numeric factorisation L L^T of a shifted matrix in the envelope's ordering.
+#[derive(Debug, Clone)]
+pub struct EnvelopeFactor {
+    env: Arc<Envelope>,
+    l: Vec<f64>,
+    /// 1 / L_kk.
+    inv: Vec<f64>,
+}
+
+impl EnvelopeFactor {
+    /// L L^T = A + shift I for the pattern values `values` (slot order), or None
+    /// when a pivot is not positive (the matrix is not positive definite).
+    pub(super) fn new(env: &Arc<Envelope>, values: &[f64], shift: f64) -> Option<Self> {
+        let e = &**env;
+        let mut l = vec![0.0; e.len()];
+        for (&s, &v) in e.place.iter().zip(values) {
+            l[s] += v;
+        }
+        if shift != 0.0 {
+            for &d in &e.diag {
+                l[d] += shift;
+            }
+        }
+        let mut inv = vec![0.0; e.n];
+        for k in 0..e.n {
+            let (fk, sk) = (e.first[k], e.start[k]);
+            let (done, row) = l.split_at_mut(sk);
+            let row = &mut row[..k - fk + 1];
+            for j in fk..k {
+                let (fj, sj) = (e.first[j], e.start[j]);
+                let lo = fk.max(fj);
+                let rj = &done[sj + lo - fj..sj + j - fj];
+                let s = row[j - fk] - dot(&row[lo - fk..j - fk], rj);
+                row[j - fk] = s * inv[j];
+            }
+            let (off, d) = row.split_at_mut(k - fk);
+            let d = d[0] - dot(off, off);
+            if !(d > 0.0 && d.is_finite()) {
+                return None;
+            }
+            let r = d.sqrt();
+            row[k - fk] = r;
+            inv[k] = 1.0 / r;
+        }
+        Some(EnvelopeFactor {
+            env: env.clone(),
+            l,
+            inv,
+        })
+    }
+
+    /// Solves L L^T x = b in place (b indexed by variable).
+    pub fn solve(&self, b: &mut [f64]) {
+        super::PROF[1].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let e = &*self.env;
+        let mut y: Vec<f64> = e.perm.iter().map(|&v| b[v]).collect();
+        // L y = b, row by row
+        for k in 0..e.n {
+            let (fk, sk) = (e.first[k], e.start[k]);
+            let row = &self.l[sk..sk + k - fk + 1];
+            y[k] = (y[k] - dot(&row[..k - fk], &y[fk..k])) * self.inv[k];
+        }
+        // L^T x = y, by columns of L^T (rows of L) from the last
+        for k in (0..e.n).rev() {
+            let (fk, sk) = (e.first[k], e.start[k]);
+            let row = &self.l[sk..sk + k - fk + 1];
+            let xk = y[k] * self.inv[k];
+            y[k] = xk;
+            for (yj, &lkj) in y[fk..k].iter_mut().zip(&row[..k - fk]) {
+                *yj -= lkj * xk;
+            }
+        }
+        for (k, &v) in e.perm.iter().enumerate() {
+            b[v] = y[k];
+        }
+    }
+}
