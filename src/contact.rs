@@ -76,6 +76,13 @@ fn point_seg_dist2(p: [f64; 2], s: Seg) -> f64 {
 fn meet(s: Seg, t: Seg, touch: f64) -> bool {
     let (d1, d2) = (orient(t.0, t.1, s.0), orient(t.0, t.1, s.1));
     let (d3, d4) = (orient(s.0, s.1, t.0), orient(s.0, s.1, t.1));
+    // orient(p, q, r) is |q - p| times r's signed distance from the line pq: a
+    // segment wholly on one side of the other's line, farther than touch, is apart
+    let len = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);
+    let apart = |x: f64, y: f64, l: f64| x * y > 0.0 && x.abs().min(y.abs()) > touch * l;
+    if apart(d1, d2, len(t.0, t.1)) || apart(d3, d4, len(s.0, s.1)) {
+        return false;
+    }
     if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
         && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
     {
@@ -88,23 +95,49 @@ fn meet(s: Seg, t: Seg, touch: f64) -> bool {
         || point_seg_dist2(t.1, s) <= t2
 }
 
-/// The vertices of an edge, as (surface 0 basal / 1 apical, index) pairs.
-fn ends(e: Edge, n: usize) -> [(u8, usize); 2] {
+/// The vertices of an edge as indices: basal vertex i is 2 i, apical 2 i + 1.
+fn ends(e: Edge, n: usize) -> [usize; 2] {
     match e {
-        Edge::Apical(i) => [(1, i), (1, (i + 1) % n)],
-        Edge::Basal(i) => [(0, i), (0, (i + 1) % n)],
-        Edge::Lateral(i) => [(0, i), (1, i)],
+        Edge::Apical(i) => [2 * i + 1, 2 * ((i + 1) % n) + 1],
+        Edge::Basal(i) => [2 * i, 2 * ((i + 1) % n)],
+        Edge::Lateral(i) => [2 * i, 2 * i + 1],
     }
+}
+
+/// Each vertex's representative: vertices joined by edges of zero length (a
+/// triangular cell's vanished edge) are one point, and edges meeting there are
+/// adjacent.
+fn merged_vertices(base: &[(Edge, Seg)], n: usize, touch: f64) -> Vec<usize> {
+    let mut rep: Vec<usize> = (0..2 * n).collect();
+    fn find(rep: &mut [usize], mut v: usize) -> usize {
+        while rep[v] != v {
+            rep[v] = rep[rep[v]];
+            v = rep[v];
+        }
+        v
+    }
+    for (e, s) in base {
+        let d = [s.1[0] - s.0[0], s.1[1] - s.0[1]];
+        if d[0].abs() <= touch && d[1].abs() <= touch {
+            let [a, b] = ends(*e, n);
+            let (ra, rb) = (find(&mut rep, a), find(&mut rep, b));
+            rep[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    (0..2 * n).map(|v| find(&mut rep, v)).collect()
 }
 
 /// Every pair of edges that share no vertex and touch (closer than 1e-9 of the
 /// mean cell width) or cross, across the periodic seam included; at most `limit`,
 /// in a deterministic order.
 ///
-/// The edges go into a uniform grid of cells about one edge long (counting sort,
-/// no hashing); a pair is tested in the lowest grid cell both bounding boxes
-/// cover, so each pair once. Images shifted by one period enter only where they
-/// overlap the tissue's own bounding box.
+/// Candidate pairs are those whose bounding boxes overlap: found by sorting the
+/// boxes along x and sweeping (a tissue is a chain along x, so each box meets a
+/// few neighbours and this is O(N log N) with a small constant), or, where the
+/// tissue folds so that the sweep meets too many boxes, with a uniform grid of
+/// cells about one edge long (counting sort, no hashing; O(N) for any shape).
+/// Images shifted by one period enter only where they overlap the tissue's own
+/// bounding box.
 pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
     let n = t.n_cells();
     let lx = t.box_length;
@@ -116,55 +149,148 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
         base.push((Edge::Lateral(k), (t.basal(i), t.apical(i))));
     }
     let touch = 1e-9 * lx / n as f64;
+    let rep = merged_vertices(&base, n, touch);
+    let vertices = |e: Edge| ends(e, n).map(|v| rep[v]);
     let bbox = |s: &Seg| {
-        (
+        [
             s.0[0].min(s.1[0]) - touch,
             s.0[0].max(s.1[0]) + touch,
             s.0[1].min(s.1[1]) - touch,
             s.0[1].max(s.1[1]) + touch,
-        )
+        ]
     };
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    let mut longest = 0.0f64;
+    let (mut x0, mut x1) = (f64::MAX, f64::MIN);
     for (_, s) in &base {
         let b = bbox(s);
-        x0 = x0.min(b.0);
-        x1 = x1.max(b.1);
-        y0 = y0.min(b.2);
-        y1 = y1.max(b.3);
-        longest = longest.max(b.1 - b.0).max(b.3 - b.2);
+        x0 = x0.min(b[0]);
+        x1 = x1.max(b[1]);
     }
-    if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
+    if !(x0.is_finite() && x1.is_finite()) {
         return Vec::new();
     }
-    let cell = longest.max(lx / n as f64).max(1e-12);
-    let nx = (((x1 - x0) / cell).ceil() as usize).clamp(1, 1 << 22);
-    let ny = (((y1 - y0) / cell).ceil() as usize).clamp(1, (1 << 24) / nx.max(1));
-    let col = |x: f64| (((x - x0) / cell).floor().max(0.0) as usize).min(nx - 1);
-    let row = |y: f64| (((y - y0) / cell).floor().max(0.0) as usize).min(ny - 1);
-    // the placed edges: index into base, segment, box and grid range
-    // (first column, last column, first row, last row), images included
+    // the placed edges, images included
     let mut placed: Vec<Placed> = Vec::with_capacity(3 * n + 16);
     for (k, (_, s)) in base.iter().enumerate() {
         for img in [0i8, -1, 1] {
             let d = img as f64 * lx;
             let seg = ([s.0[0] + d, s.0[1]], [s.1[0] + d, s.1[1]]);
             let b = bbox(&seg);
-            if img == 0 || (b.1 >= x0 && b.0 <= x1) {
-                let range = [col(b.0), col(b.1), row(b.2), row(b.3)];
+            if img == 0 || (b[1] >= x0 && b[0] <= x1) {
                 placed.push(Placed {
                     base: k,
                     seg,
                     bbox: b,
-                    range,
                 });
             }
         }
     }
+    let pairs = sweep(&placed, 16 * placed.len()).unwrap_or_else(|| grid(&placed, lx / n as f64));
+    let mut found: Vec<(usize, usize, Contact)> = Vec::new();
+    for (a, b) in pairs {
+        let (pa, pb) = (&placed[a as usize], &placed[b as usize]);
+        if pa.base == pb.base {
+            continue;
+        }
+        let (ba, bb) = (&pa.bbox, &pb.bbox);
+        if ba[1] < bb[0] || bb[1] < ba[0] || ba[3] < bb[2] || bb[3] < ba[2] {
+            continue;
+        }
+        let (ea, eb) = (base[pa.base].0, base[pb.base].0);
+        let shares = vertices(ea).iter().any(|v| vertices(eb).contains(v));
+        if shares && joined(pa.seg, pb.seg, touch) {
+            continue;
+        }
+        if meet(pa.seg, pb.seg, touch) {
+            let s = pa.seg;
+            found.push((
+                pa.base.min(pb.base),
+                pa.base.max(pb.base),
+                Contact {
+                    a: ea,
+                    b: eb,
+                    // the midpoint of the first edge, brought into the box [0, Lx)
+                    at: [
+                        (0.5 * (s.0[0] + s.1[0])).rem_euclid(lx),
+                        0.5 * (s.0[1] + s.1[1]),
+                    ],
+                },
+            ));
+        }
+    }
+    // a pair across the seam may be met in two images: once is enough; the order
+    // is that of the edges, whichever search found them
+    found.sort_by_key(|f| (f.0, f.1));
+    found.dedup_by_key(|f| (f.0, f.1));
+    found.into_iter().take(limit).map(|f| f.2).collect()
+}
+
+/// An edge (or its image one period away) placed for the search, with its
+/// bounding box [x0, x1, y0, y1].
+struct Placed {
+    base: usize,
+    seg: Seg,
+    bbox: [f64; 4],
+}
+
+/// Pairs of placed edges whose boxes overlap in x and y, by sorting along x and
+/// sweeping; None when more than `cap` pairs overlap in x (a folded tissue).
+fn sweep(placed: &[Placed], cap: usize) -> Option<Vec<(u32, u32)>> {
+    let mut order: Vec<u32> = (0..placed.len() as u32).collect();
+    order.sort_unstable_by(|&a, &b| {
+        placed[a as usize].bbox[0]
+            .total_cmp(&placed[b as usize].bbox[0])
+            .then(a.cmp(&b))
+    });
+    let mut pairs = Vec::new();
+    let mut seen = 0usize;
+    for (k, &a) in order.iter().enumerate() {
+        let ba = &placed[a as usize].bbox;
+        for &b in &order[k + 1..] {
+            let bb = &placed[b as usize].bbox;
+            if bb[0] > ba[1] {
+                break;
+            }
+            seen += 1;
+            if seen > cap {
+                return None;
+            }
+            if ba[3] >= bb[2] && bb[3] >= ba[2] {
+                pairs.push((a.min(b), a.max(b)));
+            }
+        }
+    }
+    Some(pairs)
+}
+
+/// Pairs of placed edges that share a cell of a uniform grid (cells about one
+/// edge long, at least `width`), each pair once: in the lowest cell both boxes cover.
+fn grid(placed: &[Placed], width: f64) -> Vec<(u32, u32)> {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    let mut longest = 0.0f64;
+    for p in placed {
+        let b = &p.bbox;
+        x0 = x0.min(b[0]);
+        x1 = x1.max(b[1]);
+        y0 = y0.min(b[2]);
+        y1 = y1.max(b[3]);
+        longest = longest.max(b[1] - b[0]).max(b[3] - b[2]);
+    }
+    let cell = longest.max(width).max(1e-12);
+    let nx = (((x1 - x0) / cell).ceil() as usize).clamp(1, 1 << 22);
+    let ny = (((y1 - y0) / cell).ceil() as usize).clamp(1, (1 << 24) / nx.max(1));
+    let col = |x: f64| (((x - x0) / cell).floor().max(0.0) as usize).min(nx - 1);
+    let row = |y: f64| (((y - y0) / cell).floor().max(0.0) as usize).min(ny - 1);
+    // grid range (first column, last column, first row, last row) of each edge
+    let range: Vec<[usize; 4]> = placed
+        .iter()
+        .map(|p| {
+            let b = &p.bbox;
+            [col(b[0]), col(b[1]), row(b[2]), row(b[3])]
+        })
+        .collect();
     // counting sort of (grid cell, placed edge)
     let mut start = vec![0u32; nx * ny + 1];
-    for p in &placed {
-        let [c0, c1, r0, r1] = p.range;
+    for &[c0, c1, r0, r1] in &range {
         for r in r0..=r1 {
             for c in c0..=c1 {
                 start[r * nx + c + 1] += 1;
@@ -176,8 +302,7 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
     }
     let mut fill = start.clone();
     let mut items = vec![0u32; start[nx * ny] as usize];
-    for (k, p) in placed.iter().enumerate() {
-        let [c0, c1, r0, r1] = p.range;
+    for (k, &[c0, c1, r0, r1]) in range.iter().enumerate() {
         for r in r0..=r1 {
             for c in c0..=c1 {
                 let at = &mut fill[r * nx + c];
@@ -186,67 +311,23 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
             }
         }
     }
-    let mut found: Vec<(usize, usize, Contact)> = Vec::new();
-    'rows: for r in 0..ny {
+    let mut pairs = Vec::new();
+    for r in 0..ny {
         for c in 0..nx {
             let cellid = r * nx + c;
             let list = &items[start[cellid] as usize..start[cellid + 1] as usize];
             for (u, &a) in list.iter().enumerate() {
-                let pa = &placed[a as usize];
                 for &b in &list[u + 1..] {
-                    let pb = &placed[b as usize];
-                    if pa.base == pb.base {
-                        continue;
-                    }
-                    // the pair is tested in the lowest cell both boxes cover
-                    if pa.range[0].max(pb.range[0]) != c || pa.range[2].max(pb.range[2]) != r {
-                        continue;
-                    }
-                    let (ba, bb) = (&pa.bbox, &pb.bbox);
-                    if ba.1 < bb.0 || bb.1 < ba.0 || ba.3 < bb.2 || bb.3 < ba.2 {
-                        continue;
-                    }
-                    let (ea, eb) = (base[pa.base].0, base[pb.base].0);
-                    let shares = ends(ea, n).iter().any(|v| ends(eb, n).contains(v));
-                    if shares && joined(pa.seg, pb.seg, touch) {
-                        continue;
-                    }
-                    if meet(pa.seg, pb.seg, touch) {
-                        let s = pa.seg;
-                        found.push((
-                            pa.base.min(pb.base),
-                            pa.base.max(pb.base),
-                            Contact {
-                                a: ea,
-                                b: eb,
-                                // the midpoint of the first edge, brought into the box [0, Lx)
-                                at: [
-                                    (0.5 * (s.0[0] + s.1[0])).rem_euclid(lx),
-                                    0.5 * (s.0[1] + s.1[1]),
-                                ],
-                            },
-                        ));
-                        // a pair across the seam may be met twice: room for the duplicate
-                        if found.len() >= 2 * limit {
-                            break 'rows;
-                        }
+                    let (ra, rb) = (&range[a as usize], &range[b as usize]);
+                    // the pair is listed in the lowest cell both boxes cover
+                    if ra[0].max(rb[0]) == c && ra[2].max(rb[2]) == r {
+                        pairs.push((a.min(b), a.max(b)));
                     }
                 }
             }
         }
     }
-    // a pair across the seam may be met in two images: once is enough
-    found.sort_by_key(|f| (f.0, f.1));
-    found.dedup_by_key(|f| (f.0, f.1));
-    found.into_iter().take(limit).map(|f| f.2).collect()
-}
-
-/// An edge (or its image one period away) placed in the contact grid.
-struct Placed {
-    base: usize,
-    seg: Seg,
-    bbox: (f64, f64, f64, f64),
-    range: [usize; 4],
+    pairs
 }
 
 /// Whether two segments share an endpoint (as placed).

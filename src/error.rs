@@ -41,6 +41,13 @@ pub enum Error {
         tol: f64,
         energy: f64,
     },
+    /// A minimisation stopped at the objective's request (the problem changes there).
+    #[error("{method} stopped after {iterations} iterations: {reason}")]
+    Interrupted {
+        method: &'static str,
+        iterations: usize,
+        reason: String,
+    },
     /// A minimisation ended at a point it cannot certify as a minimum.
     #[error(
         "{method} found no certified minimum ({iterations} iterations): {reason}; max force {max_force:.3e}, Newton step {newton_step:.3e}, lowest eigenvalue {min_eigenvalue:.3e}"
@@ -52,6 +59,22 @@ pub enum Error {
         newton_step: f64,
         min_eigenvalue: f64,
         reason: String,
+    },
+    /// A minimisation reached the point where double precision can go no further,
+    /// short of a certified minimum: the soft mode is too soft to resolve.
+    #[error(
+        "not certified at strain {strain:.6e}: {reason}. Soft-mode stiffness (lowest eigenvalue of \
+         the pinned Hessian) {min_eigenvalue:.3e}, sliding stiffness {sliding_stiffness:.1e}; the best \
+         state {method} reached has amplitude {amplitude:.6} +- {amplitude_error:.1e}"
+    )]
+    Unresolved {
+        method: &'static str,
+        strain: f64,
+        reason: String,
+        min_eigenvalue: f64,
+        sliding_stiffness: f64,
+        amplitude: f64,
+        amplitude_error: f64,
     },
     /// A continuation in strain could not take a step.
     #[error(
@@ -82,6 +105,9 @@ pub enum Error {
     /// A numerical procedure (root bracketing, factorisation) failed.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A quantity double precision cannot resolve (a result would be noise).
+    #[error("{0}")]
+    Unresolvable(String),
     /// Rendering a picture failed.
     #[error("cannot draw {}: {message}", path.display())]
     Render { path: PathBuf, message: String },

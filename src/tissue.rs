@@ -356,31 +356,8 @@ impl Tissue {
                 inverted.len()
             ));
         }
-        let scale = self.box_length / n as f64;
-        for (name, lengths) in [
-            ("basal", self.basal_lengths()),
-            ("apical", self.apical_lengths()),
-        ] {
-            if let Some(i) = lengths
-                .iter()
-                .position(|&l| l.is_nan() || l <= 1e-12 * scale)
-            {
-                return Some(format!(
-                    "{name} vertices {i} and {} coincide ({name} edge {i} has length {:.1e}): the force is undefined there",
-                    (i + 1) % n,
-                    lengths[i]
-                ));
-            }
-        }
-        if let Some(i) = self
-            .lateral_lengths()
-            .iter()
-            .position(|&l| l.is_nan() || l <= 1e-12 * scale)
-        {
-            return Some(format!(
-                "basal and apical vertex {i} coincide (lateral edge {i} has zero length)"
-            ));
-        }
+        // an edge of zero length is a triangular cell's (valid, MODEL.md); two
+        // vanished edges of one cell leave no area, caught above as an inversion
         let c = crate::contact::contacts(self, 1);
         c.first().map(|c| format!("self-contact: {c}"))
     }

@@ -329,10 +329,11 @@ fn energy_rejects_states_that_relax_rejects_and_says_where() {
             r#""basal": [[0, 2], [0.5, 2], [1, 2]], "apical": [[0, 0], [0.5, 0], [1, 0]]}"#,
             "swapped",
         ),
-        // all basal vertices at the origin
+        // a cell flattened to a segment (its apical vertices on its basal ones): zero
+        // area; a vertex pair alone (a triangular cell) would be a valid shape
         (
-            r#""basal": [[0, 0], [0, 0], [0, 0]], "apical": [[0, 2], [0.5, 2], [1, 2]]}"#,
-            "vertices",
+            r#""basal": [[0, 0], [0.5, 0], [1, 0]], "apical": [[0, 0], [0.5, 0], [1, 2]]}"#,
+            "inverted",
         ),
         // a coordinate of 1e300
         (

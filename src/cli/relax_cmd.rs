@@ -143,10 +143,13 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         "energy": r.energy,
         "flat_energy": r.flat_energy,
         "amplitude": r.amplitude,
+        "amplitude_error": r.amplitude_error,
+        "energy_error": r.energy_error,
         "tau": r.tau,
         "phase": r.phase,
         "max_force": r.max_force,
         "newton_step": r.newton_step,
+        "noise_step": r.noise_step,
         "min_eigenvalue": r.min_eigenvalue,
         "lowest_eigenvalues": r.lowest_eigenvalues,
         "sliding_stiffness": r.sliding_stiffness,
@@ -155,6 +158,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         "certified": r.certified,
         "continuation": r.continuation,
         "triangular_cells": r.triangular_cells,
+        "collapsed_edges": r.collapsed_edges,
         "method": r.method,
         "load": r.load,
         "strain": r.strain,
@@ -205,9 +209,19 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         if !r.triangular_cells.is_empty() {
             println!("triangular   cells {:?}", r.triangular_cells);
         }
-        println!("energy       {:.12}", r.energy);
+        if !r.collapsed_edges.is_empty() {
+            let e: Vec<String> = r.collapsed_edges.iter().map(|e| e.to_string()).collect();
+            println!(
+                "collapsed    {} (vertices merged, held by the edge's tension)",
+                e.join(", ")
+            );
+        }
+        println!("energy       {:.12}  (+- {:.1e})", r.energy, r.energy_error);
         println!("flat energy  {:.12}", r.flat_energy);
-        println!("amplitude    {:.6e}", r.amplitude);
+        println!(
+            "amplitude    {:.6e}  (+- {:.1e})",
+            r.amplitude, r.amplitude_error
+        );
         match r.tau {
             Some(t) => println!("tau          {t:.6e}  (phase {})", r.phase.as_str()),
             None => println!("tau          -  (flat)"),

@@ -223,6 +223,26 @@ impl Model {
         });
     }
 
+    /// The (row, column) of every contribution of [`Model::hessian_entries_in`], in
+    /// its order, for a chain of n cells: the sparsity pattern without computing a
+    /// Hessian.
+    pub fn hessian_structure(&self, n: usize, mut put: impl FnMut(usize, usize)) {
+        let dof = |i: usize, (off, comp): (isize, usize)| {
+            4 * (i as isize + off).rem_euclid(n as isize) as usize + comp
+        };
+        let bending = self.coef.bm_rigidity != 0.0;
+        for i in 0..n {
+            let pieces: [&[(isize, usize)]; 3] = [&CELL_VARS, &LATERAL_VARS, &BENDING_VARS];
+            for vars in pieces.into_iter().take(if bending { 3 } else { 2 }) {
+                for &r in vars {
+                    for &c in vars {
+                        put(dof(i, r), dof(i, c));
+                    }
+                }
+            }
+        }
+    }
+
     /// The values of [`Model::hessian_entries_in`], in its order, into `out` (cleared):
     /// each local piece's Hessian row by row, without the indices.
     pub fn hessian_values_in(&self, x: &[f64], fr: Frame<f64>, out: &mut Vec<f64>) {
@@ -266,7 +286,13 @@ mod analytic {
     ) -> (f64, [f64; 2]) {
         let d = [v[iq] - v[ip], v[iq + 1] - v[ip + 1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let u = [d[0] / l, d[1] / l];
+        let inv = super::super::tension::inverse_length(l);
+        let u = [d[0] * inv, d[1] * inv];
+        if inv == 0.0 {
+            // a collapsed edge: its merged vertices move together, where the
+            // four blocks below cancel exactly
+            return (l, u);
+        }
         for a in 0..2 {
             for b in 0..2 {
                 // d^2 |d| = (I - u u^T) / l

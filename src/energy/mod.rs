@@ -298,7 +298,7 @@ impl Model {
     /// force. The error says what is wrong and where.
     pub fn check_state(&self, t: &Tissue) -> Result<()> {
         self.check(t)?;
-        if let Some(problem) = t.geometry_problem() {
+        if let Some(problem) = self.geometry_problem(t) {
             return Err(crate::Error::state(problem));
         }
         let mut g = vec![0.0; t.dofs.len()];
@@ -314,6 +314,25 @@ impl Model {
             )));
         }
         Ok(())
+    }
+
+    /// What makes `t` an invalid shape for this model ([`Tissue::geometry_problem`],
+    /// and a vanished basal edge where the BM bends: its curvature is undefined).
+    pub fn geometry_problem(&self, t: &Tissue) -> Option<String> {
+        if let Some(p) = t.geometry_problem() {
+            return Some(p);
+        }
+        if self.coef.bm_rigidity != 0.0 {
+            let w = t.box_length / t.n_cells() as f64;
+            if let Some(i) = t.basal_lengths().iter().position(|&l| l <= 1e-9 * w) {
+                return Some(format!(
+                    "basal edge {i} has vanished (length {:.1e}): the BM's bending energy (B > 0) is \
+                     undefined at a basal vertex pair",
+                    t.basal_lengths()[i]
+                ));
+            }
+        }
+        None
     }
 
     /// Total energy.
@@ -377,7 +396,7 @@ impl Model {
         let s0 = site(x, fr, 0);
         let u0 = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
         let l0 = (u0[0] * u0[0] + u0[1] * u0[1]).sqrt();
-        let mut prev = (u0, [l0, 1.0 / l0]);
+        let mut prev = (u0, [l0, tension::inverse_length(l0)]);
         let add = |g: &mut [f64], i: usize, r: &SiteGrad| {
             let ip = if i == 0 { n - 1 } else { i - 1 };
             let inx = if i + 1 == n { 0 } else { i + 1 };
@@ -444,7 +463,7 @@ impl Model {
             1.0,
         ];
         let len = sq.map(f64::sqrt);
-        let inv = len.map(|l| 1.0 / l);
+        let inv = len.map(tension::inverse_length);
         let (la, lb, ll, inv_lb) = (len[0], len[1], len[2], inv[1]);
         let ua = [va[0] * inv[0], va[1] * inv[0]];
         let ub = [v[0] * inv_lb, v[1] * inv_lb];

@@ -7,7 +7,24 @@ use super::Scalar;
 #[inline]
 pub fn length<D: Scalar>(p: [D; 2], q: [D; 2]) -> D {
     let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-    (dx * dx + dy * dy).sqrt()
+    let l2 = dx * dx + dy * dy;
+    if l2.re() <= MIN_EDGE * MIN_EDGE {
+        // a collapsed edge: zero, with the zero subgradient (sqrt has none at 0)
+        return D::from(0.0);
+    }
+    l2.sqrt()
+}
+
+/// Edges shorter than this (in units of sqrt(A0)) are collapsed: the two vertices
+/// of a triangular cell's vanished edge, merged by the relaxation. The length is
+/// not differentiable there; its gradient is taken as zero, the subgradient that
+/// the merged vertices see (their forces from the edge cancel).
+pub const MIN_EDGE: f64 = 1e-10;
+
+/// 1 / l, or 0 for a collapsed edge (l <= [`MIN_EDGE`]).
+#[inline(always)]
+pub fn inverse_length(l: f64) -> f64 {
+    if l > MIN_EDGE { 1.0 / l } else { 0.0 }
 }
 
 /// Edge length and its gradient with respect to q (the gradient with respect to p is minus it).
@@ -15,7 +32,7 @@ pub fn length<D: Scalar>(p: [D; 2], q: [D; 2]) -> D {
 pub fn length_grad(p: [f64; 2], q: [f64; 2]) -> (f64, [f64; 2]) {
     let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
     let l = (dx * dx + dy * dy).sqrt();
-    let inv = 1.0 / l;
+    let inv = inverse_length(l);
     (l, [dx * inv, dy * inv])
 }
 

@@ -60,7 +60,7 @@ impl Minimizer for Fire {
         let mut g = vec![0.0; n];
         let mut e = f.gradient(&x, &mut g);
         for it in 0..=s.max_iter {
-            if checkpoint(self.name(), f, s, obs, it, e, &g)? <= s.tol {
+            if checkpoint(self.name(), f, s, obs, it, &x, e, &g)? <= s.tol {
                 return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             // F = -g; P = F.v

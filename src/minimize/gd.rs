@@ -37,7 +37,7 @@ impl Minimizer for GradientDescent {
         let mut g = vec![0.0; f.dim()];
         let mut e = f.gradient(&x, &mut g);
         for it in 0..=s.max_iter {
-            if checkpoint(self.name(), f, s, obs, it, e, &g)? <= s.tol {
+            if checkpoint(self.name(), f, s, obs, it, &x, e, &g)? <= s.tol {
                 return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             for (xk, gk) in x.iter_mut().zip(&g) {

@@ -20,7 +20,7 @@ pub use gd::GradientDescent;
 pub use newton::Newton;
 
 use crate::error::{Error, Result};
-use linalg::{Cholesky, Pattern};
+use linalg::{Cholesky, Hessian, Pattern};
 use serde::{Deserialize, Serialize};
 
 /// A smooth function to minimise.
@@ -34,10 +34,18 @@ pub trait Objective {
     /// repeat, every off-diagonal one listed as (r, c) and (c, r), in an order that
     /// depends only on the dimension (so one sparsity analysis serves every call).
     fn hessian_entries(&self, x: &[f64], put: &mut dyn FnMut(usize, usize, f64));
-    /// The values of [`Objective::hessian_entries`] in its order, into `out` (cleared).
-    fn hessian_values(&self, x: &[f64], out: &mut Vec<f64>) {
-        out.clear();
+    /// The (row, column) of [`Objective::hessian_entries`] in its order (the same at
+    /// every x); by default from the entries themselves.
+    fn hessian_pattern(&self, x: &[f64], put: &mut dyn FnMut(usize, usize)) {
+        self.hessian_entries(x, &mut |r, c, _| put(r, c));
+    }
+    /// The values of [`Objective::hessian_entries`] in its order, given to `block`
+    /// in runs (a tissue: one local piece at a time, so no list of all of them is
+    /// kept); by default in one run.
+    fn hessian_blocks(&self, x: &[f64], block: &mut dyn FnMut(&[f64])) {
+        let mut out = Vec::new();
         self.hessian_entries(x, &mut |_, _, v| out.push(v));
+        block(&out);
     }
     /// Variables held fixed by Newton-type methods to remove exact zero modes.
     fn pinned(&self) -> Vec<usize> {
@@ -65,6 +73,18 @@ pub trait Objective {
     /// Round-off of the value at x: differences below it are not resolved.
     fn value_noise(&self, _x: &[f64]) -> f64 {
         0.0
+    }
+    /// Asks the minimiser to stop at the accepted point x, with the reason: the
+    /// problem changes there (the tissue: an edge collapses, and the relaxation
+    /// continues with its vertices merged). Checked once per iteration.
+    fn interrupt(&self, _x: &[f64]) -> Option<String> {
+        None
+    }
+    /// A sample of the round-off in the gradient at x: the gradient of the same
+    /// point computed a second way (the tissue: translated along the chain, which
+    /// leaves the energy unchanged) minus the first; None when there is none.
+    fn gradient_noise(&self, _x: &[f64], _g: &[f64]) -> Option<Vec<f64>> {
+        None
     }
 }
 
@@ -96,13 +116,15 @@ impl Default for Settings {
 
 /// What one iteration looks like to an observer.
 #[derive(Debug, Clone, Copy)]
-pub struct Iterate {
+pub struct Iterate<'a> {
     /// Iteration number, from 0.
     pub iteration: usize,
     /// Energy at the current point.
     pub energy: f64,
     /// Largest per-vertex force at the current point.
     pub max_force: f64,
+    /// The current point.
+    pub x: &'a [f64],
 }
 
 /// Sees every iteration of a minimiser.
@@ -129,8 +151,23 @@ pub struct Certificate {
     pub lowest_eigenvalues: Vec<f64>,
     /// Whether that Hessian is positive definite (a Cholesky factorisation without shift succeeded).
     pub positive_definite: bool,
-    /// All three tests passed.
+    /// Round-off of the forces: largest component of a sample of the gradient's
+    /// round-off ([`Objective::gradient_noise`]; 0 when the objective has none).
+    pub noise_force: f64,
+    /// Largest component of H^-1 applied to that sample: how far the round-off of
+    /// the forces alone moves the minimum (along the softest modes most).
+    pub noise_step: f64,
+    /// Newton decrement g.H^-1 g / 2: the energy the Newton step would still gain.
+    pub decrement: f64,
+    /// All the tests passed: force, Newton step and noise step within their
+    /// tolerances, Hessian positive definite.
     pub certified: bool,
+    /// The Newton step -H^-1 g, all variables (empty when H is not positive definite).
+    #[serde(skip)]
+    pub step: Vec<f64>,
+    /// H^-1 applied to the gradient's round-off sample, all variables (empty when none).
+    #[serde(skip)]
+    pub noise: Vec<f64>,
 }
 
 impl Certificate {
@@ -142,7 +179,21 @@ impl Certificate {
                 self.min_eigenvalue
             ));
         }
+        if self.noise_step > s.step_tol {
+            return Some(format!(
+                "double precision cannot resolve the soft mode: the round-off of the forces \
+                 ({:.1e}) alone moves the state by {:.2e} > step tol {:.1e} (lowest eigenvalue {:.3e})",
+                self.noise_force, self.noise_step, s.step_tol, self.min_eigenvalue
+            ));
+        }
         if self.max_force > s.tol {
+            if self.max_force <= 4.0 * self.noise_force {
+                return Some(format!(
+                    "max force {:.3e} > tol {:.1e}, within the round-off of the forces ({:.1e}): \
+                     tol is below what double precision resolves here",
+                    self.max_force, s.tol, self.noise_force
+                ));
+            }
             return Some(format!(
                 "max force {:.3e} > tol {:.1e}",
                 self.max_force, s.tol
@@ -157,9 +208,22 @@ impl Certificate {
         }
         None
     }
+
+    /// Whether the point is as close to a minimum as double precision can tell: the
+    /// Hessian is positive definite and what fails is below the round-off (the
+    /// gradient's noise moves the state by more than the step tolerance, or the
+    /// force cannot go below tol). Such a point is the best there is, not a result.
+    pub fn round_off_limited(&self, s: &Settings) -> bool {
+        self.positive_definite
+            && !self.certified
+            && (self.noise_step > s.step_tol
+                || (self.max_force > s.tol && self.max_force <= 4.0 * self.noise_force))
+    }
 }
 
-/// A minimisation that ended at a certified minimum.
+/// A minimisation's end: a certified minimum, or (`certificate.certified` false)
+/// a point where double precision can go no further
+/// ([`Certificate::round_off_limited`]); every other failure is an error.
 #[derive(Debug, Clone)]
 pub struct Outcome {
     /// Minimiser.
@@ -178,22 +242,17 @@ pub struct Outcome {
 pub struct HessianCache {
     pattern: Pattern,
     chol: Cholesky,
-    scratch: std::cell::RefCell<Vec<f64>>,
 }
 
 impl HessianCache {
     /// The pattern of f's Hessian at x, with f's pinned and tied variables.
     pub fn new(f: &dyn Objective, x: &[f64]) -> Result<Self> {
         let mut entries = Vec::new();
-        f.hessian_entries(x, &mut |r, c, _| entries.push((r, c)));
+        f.hessian_pattern(x, &mut |r, c| entries.push((r, c)));
         let pattern = Pattern::new(f.dim(), &entries, &f.pinned(), &f.ties());
         let chol = Cholesky::new(&pattern)
             .ok_or_else(|| Error::Numerical("symbolic Cholesky factorisation failed".into()))?;
-        Ok(HessianCache {
-            pattern,
-            chol,
-            scratch: Default::default(),
-        })
+        Ok(HessianCache { pattern, chol })
     }
 
     /// The pattern.
@@ -206,13 +265,9 @@ impl HessianCache {
         &self.chol
     }
 
-    /// The reduced Hessian's values at x.
-    pub fn values(&self, f: &dyn Objective, x: &[f64]) -> Vec<f64> {
-        let mut v = self.scratch.take();
-        f.hessian_values(x, &mut v);
-        let out = self.pattern.assemble(&v);
-        self.scratch.replace(v);
-        out
+    /// The reduced Hessian at x.
+    pub fn matrix(&self, f: &dyn Objective, x: &[f64]) -> Hessian {
+        self.chol.assemble(|block| f.hessian_blocks(x, block))
     }
 }
 
@@ -225,30 +280,50 @@ pub fn certify(
     s: &Settings,
 ) -> Certificate {
     let p = cache.pattern();
-    let vals = cache.values(f, x);
+    let h = cache.matrix(f, x);
     let max_force = f.max_force(g);
-    match cache.cholesky().factor(p, &vals, 0.0) {
+    let noise = f.gradient_noise(x, g);
+    let noise_force = noise.as_ref().map_or(0.0, |d| f.max_force(d));
+    match h.factor(0.0) {
         Some(fac) => {
-            let mut step: Vec<f64> = p.reduce(g).iter().map(|v| -v).collect();
+            let gr = p.reduce(g);
+            let mut step: Vec<f64> = gr.iter().map(|v| -v).collect();
             fac.solve(&mut step);
-            let newton_step = p.expand(&step).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let decrement = -0.5 * gr.iter().zip(&step).map(|(a, b)| a * b).sum::<f64>();
+            let step = p.expand(&step);
+            let newton_step = step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let noise = match noise {
+                Some(d) => {
+                    let mut w = p.reduce(&d);
+                    fac.solve(&mut w);
+                    p.expand(&w)
+                }
+                None => Vec::new(),
+            };
+            let noise_step = noise.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let lowest = linalg::lowest_eigenvalues(p, &fac, 3);
             let min_eigenvalue = lowest.first().copied().unwrap_or(f64::INFINITY);
-            let certified = max_force <= s.tol && newton_step <= s.step_tol;
+            let certified =
+                max_force <= s.tol && newton_step <= s.step_tol && noise_step <= s.step_tol;
             Certificate {
                 max_force,
                 newton_step,
                 min_eigenvalue,
                 lowest_eigenvalues: lowest,
                 positive_definite: true,
+                noise_force,
+                noise_step,
+                decrement,
                 certified,
+                step,
+                noise,
             }
         }
         None => {
             // how far from positive definite: the smallest shift (by decades) that factors
-            let scale = p.gershgorin(&vals);
+            let scale = h.gershgorin();
             let mut shift = 1e-14 * scale;
-            while shift < scale && cache.cholesky().factor(p, &vals, shift).is_none() {
+            while shift < scale && h.factor(shift).is_none() {
                 shift *= 10.0;
             }
             Certificate {
@@ -257,7 +332,12 @@ pub fn certify(
                 min_eigenvalue: -shift,
                 lowest_eigenvalues: Vec::new(),
                 positive_definite: false,
+                noise_force,
+                noise_step: f64::INFINITY,
+                decrement: f64::INFINITY,
                 certified: false,
+                step: Vec::new(),
+                noise: Vec::new(),
             }
         }
     }
@@ -326,6 +406,7 @@ pub(crate) fn checkpoint(
     s: &Settings,
     obs: &mut dyn Observer,
     it: usize,
+    x: &[f64],
     e: f64,
     g: &[f64],
 ) -> Result<f64> {
@@ -340,7 +421,15 @@ pub(crate) fn checkpoint(
         iteration: it,
         energy: e,
         max_force: mf,
+        x,
     });
+    if let Some(reason) = f.interrupt(x) {
+        return Err(Error::Interrupted {
+            method: name,
+            iterations: it,
+            reason,
+        });
+    }
     if it >= s.max_iter {
         return Err(Error::NotConverged {
             method: name,
@@ -366,15 +455,28 @@ pub(crate) fn finish_first_order(
 ) -> Result<Outcome> {
     let cache = HessianCache::new(f, &x)?;
     let c = certify(f, &x, g, &cache, s);
+    conclude(name, x, e, it, c, s)
+}
+
+/// The end of a minimisation at x: the outcome when x is certified or as good as
+/// double precision allows (the caller reports which), else the error saying why not.
+pub(crate) fn conclude(
+    name: &'static str,
+    x: Vec<f64>,
+    e: f64,
+    it: usize,
+    c: Certificate,
+    s: &Settings,
+) -> Result<Outcome> {
     match c.failure(s) {
-        None => Ok(Outcome {
+        Some(reason) if !c.round_off_limited(s) => Err(not_certified(name, it, &c, reason)),
+        _ => Ok(Outcome {
             x,
             energy: e,
             max_force: c.max_force,
             iterations: it,
             certificate: c,
         }),
-        Some(reason) => Err(not_certified(name, it, &c, reason)),
     }
 }
 

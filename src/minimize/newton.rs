@@ -5,9 +5,9 @@
 //! Hessian is indefinite, the shifted systems (H + lambda I) p = -g find the way
 //! down the unstable mode. Cholesky factorisations of one sparsity analysis.
 
-use super::linalg::{Factor, Pattern};
+use super::linalg::{Factor, Hessian, Pattern};
 use super::{
-    HessianCache, Minimizer, Objective, Observer, Outcome, Settings, certify, checkpoint,
+    HessianCache, Minimizer, Objective, Observer, Outcome, Settings, certify, checkpoint, conclude,
     not_certified,
 };
 use crate::error::Result;
@@ -57,13 +57,12 @@ fn rms(p: &Pattern, v: &[f64]) -> f64 {
 /// positive definite.
 fn tr_step(
     cache: &HessianCache,
-    vals: &[f64],
+    h: &Hessian,
     g: &[f64],
     pd: Option<&Factor>,
     radius: f64,
 ) -> (Vec<f64>, bool, Option<Factor>) {
     let p = cache.pattern();
-    let chol = cache.cholesky();
     let neg: Vec<f64> = g.iter().map(|v| -v).collect();
     if let Some(f) = pd {
         let mut s = neg.clone();
@@ -72,7 +71,7 @@ fn tr_step(
             return (s, false, None);
         }
     }
-    let scale = p.gershgorin(vals);
+    let scale = h.gershgorin();
     // the smallest shift is where H + lambda I stops being positive definite
     let (mut lo, mut lam) = if pd.is_some() {
         (0.0, 0.0)
@@ -81,7 +80,7 @@ fn tr_step(
     };
     let mut best: Option<(Vec<f64>, Factor)> = None;
     for _ in 0..60 {
-        let Some(f) = chol.factor(p, vals, lam) else {
+        let Some(f) = h.factor(lam) else {
             lo = lam;
             lam = if lam == 0.0 { 1e-10 * scale } else { 4.0 * lam };
             continue;
@@ -118,7 +117,7 @@ fn tr_step(
     let r = rms(p, &s);
     if r < 0.9 * radius
         && pd.is_none()
-        && let Some(f) = chol.factor(p, vals, lam.max(lo * 1.01 + 1e-12 * scale))
+        && let Some(f) = h.factor(lam.max(lo * 1.01 + 1e-12 * scale))
     {
         {
             let mut v: Vec<f64> = (0..g.len())
@@ -221,10 +220,10 @@ impl Minimizer for Newton {
         let mut stalled = 0usize;
         let mut best_force = f64::INFINITY;
         for it in 0.. {
-            let mf = checkpoint(self.name(), f, s, obs, it, e, &g)?;
-            let vals = cache.values(f, &x);
+            let mf = checkpoint(self.name(), f, s, obs, it, &x, e, &g)?;
+            let h = cache.matrix(f, &x);
             let gr = pat.reduce(&g);
-            let pd = cache.cholesky().factor(pat, &vals, 0.0);
+            let pd = h.factor(0.0);
             let newton = pd.as_ref().map(|fac| {
                 let mut p: Vec<f64> = gr.iter().map(|v| -v).collect();
                 fac.solve(&mut p);
@@ -235,32 +234,21 @@ impl Minimizer for Newton {
                 && pat.expand(pn).iter().fold(0.0f64, |m, v| m.max(v.abs())) <= s.step_tol
             {
                 let c = certify(f, &x, &g, &cache, s);
-                return Ok(Outcome {
-                    x,
-                    energy: e,
-                    max_force: mf,
-                    iterations: it,
-                    certificate: c,
-                });
+                return conclude(self.name(), x, e, it, c, s);
             }
             if stalled >= 8 || radius < 1e-14 {
                 // double precision can take the point no further: say how far it is
                 let c = certify(f, &x, &g, &cache, s);
-                return match c.failure(s) {
-                    None => Ok(Outcome {
-                        x,
-                        energy: e,
-                        max_force: mf,
-                        iterations: it,
-                        certificate: c,
-                    }),
-                    Some(r) => Err(not_certified(
-                        self.name(),
-                        it,
-                        &c,
-                        format!("round-off floor reached ({r})"),
-                    )),
-                };
+                if c.certified || c.round_off_limited(s) {
+                    return conclude(self.name(), x, e, it, c, s);
+                }
+                let why = c.failure(s).unwrap_or_default();
+                return Err(not_certified(
+                    self.name(),
+                    it,
+                    &c,
+                    format!("the steps stalled ({why})"),
+                ));
             }
             let noise = f.value_noise(&x);
             // accepts a trial whose decrease is `ared` against a model decrease `pred`
@@ -277,7 +265,7 @@ impl Minimizer for Newton {
             // where the Hessian is positive definite, the full Newton step first, halved
             // while it does not decrease the energy (the trust radius would cut it short)
             if let (Some(pn), Some(fac)) = (&newton, &pd) {
-                let hp = pat.matvec(&vals, pn);
+                let hp = h.matvec(pn);
                 let full_pred = -(dot(&gr, pn) + 0.5 * dot(pn, &hp));
                 let mut alpha = 1.0;
                 for _ in 0..4 {
@@ -297,8 +285,8 @@ impl Minimizer for Newton {
             // else the trust region (reusing this point's Hessian on rejections)
             if next.is_none() {
                 for _ in 0..12 {
-                    let (p, boundary, used) = tr_step(&cache, &vals, &gr, pd.as_ref(), radius);
-                    let hp = pat.matvec(&vals, &p);
+                    let (p, boundary, used) = tr_step(&cache, &h, &gr, pd.as_ref(), radius);
+                    let hp = h.matvec(&p);
                     let pred = -(dot(&gr, &p) + 0.5 * dot(&p, &hp));
                     let t = trial(f, pat, &x, &pat.expand(&p), used.as_ref().or(pd.as_ref()));
                     let rho = t.as_ref().map_or(-1.0, |t| judge(t, pred));

@@ -3,6 +3,7 @@
 //! strain toward large compression, and the summary a physicist wants from a
 //! relaxed shape.
 
+use crate::contact::Edge;
 use crate::energy::{Frame, Model, max_force};
 use crate::error::{Error, Result};
 use crate::minimize::{Certificate, Method, Objective, Observer, Settings};
@@ -32,8 +33,109 @@ pub struct TissueObjective<'a> {
     crest: usize,
     /// Whether the buckle's sliding is removed by the tie at the crest.
     tie: bool,
+    /// Edges of zero length (triangular cells): their two vertices are tied.
+    collapsed: Vec<Edge>,
+    /// Edges reopened after a collapse: never collapsed again.
+    released: Vec<Edge>,
     /// Why the last inadmissible state was refused (contact, inversion).
     rejection: RefCell<Option<String>>,
+    /// The edge whose collapse interrupted the minimisation, and the point it did so at.
+    collapsing: RefCell<Option<(Edge, Vec<f64>)>>,
+}
+
+/// Edges shorter than this fraction of the mean cell width are collapsed by the
+/// relaxation (their vertices merged): the minimum has the edge at zero length.
+const COLLAPSE: f64 = 1e-6;
+
+/// The first dof of each vertex of an edge (basal i: 4 i, apical i: 4 i + 2), the
+/// second end's last (its slave in a collapse).
+fn edge_dofs(e: Edge, n: usize) -> (usize, usize) {
+    match e {
+        Edge::Apical(i) => (4 * i + 2, 4 * ((i + 1) % n) + 2),
+        Edge::Basal(i) => (4 * i, 4 * ((i + 1) % n)),
+        Edge::Lateral(i) => (4 * i, 4 * i + 2),
+    }
+}
+
+/// Every edge of a chain of n cells with its length.
+fn edges_with_lengths(t: &Tissue) -> impl Iterator<Item = (Edge, f64)> {
+    let (la, lb, ll) = (t.apical_lengths(), t.basal_lengths(), t.lateral_lengths());
+    (0..t.n_cells()).flat_map(move |i| {
+        [
+            (Edge::Apical(i), la[i]),
+            (Edge::Basal(i), lb[i]),
+            (Edge::Lateral(i), ll[i]),
+        ]
+    })
+}
+
+/// The vertices (k = dof / 2) joined to vertex v by the edges `collapsed`.
+fn joined_to(collapsed: &[Edge], n: usize, v: usize) -> Vec<usize> {
+    let ends: Vec<(usize, usize)> = collapsed
+        .iter()
+        .map(|&e| {
+            let (a, b) = edge_dofs(e, n);
+            (a / 2, b / 2)
+        })
+        .collect();
+    let mut side = vec![v];
+    let mut grew = true;
+    while grew {
+        grew = false;
+        for &(a, b) in &ends {
+            for (p, q) in [(a, b), (b, a)] {
+                if side.contains(&p) && !side.contains(&q) {
+                    side.push(q);
+                    grew = true;
+                }
+            }
+        }
+    }
+    side
+}
+
+/// Lattice displacements u (see [`Frame::lattice`], step = Lx / N) with the two
+/// ends of edge e brought together at their midpoint, each with the vertices
+/// already merged with it (`collapsed`) moving alongside. x_j = u_j + j step, so
+/// the second end of an apical or basal edge (one lattice step on, across the
+/// seam too) meets the first at u - step. Done on u, not on coordinates, so that
+/// the merged vertices coincide to the last bit whatever the box.
+fn merge_in(u: &mut [f64], e: Edge, collapsed: &[Edge], step: f64) {
+    let n = u.len() / 4;
+    let (v1, v2) = edge_dofs(e, n);
+    let lag = if matches!(e, Edge::Lateral(_)) {
+        0.0
+    } else {
+        step
+    };
+    let half = [0.5 * (u[v2] + lag - u[v1]), 0.5 * (u[v2 + 1] - u[v1 + 1])];
+    for (v, sign) in [(v1, 1.0), (v2, -1.0)] {
+        for k in joined_to(collapsed, n, v / 2) {
+            u[2 * k] += sign * half[0];
+            u[2 * k + 1] += sign * half[1];
+        }
+    }
+}
+
+/// A collapsed edge to reopen: the merged vertices on its two sides (vertex
+/// k = dof / 2) and the direction the second side moves in.
+struct Reopen {
+    edge: Edge,
+    dir: [f64; 2],
+    side: Vec<usize>,
+    rest: Vec<usize>,
+}
+
+impl Reopen {
+    /// Lattice displacements with the two sides moved apart by `len` along `dir`.
+    fn apply(&self, u: &mut [f64], len: f64) {
+        for (vs, sign) in [(&self.side, 0.5), (&self.rest, -0.5)] {
+            for &v in vs {
+                u[2 * v] += sign * len * self.dir[0];
+                u[2 * v + 1] += sign * len * self.dir[1];
+            }
+        }
+    }
 }
 
 impl<'a> TissueObjective<'a> {
@@ -51,8 +153,97 @@ impl<'a> TissueObjective<'a> {
             per_site,
             crest: 0,
             tie: true,
+            collapsed: Vec::new(),
+            released: Vec::new(),
             rejection: RefCell::new(None),
+            collapsing: RefCell::new(None),
         }
+    }
+
+    /// The same with edges held at zero length (their vertices tied: `t` must have
+    /// them merged) and edges never to be collapsed.
+    pub fn with_collapsed(mut self, collapsed: &[Edge], released: &[Edge]) -> Self {
+        self.collapsed = collapsed.to_vec();
+        self.released = released.to_vec();
+        self
+    }
+
+    /// The tie that removes the buckle's sliding: y of b_j0+1 follows y of b_j0-1.
+    /// None when either vertex is merged by a collapse (the tie would pull the
+    /// merged pair apart).
+    fn sliding_tie(&self) -> Option<(usize, usize)> {
+        let n = self.n;
+        let (up, down) = ((self.crest + 1) % n, (self.crest + n - 1) % n);
+        let merged = |d: usize| {
+            self.collapsed.iter().any(|&e| {
+                let (v1, v2) = edge_dofs(e, n);
+                d - 1 == v1 || d - 1 == v2
+            })
+        };
+        let (a, b) = (4 * up + 1, 4 * down + 1);
+        (self.tie && up != down && !merged(a) && !merged(b)).then_some((a, b))
+    }
+
+    /// Tension coefficient of an edge (its energy per length at x): what holds a
+    /// collapsed edge closed.
+    fn edge_tension(&self, e: Edge, x: &[f64]) -> f64 {
+        let c = &self.model.coef;
+        match e {
+            Edge::Apical(_) => c.apical,
+            Edge::Lateral(_) => 1.0,
+            Edge::Basal(i) => {
+                let y = x[4 * i + 1];
+                c.basal + 0.5 * c.k_bar * y * y
+            }
+        }
+    }
+
+    /// The collapsed edge that wants to open at x, with the direction it opens in.
+    /// Opening edge e moves the merged vertices on its second end's side (those
+    /// still joined to it through the other collapsed edges) by d against the rest:
+    /// the energy changes by T |d| + G.d, G the summed force on that side (the
+    /// whole group's is zero at equilibrium), so e stays closed while |G| <= T.
+    /// The worst violator, with d along -G.
+    fn reopening(&self, x: &[f64]) -> Option<Reopen> {
+        let mut g = vec![0.0; x.len()];
+        self.gradient(x, &mut g);
+        // the vertices joined to v through the collapsed edges other than edge k
+        let group = |k: usize, v: usize| {
+            let others: Vec<Edge> = (self.collapsed.iter().enumerate())
+                .filter(|&(j, _)| j != k)
+                .map(|(_, &e)| e)
+                .collect();
+            joined_to(&others, self.n, v)
+        };
+        let mut worst: Option<(f64, Reopen)> = None;
+        for (k, &e) in self.collapsed.iter().enumerate() {
+            let (v1, v2) = edge_dofs(e, self.n);
+            let side = group(k, v2 / 2);
+            let f = side
+                .iter()
+                .fold([0.0, 0.0], |s, &v| [s[0] + g[2 * v], s[1] + g[2 * v + 1]]);
+            let nf = f[0].hypot(f[1]);
+            let t = self.edge_tension(e, x);
+            let excess = nf / t.max(1e-300);
+            if nf > t * (1.0 + 1e-6) + 1e-12 && worst.as_ref().is_none_or(|w| excess > w.0) {
+                let rest = group(k, v1 / 2);
+                worst = Some((
+                    excess,
+                    Reopen {
+                        edge: e,
+                        dir: [-f[0] / nf, -f[1] / nf],
+                        side,
+                        rest,
+                    },
+                ));
+            }
+        }
+        worst.map(|(_, r)| r)
+    }
+
+    /// The edge whose collapse interrupted the last minimisation, and the point.
+    fn take_collapsing(&self) -> Option<(Edge, Vec<f64>)> {
+        self.collapsing.borrow_mut().take()
     }
 
     /// The same, with the buckle's phase pinned at the crest of `t` (its m = 1 basal
@@ -61,6 +252,17 @@ impl<'a> TissueObjective<'a> {
         let mut f = Self::new(model, t.box_length);
         f.crest = crest(t);
         f
+    }
+
+    /// The objective of a minimum `t` of `model`: pinned at its crest, with the
+    /// edges it has lost (zero length) collapsed.
+    pub fn at_minimum(model: &'a Model, t: &Tissue) -> Self {
+        let step = t.box_length / t.n_cells() as f64;
+        let lost: Vec<Edge> = edges_with_lengths(t)
+            .filter(|&(_, l)| l <= 1e-9 * step)
+            .map(|(e, _)| e)
+            .collect();
+        Self::pinned_at(model, t).with_collapsed(&lost, &[])
     }
 
     /// The same without the tie: for minima that are not mirror-symmetric about a vertex.
@@ -72,8 +274,12 @@ impl<'a> TissueObjective<'a> {
     /// The variables of `t` with the tied pair made mirror-symmetric (both basal
     /// heights at their mean), the tie's constraint of a symmetric buckle.
     pub fn symmetric_variables(&self, t: &Tissue) -> Vec<f64> {
-        let mut u = self.variables(t);
-        if let [(a, b)] = self.ties()[..] {
+        self.symmetrized(self.variables(t))
+    }
+
+    /// Variables u with the tied pair made mirror-symmetric.
+    fn symmetrized(&self, mut u: Vec<f64>) -> Vec<f64> {
+        if let Some((a, b)) = self.sliding_tie() {
             let m = 0.5 * (u[a] + u[b]);
             u[a] = m;
             u[b] = m;
@@ -122,15 +328,18 @@ impl Objective for TissueObjective<'_> {
         4 * self.n
     }
     fn gradient(&self, u: &[f64], g: &mut [f64]) -> f64 {
-        crate::minimize::linalg::PROF[3].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.model
             .energy_delta_gradient_in(u, self.frame, g, self.per_site)
     }
     fn hessian_entries(&self, u: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
         self.model.hessian_entries_in(u, self.frame, put)
     }
-    fn hessian_values(&self, u: &[f64], out: &mut Vec<f64>) {
-        self.model.hessian_values_in(u, self.frame, out)
+    fn hessian_pattern(&self, _u: &[f64], put: &mut dyn FnMut(usize, usize)) {
+        self.model.hessian_structure(self.n, put)
+    }
+    fn hessian_blocks(&self, u: &[f64], block: &mut dyn FnMut(&[f64])) {
+        self.model
+            .for_each_local_hessian_fast(u, self.frame, |lh| block(lh.hess))
     }
     /// x of b_j0 always (x translation); y of b_j0 too when K = 0 (y translation).
     fn pinned(&self) -> Vec<usize> {
@@ -141,13 +350,14 @@ impl Objective for TissueObjective<'_> {
             vec![j]
         }
     }
+    /// The sliding tie, and both coordinates of each collapsed edge's vertices.
     fn ties(&self) -> Vec<(usize, usize)> {
-        let n = self.n;
-        let (up, down) = ((self.crest + 1) % n, (self.crest + n - 1) % n);
-        if !self.tie || up == down {
-            return Vec::new();
+        let mut t: Vec<(usize, usize)> = self.sliding_tie().into_iter().collect();
+        for &e in &self.collapsed {
+            let (v1, v2) = edge_dofs(e, self.n);
+            t.extend([(v2, v1), (v2 + 1, v1 + 1)]);
         }
-        vec![(4 * up + 1, 4 * down + 1)]
+        t
     }
     /// Each lateral edge moves as a rigid rod that may change length: its midpoint
     /// by the step's mean, its direction by a finite rotation through the angle of the
@@ -178,9 +388,8 @@ impl Objective for TissueObjective<'_> {
         y
     }
     fn admissible(&self, x: &[f64]) -> bool {
-        crate::minimize::linalg::PROF[2].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let t = self.tissue(x);
-        match t.geometry_problem() {
+        match self.model.geometry_problem(&t) {
             None => true,
             Some(why) => {
                 *self.rejection.borrow_mut() = Some(why);
@@ -188,13 +397,68 @@ impl Objective for TissueObjective<'_> {
             }
         }
     }
+    /// The largest force on a vertex; merged vertices (a collapsed edge's) as one.
     fn max_force(&self, g: &[f64]) -> f64 {
-        max_force(g)
+        if self.collapsed.is_empty() {
+            return max_force(g);
+        }
+        // vertex k = dof / 2; each merged group's force summed onto its representative
+        let mut rep: Vec<usize> = (0..2 * self.n).collect();
+        fn find(rep: &mut [usize], mut v: usize) -> usize {
+            while rep[v] != v {
+                rep[v] = rep[rep[v]];
+                v = rep[v];
+            }
+            v
+        }
+        for &e in &self.collapsed {
+            let (v1, v2) = edge_dofs(e, self.n);
+            let (r1, r2) = (find(&mut rep, v1 / 2), find(&mut rep, v2 / 2));
+            rep[r1.max(r2)] = r1.min(r2);
+        }
+        let mut h = vec![0.0; g.len()];
+        for v in 0..2 * self.n {
+            let r = find(&mut rep, v);
+            h[2 * r] += g[2 * v];
+            h[2 * r + 1] += g[2 * v + 1];
+        }
+        max_force(&h)
+    }
+    /// Stops at an accepted point where an edge not yet collapsed (nor reopened)
+    /// is shorter than [`COLLAPSE`] of a cell width: the minimum lies at its
+    /// collapse, a kink of the energy Newton cannot converge to.
+    fn interrupt(&self, x: &[f64]) -> Option<String> {
+        let t = self.tissue(x);
+        let w = self.box_length / self.n as f64;
+        let (e, l) = edges_with_lengths(&t)
+            .filter(|(e, _)| !self.collapsed.contains(e) && !self.released.contains(e))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if l >= COLLAPSE * w {
+            return None;
+        }
+        *self.collapsing.borrow_mut() = Some((e, x.to_vec()));
+        Some(format!("{e} collapses (length {l:.1e}): a triangular cell"))
     }
     fn value_noise(&self, _x: &[f64]) -> f64 {
         // each site's energy carries a round-off of a few eps |e_site|; the
         // compensated sum of their differences adds them at random
         4.0 * f64::EPSILON * (self.per_site.abs() + 1.0) * (self.n as f64).sqrt()
+    }
+    /// The gradient of the tissue translated by 0.37 of a cell along x (and as
+    /// much in y when K = 0), both exact symmetries, minus the gradient itself:
+    /// the same forces, rounded differently.
+    fn gradient_noise(&self, x: &[f64], g: &[f64]) -> Option<Vec<f64>> {
+        let t = 0.37 * self.box_length / self.n as f64;
+        let ty = if self.model.coef.k_bar == 0.0 { t } else { 0.0 };
+        let moved: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(k, v)| v + if k % 2 == 0 { t } else { ty })
+            .collect();
+        let mut g2 = vec![0.0; x.len()];
+        self.model
+            .energy_delta_gradient_in(&moved, self.frame, &mut g2, self.per_site);
+        Some(g2.iter().zip(g).map(|(a, b)| a - b).collect())
     }
 }
 
@@ -218,6 +482,14 @@ pub struct Relaxed {
     pub max_force: f64,
     /// Largest component of the Newton step at the minimum (below step_tol).
     pub newton_step: f64,
+    /// Largest component of the displacement the round-off of the forces causes
+    /// (H^-1 applied to a sample of it; below step_tol).
+    pub noise_step: f64,
+    /// Bound on the error of `amplitude`: its change under the Newton step plus
+    /// three times its change under the round-off displacement.
+    pub amplitude_error: f64,
+    /// Bound on the error of `energy`: the Newton decrement plus the energy's round-off.
+    pub energy_error: f64,
     /// Lowest eigenvalue of the Hessian with translations and the buckle's sliding removed.
     pub min_eigenvalue: f64,
     /// The few lowest eigenvalues, ascending.
@@ -229,7 +501,7 @@ pub struct Relaxed {
     pub iterations: usize,
     /// Always true: an uncertified relaxation is an error.
     pub converged: bool,
-    /// Always true (the certificate's three tests passed).
+    /// Always true (the certificate's tests passed).
     pub certified: bool,
     /// Method used.
     pub method: Method,
@@ -241,6 +513,9 @@ pub struct Relaxed {
     pub continuation: Vec<f64>,
     /// Cells with an edge shorter than 1e-3 of the cell width (triangular cells: valid).
     pub triangular_cells: Vec<usize>,
+    /// Edges of zero length at the minimum: their vertices merged (a triangular
+    /// cell's vanished edge), each held closed by its tension.
+    pub collapsed_edges: Vec<Edge>,
 }
 
 /// The start of a relaxation: the tissue rescaled affinely in x into the box of `p`.
@@ -273,16 +548,29 @@ fn moved_to(from: &Model, t: &Tissue, to: &Model, lx: f64) -> Tissue {
     }
 }
 
-/// One minimisation at fixed box; its certified outcome as a tissue.
-fn solve(
-    model: &Model,
-    start: &Tissue,
+/// How one minimisation from a point ended.
+enum Attempt<'a> {
+    /// At a minimum of the objective (certified, or limited by round-off).
+    Done(TissueObjective<'a>, crate::minimize::Outcome),
+    /// At a point where an edge collapses (variables u of the same frame).
+    Collapse(Edge, Vec<f64>),
+}
+
+/// One minimisation from lattice displacements u with edges held collapsed: with
+/// the buckle's sliding tied first, then without the tie.
+fn attempt<'a>(
+    model: &'a Model,
+    lx: f64,
+    u: &[f64],
+    collapsed: &[Edge],
+    released: &[Edge],
     method: Method,
     settings: &Settings,
     obs: &mut dyn Observer,
-) -> Result<(Tissue, f64, Certificate, usize, f64)> {
+) -> Result<Attempt<'a>> {
     let m = method.minimizer();
-    let tied = TissueObjective::pinned_at(model, start);
+    let frame_tissue = TissueObjective::new(model, lx).tissue(u);
+    let tied = TissueObjective::pinned_at(model, &frame_tissue).with_collapsed(collapsed, released);
     let with_cause = |e: Error, f: &TissueObjective| match (e, f.last_rejection()) {
         (
             Error::NotCertified {
@@ -304,33 +592,147 @@ fn solve(
         },
         (e, _) => e,
     };
-    let (f, out) = match m.minimize(&tied, tied.symmetric_variables(start), settings, obs) {
-        Ok(out) => (tied, out),
+    let collapse = |f: &TissueObjective| {
+        f.take_collapsing()
+            .map(|(e, x)| Attempt::Collapse(e, x))
+            .ok_or_else(|| Error::Numerical("interrupted without a collapse".into()))
+    };
+    match m.minimize(&tied, tied.symmetrized(u.to_vec()), settings, obs) {
+        Ok(out) => Ok(Attempt::Done(tied, out)),
+        Err(Error::Interrupted { .. }) => collapse(&tied),
         // the minimum may not be mirror-symmetric about the crest: free the tie
         Err(Error::NotCertified { .. } | Error::NotConverged { .. }) => {
-            let free = TissueObjective::pinned_at(model, start).untied();
-            let out = m
-                .minimize(&free, free.variables(start), settings, obs)
-                .map_err(|e| with_cause(e, &free))?;
-            (free, out)
+            let free = TissueObjective::pinned_at(model, &frame_tissue)
+                .untied()
+                .with_collapsed(collapsed, released);
+            match m.minimize(&free, u.to_vec(), settings, obs) {
+                Ok(out) => Ok(Attempt::Done(free, out)),
+                Err(Error::Interrupted { .. }) => collapse(&free),
+                Err(e) => Err(with_cause(e, &free)),
+            }
         }
-        Err(e) => return Err(with_cause(e, &tied)),
-    };
+        Err(e) => Err(with_cause(e, &tied)),
+    }
+}
+
+/// A certified minimum at fixed box, with the error bounds of its observables.
+struct Solution {
+    tissue: Tissue,
+    energy: f64,
+    flat_energy: f64,
+    cert: Certificate,
+    iterations: usize,
+    amplitude_error: f64,
+    energy_error: f64,
+    collapsed: Vec<Edge>,
+}
+
+/// One relaxation at fixed box to a certified minimum. Where an edge shrinks to
+/// zero (a triangular cell), its vertices are merged and the minimisation goes on
+/// without it; a merged edge whose vertices pull apart harder than its tension
+/// holds them is reopened. A point where double precision cannot resolve the soft
+/// mode is an [`Error::Unresolved`].
+fn solve(
+    model: &Model,
+    start: &Tissue,
+    method: Method,
+    settings: &Settings,
+    obs: &mut dyn Observer,
+) -> Result<Solution> {
+    let n = model.params.n_cells;
+    let lx = start.box_length;
+    let step = lx / n as f64;
+    let base = TissueObjective::new(model, lx);
+    let mut u = base.variables(start);
+    // edges the start has already lost (a continuation past a collapse)
+    let mut collapsed: Vec<Edge> = edges_with_lengths(start)
+        .filter(|&(_, l)| l <= 1e-9 * step)
+        .map(|(e, _)| e)
+        .collect();
+    for k in 0..collapsed.len() {
+        merge_in(&mut u, collapsed[k], &collapsed[..k], step);
+    }
+    let mut released: Vec<Edge> = Vec::new();
+    let mut iterations = 0;
+    for _ in 0..3 * n + 4 {
+        match attempt(model, lx, &u, &collapsed, &released, method, settings, obs)? {
+            Attempt::Collapse(e, at) => {
+                u = at;
+                merge_in(&mut u, e, &collapsed, step);
+                collapsed.push(e);
+            }
+            Attempt::Done(f, out) => {
+                iterations += out.iterations;
+                if let Some(r) = f.reopening(&out.x) {
+                    u = out.x;
+                    r.apply(&mut u, 1e-4 * step);
+                    collapsed.retain(|&c| c != r.edge);
+                    released.push(r.edge);
+                    continue;
+                }
+                return finish(model, &f, out, iterations, collapsed, method, settings);
+            }
+        }
+    }
+    Err(Error::Numerical(format!(
+        "edges kept collapsing and reopening ({} collapsed, {} reopened)",
+        collapsed.len(),
+        released.len()
+    )))
+}
+
+/// The solution of a minimisation that ended at x: its geometry checked, its
+/// observables' error bounds, and an error where it is not certified.
+fn finish(
+    model: &Model,
+    f: &TissueObjective,
+    out: crate::minimize::Outcome,
+    iterations: usize,
+    collapsed: Vec<Edge>,
+    method: Method,
+    settings: &Settings,
+) -> Result<Solution> {
     let tissue = f.tissue(&out.x);
-    if let Some(problem) = tissue.geometry_problem() {
+    if let Some(problem) = model.geometry_problem(&tissue) {
         return Err(Error::InvalidGeometry {
-            method: m.name(),
+            method: method.as_str(),
             problem,
         });
     }
-    let energy = f.flat_energy() + out.energy;
-    Ok((
+    let c = out.certificate;
+    // the observables' errors: their change under the Newton step and under the
+    // displacement the forces' round-off causes (a sample; three of them as a bound)
+    let amplitude = tissue.mode_shape().amplitude;
+    let moved = |d: &[f64]| -> f64 {
+        if d.is_empty() {
+            return 0.0;
+        }
+        let x: Vec<f64> = out.x.iter().zip(d).map(|(a, b)| a + b).collect();
+        (f.tissue(&x).mode_shape().amplitude - amplitude).abs()
+    };
+    let amplitude_error = moved(&c.step) + 3.0 * moved(&c.noise);
+    let energy_error = c.decrement.abs() + f.value_noise(&out.x);
+    if !c.certified {
+        return Err(Error::Unresolved {
+            method: method.as_str(),
+            strain: model.params.strain_of_box(tissue.box_length),
+            reason: c.failure(settings).unwrap_or_default(),
+            min_eigenvalue: c.min_eigenvalue,
+            sliding_stiffness: sliding_stiffness(model, &tissue),
+            amplitude,
+            amplitude_error,
+        });
+    }
+    Ok(Solution {
+        energy: f.flat_energy() + out.energy,
+        flat_energy: f.flat_energy(),
         tissue,
-        energy,
-        out.certificate,
-        out.iterations,
-        f.flat_energy(),
-    ))
+        cert: c,
+        iterations,
+        amplitude_error,
+        energy_error,
+        collapsed,
+    })
 }
 
 /// Rayleigh quotient of the tangential shift of every vertex along its surface:
@@ -405,8 +807,8 @@ pub fn relax(
     } else {
         solve(model, start, method, settings, obs)
     };
-    let (tissue, energy, cert, iterations, flat_energy, continuation) = match direct {
-        Ok((t, e, c, it, fe)) => (t, e, c, it, fe, vec![target]),
+    let (sol, continuation) = match direct {
+        Ok(sol) => (sol, vec![target]),
         Err(e) if method == Method::Newton && recoverable(&e) => {
             continuation(model, start, target, eps_c, settings, obs).map_err(|c| match c {
                 // say what the direct attempt met as well
@@ -418,6 +820,16 @@ pub fn relax(
         }
         Err(e) => return Err(e),
     };
+    let Solution {
+        tissue,
+        energy,
+        flat_energy,
+        cert,
+        iterations,
+        amplitude_error,
+        energy_error,
+        collapsed,
+    } = sol;
     let shape = tissue.mode_shape();
     Ok(Relaxed {
         energy,
@@ -427,6 +839,9 @@ pub fn relax(
         phase: shape.phase,
         max_force: cert.max_force,
         newton_step: cert.newton_step,
+        noise_step: cert.noise_step,
+        amplitude_error,
+        energy_error,
         min_eigenvalue: cert.min_eigenvalue,
         lowest_eigenvalues: cert.lowest_eigenvalues.clone(),
         sliding_stiffness: sliding_stiffness(model, &tissue),
@@ -438,6 +853,7 @@ pub fn relax(
         strain: target,
         continuation,
         triangular_cells: crate::contact::triangular_cells(&tissue, 1e-3),
+        collapsed_edges: collapsed,
         tissue,
     })
 }
@@ -450,7 +866,8 @@ fn recoverable(e: &Error) -> bool {
     )
 }
 
-type Solved = (Tissue, f64, Certificate, usize, f64, Vec<f64>);
+/// A certified minimum and the strains of the continuation that reached it.
+type Solved = (Solution, Vec<f64>);
 
 /// The minimum at strain `at + d` predicted from the minimum `t` at `at`: the
 /// tangent of the branch, du/d eps = -H^-1 dg/d eps (in the lattice
@@ -458,7 +875,7 @@ type Solved = (Tissue, f64, Certificate, usize, f64, Vec<f64>);
 pub fn predict(model: &Model, t: &Tissue, at: f64, d: f64) -> Option<Tissue> {
     let p = model.params;
     let n = p.n_cells;
-    let f = TissueObjective::pinned_at(model, t);
+    let f = TissueObjective::at_minimum(model, t);
     let u = f.variables(t);
     let h = 1e-6;
     let grad = |eps: f64| {
@@ -474,8 +891,7 @@ pub fn predict(model: &Model, t: &Tissue, at: f64, d: f64) -> Option<Tissue> {
         .map(|(a, b)| (a - b) / (2.0 * h))
         .collect();
     let cache = crate::minimize::HessianCache::new(&f, &u).ok()?;
-    let vals = cache.values(&f, &u);
-    let fac = cache.cholesky().factor(cache.pattern(), &vals, 0.0)?;
+    let fac = cache.matrix(&f, &u).factor(0.0)?;
     let mut v: Vec<f64> = cache.pattern().reduce(&dg).iter().map(|x| -x).collect();
     fac.solve(&mut v);
     let v = cache.pattern().expand(&v);
@@ -491,13 +907,12 @@ pub fn predict(model: &Model, t: &Tissue, at: f64, d: f64) -> Option<Tissue> {
 /// The Newton decrement g.H^-1 g / 2 of a tissue (the energy a Newton step expects
 /// to gain), None where the Hessian is not positive definite.
 fn decrement(model: &Model, t: &Tissue) -> Option<f64> {
-    let f = TissueObjective::pinned_at(model, t);
+    let f = TissueObjective::at_minimum(model, t);
     let u = f.variables(t);
     let mut g = vec![0.0; u.len()];
     f.gradient(&u, &mut g);
     let cache = crate::minimize::HessianCache::new(&f, &u).ok()?;
-    let vals = cache.values(&f, &u);
-    let fac = cache.cholesky().factor(cache.pattern(), &vals, 0.0)?;
+    let fac = cache.matrix(&f, &u).factor(0.0)?;
     let gr = cache.pattern().reduce(&g);
     let mut s = gr.clone();
     fac.solve(&mut s);
@@ -580,14 +995,16 @@ fn continuation(
         let q = p.with_strain(at);
         let m = Model::new(&q)?;
         match solve(&m, &trial, Method::Newton, settings, obs) {
-            Ok((t, e, c, it, fe)) => {
-                gain = e - fe;
+            Ok(mut sol) => {
+                gain = sol.energy - sol.flat_energy;
+                let it = sol.iterations;
                 iterations += it;
                 strains.push(at);
                 if at >= target {
-                    return Ok((t, e, c, iterations, fe, strains));
+                    sol.iterations = iterations;
+                    return Ok((sol, strains));
                 }
-                state = t;
+                state = sol.tissue;
                 if it <= 5 {
                     ratio = (ratio * 1.15).min(2.0);
                 }

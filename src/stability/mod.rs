@@ -193,7 +193,8 @@ pub fn at_wavenumber(p: &Params, q: f64) -> Result<AtWavenumber> {
     );
     let mut f = |e: f64| lowest_at_q(p, q, e);
     let (a, b) = bracket(&mut f, guess, 0.25 * guess.abs().max(1e-4))?;
-    let eps_c = brent(f, a, b, 1e-13, 200)?;
+    let eps_c = brent(&mut f, a, b, 1e-13, 200)?;
+    let eps_c = resolved(&mut f, eps_c, q, p.h(), || format!("q = {q:.4e}"))?;
     let at = p.with_strain(eps_c);
     let eig = pieces_at_q(&at, q)?
         .block_theta(q * p.w0())
@@ -278,7 +279,69 @@ pub fn critical_strain(p: &Params, m: usize, guess: f64) -> Result<f64> {
     let mut f = |e: f64| lowest_eigenvalue(p, m, e);
     let scale = 0.25 * guess.abs().max(1e-4);
     let (a, b) = bracket(&mut f, guess, scale)?;
-    brent(f, a, b, 1e-13, 200)
+    let eps_c = brent(&mut f, a, b, 1e-13, 200)?;
+    let q = 2.0 * PI * m as f64 / p.theory_length();
+    resolved(&mut f, eps_c, q, p.h(), || {
+        format!("mode {m} at N = {}", p.n_cells)
+    })
+}
+
+/// eps_c when its round-off ([`resolution`]) is within 1 % of it, or 1e-3 of the
+/// bare sheet's eps_0 = q^2 / (8 h^2) where eps_c crosses zero (wrinkling onset);
+/// otherwise the error that says the Bloch analysis cannot resolve it.
+fn resolved(
+    f: &mut impl FnMut(f64) -> f64,
+    eps_c: f64,
+    q: f64,
+    h: f64,
+    what: impl FnOnce() -> String,
+) -> Result<f64> {
+    let spread = resolution(f, eps_c);
+    let floor = 1e-3 * q * q / (8.0 * h * h);
+    if !(spread <= 1e-2 * eps_c.abs() + floor) {
+        return Err(Error::Unresolvable(format!(
+            "the Bloch threshold of {} is not resolved in double precision: \
+             eps_c = {eps_c:.4e} +- {spread:.1e} (the soft eigenvalue, ~q^4, is below the round-off \
+             of the stiff ones); the continuum theory (`epiflex theory`) holds there",
+            what()
+        )));
+    }
+    Ok(eps_c)
+}
+
+/// The uncertainty of a root eps_c of the lowest eigenvalue from its round-off: a
+/// quadratic fitted to seven samples within 5 % of the root, three times the
+/// residual's scatter over the slope. Near threshold at large N the eigenvalue
+/// ~ q^4 is a small difference of entries ~ kA, and its noise sets the limit.
+fn resolution(f: &mut impl FnMut(f64) -> f64, eps_c: f64) -> f64 {
+    let d = 0.05 * eps_c.abs() + 1e-9;
+    let pts: Vec<(f64, f64)> = (-3..=3)
+        .map(|k| {
+            let t = k as f64 / 3.0;
+            (t, f(eps_c + t * d))
+        })
+        .collect();
+    // least squares for lambda = c0 + c1 t + c2 t^2 on the symmetric points
+    let n = pts.len() as f64;
+    let (s2, s4) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, _)| (a + t * t, b + t.powi(4)));
+    let (sy, sty, stty) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, c), (t, y)| {
+        (a + y, b + t * y, c + t * t * y)
+    });
+    let c1 = sty / s2;
+    let det = n * s4 - s2 * s2;
+    let c0 = (s4 * sy - s2 * stty) / det;
+    let c2 = (n * stty - s2 * sy) / det;
+    let ss: f64 = pts
+        .iter()
+        .map(|(t, y)| (y - c0 - c1 * t - c2 * t * t).powi(2))
+        .sum();
+    let sigma = (ss / (n - 3.0)).sqrt();
+    if !sigma.is_finite() || c1 == 0.0 {
+        return f64::INFINITY;
+    }
+    3.0 * sigma / c1.abs() * d
 }
 
 /// Threshold, mode shape and load of mode m (Bloch analysis).

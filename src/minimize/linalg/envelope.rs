@@ -9,7 +9,7 @@
 //! supernodal LLT, nalgebra-sparse's CscCholesky) pay for a generality this
 //! structure does not need: BENCHMARKS.md has the three side by side.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// The ordering and the envelope of one sparsity pattern (lower triangle, CSC).
 #[derive(Debug)]
@@ -23,20 +23,24 @@ pub(super) struct Envelope {
     start: Vec<usize>,
     /// Storage index of each slot of the pattern's values.
     place: Vec<usize>,
-    /// Storage index of the diagonal of each variable.
-    diag: Vec<usize>,
+    /// Storage buffers of dropped matrices and factors, for reuse: at N = 1e5 a
+    /// buffer is 34 MB, which the allocator maps afresh each time (and the kernel
+    /// zeroes, page by page) unless it is kept.
+    pool: Mutex<Vec<Vec<f64>>>,
 }
 
-/// The envelope's cost for an ordering: (storage, multiply-adds of the factorisation).
-fn cost(first: &[usize]) -> (usize, f64) {
-    let mut len = 0usize;
-    let mut flops = 0.0;
-    for (k, &f) in first.iter().enumerate() {
-        let w = k - f;
-        len += w + 1;
-        flops += (w * w) as f64;
+/// The multiply-adds of the factorisation in an envelope (first column of each
+/// row): entry (k, j) takes a dot product over the columns both rows' envelopes
+/// share, j - max(f_k, f_j).
+fn cost(first: &[usize]) -> usize {
+    let mut flops = 0usize;
+    for (k, &fk) in first.iter().enumerate() {
+        for j in fk..k {
+            flops += j - fk.max(first[j]) + 1;
+        }
+        flops += k - fk + 1;
     }
-    (len, flops)
+    flops
 }
 
 /// A symmetric adjacency in compressed rows, without the diagonal.
@@ -169,7 +173,7 @@ impl Envelope {
         let natural: Vec<usize> = (0..n).collect();
         let rcm = reverse_cuthill_mckee(&g, n);
         let (fa, fb) = (envelope_of(&g, &natural), envelope_of(&g, &rcm));
-        let (perm, first) = if cost(&fb).1 < cost(&fa).1 {
+        let (perm, first) = if cost(&fb) < cost(&fa) {
             (rcm, fb)
         } else {
             (natural, fa)
@@ -195,14 +199,13 @@ impl Envelope {
                 place.push(at(r, c));
             }
         }
-        let diag = (0..n).map(|v| at(v, v)).collect();
         Envelope {
             n,
             perm,
             first,
             start,
             place,
-            diag,
+            pool: Mutex::new(Vec::new()),
         }
     }
 
@@ -210,6 +213,110 @@ impl Envelope {
     pub(super) fn len(&self) -> usize {
         self.start[self.n]
     }
+
+    /// Envelope position of slot s of the pattern.
+    pub(super) fn place(&self, s: usize) -> usize {
+        self.place[s]
+    }
+
+    /// A storage buffer holding a copy of `src` (zeros when None).
+    pub(super) fn buffer(&self, src: Option<&[f64]>) -> Vec<f64> {
+        let mut v = self
+            .pool
+            .lock()
+            .map(|mut p| p.pop())
+            .ok()
+            .flatten()
+            .unwrap_or_default();
+        v.clear();
+        match src {
+            Some(s) => v.extend_from_slice(s),
+            None => v.resize(self.len(), 0.0),
+        }
+        v
+    }
+
+    /// Returns a storage buffer for reuse (a few are kept).
+    fn recycle(&self, v: Vec<f64>) {
+        if v.capacity() >= self.len()
+            && let Ok(mut p) = self.pool.lock()
+            && p.len() < 6
+        {
+            p.push(v);
+        }
+    }
+}
+
+/// A symmetric matrix stored as the lower triangle of its envelope, in the
+/// envelope's ordering: the reduced Hessian (see [`super::Cholesky::assemble`]).
+#[derive(Debug, Clone)]
+pub struct Hessian {
+    pub(super) env: Arc<Envelope>,
+    pub(super) a: Vec<f64>,
+}
+
+impl Drop for Hessian {
+    fn drop(&mut self) {
+        self.env.recycle(std::mem::take(&mut self.a));
+    }
+}
+
+impl Hessian {
+    /// L L^T = A + shift I, or None when that matrix is not positive definite.
+    pub fn factor(&self, shift: f64) -> Option<EnvelopeFactor> {
+        EnvelopeFactor::new(&self.env, &self.a, shift)
+    }
+
+    /// y = A x (x and y indexed by variable).
+    pub fn matvec(&self, x: &[f64]) -> Vec<f64> {
+        let e = &*self.env;
+        let xp: Vec<f64> = e.perm.iter().map(|&v| x[v]).collect();
+        let mut yp = vec![0.0; e.n];
+        for k in 0..e.n {
+            let (fk, sk) = (e.first[k], e.start[k]);
+            let row = &self.a[sk..sk + k - fk + 1];
+            let (off, d) = row.split_at(k - fk);
+            yp[k] += dot(off, &xp[fk..k]) + d[0] * xp[k];
+            let xk = xp[k];
+            for (y, &v) in yp[fk..k].iter_mut().zip(off) {
+                *y += v * xk;
+            }
+        }
+        let mut y = vec![0.0; e.n];
+        for (k, &v) in e.perm.iter().enumerate() {
+            y[v] = yp[k];
+        }
+        y
+    }
+
+    /// Largest absolute row sum (a bound on the largest eigenvalue).
+    pub fn gershgorin(&self) -> f64 {
+        let e = &*self.env;
+        let mut rows = vec![0.0f64; e.n];
+        for k in 0..e.n {
+            let (fk, sk) = (e.first[k], e.start[k]);
+            let row = &self.a[sk..sk + k - fk + 1];
+            for (j, &v) in (fk..=k).zip(row) {
+                rows[k] += v.abs();
+                if j != k {
+                    rows[j] += v.abs();
+                }
+            }
+        }
+        rows.into_iter().fold(0.0, f64::max).max(1e-300)
+    }
+}
+
+/// Below this, a factor's entry or a solve's component is set to zero. Inside an
+/// envelope many entries are structurally present but decay geometrically (the
+/// coupling of a ring's two strands, or of its seam rows, dies away along the
+/// chain); left alone they reach the subnormal range, where every operation on
+/// them costs ~100 cycles and a factorisation at N = 1e4 ran 8 times slower.
+const FLUSH: f64 = 1e-200;
+
+#[inline(always)]
+fn flushed(v: f64) -> f64 {
+    if v.abs() < FLUSH { 0.0 } else { v }
 }
 
 /// Sum of products, in order (deterministic; the rows here are short, where
@@ -228,22 +335,31 @@ pub struct EnvelopeFactor {
     inv: Vec<f64>,
 }
 
+impl Drop for EnvelopeFactor {
+    fn drop(&mut self) {
+        self.env.recycle(std::mem::take(&mut self.l));
+    }
+}
+
 impl EnvelopeFactor {
-    /// L L^T = A + shift I for the pattern values `values` (slot order), or None
-    /// when a pivot is not positive (the matrix is not positive definite).
-    pub(super) fn new(env: &Arc<Envelope>, values: &[f64], shift: f64) -> Option<Self> {
+    /// L L^T = A + shift I in place of the envelope values of A, or None when a
+    /// pivot is not positive (the matrix is not positive definite).
+    pub(super) fn new(env: &Arc<Envelope>, a: &[f64], shift: f64) -> Option<Self> {
         let e = &**env;
-        let mut l = vec![0.0; e.len()];
-        for (&s, &v) in e.place.iter().zip(values) {
-            l[s] += v;
-        }
-        if shift != 0.0 {
-            for &d in &e.diag {
-                l[d] += shift;
-            }
-        }
+        // L is written over a copy of A made 256 rows ahead of the elimination
+        // (while they are in cache: one pass over the storage, not two)
+        let mut l = e.buffer(Some(&[]));
+        l.reserve(e.len());
         let mut inv = vec![0.0; e.n];
+        let mut copied = 0;
         for k in 0..e.n {
+            if k == copied {
+                copied = (k + 256).min(e.n);
+                l.extend_from_slice(&a[e.start[k]..e.start[copied]]);
+                for r in k..copied {
+                    l[e.start[r + 1] - 1] += shift;
+                }
+            }
             let (fk, sk) = (e.first[k], e.start[k]);
             let (done, row) = l.split_at_mut(sk);
             let row = &mut row[..k - fk + 1];
@@ -252,11 +368,12 @@ impl EnvelopeFactor {
                 let lo = fk.max(fj);
                 let rj = &done[sj + lo - fj..sj + j - fj];
                 let s = row[j - fk] - dot(&row[lo - fk..j - fk], rj);
-                row[j - fk] = s * inv[j];
+                row[j - fk] = flushed(s * inv[j]);
             }
             let (off, d) = row.split_at_mut(k - fk);
             let d = d[0] - dot(off, off);
             if !(d > 0.0 && d.is_finite()) {
+                e.recycle(l);
                 return None;
             }
             let r = d.sqrt();
@@ -272,23 +389,24 @@ impl EnvelopeFactor {
 
     /// Solves L L^T x = b in place (b indexed by variable).
     pub fn solve(&self, b: &mut [f64]) {
-        super::PROF[1].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let e = &*self.env;
         let mut y: Vec<f64> = e.perm.iter().map(|&v| b[v]).collect();
         // L y = b, row by row
         for k in 0..e.n {
             let (fk, sk) = (e.first[k], e.start[k]);
             let row = &self.l[sk..sk + k - fk + 1];
-            y[k] = (y[k] - dot(&row[..k - fk], &y[fk..k])) * self.inv[k];
+            y[k] = flushed((y[k] - dot(&row[..k - fk], &y[fk..k])) * self.inv[k]);
         }
         // L^T x = y, by columns of L^T (rows of L) from the last
         for k in (0..e.n).rev() {
             let (fk, sk) = (e.first[k], e.start[k]);
             let row = &self.l[sk..sk + k - fk + 1];
-            let xk = y[k] * self.inv[k];
+            let xk = flushed(y[k] * self.inv[k]);
             y[k] = xk;
-            for (yj, &lkj) in y[fk..k].iter_mut().zip(&row[..k - fk]) {
-                *yj -= lkj * xk;
+            if xk != 0.0 {
+                for (yj, &lkj) in y[fk..k].iter_mut().zip(&row[..k - fk]) {
+                    *yj -= lkj * xk;
+                }
             }
         }
         for (k, &v) in e.perm.iter().enumerate() {

@@ -26,7 +26,7 @@ fn count_below(alpha: &[f64], beta: &[f64], x: f64) -> usize {
 
 /// The k largest eigenvalues (descending) of a symmetric tridiagonal matrix, by
 /// bisection on the Sturm count (to round-off).
-fn largest_tridiagonal(alpha: &[f64], beta: &[f64], k: usize) -> Vec<f64> {
+pub(super) fn largest_tridiagonal(alpha: &[f64], beta: &[f64], k: usize) -> Vec<f64> {
     let m = alpha.len();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for j in 0..m {
@@ -56,8 +56,10 @@ fn largest_tridiagonal(alpha: &[f64], beta: &[f64], k: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The k lowest eigenvalues (ascending) of the free block of the matrix whose
-/// factorisation is `f` (positive definite), by Lanczos with full
+/// The k lowest eigenvalues (ascending; the lowest exact, a degenerate one may
+/// appear once: one start vector spans one direction of each eigenspace, round-off
+/// the others late) of the free block of the matrix whose factorisation is `f`
+/// (positive definite), by Lanczos with full
 /// reorthogonalisation on its inverse, where the lowest eigenvalues are the
 /// best separated: at most min(4k + 20, free) solves, fewer once the k values
 /// agree to 1e-10 between checks.

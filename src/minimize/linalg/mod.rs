@@ -6,7 +6,7 @@
 mod envelope;
 mod lanczos;
 
-pub use envelope::EnvelopeFactor;
+pub use envelope::{EnvelopeFactor, Hessian};
 pub use lanczos::lowest_eigenvalues;
 
 use envelope::Envelope;
@@ -40,20 +40,41 @@ impl Pattern {
         pinned: &[usize],
         ties: &[(usize, usize)],
     ) -> Self {
-        let mut map: Vec<Option<usize>> = (0..n).map(Some).collect();
-        let mut free = vec![true; n];
-        for &(slave, master) in ties {
-            map[slave] = Some(master);
-            free[slave] = false;
+        // ties are equalities (up to a constant offset): the variables they join form
+        // classes, each represented by one member, its pinned one if it has one
+        // (then the whole class is held fixed), else its lowest index
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn root(parent: &mut [usize], mut v: usize) -> usize {
+            while parent[v] != v {
+                parent[v] = parent[parent[v]];
+                v = parent[v];
+            }
+            v
         }
+        let mut is_pinned = vec![false; n];
         for &p in pinned {
-            map[p] = None;
-            free[p] = false;
+            is_pinned[p] = true;
         }
-        // a tie onto a pinned master pins the slave too
-        for &(slave, master) in ties {
-            if map[master].is_none() {
-                map[slave] = None;
+        for &(a, b) in ties {
+            let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+            if ra != rb {
+                // the pinned root, else the lower index, represents the union
+                let keep_a = is_pinned[ra] || (!is_pinned[rb] && ra < rb);
+                let (keep, drop) = if keep_a { (ra, rb) } else { (rb, ra) };
+                parent[drop] = keep;
+                is_pinned[keep] |= is_pinned[drop];
+            }
+        }
+        let mut map: Vec<Option<usize>> = Vec::with_capacity(n);
+        let mut free = vec![true; n];
+        for v in 0..n {
+            let r = root(&mut parent, v);
+            if is_pinned[r] {
+                map.push(None);
+                free[v] = false;
+            } else {
+                map.push(Some(r));
+                free[v] = r == v;
             }
         }
         // a contribution (i, j) adds to the reduced entry (m(i), m(j)); the lower triangle
@@ -184,37 +205,6 @@ impl Pattern {
         }
     }
 
-    /// y = A x for the symmetric matrix of `values` (stored as its lower triangle).
-    pub fn matvec(&self, values: &[f64], x: &[f64]) -> Vec<f64> {
-        let mut y = vec![0.0; self.n];
-        for c in 0..self.n {
-            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
-                let r = self.row_idx[k];
-                let v = values[k];
-                y[r] += v * x[c];
-                if r != c {
-                    y[c] += v * x[r];
-                }
-            }
-        }
-        y
-    }
-
-    /// Largest absolute row sum (a bound on the largest eigenvalue).
-    pub fn gershgorin(&self, values: &[f64]) -> f64 {
-        let mut rows = vec![0.0f64; self.n];
-        for c in 0..self.n {
-            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
-                let r = self.row_idx[k];
-                rows[r] += values[k].abs();
-                if r != c {
-                    rows[c] += values[k].abs();
-                }
-            }
-        }
-        rows.into_iter().fold(0.0, f64::max).max(1e-300)
-    }
-
     /// The lower triangle's structure in compressed columns: (column pointers,
     /// row indices); the values of [`Pattern::assemble`] follow it.
     pub fn csc_lower(&self) -> (&[usize], &[usize]) {
@@ -222,10 +212,16 @@ impl Pattern {
     }
 }
 
-/// Cholesky factorisations of one pattern: the ordering and envelope are found
-/// once, the numeric factorisation per matrix and shift.
+/// The symbolic analysis of one pattern: the ordering and envelope, found once,
+/// and where each Hessian contribution goes in it.
 pub struct Cholesky {
     env: Arc<Envelope>,
+    /// Envelope position of each contribution (in the objective's order), or
+    /// u32::MAX where it is dropped; 32 bits, since at N = 1e5 these are 8 million
+    /// entries read at every assembly.
+    to_env: Vec<u32>,
+    /// Envelope positions of the diagonals of the variables that are not free.
+    fixed: Vec<usize>,
 }
 
 /// A numeric factorisation L L^T of A + shift I.
@@ -234,15 +230,54 @@ pub type Factor = EnvelopeFactor;
 impl Cholesky {
     /// The symbolic analysis of a pattern.
     pub fn new(p: &Pattern) -> Option<Self> {
+        let env = Envelope::new(p.n, &p.col_ptr, &p.row_idx);
+        if env.len() >= u32::MAX as usize {
+            return None;
+        }
+        let to_env = p
+            .slots
+            .iter()
+            .map(|&s| {
+                if s == DROPPED {
+                    u32::MAX
+                } else {
+                    env.place(s) as u32
+                }
+            })
+            .collect();
+        let fixed = (0..p.n)
+            .filter(|&i| !p.free[i])
+            .map(|i| env.place(p.diag[i]))
+            .collect();
         Some(Cholesky {
-            env: Arc::new(Envelope::new(p.n, &p.col_ptr, &p.row_idx)),
+            env: Arc::new(env),
+            to_env,
+            fixed,
         })
     }
 
-    /// L L^T = A + shift I, or None when that matrix is not positive definite.
-    pub fn factor(&self, _p: &Pattern, values: &[f64], shift: f64) -> Option<Factor> {
-        PROF[0].fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        EnvelopeFactor::new(&self.env, values, shift)
+    /// The reduced Hessian from its contributions, block by block in the objective's
+    /// order: `blocks` calls its argument with each run of values (summed straight
+    /// into the envelope; no list of all contributions is kept).
+    pub fn assemble(&self, blocks: impl FnOnce(&mut dyn FnMut(&[f64]))) -> Hessian {
+        let mut a = self.env.buffer(None);
+        let mut k = 0usize;
+        let to = &self.to_env;
+        blocks(&mut |vals: &[f64]| {
+            for (&v, &s) in vals.iter().zip(&to[k..k + vals.len()]) {
+                if s != u32::MAX {
+                    a[s as usize] += v;
+                }
+            }
+            k += vals.len();
+        });
+        for &d in &self.fixed {
+            a[d] = 1.0;
+        }
+        Hessian {
+            env: self.env.clone(),
+            a,
+        }
     }
 
     /// Storage of the factor L (entries of its envelope).
@@ -252,85 +287,4 @@ impl Cholesky {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A periodic chain of springs with a ground spring on each node, as a Hessian.
-    fn chain(n: usize) -> (Vec<(usize, usize)>, Vec<f64>) {
-        let mut e = Vec::new();
-        let mut v = Vec::new();
-        for i in 0..n {
-            let j = (i + 1) % n;
-            for (a, b, x) in [
-                (i, i, 1.0),
-                (j, j, 1.0),
-                (i, j, -1.0),
-                (j, i, -1.0),
-                (i, i, 0.1),
-            ] {
-                e.push((a, b));
-                v.push(x);
-            }
-        }
-        (e, v)
-    }
-
-    #[test]
-    fn factor_solve_and_eigenvalues_match_the_dense_matrix() {
-        let n = 12;
-        let (e, v) = chain(n);
-        let p = Pattern::new(n, &e, &[], &[]);
-        let vals = p.assemble(&v);
-        let mut dense = nalgebra::DMatrix::<f64>::zeros(n, n);
-        for (&(r, c), &x) in e.iter().zip(&v) {
-            dense[(r, c)] += x;
-        }
-        let chol = Cholesky::new(&p).unwrap();
-        let f = chol.factor(&p, &vals, 0.0).unwrap();
-        let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
-        let mut x = b.clone();
-        f.solve(&mut x);
-        let ax = &dense * nalgebra::DVector::from_vec(x.clone());
-        for i in 0..n {
-            assert!((ax[i] - b[i]).abs() < 1e-12);
-        }
-        assert_eq!(p.matvec(&vals, &x).len(), n);
-        let mv = p.matvec(&vals, &b);
-        let want = &dense * nalgebra::DVector::from_vec(b.clone());
-        for i in 0..n {
-            assert!((mv[i] - want[i]).abs() < 1e-14);
-        }
-        let mut ev: Vec<f64> = dense.symmetric_eigenvalues().iter().copied().collect();
-        ev.sort_by(f64::total_cmp);
-        let low = lowest_eigenvalues(&p, &f, 3);
-        for k in 0..3 {
-            assert!((low[k] - ev[k]).abs() < 1e-10, "{low:?} vs {ev:?}");
-        }
-        // a negative shift past the lowest eigenvalue is refused
-        assert!(chol.factor(&p, &vals, -0.2).is_none());
-    }
-
-    #[test]
-    fn pins_and_ties_reduce_the_problem() {
-        let n = 6;
-        let (e, v) = chain(n);
-        // pin 0, tie 3 to 2: the reduced system couples the pair as one variable
-        let p = Pattern::new(n, &e, &[0], &[(3, 2)]);
-        let vals = p.assemble(&v);
-        let chol = Cholesky::new(&p).unwrap();
-        let f = chol.factor(&p, &vals, 0.0).unwrap();
-        let g = vec![1.0; n];
-        let mut r = p.reduce(&g);
-        assert_eq!(r[0], 0.0);
-        assert_eq!(r[3], 0.0);
-        assert_eq!(r[2], 2.0);
-        f.solve(&mut r);
-        let step = p.expand(&r);
-        assert_eq!(step[0], 0.0);
-        assert_eq!(step[2], step[3]);
-    }
-}
-
-#[allow(missing_docs)]
-pub static PROF: [std::sync::atomic::AtomicUsize; 4] =
-    [const { std::sync::atomic::AtomicUsize::new(0) }; 4];
+mod tests;
