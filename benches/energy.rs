@@ -1,7 +1,7 @@
 //! Energy + gradient, Hessian and one Newton iteration, against N.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use epiflex::minimize::{Method, Settings, Silent};
+use epiflex::minimize::{HessianCache, Method, Settings, Silent};
 use epiflex::relax::TissueObjective;
 use epiflex::{Model, Params, Tissue};
 use std::hint::black_box;
@@ -41,8 +41,13 @@ fn hessian_and_newton_step(c: &mut Criterion) {
     for n in [10usize, 100, 1000, 10000] {
         let (model, t) = state(n);
         g.throughput(Throughput::Elements(n as u64));
+        // the exact Hessian as Newton assembles it: every local piece by hand-written
+        // second derivatives, summed into the factorisation's envelope
+        let f = TissueObjective::pinned_at(&model, &t);
+        let u = f.variables(&t);
+        let cache = HessianCache::new(&f, &u).unwrap();
         g.bench_with_input(BenchmarkId::new("hessian", n), &n, |b, _| {
-            b.iter(|| model.hessian_sparse(black_box(&t.dofs), t.box_length))
+            b.iter(|| cache.matrix(&f, black_box(&u)))
         });
         // a Newton relaxation of a stretched (stable) state with noise: the Hessian is
         // positive definite, so each iteration is one gradient, one Hessian, one
@@ -53,7 +58,8 @@ fn hessian_and_newton_step(c: &mut Criterion) {
         };
         let stretched = Model::new(&p).unwrap();
         let start = Tissue::flat(&p).unwrap().with_noise(1e-3, 2);
-        let f = TissueObjective::new(&stretched, start.box_length);
+        // the noise has no mirror symmetry: no tie, the translations pinned only
+        let f = TissueObjective::new(&stretched, start.box_length).untied();
         let s = Settings {
             tol: 1e-8,
             max_iter: 50,

@@ -40,6 +40,32 @@ fn relax_methods(c: &mut Criterion) {
     g.finish();
 }
 
+/// The iteration grid, bare tissue: N x (multiple of eps_c), Newton from
+/// the default start (BENCHMARKS.md has the whole grid's iterations, from
+/// `cargo run --release --example bench_report`).
+fn grid(c: &mut Criterion) {
+    let mut g = c.benchmark_group("grid");
+    g.sample_size(10)
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(2));
+    for n in [20usize, 100, 400, 1000] {
+        let base = Params::new(n);
+        let eps_c = threshold(&base, 1, None).unwrap().eps_c;
+        for f in [1.01, 1.05, 2.0, 10.0] {
+            let p = base.with_strain(f * eps_c);
+            let model = Model::new(&p).unwrap();
+            let start = Tissue::flat(&p).unwrap().with_mode(0.05);
+            let s = Settings::default();
+            g.bench_function(format!("n{n}_x{f}"), |b| {
+                b.iter(|| {
+                    relax(&model, black_box(&start), Method::Newton, &s, &mut Silent).unwrap()
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 fn stability(c: &mut Criterion) {
     let mut g = c.benchmark_group("stability");
     g.sample_size(20);
@@ -64,6 +90,6 @@ criterion_group! {
     name = benches;
     // plots would need system fonts; the numbers land in target/criterion/*/new/estimates.json
     config = Criterion::default().without_plots();
-    targets = relax_methods, stability
+    targets = relax_methods, grid, stability
 }
 criterion_main!(benches);

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Runs the criterion benchmarks and prints the table of BENCHMARKS.md (means and ratios).
+# Runs the criterion benchmarks and prints the tables of BENCHMARKS.md (means and
+# ratios), the issue's iteration grid and the process timings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo bench --bench energy --bench relax
+cargo build --release
+cargo bench --bench energy --bench relax --bench linalg
 cargo run --release --example bench_report

@@ -396,4 +396,69 @@ mod tests {
             "{c:?}"
         );
     }
+
+    /// The placed edges of a tissue (no images), for the candidate searches.
+    fn placed(t: &Tissue) -> Vec<Placed> {
+        let n = t.n_cells() as isize;
+        let mut v = Vec::new();
+        for i in 0..n {
+            for seg in [
+                (t.apical(i), t.apical(i + 1)),
+                (t.basal(i), t.basal(i + 1)),
+                (t.basal(i), t.apical(i)),
+            ] {
+                let b = [
+                    seg.0[0].min(seg.1[0]),
+                    seg.0[0].max(seg.1[0]),
+                    seg.0[1].min(seg.1[1]),
+                    seg.0[1].max(seg.1[1]),
+                ];
+                v.push(Placed {
+                    base: v.len(),
+                    seg,
+                    bbox: b,
+                });
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn the_sweep_and_the_grid_find_the_same_overlapping_boxes() {
+        let p = Params::new(25);
+        for (amp, noise) in [(0.3, 0.0), (2.0, 0.2), (4.0, 0.5)] {
+            let t = Tissue::flat(&p)
+                .unwrap()
+                .with_mode(amp)
+                .with_noise(noise, 11);
+            let pl = placed(&t);
+            let overlap = |&(a, b): &(u32, u32)| {
+                let (x, y) = (&pl[a as usize].bbox, &pl[b as usize].bbox);
+                x[0] <= y[1] && y[0] <= x[1] && x[2] <= y[3] && y[2] <= x[3]
+            };
+            let mut s: Vec<(u32, u32)> = sweep(&pl, usize::MAX).unwrap();
+            let mut g: Vec<(u32, u32)> = grid(&pl, 0.5).into_iter().filter(overlap).collect();
+            s.sort_unstable();
+            g.sort_unstable();
+            g.dedup();
+            assert_eq!(s, g, "amplitude {amp}");
+            // a capped sweep hands over to the grid
+            assert!(sweep(&pl, 3).is_none());
+        }
+    }
+
+    #[test]
+    fn the_vertex_of_a_triangular_cell_is_no_contact() {
+        // apical vertices 3 and 4 merged: edges meeting there are adjacent
+        let p = Params::new(10);
+        let mut t = Tissue::flat(&p).unwrap().with_mode(0.5);
+        for k in [2, 3] {
+            let m = 0.5 * (t.dofs[4 * 3 + k] + t.dofs[4 * 4 + k]);
+            t.dofs[4 * 3 + k] = m;
+            t.dofs[4 * 4 + k] = m;
+        }
+        assert!(contacts(&t, 10).is_empty(), "{:?}", contacts(&t, 10));
+        assert_eq!(triangular_cells(&t, 1e-3), vec![3]);
+        assert!(t.geometry_problem().is_none());
+    }
 }

@@ -78,13 +78,13 @@ pub enum Error {
     },
     /// A continuation in strain could not take a step.
     #[error(
-        "continuation in strain stopped at strain {strain:.6}{}: {source}",
+        "continuation in strain stopped at strain {strain:.6}{}: {cause}",
         after.map(|a| format!(" (the last certified minimum was at {a:.6})")).unwrap_or_default()
     )]
     NotCertifiedAt {
         strain: f64,
         after: Option<f64>,
-        source: Box<Error>,
+        cause: Box<Error>,
     },
     /// A relaxation ended in a state that is not a valid tissue (contact, inversion).
     #[error("{method} ended in an invalid shape: {problem}")]

@@ -59,10 +59,25 @@ fn relax_prints_the_summary_and_writes_state_and_pictures() {
         "iterations",
         "converged",
         "method",
+        "certified",
+        "newton_step",
+        "noise_step",
+        "min_eigenvalue",
+        "lowest_eigenvalues",
+        "sliding_stiffness",
+        "amplitude_error",
+        "energy_error",
+        "continuation",
+        "triangular_cells",
+        "collapsed_edges",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["converged"], true);
+    assert_eq!(v["certified"], true);
+    assert!(v["newton_step"].as_f64().unwrap() <= 1e-6);
+    assert!(v["min_eigenvalue"].as_f64().unwrap() > 0.0);
+    assert!(v["amplitude_error"].as_f64().unwrap() < 1e-6);
     assert_eq!(v["method"], "newton");
     assert_eq!(v["phase"], "anti");
     assert!(v["max_force"].as_f64().unwrap() < 1e-10);
@@ -188,6 +203,78 @@ fn a_relaxation_that_does_not_converge_exits_1_and_says_so() {
         "{msg}"
     );
     assert!(o.stdout.is_empty());
+}
+
+#[test]
+fn relaxations_that_are_no_result_exit_1_and_say_why() {
+    // a step tolerance below the forces' round-off: the soft mode is unresolved
+    let o = epiflex(&[
+        "relax",
+        "--n-cells",
+        "20",
+        "--strain",
+        "0.013",
+        "--step-tol",
+        "1e-17",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("not certified") && msg.contains("double precision") && msg.contains("+-"),
+        "{msg}"
+    );
+    assert!(o.stdout.is_empty());
+    // a fold into self-contact: which edges, at what strain of the continuation
+    let o = epiflex(&["relax", "--n-cells", "20", "--strain", "0.6"]);
+    assert_eq!(o.status.code(), Some(1));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("self-contact")
+            && msg.contains("apical edge")
+            && msg.contains("at strain 0.58"),
+        "{msg}"
+    );
+    // a Bloch threshold below the eigenvalues' round-off
+    let o = epiflex(&["threshold", "--n-cells", "10000"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("not resolved"), "{}", stderr(&o));
+}
+
+#[test]
+fn large_compression_relaxes_by_continuation_and_reports_its_steps() {
+    let v = json(&epiflex(&[
+        "relax",
+        "--n-cells",
+        "20",
+        "--strain",
+        "0.3",
+        "--json",
+    ]));
+    assert_eq!(v["certified"], true);
+    let steps = v["continuation"].as_array().unwrap();
+    assert!(steps.len() > 2);
+    assert_eq!(steps.last().unwrap().as_f64().unwrap(), 0.3);
+    let o = epiflex(&["relax", "--n-cells", "20", "--strain", "0.3"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("continuation") && text.contains("certified    yes"),
+        "{text}"
+    );
+    // a triangular cell is reported with its merged vertices
+    let v = json(&epiflex(&[
+        "relax",
+        "--n-cells",
+        "15",
+        "--gamma",
+        "3.6",
+        "--delta",
+        "1.76",
+        "--strain",
+        "0.2",
+        "--json",
+    ]));
+    assert!(!v["collapsed_edges"].as_array().unwrap().is_empty(), "{v}");
+    assert!(!v["triangular_cells"].as_array().unwrap().is_empty());
 }
 
 #[test]

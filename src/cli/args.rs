@@ -43,7 +43,7 @@ impl From<Reference> for StrainReference {
 /// Minimisation method.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum MethodArg {
-    /// Newton with exact Hessian and line search.
+    /// Trust-region Newton with the exact Hessian; by continuation in strain far past threshold.
     Newton,
     /// FIRE (Bitzek et al. 2006).
     Fire,

@@ -33,7 +33,14 @@ struct Cli {
 enum Command {
     /// Energy, per-term breakdown and gradient of a state file.
     Energy(relax_cmd::EnergyArgs),
-    /// Relax a tissue to its energy minimum at fixed strain.
+    /// Relax a tissue to a certified energy minimum at fixed strain (exit 1 with the reason where there is none).
+    ///
+    /// Certified: the largest force is below --tol, the Newton step (the distance to
+    /// the minimum) below --step-tol, the Hessian with the translations pinned is
+    /// positive definite, and the forces' round-off moves the state by less than
+    /// --step-tol. Far past threshold the relaxation continues in strain from below
+    /// (the steps are reported). An edge that shrinks to zero is merged (a
+    /// triangular cell, a valid shape); self-contact and inverted cells end the run.
     Relax(Box<relax_cmd::RelaxArgs>),
     /// Critical strain, load, wavenumber and thickness modulation of one box (exact Bloch analysis).
     Threshold(Box<stability_cmd::ThresholdArgs>),
@@ -103,5 +110,22 @@ pub(crate) fn out_dir(flag: &str, dir: &Path) -> Result<()> {
 pub(crate) fn print_written(files: &[std::path::PathBuf]) {
     for f in files {
         println!("wrote {}", f.display());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_relax_defaults_are_the_library_s() {
+        // clap shows them as written ("1e-10", not 0.0000000001): the strings must
+        // stay equal to the constants
+        let cli = Cli::parse_from(["epiflex", "relax"]);
+        let Command::Relax(a) = cli.command else {
+            panic!("relax")
+        };
+        assert_eq!(a.tol, epiflex::minimize::DEFAULT_TOL);
+        assert_eq!(a.step_tol, epiflex::minimize::DEFAULT_STEP_TOL);
     }
 }

@@ -33,7 +33,8 @@ pub struct RelaxArgs {
     /// eps, compressive strain from the reference length, -1 < eps < 1 [default: 0]
     #[arg(long, allow_negative_numbers = true, conflicts_with = "from_state")]
     strain: Option<f64>,
-    /// Amplitude of the fundamental-mode undulation added to the flat start (sqrt(A0)).
+    /// Amplitude of the fundamental-mode undulation of the flat start (sqrt(A0)): the
+    /// midline moves by A cos(2 pi i / N), the lateral edges turn to stay normal to it.
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true, value_parser = finite, conflicts_with = "from_state")]
     perturb: f64,
     /// Amplitude of seeded uniform noise added to every coordinate of the flat start.
@@ -46,12 +47,12 @@ pub struct RelaxArgs {
     #[arg(long, value_enum, default_value = "newton")]
     method: MethodArg,
     /// Largest per-vertex force of a minimum.
-    #[arg(long, default_value_t = epiflex::minimize::DEFAULT_TOL, allow_negative_numbers = true)]
-    tol: f64,
+    #[arg(long, default_value = "1e-10", allow_negative_numbers = true)]
+    pub(crate) tol: f64,
     /// Largest component of the Newton step -H^-1 g of a minimum, in sqrt(A0): the
     /// distance to the minimum, which a small force does not bound near a threshold.
-    #[arg(long, default_value_t = epiflex::minimize::DEFAULT_STEP_TOL, allow_negative_numbers = true)]
-    step_tol: f64,
+    #[arg(long, default_value = "1e-6", allow_negative_numbers = true)]
+    pub(crate) step_tol: f64,
     /// Iteration budget of each solve [default: newton 200, fire 2e6, gd 2e7].
     #[arg(long, allow_negative_numbers = true, value_parser = count::<1>)]
     max_iter: Option<usize>,
@@ -137,39 +138,42 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
     let model = Model::new(&params)?;
     let mut obs = progress::Spinner::new(method.as_str());
     let r = epiflex::relax::relax(&model, &start, method, &settings, &mut obs);
+
     obs.finish();
     let r = r?;
-    let summary = json!({
-        "energy": r.energy,
-        "flat_energy": r.flat_energy,
-        "amplitude": r.amplitude,
-        "amplitude_error": r.amplitude_error,
-        "energy_error": r.energy_error,
-        "tau": r.tau,
-        "phase": r.phase,
-        "max_force": r.max_force,
-        "newton_step": r.newton_step,
-        "noise_step": r.noise_step,
-        "min_eigenvalue": r.min_eigenvalue,
-        "lowest_eigenvalues": r.lowest_eigenvalues,
-        "sliding_stiffness": r.sliding_stiffness,
-        "iterations": r.iterations,
-        "converged": r.converged,
-        "certified": r.certified,
-        "continuation": r.continuation,
-        "triangular_cells": r.triangular_cells,
-        "collapsed_edges": r.collapsed_edges,
-        "method": r.method,
-        "load": r.load,
-        "strain": r.strain,
-        "params": params,
-    });
+    let summary = || {
+        json!({
+            "energy": r.energy,
+            "flat_energy": r.flat_energy,
+            "amplitude": r.amplitude,
+            "amplitude_error": r.amplitude_error,
+            "energy_error": r.energy_error,
+            "tau": r.tau,
+            "phase": r.phase,
+            "max_force": r.max_force,
+            "newton_step": r.newton_step,
+            "noise_step": r.noise_step,
+            "min_eigenvalue": r.min_eigenvalue,
+            "lowest_eigenvalues": r.lowest_eigenvalues,
+            "sliding_stiffness": r.sliding_stiffness,
+            "iterations": r.iterations,
+            "converged": r.converged,
+            "certified": r.certified,
+            "continuation": r.continuation,
+            "triangular_cells": r.triangular_cells,
+            "collapsed_edges": r.collapsed_edges,
+            "method": r.method,
+            "load": r.load,
+            "strain": r.strain,
+            "params": params,
+        })
+    };
     let mut written = Vec::new();
     if let Some(dir) = &a.out {
         let state = dir.join("state.json");
         write_state(&state, &params, &r.tissue)?;
         let sum = dir.join("summary.json");
-        write_atomic(&sum, serde_json::to_string_pretty(&summary)?.as_bytes())?;
+        write_atomic(&sum, serde_json::to_string_pretty(&summary())?.as_bytes())?;
         let title = format!(
             "Gamma = {}, Delta = {}, B = {}, K = {}, N = {}, eps = {:.4}",
             params.gamma,
@@ -189,7 +193,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         written.extend(plot::save(&dir.join("tissue"), &pic)?);
     }
     if a.json {
-        print_json(&summary);
+        print_json(&summary());
     } else {
         println!("method       {}", method.as_str());
         println!("iterations   {}", r.iterations);

@@ -149,9 +149,8 @@ impl Model {
         }
     }
 
-    /// Like [`Model::for_each_local_hessian`], the fast path: cell and lateral pieces
-    /// by hand-written second derivatives (checked against the dual numbers in the
-    /// tests), bending by num-dual.
+    /// Like [`Model::for_each_local_hessian`], the fast path: every piece by
+    /// hand-written second derivatives (checked against the dual numbers in the tests).
     pub fn for_each_local_hessian_fast<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
@@ -181,18 +180,16 @@ impl Model {
                 hess: hess.as_flattened(),
             });
             if c.bm_rigidity != 0.0 {
-                let bend = hessian(
-                    |v: SVector<D2<6>, 6>| {
-                        bending::bending_energy(
-                            c.bm_rigidity,
-                            [v[0], v[1]],
-                            [v[2], v[3]],
-                            [v[4], v[5]],
-                        )
-                    },
-                    &gather(x, fr, i, &BENDING_VARS),
-                );
-                emit(i, TermKind::Bending, &BENDING_VARS, bend, &mut f);
+                let v = gather(x, fr, i, &BENDING_VARS);
+                let (value, grad, hess) = analytic::bending(c.bm_rigidity, v.as_slice());
+                f(&LocalHessian {
+                    site: i,
+                    kind: TermKind::Bending,
+                    vars: &BENDING_VARS,
+                    value,
+                    grad: &grad,
+                    hess: hess.as_flattened(),
+                });
             }
         }
     }
@@ -372,6 +369,135 @@ mod analytic {
             }
             g[B + 1] += dfy * lb;
             h[B + 1][B + 1] += c.k_bar * lb;
+        }
+        (e, g, h)
+    }
+
+    /// Bending piece over vars p, c, n = b_{i-1}, b_i, b_{i+1} (SI, "Basement
+    /// membrane"): E = 2 B C S W with C = 1 + cos theta = 1 - u.v/(|u||v|), S =
+    /// |u| + |v|, W = 1/|u + v|^2, u = c - p, v = n - c. The product rule over the
+    /// three factors in (u, v), then the chain rule to (p, c, n). The cosine's
+    /// gradient is written with the sine of the angle (s n_u / |u|, s = u^ x v^),
+    /// free of the cancellation of v^ - cos u^ near a straight line.
+    pub(super) fn bending(bm: f64, v: &[f64]) -> (f64, [f64; 6], [[f64; 6]; 6]) {
+        type M2 = [[f64; 2]; 2];
+        let u = [v[2] - v[0], v[3] - v[1]];
+        let w = [v[4] - v[2], v[5] - v[3]];
+        let (lu, lv) = (u[0].hypot(u[1]), w[0].hypot(w[1]));
+        let (uh, vh) = ([u[0] / lu, u[1] / lu], [w[0] / lv, w[1] / lv]);
+        let cs = uh[0] * vh[0] + uh[1] * vh[1];
+        let sn = uh[0] * vh[1] - uh[1] * vh[0];
+        // C = 1 - cos, stably: sin^2 / (1 + cos) when the chain is nearly straight
+        let cc = if cs > 0.0 {
+            sn * sn / (1.0 + cs)
+        } else {
+            1.0 - cs
+        };
+        let d = [u[0] + w[0], u[1] + w[1]];
+        let ww = 1.0 / (d[0] * d[0] + d[1] * d[1]);
+        let ss = lu + lv;
+        let k = 2.0 * bm;
+        let e = k * cc * ss * ww;
+        // gradients in z = (u, v), 4 components
+        let nu = [-uh[1], uh[0]];
+        let nv = [-vh[1], vh[0]];
+        let gc = [
+            sn * nu[0] / lu,
+            sn * nu[1] / lu,
+            -sn * nv[0] / lv,
+            -sn * nv[1] / lv,
+        ];
+        let g_cc = gc.map(|x| -x);
+        let g_s = [uh[0], uh[1], vh[0], vh[1]];
+        let g_w = [
+            -2.0 * ww * ww * d[0],
+            -2.0 * ww * ww * d[1],
+            -2.0 * ww * ww * d[0],
+            -2.0 * ww * ww * d[1],
+        ];
+        // Hessians in z
+        let outer = |a: [f64; 2], b: [f64; 2]| -> M2 {
+            [[a[0] * b[0], a[0] * b[1]], [a[1] * b[0], a[1] * b[1]]]
+        };
+        let proj = |h: [f64; 2]| -> M2 {
+            [
+                [1.0 - h[0] * h[0], -h[0] * h[1]],
+                [-h[1] * h[0], 1.0 - h[1] * h[1]],
+            ]
+        };
+        let (pu, pv) = (proj(uh), proj(vh));
+        let (gu, gv) = ([gc[0], gc[1]], [gc[2], gc[3]]);
+        let mut hc = [[0.0; 4]; 4];
+        for a in 0..2 {
+            for b in 0..2 {
+                hc[a][b] =
+                    -(outer(uh, gu)[a][b] + outer(gu, uh)[a][b]) / lu - cs * pu[a][b] / (lu * lu);
+                hc[2 + a][2 + b] =
+                    -(outer(vh, gv)[a][b] + outer(gv, vh)[a][b]) / lv - cs * pv[a][b] / (lv * lv);
+                // d(grad_u cos)/dv
+                let m = pv[a][b] / (lu * lv) - uh[a] * gv[b] / lu;
+                hc[a][2 + b] = m;
+                hc[2 + b][a] = m;
+            }
+        }
+        let mut h4 = [[0.0; 4]; 4];
+        for r in 0..4 {
+            for c in 0..4 {
+                let (ru, cu) = (r / 2, c / 2);
+                let hs = if ru == cu {
+                    let (p, l) = if ru == 0 { (pu, lu) } else { (pv, lv) };
+                    p[r % 2][c % 2] / l
+                } else {
+                    0.0
+                };
+                let hw = 8.0 * ww * ww * ww * d[r % 2] * d[c % 2]
+                    - if r % 2 == c % 2 { 2.0 * ww * ww } else { 0.0 };
+                h4[r][c] = k
+                    * (-ss * ww * hc[r][c]
+                        + cc * ww * hs
+                        + cc * ss * hw
+                        + ww * (g_cc[r] * g_s[c] + g_s[r] * g_cc[c])
+                        + ss * (g_cc[r] * g_w[c] + g_w[r] * g_cc[c])
+                        + cc * (g_s[r] * g_w[c] + g_w[r] * g_s[c]));
+            }
+        }
+        let gz: [f64; 4] =
+            std::array::from_fn(|r| k * (g_cc[r] * ss * ww + cc * g_s[r] * ww + cc * ss * g_w[r]));
+        // (p, c, n) from (u, v) = (c - p, n - c): J = [[-I, I, 0], [0, -I, I]]
+        let jac = |var: usize, z: usize| -> f64 {
+            // var: 0..6 over (p, c, n) components; z: 0..4 over (u, v)
+            let (vb, vc) = (var / 2, var % 2);
+            let (zb, zc) = (z / 2, z % 2);
+            if vc != zc {
+                return 0.0;
+            }
+            match (vb, zb) {
+                (0, 0) => -1.0,
+                (1, 0) => 1.0,
+                (1, 1) => -1.0,
+                (2, 1) => 1.0,
+                _ => 0.0,
+            }
+        };
+        let mut g = [0.0; 6];
+        let mut h = [[0.0; 6]; 6];
+        for a in 0..6 {
+            for z in 0..4 {
+                g[a] += jac(a, z) * gz[z];
+            }
+            for b in 0..6 {
+                let mut x = 0.0;
+                for z in 0..4 {
+                    let ja = jac(a, z);
+                    if ja == 0.0 {
+                        continue;
+                    }
+                    for y in 0..4 {
+                        x += ja * h4[z][y] * jac(b, y);
+                    }
+                }
+                h[a][b] = x;
+            }
         }
         (e, g, h)
     }

@@ -266,3 +266,73 @@ fn terms_sum_to_the_energy() {
     assert!((terms.total() - model.energy(&t)).abs() < 1e-12);
     assert!(terms.bending > 0.0 && terms.stroma > 0.0);
 }
+
+#[test]
+fn the_hand_written_bending_hessian_holds_on_a_straight_chain() {
+    // the flat state: every angle zero, where 1 + cos theta needs its stable form
+    let p = Params {
+        bm_rigidity: 0.5,
+        strain: 0.02,
+        ..Params::new(8)
+    };
+    let model = Model::new(&p).unwrap();
+    let t = Tissue::flat(&p).unwrap();
+    let mut dual = Vec::new();
+    model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push(lh.hess.to_vec()));
+    let mut fast = Vec::new();
+    model.for_each_local_hessian_fast(&t.dofs, Frame::absolute(t.box_length), |lh| {
+        fast.push(lh.hess.to_vec())
+    });
+    for (a, b) in dual.iter().flatten().zip(fast.iter().flatten()) {
+        assert!((a - b).abs() <= 1e-10 * (1.0 + a.abs()), "{a} vs {b}");
+    }
+}
+
+#[test]
+fn the_hessian_structure_lists_the_entries_in_their_order() {
+    for b in [0.0, 0.3] {
+        let p = Params {
+            bm_rigidity: b,
+            ..Params::new(7)
+        };
+        let model = Model::new(&p).unwrap();
+        let t = random_state(&p, 0.05, 3, 0.0);
+        let mut with_values = Vec::new();
+        model.hessian_entries_in(&t.dofs, Frame::absolute(t.box_length), |r, c, _| {
+            with_values.push((r, c))
+        });
+        let mut structure = Vec::new();
+        model.hessian_structure(7, |r, c| structure.push((r, c)));
+        assert_eq!(with_values, structure);
+    }
+}
+
+#[test]
+fn a_collapsed_edge_has_finite_forces_and_a_zero_subgradient() {
+    // apical vertices 2 and 3 merged: a triangular cell
+    let p = Params {
+        strain: 0.1,
+        ..Params::new(6)
+    };
+    let model = Model::new(&p).unwrap();
+    let mut t = Tissue::flat(&p).unwrap();
+    let mid = 0.5 * (t.dofs[4 * 2 + 2] + t.dofs[4 * 3 + 2]);
+    t.dofs[4 * 2 + 2] = mid;
+    t.dofs[4 * 3 + 2] = mid;
+    let mut g = vec![0.0; t.dofs.len()];
+    let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+    assert!(e.is_finite() && g.iter().all(|v| v.is_finite()));
+    assert!(model.load(&t).is_finite());
+    let h = model.hessian_dense(&t.dofs, t.box_length);
+    assert!(h.iter().all(|v| v.is_finite()));
+    // the edge's own tension adds nothing to the merged pair's net force: moving both
+    // vertices together sees only the other terms, as the finite difference says
+    let shift = |d: f64| {
+        let mut s = t.clone();
+        s.dofs[4 * 2 + 3] += d;
+        s.dofs[4 * 3 + 3] += d;
+        model.energy(&s)
+    };
+    let fd = (shift(1e-6) - shift(-1e-6)) / 2e-6;
+    assert!((fd - (g[4 * 2 + 3] + g[4 * 3 + 3])).abs() < 1e-6, "{fd}");
+}

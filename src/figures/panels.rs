@@ -5,12 +5,11 @@ use super::justify::{
     Comparison, Path, closer, longer, longer24, smaller, softer, weaker_b, weaker_delta,
 };
 use super::{Builder, Options, PanelOutput, curve};
-use crate::energy::Model;
 use crate::error::Result;
-use crate::minimize::{Method, Settings, Silent};
+use crate::minimize::Settings;
 use crate::params::Params;
 use crate::plot::{Chart, PALETTE as COLORS, Scale};
-use crate::relax::relax;
+use crate::relax::relax_from_flat;
 use crate::render;
 use crate::stability::{Optimum, Threshold, optimum, threshold};
 use crate::theory::{MuForm, Theory};
@@ -78,13 +77,7 @@ fn base(n: usize) -> Params {
 /// The relaxed shape of `p` at strain `eps` (Newton from a fundamental-mode start).
 pub(crate) fn relaxed_shape(p: &Params, eps: f64) -> Result<Tissue> {
     let q = p.with_strain(eps);
-    let model = Model::new(&q)?;
-    let start = Tissue::flat(&q)?.with_mode(0.05);
-    let s = Settings {
-        tol: 1e-10,
-        ..Settings::default()
-    };
-    Ok(relax(&model, &start, Method::Newton, &s, &mut Silent)?.tissue)
+    Ok(relax_from_flat(&q, &Settings::default())?.tissue)
 }
 
 fn pick<T: Clone>(full: &[T], quick: bool, every: usize) -> Vec<T> {

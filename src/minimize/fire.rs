@@ -2,7 +2,7 @@
 //! with its published parameters and an Euler-Cromer MD step.
 
 use super::{
-    Minimizer, Objective, Observer, Outcome, Settings, checkpoint, finish_first_order,
+    Minimizer, Objective, Observer, Outcome, Point, Settings, checkpoint, finish_first_order,
     stiffness_bound,
 };
 use crate::error::Result;
@@ -60,7 +60,7 @@ impl Minimizer for Fire {
         let mut g = vec![0.0; n];
         let mut e = f.gradient(&x, &mut g);
         for it in 0..=s.max_iter {
-            if checkpoint(self.name(), f, s, obs, it, &x, e, &g)? <= s.tol {
+            if checkpoint(self.name(), f, s, obs, Point::at(it, &x, e, &g))? <= s.tol {
                 return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             // F = -g; P = F.v

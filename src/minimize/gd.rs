@@ -2,7 +2,7 @@
 //! kept as the reference: a fixed step dt = 1/lambda_max from a Gershgorin bound.
 
 use super::{
-    Minimizer, Objective, Observer, Outcome, Settings, checkpoint, finish_first_order,
+    Minimizer, Objective, Observer, Outcome, Point, Settings, checkpoint, finish_first_order,
     stiffness_bound,
 };
 use crate::error::Result;
@@ -37,7 +37,7 @@ impl Minimizer for GradientDescent {
         let mut g = vec![0.0; f.dim()];
         let mut e = f.gradient(&x, &mut g);
         for it in 0..=s.max_iter {
-            if checkpoint(self.name(), f, s, obs, it, &x, e, &g)? <= s.tol {
+            if checkpoint(self.name(), f, s, obs, Point::at(it, &x, e, &g))? <= s.tol {
                 return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             for (xk, gk) in x.iter_mut().zip(&g) {

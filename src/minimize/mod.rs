@@ -247,9 +247,12 @@ pub struct HessianCache {
 impl HessianCache {
     /// The pattern of f's Hessian at x, with f's pinned and tied variables.
     pub fn new(f: &dyn Objective, x: &[f64]) -> Result<Self> {
-        let mut entries = Vec::new();
-        f.hessian_pattern(x, &mut |r, c| entries.push((r, c)));
-        let pattern = Pattern::new(f.dim(), &entries, &f.pinned(), &f.ties());
+        let pattern = Pattern::from_structure(
+            f.dim(),
+            &|put: &mut dyn FnMut(usize, usize)| f.hessian_pattern(x, put),
+            &f.pinned(),
+            &f.ties(),
+        );
         let chol = Cholesky::new(&pattern)
             .ok_or_else(|| Error::Numerical("symbolic Cholesky factorisation failed".into()))?;
         Ok(HessianCache { pattern, chol })
@@ -399,17 +402,30 @@ impl Method {
     }
 }
 
-/// The shared per-iteration bookkeeping: finiteness, observer, budget. Returns the max force.
+/// A minimiser's current point: iteration, variables, value, gradient.
+pub(crate) struct Point<'a> {
+    pub it: usize,
+    pub x: &'a [f64],
+    pub e: f64,
+    pub g: &'a [f64],
+}
+
+impl<'a> Point<'a> {
+    pub fn at(it: usize, x: &'a [f64], e: f64, g: &'a [f64]) -> Self {
+        Self { it, x, e, g }
+    }
+}
+
+/// The shared per-iteration bookkeeping: finiteness, observer, budget, the
+/// objective's interruption. Returns the max force.
 pub(crate) fn checkpoint(
     name: &'static str,
     f: &dyn Objective,
     s: &Settings,
     obs: &mut dyn Observer,
-    it: usize,
-    x: &[f64],
-    e: f64,
-    g: &[f64],
+    at: Point,
 ) -> Result<f64> {
+    let Point { it, x, e, g } = at;
     if !e.is_finite() || g.iter().any(|v| !v.is_finite()) {
         return Err(Error::NonFinite {
             what: if e.is_finite() { "force" } else { "energy" },

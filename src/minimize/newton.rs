@@ -7,8 +7,8 @@
 
 use super::linalg::{Factor, Hessian, Pattern};
 use super::{
-    HessianCache, Minimizer, Objective, Observer, Outcome, Settings, certify, checkpoint, conclude,
-    not_certified,
+    HessianCache, Minimizer, Objective, Observer, Outcome, Point, Settings, certify, checkpoint,
+    conclude, not_certified,
 };
 use crate::error::Result;
 
@@ -189,10 +189,10 @@ fn trial(
         }
     }
     // the geometry check (the costliest part) only for the point that would be taken
-    if let Some(c) = chord {
-        if f.admissible(&c.x) {
-            return Some(c);
-        }
+    if let Some(c) = chord
+        && f.admissible(&c.x)
+    {
+        return Some(c);
     }
     (plain.e.is_finite() && f.admissible(&plain.x)).then_some(plain)
 }
@@ -220,7 +220,7 @@ impl Minimizer for Newton {
         let mut stalled = 0usize;
         let mut best_force = f64::INFINITY;
         for it in 0.. {
-            let mf = checkpoint(self.name(), f, s, obs, it, &x, e, &g)?;
+            let mf = checkpoint(self.name(), f, s, obs, Point::at(it, &x, e, &g))?;
             let h = cache.matrix(f, &x);
             let gr = pat.reduce(&g);
             let pd = h.factor(0.0);

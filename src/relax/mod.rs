@@ -7,6 +7,7 @@ use crate::contact::Edge;
 use crate::energy::{Frame, Model, max_force};
 use crate::error::{Error, Result};
 use crate::minimize::{Certificate, Method, Objective, Observer, Settings};
+use crate::params::Params;
 use crate::tissue::{Phase, Tissue};
 use serde::Serialize;
 use std::cell::RefCell;
@@ -551,7 +552,7 @@ fn moved_to(from: &Model, t: &Tissue, to: &Model, lx: f64) -> Tissue {
 /// How one minimisation from a point ended.
 enum Attempt<'a> {
     /// At a minimum of the objective (certified, or limited by round-off).
-    Done(TissueObjective<'a>, crate::minimize::Outcome),
+    Done(Box<(TissueObjective<'a>, crate::minimize::Outcome)>),
     /// At a point where an edge collapses (variables u of the same frame).
     Collapse(Edge, Vec<f64>),
 }
@@ -562,8 +563,7 @@ fn attempt<'a>(
     model: &'a Model,
     lx: f64,
     u: &[f64],
-    collapsed: &[Edge],
-    released: &[Edge],
+    (collapsed, released): (&[Edge], &[Edge]),
     method: Method,
     settings: &Settings,
     obs: &mut dyn Observer,
@@ -588,7 +588,7 @@ fn attempt<'a>(
             max_force,
             newton_step,
             min_eigenvalue,
-            reason: format!("{reason}; the last step refused was refused for {why}"),
+            reason: format!("{reason}; the next step would have ended in {why}"),
         },
         (e, _) => e,
     };
@@ -598,7 +598,7 @@ fn attempt<'a>(
             .ok_or_else(|| Error::Numerical("interrupted without a collapse".into()))
     };
     match m.minimize(&tied, tied.symmetrized(u.to_vec()), settings, obs) {
-        Ok(out) => Ok(Attempt::Done(tied, out)),
+        Ok(out) => Ok(Attempt::Done(Box::new((tied, out)))),
         Err(Error::Interrupted { .. }) => collapse(&tied),
         // the minimum may not be mirror-symmetric about the crest: free the tie
         Err(Error::NotCertified { .. } | Error::NotConverged { .. }) => {
@@ -606,7 +606,7 @@ fn attempt<'a>(
                 .untied()
                 .with_collapsed(collapsed, released);
             match m.minimize(&free, u.to_vec(), settings, obs) {
-                Ok(out) => Ok(Attempt::Done(free, out)),
+                Ok(out) => Ok(Attempt::Done(Box::new((free, out)))),
                 Err(Error::Interrupted { .. }) => collapse(&free),
                 Err(e) => Err(with_cause(e, &free)),
             }
@@ -655,13 +655,22 @@ fn solve(
     let mut released: Vec<Edge> = Vec::new();
     let mut iterations = 0;
     for _ in 0..3 * n + 4 {
-        match attempt(model, lx, &u, &collapsed, &released, method, settings, obs)? {
+        match attempt(
+            model,
+            lx,
+            &u,
+            (&collapsed, &released),
+            method,
+            settings,
+            obs,
+        )? {
             Attempt::Collapse(e, at) => {
                 u = at;
                 merge_in(&mut u, e, &collapsed, step);
                 collapsed.push(e);
             }
-            Attempt::Done(f, out) => {
+            Attempt::Done(done) => {
+                let (f, out) = *done;
                 iterations += out.iterations;
                 if let Some(r) = f.reopening(&out.x) {
                     u = out.x;
@@ -765,6 +774,29 @@ pub fn sliding_stiffness(model: &Model, t: &Tissue) -> f64 {
     s.iter().zip(&hs).map(|(a, b)| a * b).sum::<f64>() / ss
 }
 
+/// The usual start's amplitude: the flat state with the fundamental mode at 0.05 w0.
+pub const START_AMPLITUDE: f64 = 0.05;
+
+/// Newton from the usual start (the flat state of `params` with the fundamental
+/// mode at [`START_AMPLITUDE`]), with continuation far past the threshold.
+///
+/// ```
+/// use epiflex::{Params, relax::relax_from_flat, minimize::Settings};
+/// let r = relax_from_flat(&Params::new(12).with_strain(0.05), &Settings::default()).unwrap();
+/// assert!(r.certified && r.amplitude > 0.1);
+/// ```
+pub fn relax_from_flat(params: &Params, settings: &Settings) -> Result<Relaxed> {
+    let model = Model::new(params)?;
+    let start = Tissue::flat(params)?.with_mode(START_AMPLITUDE);
+    relax(
+        &model,
+        &start,
+        Method::Newton,
+        settings,
+        &mut crate::minimize::Silent,
+    )
+}
+
 /// Relaxes `start` at fixed box length to a certified minimum with `method`.
 ///
 /// Newton goes straight for the minimum; when it cannot (the start is far from
@@ -794,11 +826,25 @@ pub fn relax(
         }
         other => other,
     })?;
-    let target = model.params.strain_of_box(start.box_length);
-    let eps_c = first_threshold(model);
+    // the strain as given where the start is in the parameters' box (the box's
+    // round trip would turn 0.3 into 0.30000000000000004)
+    let lx = model.params.box_length();
+    let target = if (start.box_length - lx).abs() <= 1e-14 * lx {
+        model.params.strain
+    } else {
+        model.params.strain_of_box(start.box_length)
+    };
     // far past the threshold from a small start: the minimum lies outside Newton's
     // basin (the buckle must grow from the start's amplitude to about (L/pi)
-    // sqrt(eps - eps_c), the inextensible estimate); go there by continuation
+    // sqrt(eps - eps_c), the inextensible estimate); go there by continuation. The
+    // exact threshold (a Bloch root, ~0.2 ms) only where the theory's estimate
+    // leaves the question open.
+    let estimate = crate::theory::eps_c_estimate(&model.params, 1);
+    let eps_c = if target > 2.0 * estimate.abs() {
+        first_threshold(model)
+    } else {
+        f64::NAN
+    };
     let far = eps_c > 0.0
         && target > 4.0 * eps_c
         && start.mode_shape().amplitude < 0.5 * start.box_length / PI * (target - eps_c).sqrt();
@@ -810,6 +856,11 @@ pub fn relax(
     let (sol, continuation) = match direct {
         Ok(sol) => (sol, vec![target]),
         Err(e) if method == Method::Newton && recoverable(&e) => {
+            let eps_c = if eps_c.is_nan() {
+                first_threshold(model)
+            } else {
+                eps_c
+            };
             continuation(model, start, target, eps_c, settings, obs).map_err(|c| match c {
                 // say what the direct attempt met as well
                 Error::NotCertified { .. } | Error::NotConverged { .. } => Error::Numerical(format!(
@@ -1017,7 +1068,7 @@ fn continuation(
                     return Err(Error::NotCertifiedAt {
                         strain: at,
                         after: from,
-                        source: Box::new(e),
+                        cause: Box::new(e),
                     });
                 }
                 at = from
@@ -1028,7 +1079,7 @@ fn continuation(
                 return Err(Error::NotCertifiedAt {
                     strain: at,
                     after: strains.last().copied(),
-                    source: Box::new(e),
+                    cause: Box::new(e),
                 });
             }
         }

@@ -298,7 +298,7 @@ fn resolved(
 ) -> Result<f64> {
     let spread = resolution(f, eps_c);
     let floor = 1e-3 * q * q / (8.0 * h * h);
-    if !(spread <= 1e-2 * eps_c.abs() + floor) {
+    if spread.is_nan() || spread > 1e-2 * eps_c.abs() + floor {
         return Err(Error::Unresolvable(format!(
             "the Bloch threshold of {} is not resolved in double precision: \
              eps_c = {eps_c:.4e} +- {spread:.1e} (the soft eigenvalue, ~q^4, is below the round-off \

@@ -7,7 +7,7 @@ use crate::energy::Model;
 use crate::error::{Error, Result};
 use crate::minimize::{Method, Settings, Silent};
 use crate::params::Params;
-use crate::relax::{Relaxed, relax};
+use crate::relax::{Relaxed, START_AMPLITUDE, relax};
 use crate::tissue::{Phase, Tissue};
 use std::f64::consts::PI;
 
@@ -28,7 +28,7 @@ fn relax_at(p: &Params, eps: f64, from: Option<&Tissue>) -> Result<Relaxed> {
             s.box_length = q.box_length();
             s
         }
-        None => Tissue::flat(&q)?.with_mode(0.05),
+        None => Tissue::flat(&q)?.with_mode(START_AMPLITUDE),
     };
     let s = Settings {
         tol: 1e-10,
@@ -135,6 +135,8 @@ mod tests {
             (40, 0.0, 0.0, 0.0),
             (20, 0.5, 0.1, 0.0),
             (40, 0.3, 0.0, 0.01),
+            (200, 0.0, 0.0, 0.0),
+            (200, 0.5, 0.1, 0.0),
         ] {
             let p = Params {
                 delta,
@@ -145,8 +147,10 @@ mod tests {
             let exact = threshold(&p, 1, None).unwrap();
             let relaxed = threshold_by_relaxation(&p, None).unwrap();
             let rel = (relaxed.eps_c / exact.eps_c - 1.0).abs();
+            // the fit of |Y|^2 just above threshold carries the pitchfork's curvature:
+            // 1e-4 at N = 20, 2e-6 at N = 200 measured
             assert!(
-                rel < 0.02,
+                rel < 5e-4,
                 "N = {n}, Delta = {delta}: relax {} vs bloch {}",
                 relaxed.eps_c,
                 exact.eps_c
@@ -154,7 +158,7 @@ mod tests {
             if let (Some(a), Some(b)) = (relaxed.tau, exact.tau)
                 && b.abs() > 1e-6
             {
-                assert!((a / b - 1.0).abs() < 0.05, "tau {a} vs {b}");
+                assert!((a / b - 1.0).abs() < 1e-3, "tau {a} vs {b}");
             }
         }
     }

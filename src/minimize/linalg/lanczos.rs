@@ -107,7 +107,7 @@ pub fn lowest_eigenvalues(p: &Pattern, f: &Factor, k: usize) -> Vec<f64> {
         if j + 1 == m || bn < 1e-14 * a.abs().max(1e-300) {
             break;
         }
-        if j + 1 >= 2 * k + 4 && (j + 1 - 2 * k) % 4 == 0 {
+        if j + 1 >= 2 * k + 4 && (j + 1 - 2 * k).is_multiple_of(4) {
             let now = largest_tridiagonal(&alpha, &beta, k);
             if let Some(prev) = &last
                 && prev.len() == now.len()

@@ -12,7 +12,9 @@ pub use lanczos::lowest_eigenvalues;
 use envelope::Envelope;
 use std::sync::Arc;
 
-const DROPPED: usize = usize::MAX;
+/// A replayable list of Hessian contributions (row, column): each call lists them
+/// all, in the same order, to its argument.
+pub type Structure<'a> = &'a dyn Fn(&mut dyn FnMut(usize, usize));
 
 /// The lower triangle of a Hessian's sparsity pattern in reduced variables:
 /// pinned variables are held fixed (identity rows), a tied variable moves with
@@ -22,8 +24,9 @@ pub struct Pattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
-    /// For each Hessian contribution, in the objective's order: its slot, or DROPPED.
-    slots: Vec<usize>,
+    /// For each Hessian contribution, in the objective's order: its slot, or
+    /// u32::MAX where it is dropped (32 bits: at N = 1e5 there are 8 million).
+    slots: Vec<u32>,
     /// Slot of the diagonal of each column.
     diag: Vec<usize>,
     /// Variable -> reduced variable (a tied variable maps to its master); None when pinned.
@@ -37,6 +40,27 @@ impl Pattern {
     pub fn new(
         n: usize,
         entries: &[(usize, usize)],
+        pinned: &[usize],
+        ties: &[(usize, usize)],
+    ) -> Self {
+        Self::from_structure(
+            n,
+            &|put: &mut dyn FnMut(usize, usize)| {
+                for &(r, c) in entries {
+                    put(r, c)
+                }
+            },
+            pinned,
+            ties,
+        )
+    }
+
+    /// The pattern of the contributions that `entries` lists (row, column) in a fixed
+    /// order each time it is called: it is called twice (to count, then to place),
+    /// so that no list of all contributions is built.
+    pub fn from_structure(
+        n: usize,
+        entries: Structure,
         pinned: &[usize],
         ties: &[(usize, usize)],
     ) -> Self {
@@ -85,45 +109,53 @@ impl Pattern {
         };
         // columns: sorted unique rows, the diagonal always present (a counting sort
         // of the contributions by column, then each column's rows sorted)
-        let keyed: Vec<Option<(usize, usize)>> = entries.iter().map(|&e| mapped(e)).collect();
         let mut count = vec![1usize; n + 1];
-        for &(_, c) in keyed.iter().flatten() {
-            count[c] += 1;
-        }
+        let mut total = 0usize;
+        entries(&mut |r, c| {
+            if let Some((_, c)) = mapped((r, c)) {
+                count[c] += 1;
+            }
+            total += 1;
+        });
+        assert!(total < u32::MAX as usize, "too many Hessian contributions");
         let mut begin = vec![0usize; n + 1];
         for c in 0..n {
             begin[c + 1] = begin[c] + count[c];
         }
-        // (row, contribution index or usize::MAX for the diagonal), by column
-        let mut items = vec![(0usize, DROPPED); begin[n]];
+        // (row, contribution index or u32::MAX for the diagonal), by column
+        let none = u32::MAX;
+        let mut items = vec![(0u32, none); begin[n]];
         let mut fill = begin.clone();
         for c in 0..n {
-            items[fill[c]] = (c, DROPPED);
+            items[fill[c]] = (c as u32, none);
             fill[c] += 1;
         }
-        for (k, e) in keyed.iter().enumerate() {
-            if let Some((r, c)) = *e {
-                items[fill[c]] = (r, k);
+        let mut k = 0u32;
+        entries(&mut |r, c| {
+            if let Some((r, c)) = mapped((r, c)) {
+                items[fill[c]] = (r as u32, k);
                 fill[c] += 1;
             }
-        }
+            k += 1;
+        });
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::with_capacity(begin[n]);
-        let mut slots = vec![DROPPED; entries.len()];
+        let mut slots = vec![none; total];
         let mut diag = vec![0usize; n];
         col_ptr.push(0);
         for c in 0..n {
             let seg = &mut items[begin[c]..begin[c + 1]];
             seg.sort_unstable();
             for &(r, k) in seg.iter() {
+                let r = r as usize;
                 if row_idx.len() == *col_ptr.last().unwrap() || *row_idx.last().unwrap() != r {
                     row_idx.push(r);
                 }
                 let slot = row_idx.len() - 1;
-                if k == DROPPED {
+                if k == none {
                     diag[c] = slot;
                 } else {
-                    slots[k] = slot;
+                    slots[k as usize] = slot as u32;
                 }
             }
             col_ptr.push(row_idx.len());
@@ -154,8 +186,8 @@ impl Pattern {
     pub fn assemble(&self, contributions: &[f64]) -> Vec<f64> {
         let mut v = vec![0.0; self.row_idx.len()];
         for (&s, &x) in self.slots.iter().zip(contributions) {
-            if s != DROPPED {
-                v[s] += x;
+            if s != u32::MAX {
+                v[s as usize] += x;
             }
         }
         for i in 0..self.n {
@@ -238,10 +270,10 @@ impl Cholesky {
             .slots
             .iter()
             .map(|&s| {
-                if s == DROPPED {
-                    u32::MAX
+                if s == u32::MAX {
+                    s
                 } else {
-                    env.place(s) as u32
+                    env.place(s as usize) as u32
                 }
             })
             .collect();
