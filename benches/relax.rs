@@ -24,9 +24,8 @@ fn relax_methods(c: &mut Criterion) {
     for (name, method, tol) in [
         ("newton_tol1e-10", Method::Newton, 1e-10),
         ("fire_tol1e-10", Method::Fire, 1e-10),
-        // gd cannot reach 1e-10 within 2e7 iterations (31 s) on this problem: the
-        // soft buckling mode and the near-free sliding of the buckle along the chain
-        ("gd_tol1e-6", Method::Gd, 1e-6),
+        // gradient descent (the paper's) takes tens of seconds a run here: it is
+        // timed once, beside these, by examples/bench_report.rs
     ] {
         let s = Settings {
             tol,

@@ -5,10 +5,10 @@
 //!
 //!     bash scripts/bench.sh
 
+use epiflex::Params;
 use epiflex::minimize::Settings;
 use epiflex::relax::relax_from_flat;
 use epiflex::stability::threshold;
-use epiflex::Params;
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -98,7 +98,6 @@ fn relax_tables() {
     for id in [
         "relax_n20_0.5pct_above/newton_tol1e-10",
         "relax_n20_0.5pct_above/fire_tol1e-10",
-        "relax_n20_0.5pct_above/gd_tol1e-6",
     ] {
         if let (Some(t), Some(nt)) = (mean_ns(id), newton) {
             println!("| {id} | {} | {:.1} x newton |", fmt(t), t / nt);
@@ -222,10 +221,53 @@ fn processes() {
     }
 }
 
+/// The three minimisers on the reference problem, one run each: iterations, time,
+/// and whether the exit is certified (gradient descent takes tens of seconds, too
+/// long for criterion's ten samples).
+fn methods() {
+    use epiflex::minimize::{Method, Silent};
+    use epiflex::relax::{START_AMPLITUDE, relax};
+    use epiflex::{Model, Tissue};
+    println!(
+        "\n| one run, N = 20 at 1.005 eps_c | tol | iterations | time | certified |\n|---|---|---|---|---|"
+    );
+    let base = Params::new(20);
+    let p = base.with_strain(1.005 * threshold(&base, 1, None).unwrap().eps_c);
+    let model = Model::new(&p).unwrap();
+    let start = Tissue::flat(&p).unwrap().with_mode(START_AMPLITUDE);
+    for (method, tol, step_tol) in [
+        (Method::Newton, 1e-10, 1e-6),
+        (Method::Fire, 1e-10, 1e-3),
+        (Method::Gd, 1e-6, 1e-3),
+    ] {
+        let s = Settings {
+            tol,
+            step_tol,
+            max_iter: method.default_max_iter(),
+        };
+        let t0 = Instant::now();
+        let r = relax(&model, &start, method, &s, &mut Silent);
+        let dt = t0.elapsed().as_secs_f64() * 1e9;
+        let (its, cert) = match &r {
+            Ok(r) => (r.iterations.to_string(), "yes".to_string()),
+            Err(epiflex::Error::NotCertified {
+                iterations, reason, ..
+            }) => (iterations.to_string(), format!("no: {reason}")),
+            Err(e) => ("-".into(), format!("error: {e}")),
+        };
+        println!(
+            "| {} | {tol:e} | {its} | {} | {cert} |",
+            method.as_str(),
+            fmt(dt)
+        );
+    }
+}
+
 fn main() {
     energy_tables();
     linalg_tables();
     relax_tables();
+    methods();
     grid();
     processes();
 }

@@ -20,6 +20,7 @@
 // formulas they implement; iterator chains would hide the indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod branch;
 pub mod contact;
 pub mod energy;
 pub mod error;

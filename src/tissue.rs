@@ -95,10 +95,16 @@ pub struct ModeShape {
 /// Complex amplitude of the m = 1 Fourier mode of a periodic sequence:
 /// f_j = Re(c e^{2 pi i j / N}) + other modes gives c = (2/N) sum_j f_j e^{-2 pi i j / N}.
 pub fn fourier_m1(values: &[f64]) -> [f64; 2] {
+    fourier_m(values, 1)
+}
+
+/// Complex amplitude of Fourier mode m, normalised as [`fourier_m1`] (the
+/// amplitude of f_j = A cos(2 pi m j / N) is A, for 0 < m < N/2).
+pub fn fourier_m(values: &[f64], m: usize) -> [f64; 2] {
     let n = values.len() as f64;
     let (mut re, mut im) = (0.0, 0.0);
     for (j, v) in values.iter().enumerate() {
-        let (s, c) = (2.0 * PI * j as f64 / n).sin_cos();
+        let (s, c) = (2.0 * PI * ((m * j) % values.len()) as f64 / n).sin_cos();
         re += v * c;
         im -= v * s;
     }

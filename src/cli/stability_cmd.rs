@@ -123,10 +123,19 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
     if let Some(f) = &first {
         v["first_unstable_mode"] = json!({"mode": f.mode, "eps_c": f.eps_c, "q": f.q});
     }
+    // the weakly nonlinear coefficient of the reported mode (MODEL.md)
+    let w = stability::weakly_nonlinear(&p, &t)?;
+    v["amplitude_slope"] = json!(w.amplitude_slope);
+    v["bifurcation"] = json!(w.bifurcation);
     if a.json {
         print_json(&v);
     } else {
         print_threshold(&t);
+        println!(
+            "d|Y|^2/d eps  {:.6e}   ({} bifurcation)",
+            w.amplitude_slope,
+            w.bifurcation.as_str()
+        );
         if let Some(f) = &first {
             println!(
                 "first unstable mode over all m: m = {} at eps_c = {:.9e}",

@@ -5,7 +5,7 @@
 //! vertex i (6 dofs). The same pieces serve the sparse Hessian (Newton), the
 //! dense one (tests) and the Bloch blocks of the stability analysis.
 
-use super::{Coefficients, Frame, Model, area, bending, stroma, tension};
+use super::{Coefficients, Frame, Model, Scalar, area, bending, stroma, tension};
 use crate::tissue::{AX, AY, BX, BY};
 use nalgebra::{DMatrix, SVector};
 use nalgebra_sparse::{CooMatrix, CscMatrix};
@@ -58,37 +58,73 @@ fn gather<const M: usize>(
     i: usize,
     vars: &[(isize, usize); M],
 ) -> SVector<f64, M> {
+    let mut v = SVector::<f64, M>::zeros();
+    gather_into(x, fr, i, vars, v.as_mut_slice());
+    v
+}
+
+/// Unwrapped values of `vars` (a piece's variables, [`Coefficients::pieces`])
+/// around site i of stored coordinates in a frame, written into `out`.
+pub fn gather_into(x: &[f64], fr: Frame<f64>, i: usize, vars: &[(isize, usize)], out: &mut [f64]) {
     let n = (x.len() / 4) as isize;
-    SVector::from_fn(|k, _| {
-        let (off, comp) = vars[k];
+    for (o, &(off, comp)) in out.iter_mut().zip(vars) {
         let j = i as isize + off;
         let shift = if comp == BX || comp == AX {
             off as f64 * fr.step + j.div_euclid(n) as f64 * fr.wrap
         } else {
             0.0
         };
-        x[4 * j.rem_euclid(n) as usize + comp] + shift
-    })
+        *o = x[4 * j.rem_euclid(n) as usize + comp] + shift;
+    }
+}
+
+/// The index in stored coordinates of a piece variable (offset, component) of site i.
+pub fn dof_index(n: usize, i: usize, (off, comp): (isize, usize)) -> usize {
+    4 * (i as isize + off).rem_euclid(n as isize) as usize + comp
 }
 
 type D2<const M: usize> = Dual2SVec64<M>;
 
 impl Coefficients {
     fn cell_piece<const M: usize>(&self, v: &SVector<D2<M>, M>) -> D2<M> {
-        let b = [v[0], v[1]];
-        let a = [v[2], v[3]];
-        let bn = [v[4], v[5]];
-        let an = [v[6], v[7]];
-        let mut e = area::area_energy(
-            self.area_modulus,
-            self.cell_area,
-            area::cell_area(b, bn, an, a),
-        ) + tension::length(a, an) * self.apical
-            + tension::length(b, bn) * self.basal;
-        if self.k_bar != 0.0 {
-            e += stroma::stroma_energy(self.k_bar, b, bn);
+        self.piece_energy(TermKind::Cell, v.as_slice())
+    }
+
+    /// One local piece's energy, generic over the number type; `v` holds the
+    /// piece's variables ([`Coefficients::pieces`]) unwrapped around its site.
+    pub fn piece_energy<D: Scalar>(&self, kind: TermKind, v: &[D]) -> D {
+        match kind {
+            TermKind::Cell => {
+                let (b, a, bn, an) = ([v[0], v[1]], [v[2], v[3]], [v[4], v[5]], [v[6], v[7]]);
+                let mut e = area::area_energy(
+                    self.area_modulus,
+                    self.cell_area,
+                    area::cell_area(b, bn, an, a),
+                ) + tension::length(a, an) * self.apical
+                    + tension::length(b, bn) * self.basal;
+                if self.k_bar != 0.0 {
+                    e += stroma::stroma_energy(self.k_bar, b, bn);
+                }
+                e
+            }
+            TermKind::Lateral => tension::length([v[0], v[1]], [v[2], v[3]]),
+            TermKind::Bending => {
+                bending::bending_energy(self.bm_rigidity, [v[0], v[1]], [v[2], v[3]], [v[4], v[5]])
+            }
         }
-        e
+    }
+
+    /// The local pieces every site carries, with their variables as (lateral-edge
+    /// offset, component): the energy is the sum over sites of these pieces.
+    pub fn pieces(&self) -> Vec<(TermKind, &'static [(isize, usize)])> {
+        let mut v: Vec<(TermKind, &'static [(isize, usize)])> = vec![
+            (TermKind::Cell, &CELL_VARS),
+            (TermKind::Lateral, &LATERAL_VARS),
+        ];
+        if self.bm_rigidity != 0.0 {
+            v.push((TermKind::Bending, &BENDING_VARS));
+        }
+        v
     }
 }
 
@@ -134,15 +170,13 @@ impl Model {
         );
         emit(i, TermKind::Cell, &CELL_VARS, cell, f);
         let lat = hessian(
-            |v: SVector<D2<4>, 4>| tension::length([v[0], v[1]], [v[2], v[3]]),
+            |v: SVector<D2<4>, 4>| c.piece_energy(TermKind::Lateral, v.as_slice()),
             &gather(x, fr, i, &LATERAL_VARS),
         );
         emit(i, TermKind::Lateral, &LATERAL_VARS, lat, f);
         if c.bm_rigidity != 0.0 {
             let bend = hessian(
-                |v: SVector<D2<6>, 6>| {
-                    bending::bending_energy(c.bm_rigidity, [v[0], v[1]], [v[2], v[3]], [v[4], v[5]])
-                },
+                |v: SVector<D2<6>, 6>| c.piece_energy(TermKind::Bending, v.as_slice()),
                 &gather(x, fr, i, &BENDING_VARS),
             );
             emit(i, TermKind::Bending, &BENDING_VARS, bend, f);

@@ -14,7 +14,7 @@ mod hessian;
 pub mod stroma;
 pub mod tension;
 
-pub use hessian::{LocalHessian, TermKind};
+pub use hessian::{LocalHessian, TermKind, dof_index, gather_into};
 
 use crate::error::Result;
 use crate::params::Params;

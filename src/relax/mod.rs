@@ -46,7 +46,7 @@ pub struct TissueObjective<'a> {
 
 /// Edges shorter than this fraction of the mean cell width are collapsed by the
 /// relaxation (their vertices merged): the minimum has the edge at zero length.
-const COLLAPSE: f64 = 1e-6;
+pub(crate) const COLLAPSE: f64 = 1e-6;
 
 /// The first dof of each vertex of an edge (basal i: 4 i, apical i: 4 i + 2), the
 /// second end's last (its slave in a collapse).
@@ -59,7 +59,7 @@ fn edge_dofs(e: Edge, n: usize) -> (usize, usize) {
 }
 
 /// Every edge of a chain of n cells with its length.
-fn edges_with_lengths(t: &Tissue) -> impl Iterator<Item = (Edge, f64)> {
+pub(crate) fn edges_with_lengths(t: &Tissue) -> impl Iterator<Item = (Edge, f64)> {
     let (la, lb, ll) = (t.apical_lengths(), t.basal_lengths(), t.lateral_lengths());
     (0..t.n_cells()).flat_map(move |i| {
         [
@@ -264,6 +264,12 @@ impl<'a> TissueObjective<'a> {
             .map(|(e, _)| e)
             .collect();
         Self::pinned_at(model, t).with_collapsed(&lost, &[])
+    }
+
+    /// The same with the buckle's phase pinned at vertex `crest`.
+    pub fn with_crest(mut self, crest: usize) -> Self {
+        self.crest = crest % self.n;
+        self
     }
 
     /// The same without the tie: for minima that are not mirror-symmetric about a vertex.

@@ -7,7 +7,9 @@
 //! pieces give every block in O(1) work; no 4N x 4N matrix is ever formed.
 
 mod protocol;
+mod weakly;
 pub use protocol::threshold_by_relaxation;
+pub use weakly::{Bifurcation, WeaklyNonlinear, weakly_nonlinear};
 
 use crate::energy::Model;
 use crate::error::{Error, Result};

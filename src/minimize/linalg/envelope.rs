@@ -264,7 +264,15 @@ impl Drop for Hessian {
 impl Hessian {
     /// L L^T = A + shift I, or None when that matrix is not positive definite.
     pub fn factor(&self, shift: f64) -> Option<EnvelopeFactor> {
-        EnvelopeFactor::new(&self.env, &self.a, shift)
+        EnvelopeFactor::new::<false>(&self.env, &self.a, shift)
+    }
+
+    /// L S L^T = A with S = diag(+-1), for a symmetric matrix that need not be
+    /// positive definite (no pivoting: None when a pivot is below 1e-13 of its
+    /// diagonal entry). By Sylvester's law the negative entries of S count the
+    /// negative eigenvalues ([`EnvelopeFactor::negative_pivots`]).
+    pub fn factor_signed(&self) -> Option<EnvelopeFactor> {
+        EnvelopeFactor::new::<true>(&self.env, &self.a, 0.0)
     }
 
     /// y = A x (x and y indexed by variable).
@@ -326,13 +334,25 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).fold(0.0, |s, (x, y)| s + x * y)
 }
 
-/// A numeric factorisation L L^T of a shifted matrix in the envelope's ordering.
+/// Sum of products weighted by signs.
+#[inline]
+fn dot_signed(a: &[f64], b: &[f64], s: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(s)
+        .fold(0.0, |acc, ((x, y), w)| acc + x * y * w)
+}
+
+/// A numeric factorisation L L^T of a shifted matrix (or L S L^T of an
+/// indefinite one) in the envelope's ordering.
 #[derive(Debug, Clone)]
 pub struct EnvelopeFactor {
     env: Arc<Envelope>,
     l: Vec<f64>,
     /// 1 / L_kk.
     inv: Vec<f64>,
+    /// S of a signed factorisation (empty for L L^T).
+    sign: Vec<f64>,
 }
 
 impl Drop for EnvelopeFactor {
@@ -343,14 +363,21 @@ impl Drop for EnvelopeFactor {
 
 impl EnvelopeFactor {
     /// L L^T = A + shift I in place of the envelope values of A, or None when a
-    /// pivot is not positive (the matrix is not positive definite).
-    pub(super) fn new(env: &Arc<Envelope>, a: &[f64], shift: f64) -> Option<Self> {
+    /// pivot is not positive (the matrix is not positive definite). SIGNED: L S L^T
+    /// = A + shift I with S = sign of each pivot; None at a pivot below 1e-13 of
+    /// its diagonal entry.
+    pub(super) fn new<const SIGNED: bool>(
+        env: &Arc<Envelope>,
+        a: &[f64],
+        shift: f64,
+    ) -> Option<Self> {
         let e = &**env;
         // L is written over a copy of A made 256 rows ahead of the elimination
         // (while they are in cache: one pass over the storage, not two)
         let mut l = e.buffer(Some(&[]));
         l.reserve(e.len());
         let mut inv = vec![0.0; e.n];
+        let mut sign = if SIGNED { vec![1.0; e.n] } else { Vec::new() };
         let mut copied = 0;
         for k in 0..e.n {
             if k == copied {
@@ -367,16 +394,33 @@ impl EnvelopeFactor {
                 let (fj, sj) = (e.first[j], e.start[j]);
                 let lo = fk.max(fj);
                 let rj = &done[sj + lo - fj..sj + j - fj];
-                let s = row[j - fk] - dot(&row[lo - fk..j - fk], rj);
+                let s = if SIGNED {
+                    (row[j - fk] - dot_signed(&row[lo - fk..j - fk], rj, &sign[lo..j])) * sign[j]
+                } else {
+                    row[j - fk] - dot(&row[lo - fk..j - fk], rj)
+                };
                 row[j - fk] = flushed(s * inv[j]);
             }
             let (off, d) = row.split_at_mut(k - fk);
-            let d = d[0] - dot(off, off);
-            if !(d > 0.0 && d.is_finite()) {
+            let a_kk = d[0];
+            let d = if SIGNED {
+                a_kk - dot_signed(off, off, &sign[fk..k])
+            } else {
+                a_kk - dot(off, off)
+            };
+            let ok = if SIGNED {
+                d.abs() > 1e-13 * a_kk.abs() && d.is_finite()
+            } else {
+                d > 0.0 && d.is_finite()
+            };
+            if !ok {
                 e.recycle(l);
                 return None;
             }
-            let r = d.sqrt();
+            if SIGNED && d < 0.0 {
+                sign[k] = -1.0;
+            }
+            let r = d.abs().sqrt();
             row[k - fk] = r;
             inv[k] = 1.0 / r;
         }
@@ -384,7 +428,14 @@ impl EnvelopeFactor {
             env: env.clone(),
             l,
             inv,
+            sign,
         })
+    }
+
+    /// Negative pivots of a signed factorisation: the number of negative
+    /// eigenvalues (0 for L L^T).
+    pub fn negative_pivots(&self) -> usize {
+        self.sign.iter().filter(|&&s| s < 0.0).count()
     }
 
     /// Solves L L^T x = b in place (b indexed by variable).
@@ -396,6 +447,10 @@ impl EnvelopeFactor {
             let (fk, sk) = (e.first[k], e.start[k]);
             let row = &self.l[sk..sk + k - fk + 1];
             y[k] = flushed((y[k] - dot(&row[..k - fk], &y[fk..k])) * self.inv[k]);
+        }
+        // S y
+        for (v, s) in y.iter_mut().zip(&self.sign) {
+            *v *= s;
         }
         // L^T x = y, by columns of L^T (rows of L) from the last
         for k in (0..e.n).rev() {

@@ -229,4 +229,45 @@ proptest! {
         }
         check_against_dense(n, &e, &v);
     }
+
+    /// Random symmetric indefinite ring matrices: the signed factorisation solves
+    /// them and its negative pivots count the negative eigenvalues.
+    #[test]
+    fn signed_factorisation_solves_indefinite_matrices_and_counts_their_inertia(
+        n in 4usize..30, seed in 0u64..1000, shift in -3.0f64..3.0,
+    ) {
+        let mut e = Vec::new();
+        let mut v = Vec::new();
+        let mut x = seed as f64 * 0.618;
+        let mut rnd = || { x = (x * 9.73 + 0.31).fract(); x - 0.5 };
+        for i in 0..n {
+            for d in 1..=2usize {
+                let j = (i + d) % n;
+                let w = rnd();
+                e.extend([(i, j), (j, i)]);
+                v.extend([w, w]);
+            }
+            e.push((i, i));
+            v.push(shift + 2.0 * rnd());
+        }
+        let p = Pattern::new(n, &e, &[], &[]);
+        let (_, h) = matrix(&p, &v);
+        let d = dense(n, &e, &v);
+        let ev = d.symmetric_eigenvalues();
+        // no pivoting: well-separated from singular only
+        prop_assume!(ev.iter().all(|l| l.abs() > 1e-3));
+        if let Some(f) = h.factor_signed() {
+            let negative = ev.iter().filter(|&&l| l < 0.0).count();
+            prop_assert_eq!(f.negative_pivots(), negative);
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin() + 0.3).collect();
+            let mut sol = b.clone();
+            f.solve(&mut sol);
+            let r = &d * DVector::from_vec(sol.clone()) - DVector::from_vec(b.clone());
+            let scale = 1.0 + DVector::from_vec(sol).amax() * d.amax();
+            prop_assert!(r.amax() < 1e-9 * scale, "residual {}", r.amax());
+            if negative == 0 {
+                prop_assert!(h.factor(0.0).is_some());
+            }
+        }
+    }
 }
