@@ -71,11 +71,10 @@ struct Window {
 impl TissuePicture {
     fn right(&self) -> f64 {
         RIGHT
-            + if self.coloring == Coloring::Thickness {
-                130.0
-            } else {
-                0.0
-            }
+            + self
+                .cell_colors()
+                .1
+                .map_or(0.0, |bar| crate::plot::colorbar_width(&bar) + 20.0)
     }
 
     fn window(&self) -> Window {

@@ -279,7 +279,12 @@ fn large_compression_relaxes_by_continuation_and_reports_its_steps() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in [&["--help"][..], &["relax", "--help"], &["energy", "--help"]] {
+    for sub in [
+        &["--help"][..],
+        &["relax", "--help"],
+        &["energy", "--help"],
+        &["branch", "--help"],
+    ] {
         let o = epiflex(sub);
         assert!(o.status.success());
         assert!(String::from_utf8_lossy(&o.stdout).contains("Usage"));
@@ -306,10 +311,14 @@ fn threshold_optimum_mode_and_theory_print_their_fields() {
         "phase",
         "mode",
         "method",
+        "amplitude_slope",
+        "bifurcation",
     ] {
         assert!(v.get(key).is_some(), "threshold lacks {key}");
     }
     assert_eq!(v["phase"], "anti");
+    assert_eq!(v["bifurcation"], "supercritical");
+    assert!(v["amplitude_slope"].as_f64().unwrap() > 0.0);
     assert_eq!(v["first_unstable_mode"]["mode"], 1);
     let r = json(&epiflex(&[
         "threshold",
@@ -690,5 +699,66 @@ fn the_stroma_is_drawn_when_and_only_when_k_is_positive() {
         let svg = std::fs::read_to_string(out.join("tissue.svg")).unwrap();
         assert_eq!(svg.matches("class=\"stroma\"").count(), want, "K = {k}");
         check_pictures(&out.join("tissue"));
+    }
+}
+
+#[test]
+fn branch_writes_its_table_and_pictures_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let o = epiflex(&[
+        "branch",
+        "--n-cells",
+        "16",
+        "--strain-max",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json(&o);
+    assert_eq!(v["complete"], true);
+    assert_eq!(v["bifurcation"], "supercritical");
+    let pts = v["points"].as_array().unwrap();
+    assert!(pts.len() > 5);
+    let last = pts.last().unwrap();
+    assert_eq!(last["strain"].as_f64().unwrap(), 0.1);
+    for key in [
+        "load",
+        "energy",
+        "energy_gain",
+        "amplitudes",
+        "tau",
+        "phase",
+        "lowest_eigenvalues",
+        "negative_eigenvalues",
+        "triangular_cells",
+        "events",
+    ] {
+        assert!(last.get(key).is_some(), "a branch point lacks {key}");
+    }
+    let csv = std::fs::read_to_string(out.join("branch.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "strain");
+    assert_eq!(lines.count(), pts.len());
+    for stem in ["amplitude", "load", "shapes"] {
+        check_pictures(&out.join(stem));
+    }
+    for (args, name) in [
+        (&["branch", "--strain-max", "0.001"][..], "strain_max"),
+        (
+            &["branch", "--strain-max", "0.1", "--first-step", "0.9"],
+            "first_step",
+        ),
+        (&["branch", "--strain-max", "0.1", "--tol", "-1"], "--tol"),
+        (
+            &["branch", "--strain-max", "0.1", "--n-cells", "2"],
+            "n_cells",
+        ),
+    ] {
+        let o = epiflex(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(name), "{args:?}: {}", stderr(&o));
     }
 }

@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::minimize::linalg::{Factor, Pattern, lowest_eigenvalues};
 use crate::minimize::{DEFAULT_STEP_TOL, DEFAULT_TOL, HessianCache, Method, Objective, Settings};
 use crate::params::Params;
-use crate::relax::{COLLAPSE, TissueObjective, edges_with_lengths, relax};
+use crate::relax::{COLLAPSE, TissueObjective, edges_with_lengths, relax_directly};
 use crate::stability::{Threshold, WeaklyNonlinear, threshold, weakly_nonlinear};
 use crate::tissue::{Phase, Tissue, fourier_m};
 use serde::Serialize;
@@ -170,6 +170,8 @@ pub fn branch(
     let ds_min = 1e-6 * ds;
     let mut mode = Corrector::Arclength;
     let mut last_deps = z.eps - z_prev.eps;
+    // events noted before the next accepted point
+    let mut pending: Vec<String> = Vec::new();
     let stop;
     let mut complete = false;
     loop {
@@ -178,10 +180,16 @@ pub fn branch(
             break;
         }
         let (t_u, t_e) = c.secant(&z, &z_prev);
-        let mut events = Vec::new();
-        let pred = |h: f64| State {
-            u: z.u.iter().zip(&t_u).map(|(a, b)| a + h * b).collect(),
-            eps: z.eps + h * t_e,
+        let mut events = std::mem::take(&mut pending);
+        // pinned variables stay where they are (the secant of the first two points
+        // moves them with the mode; extrapolated, the tissue would drift)
+        let pred = |h: f64| {
+            let mut u: Vec<f64> = z.u.iter().zip(&t_u).map(|(a, b)| a + h * b).collect();
+            c.pattern().enforce(&z.u, &mut u);
+            State {
+                u,
+                eps: z.eps + h * t_e,
+            }
         };
         let mut zp = pred(ds);
         let mut last = false;
@@ -197,7 +205,7 @@ pub fn branch(
                 let fix = (!last).then_some((t_u.as_slice(), t_e, &zp));
                 c.correct(&zp.u, zp.eps, fix).map(|z| (z, None))
             }
-            Corrector::Relax => c.relaxed(&zp).map(|(z, l)| (z, Some(l))),
+            Corrector::Relax => c.relaxed(&zp, &z).map(|(z, l)| (z, Some(l))),
         };
         match attempt {
             Ok((znew, relaxed)) => {
@@ -233,14 +241,28 @@ pub fn branch(
                 }
                 ds = (ds * 1.5).min(ds_max);
             }
-            Err(Failure::Collapse(_)) if mode == Corrector::Arclength => {
+            // an edge shrinking to zero, or a step through it into crossing or
+            // inverted cells: from here on certified relaxations, which merge and
+            // reopen edges
+            Err(Failure::Collapse(why) | Failure::Contact(why)) if mode == Corrector::Arclength => {
                 mode = Corrector::Relax;
+                pending.extend(events);
+                pending.push(format!(
+                    "from strain {:.6e} on: certified relaxations at each strain ({why})",
+                    z.eps
+                ));
             }
+            // contact in a relaxation: closer steps first, then it is the end
             Err(Failure::Contact(why)) => {
-                stop = format!("self-contact past strain {:.6e}: {why}", z.eps);
-                break;
+                pending.extend(events);
+                ds *= 0.5;
+                if ds < ds_min {
+                    stop = format!("self-contact past strain {:.6e}: {why}", z.eps);
+                    break;
+                }
             }
             Err(Failure::Other(why)) => {
+                pending.extend(events);
                 ds *= 0.5;
                 if ds < ds_min {
                     stop = format!("the continuation failed past strain {:.6e}: {why}", z.eps);
@@ -452,22 +474,25 @@ impl<'a> Continuation<'a> {
     }
 
     /// A certified relaxation at the predicted strain from the predicted state.
-    fn relaxed(&self, zp: &State) -> std::result::Result<(State, Vec<f64>), Failure> {
+    /// Starts from the predicted state, or where that is not a valid shape from
+    /// the last point rescaled into the new box.
+    fn relaxed(&self, zp: &State, from: &State) -> std::result::Result<(State, Vec<f64>), Failure> {
         let p = self.params.with_strain(zp.eps);
         let model = Model::new(&p).map_err(|e| Failure::Other(e.to_string()))?;
-        let start = self.tissue(zp);
+        let mut start = self.tissue(zp);
+        if model.geometry_problem(&start).is_some() {
+            // affinely: merged vertices stay merged
+            start = crate::relax::rescaled(&self.tissue(from), p.box_length());
+        }
+        if let Some(why) = model.geometry_problem(&start) {
+            return Err(Failure::Other(why));
+        }
         let s = Settings {
             tol: self.settings.tol,
             step_tol: self.settings.step_tol,
             max_iter: Method::Newton.default_max_iter(),
         };
-        match relax(
-            &model,
-            &start,
-            Method::Newton,
-            &s,
-            &mut crate::minimize::Silent,
-        ) {
+        match relax_directly(&model, &start, &s) {
             Ok(r) => Ok((
                 State {
                     u: self.variables(&r.tissue, zp.eps),

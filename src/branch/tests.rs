@@ -65,3 +65,47 @@ fn a_strain_max_below_threshold_is_refused_by_name() {
     let e = branch(&Params::new(20), &BranchSettings::new(0.001), &mut |_| {}).unwrap_err();
     assert!(e.to_string().contains("strain_max"), "{e}");
 }
+
+#[test]
+fn past_the_first_triangular_cell_the_branch_goes_on_by_certified_relaxations() {
+    // the PRL's wrinkled tissue (Gamma = 3.6, Delta = 1.76, one wavelength of q0)
+    let p = Params {
+        gamma: 3.6,
+        delta: 1.76,
+        ..Params::new(15)
+    };
+    let b = branch(&p, &BranchSettings::new(0.4), &mut |_| {}).unwrap();
+    assert!(b.complete, "{}", b.stop);
+    let first = b
+        .points
+        .iter()
+        .position(|q| {
+            q.events
+                .iter()
+                .any(|e| e.starts_with("first triangular cell"))
+        })
+        .expect("a triangular cell forms");
+    assert!(b.points[first..].iter().all(|q| q.corrector == "relax"));
+    assert!(b.points.last().unwrap().triangular_cells > 0);
+    // the branch's end is relax's minimum at 0.4
+    let r = relax_from_flat(&p.with_strain(0.4), &Settings::default()).unwrap();
+    let end = b.points.last().unwrap();
+    assert!((r.amplitude - end.amplitudes[0]).abs() < 1e-6 * r.amplitude);
+    assert!((r.energy - end.energy).abs() < 1e-9 * r.energy.abs());
+}
+
+#[test]
+fn a_fold_into_contact_ends_the_branch_where_relax_finds_it() {
+    let b = branch(&Params::new(20), &BranchSettings::new(0.7), &mut |_| {}).unwrap();
+    assert!(!b.complete);
+    assert!(
+        b.stop.starts_with("self-contact past strain 5.85"),
+        "{}",
+        b.stop
+    );
+    assert!(
+        b.stop.contains("apical edge 3 and apical edge 16"),
+        "{}",
+        b.stop
+    );
+}

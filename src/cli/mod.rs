@@ -3,6 +3,7 @@
 //! ([`args::Material::resolve`]).
 
 mod args;
+mod branch_cmd;
 mod progress;
 mod relax_cmd;
 mod reproduce_cmd;
@@ -48,6 +49,14 @@ enum Command {
     Optimum(Box<stability_cmd::OptimumArgs>),
     /// Draw the critical mode shape of one box, cells coloured by thickness (SVG and PNG).
     Mode(Box<stability_cmd::ModeArgs>),
+    /// Follow the buckled branch from the threshold to --strain-max (pseudo-arclength
+    /// continuation): amplitudes, load, tau and stability at every point, with events.
+    ///
+    /// Starts on the weakly nonlinear state at the exact threshold; passes turning
+    /// points; records secondary bifurcations (an eigenvalue of the pinned Hessian
+    /// crossing zero, with its mode), the first triangular cell, and stops at
+    /// self-contact. With --out: branch.csv, branch.json and pictures.
+    Branch(Box<branch_cmd::BranchArgs>),
     /// The continuum theory: every closed form with its regime, or mu(q) in three forms.
     Theory(Box<theory_cmd::TheoryArgs>),
     /// Reproduce every figure panel and Table 1 of the paper, with a report (the main job).
@@ -65,6 +74,7 @@ pub fn run() -> ExitCode {
         Command::Optimum(a) => stability_cmd::optimum(*a),
         Command::Mode(a) => stability_cmd::mode(*a),
         Command::Theory(a) => theory_cmd::theory(*a),
+        Command::Branch(a) => branch_cmd::run(*a),
         Command::Reproduce(a) => reproduce_cmd::reproduce(a),
     };
     match result {

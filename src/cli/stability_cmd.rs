@@ -124,7 +124,13 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
         v["first_unstable_mode"] = json!({"mode": f.mode, "eps_c": f.eps_c, "q": f.q});
     }
     // the weakly nonlinear coefficient of the reported mode (MODEL.md)
-    let w = stability::weakly_nonlinear(&p, &t)?;
+    let w = match a.method {
+        ThresholdMethod::Bloch => stability::weakly_nonlinear(&p, &t)?,
+        // on the exact root: the protocol's eps_c is an extrapolation
+        ThresholdMethod::Relax => {
+            stability::weakly_nonlinear(&p, &stability::threshold(&p, 1, None)?)?
+        }
+    };
     v["amplitude_slope"] = json!(w.amplitude_slope);
     v["bifurcation"] = json!(w.bifurcation);
     if a.json {

@@ -425,7 +425,10 @@ impl Chart {
         let yr = axis_range(&self.y, &ys, 0.06);
         // layout: margins from the labels they hold
         let title_h = if self.title.is_empty() { 12.0 } else { 40.0 };
-        let bar_w = if self.colorbar.is_some() { 110.0 } else { 0.0 };
+        let bar_w = self
+            .colorbar
+            .as_ref()
+            .map_or(0.0, |cb| colorbar_width(cb) + 24.0);
         let est_h = height - title_h - 80.0;
         let yt = axis_ticks(&self.y, yr, ((est_h / 55.0) as usize).clamp(3, 10));
         let ytw = yt
@@ -798,9 +801,24 @@ impl Chart {
     }
 }
 
+const BAR_W: f64 = 18.0;
+const BAR_TICK_FONT: f64 = 12.0;
+
+/// Width of a colour bar with its tick labels and vertical caption: the caption
+/// sits right of the longest label (labels of a narrow range are long).
+pub(crate) fn colorbar_width(cb: &ColorBar) -> f64 {
+    let t = ticks::linear(cb.range.0, cb.range.1, 6);
+    let longest = t
+        .major
+        .iter()
+        .map(|k| text::width(&k.label, BAR_TICK_FONT, false))
+        .fold(0.0, f64::max);
+    BAR_W + 6.0 + longest + 12.0 + 16.0
+}
+
 pub(crate) fn draw_colorbar(s: &mut Svg, cb: &ColorBar, x: f64, top: f64, h: f64) {
     let steps = 64;
-    let w = 18.0;
+    let w = BAR_W;
     for k in 0..steps {
         let t0 = k as f64 / steps as f64;
         let v = cb.range.0 + (t0 + 0.5 / steps as f64) * (cb.range.1 - cb.range.0);
@@ -830,7 +848,7 @@ pub(crate) fn draw_colorbar(s: &mut Svg, cb: &ColorBar, x: f64, top: f64, h: f64
         s.text(
             (x + w + 6.0, y),
             &k.label,
-            TextStyle::new(12.0, Anchor::Start),
+            TextStyle::new(BAR_TICK_FONT, Anchor::Start),
             &[("class", "colorbar-tick".into())],
         );
     }
@@ -839,7 +857,7 @@ pub(crate) fn draw_colorbar(s: &mut Svg, cb: &ColorBar, x: f64, top: f64, h: f64
         label.push_str(&format!(" (\u{00d7} 10{})", ticks::superscript(e)));
     }
     s.text(
-        (x + w + 62.0, top + 0.5 * h),
+        (x + colorbar_width(cb) - 8.0, top + 0.5 * h),
         &label,
         TextStyle {
             vertical: true,

@@ -526,7 +526,7 @@ pub struct Relaxed {
 }
 
 /// The start of a relaxation: the tissue rescaled affinely in x into the box of `p`.
-fn rescaled(t: &Tissue, lx: f64) -> Tissue {
+pub(crate) fn rescaled(t: &Tissue, lx: f64) -> Tissue {
     let mut s = t.clone();
     let f = lx / t.box_length;
     for k in (0..s.dofs.len()).step_by(2) {
@@ -877,6 +877,35 @@ pub fn relax(
         }
         Err(e) => return Err(e),
     };
+    Ok(summarized(model, sol, method, target, continuation))
+}
+
+/// A certified relaxation from `start` at the strain of `model` by one solve,
+/// without the continuation in strain that [`relax`] falls back to (for callers
+/// that follow a branch themselves and start near the minimum).
+pub(crate) fn relax_directly(
+    model: &Model,
+    start: &Tissue,
+    settings: &Settings,
+) -> Result<Relaxed> {
+    let target = model.params.strain;
+    let sol = solve(
+        model,
+        start,
+        Method::Newton,
+        settings,
+        &mut crate::minimize::Silent,
+    )?;
+    Ok(summarized(model, sol, Method::Newton, target, vec![target]))
+}
+
+fn summarized(
+    model: &Model,
+    sol: Solution,
+    method: Method,
+    target: f64,
+    continuation: Vec<f64>,
+) -> Relaxed {
     let Solution {
         tissue,
         energy,
@@ -888,7 +917,7 @@ pub fn relax(
         collapsed,
     } = sol;
     let shape = tissue.mode_shape();
-    Ok(Relaxed {
+    Relaxed {
         energy,
         flat_energy,
         amplitude: shape.amplitude,
@@ -912,7 +941,7 @@ pub fn relax(
         triangular_cells: crate::contact::triangular_cells(&tissue, 1e-3),
         collapsed_edges: collapsed,
         tissue,
-    })
+    }
 }
 
 /// Failures that a continuation in strain may cure.

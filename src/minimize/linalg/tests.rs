@@ -206,6 +206,30 @@ fn sturm_bisection_finds_the_largest_eigenvalues_of_a_tridiagonal() {
     }
 }
 
+/// A random symmetric band-plus-seam matrix (a ring with next-nearest
+/// neighbours): off-diagonals in (-0.5, 0.5), diagonals `diag` plus `spread`
+/// times a number in (-0.5, 0.5).
+fn random_ring(n: usize, seed: u64, diag: f64, spread: f64) -> (Vec<(usize, usize)>, Vec<f64>) {
+    let mut e = Vec::new();
+    let mut v = Vec::new();
+    let mut x = seed as f64 * 0.618;
+    let mut rnd = || {
+        x = (x * 9.73 + 0.31).fract();
+        x - 0.5
+    };
+    for i in 0..n {
+        for d in 1..=2usize {
+            let j = (i + d) % n;
+            let w = rnd();
+            e.extend([(i, j), (j, i)]);
+            v.extend([w, w]);
+        }
+        e.push((i, i));
+        v.push(diag + spread * rnd());
+    }
+    (e, v)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -213,20 +237,7 @@ proptest! {
     /// factorisation solves them to round-off.
     #[test]
     fn random_ring_matrices_are_solved(n in 4usize..30, seed in 0u64..1000) {
-        let mut e = Vec::new();
-        let mut v = Vec::new();
-        let mut x = seed as f64 * 0.618;
-        let mut rnd = || { x = (x * 9.73 + 0.31).fract(); x - 0.5 };
-        for i in 0..n {
-            for d in 1..=2usize {
-                let j = (i + d) % n;
-                let w = rnd();
-                e.extend([(i, j), (j, i)]);
-                v.extend([w, w]);
-            }
-            e.push((i, i));
-            v.push(5.0 + rnd());
-        }
+        let (e, v) = random_ring(n, seed, 5.0, 1.0);
         check_against_dense(n, &e, &v);
     }
 
@@ -236,20 +247,7 @@ proptest! {
     fn signed_factorisation_solves_indefinite_matrices_and_counts_their_inertia(
         n in 4usize..30, seed in 0u64..1000, shift in -3.0f64..3.0,
     ) {
-        let mut e = Vec::new();
-        let mut v = Vec::new();
-        let mut x = seed as f64 * 0.618;
-        let mut rnd = || { x = (x * 9.73 + 0.31).fract(); x - 0.5 };
-        for i in 0..n {
-            for d in 1..=2usize {
-                let j = (i + d) % n;
-                let w = rnd();
-                e.extend([(i, j), (j, i)]);
-                v.extend([w, w]);
-            }
-            e.push((i, i));
-            v.push(shift + 2.0 * rnd());
-        }
+        let (e, v) = random_ring(n, seed, shift, 2.0);
         let p = Pattern::new(n, &e, &[], &[]);
         let (_, h) = matrix(&p, &v);
         let d = dense(n, &e, &v);

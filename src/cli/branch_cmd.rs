@@ -1,0 +1,338 @@
+//! The `branch` subcommand: the post-buckling branch, its table and pictures.
+
+use super::args::{Material, Usage, count};
+use super::{out_dir, print_json, print_written};
+use anyhow::{Result, bail};
+use epiflex::branch::{Branch, BranchPoint, BranchSettings, branch};
+use epiflex::io::write_atomic;
+use epiflex::plot::svg::Rgb;
+use epiflex::plot::{Chart, Mark, PALETTE, Series, Style};
+use epiflex::render::{Coloring, Stack, TissuePicture};
+use epiflex::{Params, plot};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct BranchArgs {
+    #[command(flatten)]
+    material: Material,
+    /// N, cells in the periodic box (= cells per wavelength), integer >= 4 [default: 20]
+    #[arg(long, allow_negative_numbers = true)]
+    n_cells: Option<i64>,
+    /// Strain at which the branch ends, eps_c < strain_max < 1.
+    #[arg(long, allow_negative_numbers = true)]
+    strain_max: f64,
+    /// Distance of the first point from eps_c, as a fraction of strain_max - eps_c (0 < f < 0.5).
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+    first_step: f64,
+    /// Largest number of points.
+    #[arg(long, default_value_t = 400, allow_negative_numbers = true, value_parser = count::<3>)]
+    max_points: usize,
+    /// Largest per-vertex force of a point.
+    #[arg(long, default_value = "1e-10", allow_negative_numbers = true)]
+    tol: f64,
+    /// Largest component of a point's last Newton step, in sqrt(A0).
+    #[arg(long, default_value = "1e-6", allow_negative_numbers = true)]
+    step_tol: f64,
+    /// Number of shapes in the strip picture (evenly spaced in strain).
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = count::<1>)]
+    shapes: usize,
+    /// Folder for branch.csv, branch.json, amplitude.svg/png, load.svg/png, shapes.svg/png.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+const HEADER: &str = "strain,load,energy,energy_gain,y1,y2,y3,tau,phase,lambda_1,lambda_2,lambda_3,negative_eigenvalues,triangular_cells,corrector,events";
+
+/// One CSV row; `events` quoted (they contain commas).
+fn csv_row(q: &BranchPoint) -> String {
+    let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.12e}"));
+    let lam = |k: usize| opt(q.lowest_eigenvalues.get(k).copied());
+    format!(
+        "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{},{},{},{},{},{},{},\"{}\"",
+        q.strain,
+        q.load,
+        q.energy,
+        q.energy_gain,
+        q.amplitudes[0],
+        q.amplitudes[1],
+        q.amplitudes[2],
+        opt(q.tau),
+        q.phase.as_str(),
+        lam(0),
+        lam(1),
+        lam(2),
+        q.negative_eigenvalues,
+        q.triangular_cells,
+        q.corrector,
+        q.events.join("; ").replace('"', "'")
+    )
+}
+
+fn csv(b: &Branch) -> String {
+    let mut s = String::from(HEADER);
+    s.push('\n');
+    for q in &b.points {
+        let _ = writeln!(s, "{}", csv_row(q));
+    }
+    s
+}
+
+fn title(p: &Params) -> String {
+    format!(
+        "Gamma = {}, Delta = {}, B = {}, K = {}, N = {}",
+        p.gamma, p.delta, p.bm_rigidity, p.stroma_modulus, p.n_cells
+    )
+}
+
+/// Unstable points (negative eigenvalues) in red, stable ones in the series colour.
+fn stability_colors(b: &Branch, base: Rgb) -> Vec<Rgb> {
+    b.points
+        .iter()
+        .map(|q| {
+            if q.negative_eigenvalues > 0 {
+                PALETTE[1]
+            } else {
+                base
+            }
+        })
+        .collect()
+}
+
+fn amplitude_chart(p: &Params, b: &Branch) -> Chart {
+    let mut c = Chart::new(
+        format!("Branch amplitudes, {}", title(p)),
+        "strain eps",
+        "|Y_m| / sqrt(A0)",
+    );
+    for (m, color) in [(0, PALETTE[0]), (1, PALETTE[2]), (2, PALETTE[3])] {
+        let pts = b
+            .points
+            .iter()
+            .map(|q| (q.strain, q.amplitudes[m]))
+            .collect();
+        let mut s = Series::new(
+            format!("|Y_{}|", m + 1),
+            pts,
+            Style::Points(Mark::Circle),
+            color,
+        );
+        if m == 0 {
+            s.point_colors = stability_colors(b, color);
+        }
+        c.series.push(s);
+    }
+    // the weakly nonlinear start, |Y| = sqrt(c (eps - eps_c)), over the first tenth
+    let (ec, slope) = (b.threshold.eps_c, b.weakly.amplitude_slope);
+    let last = b.points.last().map_or(ec, |q| q.strain);
+    let theory: Vec<(f64, f64)> = (0..=40)
+        .map(|k| {
+            let e = ec + (last - ec) * 0.1 * k as f64 / 40.0;
+            (e, (slope * (e - ec)).max(0.0).sqrt())
+        })
+        .collect();
+    c.series.push(Series::new(
+        format!("weakly nonlinear, c = {slope:.4}"),
+        theory,
+        Style::Dashed,
+        PALETTE[1],
+    ));
+    c
+}
+
+fn load_chart(p: &Params, b: &Branch) -> Chart {
+    let mut c = Chart::new(
+        format!("Branch load, {}", title(p)),
+        "strain eps",
+        "load mu = -dE/dLx",
+    );
+    let pts = b.points.iter().map(|q| (q.strain, q.load)).collect();
+    let mut s = Series::new(
+        "buckled branch",
+        pts,
+        Style::Points(Mark::Circle),
+        PALETTE[0],
+    );
+    s.point_colors = stability_colors(b, PALETTE[0]);
+    c.series.push(s);
+    let flat: Vec<(f64, f64)> = b
+        .points
+        .iter()
+        .map(|q| (q.strain, p.with_strain(q.strain).flat_load()))
+        .collect();
+    c.series
+        .push(Series::new("flat state", flat, Style::Dashed, PALETTE[2]));
+    c
+}
+
+/// Shapes at evenly spaced strains (the nearest points), cells by thickness.
+fn strip(p: &Params, b: &Branch, k: usize) -> Stack {
+    let (first, last) = (b.points[0].strain, b.points[b.points.len() - 1].strain);
+    let mut picked: Vec<usize> = (0..k)
+        .map(|i| {
+            let target = if k == 1 {
+                last
+            } else {
+                first + (last - first) * i as f64 / (k - 1) as f64
+            };
+            (0..b.points.len())
+                .min_by(|&x, &y| {
+                    (b.points[x].strain - target)
+                        .abs()
+                        .total_cmp(&(b.points[y].strain - target).abs())
+                })
+                .expect("points")
+        })
+        .collect();
+    picked.dedup();
+    Stack(
+        picked
+            .into_iter()
+            .map(|i| {
+                let q = &b.points[i];
+                TissuePicture {
+                    tissue: q.tissue.clone(),
+                    title: format!(
+                        "eps = {:.4} ({:.2} x eps_c), |Y_1| = {:.3}{}",
+                        q.strain,
+                        q.strain / b.threshold.eps_c,
+                        q.amplitudes[0],
+                        if q.negative_eigenvalues > 0 {
+                            ", unstable"
+                        } else {
+                            ""
+                        }
+                    ),
+                    stroma: p.stroma_modulus > 0.0,
+                    coloring: Coloring::Thickness,
+                }
+            })
+            .collect(),
+    )
+}
+
+fn write_outputs(dir: &Path, p: &Params, b: &Branch, shapes: usize) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut written = Vec::new();
+    let table = dir.join("branch.csv");
+    write_atomic(&table, csv(b).as_bytes())?;
+    written.push(table);
+    let summary = dir.join("branch.json");
+    write_atomic(
+        &summary,
+        serde_json::to_string_pretty(&json_of(p, b))?.as_bytes(),
+    )?;
+    written.push(summary);
+    if !b.points.is_empty() {
+        written.extend(plot::save(&dir.join("amplitude"), &amplitude_chart(p, b))?);
+        written.extend(plot::save(&dir.join("load"), &load_chart(p, b))?);
+        written.extend(plot::save(&dir.join("shapes"), &strip(p, b, shapes))?);
+    }
+    Ok(written)
+}
+
+fn json_of(p: &Params, b: &Branch) -> serde_json::Value {
+    json!({
+        "params": p,
+        "eps_c": b.threshold.eps_c,
+        "amplitude_slope": b.weakly.amplitude_slope,
+        "bifurcation": b.weakly.bifurcation,
+        "complete": b.complete,
+        "stop": b.stop,
+        "points": b.points,
+    })
+}
+
+pub fn run(a: BranchArgs) -> Result<()> {
+    if let Some(dir) = &a.out {
+        out_dir("--out", dir)?;
+    }
+    for (name, v) in [("--tol", a.tol), ("--step-tol", a.step_tol)] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!(Usage::new(format!(
+                "{name} = {v} is out of range: a positive number"
+            )));
+        }
+    }
+    let p = a.material.resolve(a.n_cells, None, None)?;
+    let s = BranchSettings {
+        first_step: a.first_step,
+        max_points: a.max_points,
+        tol: a.tol,
+        step_tol: a.step_tol,
+        ..BranchSettings::new(a.strain_max)
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(1000);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {msg} [{elapsed} < {eta}]").expect("template"),
+        );
+        bar
+    });
+    let mut start = None;
+    let b = branch(&p, &s, &mut |q| {
+        let e0 = *start.get_or_insert(q.strain);
+        if let Some(bar) = &bar {
+            let f = ((q.strain - e0) / (a.strain_max - e0)).clamp(0.0, 1.0);
+            bar.set_position((1000.0 * f) as u64);
+            bar.set_message(format!("eps {:.5} |Y_1| {:.4}", q.strain, q.amplitudes[0]));
+        }
+    });
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let b = b?;
+    let written = match &a.out {
+        Some(dir) => write_outputs(dir, &p, &b, a.shapes)?,
+        None => Vec::new(),
+    };
+    if a.json {
+        let mut v = json_of(&p, &b);
+        v["written"] = json!(written);
+        print_json(&v);
+    } else {
+        println!(
+            "threshold    eps_c = {:.9e}; d|Y|^2/d eps = {:.6e} ({})",
+            b.threshold.eps_c,
+            b.weakly.amplitude_slope,
+            b.weakly.bifurcation.as_str()
+        );
+        println!(
+            "{:>13} {:>13} {:>11} {:>11} {:>11} {:>10} {:>4} {:>4}  corrector",
+            "strain", "load", "|Y_1|", "|Y_2|", "|Y_3|", "tau", "neg", "tri"
+        );
+        for q in &b.points {
+            println!(
+                "{:>13.6e} {:>13.6e} {:>11.5e} {:>11.5e} {:>11.5e} {:>10} {:>4} {:>4}  {}",
+                q.strain,
+                q.load,
+                q.amplitudes[0],
+                q.amplitudes[1],
+                q.amplitudes[2],
+                q.tau.map_or("-".into(), |t| format!("{t:.3e}")),
+                q.negative_eigenvalues,
+                q.triangular_cells,
+                q.corrector
+            );
+            for e in &q.events {
+                println!("  event: {e}");
+            }
+        }
+        println!("stop         {}", b.stop);
+        print_written(&written);
+    }
+    if !b.complete {
+        bail!(
+            "the branch stopped before strain_max = {}: {}",
+            a.strain_max,
+            b.stop
+        );
+    }
+    Ok(())
+}
