@@ -80,6 +80,11 @@ pub struct BranchPoint {
     pub negative_eigenvalues: usize,
     /// Cells with an edge of (near) zero length.
     pub triangular_cells: usize,
+    /// Largest force on the pinned and tied variables: what the pin at the crest
+    /// and the mirror tie hold. Near round-off for a mirror-symmetric branch; the
+    /// Winkler term's vertex form (yb_i^2 lb_i, edge i to the right of vertex i)
+    /// is not mirror-symmetric, so at large K it is not.
+    pub constraint_force: f64,
     /// "arclength" (bordered Newton) or "relax" (a certified relaxation).
     pub corrector: &'static str,
     /// What happened between the previous point and this one.
@@ -150,12 +155,17 @@ pub fn branch(
         let start = w
             .state(&p.with_strain(eps), th.eps_c)?
             .ok_or_else(|| Error::Numerical("no weakly nonlinear state at the start".into()))?;
-        let u0 = c.variables(&start, eps);
-        let z = c.correct(&u0, eps, None).map_err(|why| {
-            Error::Numerical(format!(
-                "the branch's first point at strain {eps:.6e}: {why}"
-            ))
-        })?;
+        let u0 = c.variables(&mirrored(&start), eps);
+        // the mode's amplitude held, the strain free: well posed next to the
+        // bifurcation, where the Hessian at fixed strain is nearly singular along phi
+        let at = State { u: u0.clone(), eps };
+        let z = c
+            .correct(&u0, eps, Some((&w.phi, 0.0, &at)))
+            .map_err(|why| {
+                Error::Numerical(format!(
+                    "the branch's first point at strain {eps:.6e}: {why}"
+                ))
+            })?;
         let pt = c.point(&z, Vec::new(), None)?;
         progress(&pt);
         points.push((z, pt));
@@ -217,16 +227,6 @@ pub fn branch(
                 let pt = c.point(&znew, events, relaxed)?;
                 let prev = &points.last().expect("two points").1;
                 let mut pt = pt;
-                if pt.negative_eigenvalues != prev.negative_eigenvalues
-                    && !pt.events.iter().any(|e| e.starts_with("turning"))
-                {
-                    let m = c.soft_mode(&znew);
-                    pt.events.push(format!(
-                        "secondary bifurcation between strains {:.6e} and {:.6e}: {} -> {} unstable modes, the crossing mode m = {}",
-                        z.eps, znew.eps, prev.negative_eigenvalues, pt.negative_eigenvalues,
-                        m.map_or("?".into(), |m| m.to_string())
-                    ));
-                }
                 if pt.triangular_cells > 0 && prev.triangular_cells == 0 {
                     pt.events
                         .push(format!("first triangular cell at strain {:.6e}", pt.strain));
@@ -244,7 +244,24 @@ pub fn branch(
             // an edge shrinking to zero, or a step through it into crossing or
             // inverted cells: from here on certified relaxations, which merge and
             // reopen edges
+            // (minima only, so on a stable stretch going forward in strain; an
+            // unstable one ends here)
+            Err(Failure::Collapse(_) | Failure::Contact(_))
+                if mode == Corrector::Arclength && ds > 1e-3 * ds_max =>
+            {
+                // closer first: a long step may cross what a short one does not
+                pending.extend(events);
+                ds *= 0.25;
+            }
             Err(Failure::Collapse(why) | Failure::Contact(why)) if mode == Corrector::Arclength => {
+                let last_point = &points.last().expect("two points").1;
+                if last_point.negative_eigenvalues > 0 || t_e <= 0.0 {
+                    stop = format!(
+                        "past strain {:.6e} on an unstable or backward stretch of the branch: {why}",
+                        z.eps
+                    );
+                    break;
+                }
                 mode = Corrector::Relax;
                 pending.extend(events);
                 pending.push(format!(
@@ -269,12 +286,13 @@ pub fn branch(
                     break;
                 }
             }
-            Err(Failure::Collapse(why)) => {
+            Err(Failure::Collapse(why) | Failure::Jump(why)) => {
                 stop = format!("past strain {:.6e}: {why}", z.eps);
                 break;
             }
         }
     }
+    label_crossings(&c, &mut points);
     Ok(Branch {
         threshold: th,
         weakly: w,
@@ -282,6 +300,36 @@ pub fn branch(
         stop,
         complete,
     })
+}
+
+/// Names each change in the number of unstable modes: at a turning point (within
+/// a point of one) it is the fold's own eigenvalue; elsewhere an eigenvalue of
+/// the pinned Hessian crossed zero off the branch, a secondary bifurcation, whose
+/// mode is the eigenvector nearest zero.
+fn label_crossings(c: &Continuation, points: &mut [(State, BranchPoint)]) {
+    let turning = |p: &BranchPoint| p.events.iter().any(|e| e.starts_with("turning"));
+    for k in 1..points.len() {
+        let (a, b) = (
+            points[k - 1].1.negative_eigenvalues,
+            points[k].1.negative_eigenvalues,
+        );
+        if a == b {
+            continue;
+        }
+        let near_fold = (k - 1..(k + 2).min(points.len())).any(|j| turning(&points[j].1));
+        let text = if near_fold {
+            format!("the turning point changes the stability: {a} -> {b} unstable modes")
+        } else {
+            let m = c.soft_mode(&points[k].0);
+            format!(
+                "secondary bifurcation between strains {:.6e} and {:.6e}: {a} -> {b} unstable modes, the crossing mode m = {}",
+                points[k - 1].1.strain,
+                points[k].1.strain,
+                m.map_or("?".into(), |m| m.to_string())
+            )
+        };
+        points[k].1.events.push(text);
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -299,12 +347,16 @@ enum Failure {
     Contact(String),
     /// No convergence, a singular system, an inverted cell.
     Other(String),
+    /// A relaxation found a minimum off the branch.
+    Jump(String),
 }
 
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Failure::Collapse(s) | Failure::Contact(s) | Failure::Other(s) => f.write_str(s),
+            Failure::Collapse(s) | Failure::Contact(s) | Failure::Other(s) | Failure::Jump(s) => {
+                f.write_str(s)
+            }
         }
     }
 }
@@ -314,6 +366,26 @@ impl std::fmt::Display for Failure {
 struct State {
     u: Vec<f64>,
     eps: f64,
+}
+
+/// `t` averaged with its mirror image about the vertical line through b_0 (y
+/// even, x odd about b_0; a and b alike): the start of the branch made exactly
+/// mirror-symmetric, so that the crest's mirror tie holds it without a reaction.
+fn mirrored(t: &Tissue) -> Tissue {
+    let n = t.n_cells();
+    let x0 = t.dofs[0];
+    let mut out = t.clone();
+    for j in 0..n {
+        let k = (n - j) % n;
+        // partner's x unwrapped to the mirror position of j
+        let shift = if j == 0 { 0.0 } else { t.box_length };
+        for c in [0usize, 2] {
+            let xm = 2.0 * x0 - (t.dofs[4 * k + c] - shift);
+            out.dofs[4 * j + c] = 0.5 * (t.dofs[4 * j + c] + xm);
+            out.dofs[4 * j + c + 1] = 0.5 * (t.dofs[4 * j + c + 1] + t.dofs[4 * k + c + 1]);
+        }
+    }
+    out
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
@@ -353,8 +425,10 @@ impl<'a> Continuation<'a> {
         TissueObjective::new(self.model, self.params.with_strain(eps).box_length()).with_crest(0)
     }
 
+    /// The variables of `t` with the tied pair at its mean (the mirror tie holds
+    /// the offset it starts with: an asymmetric start keeps a reaction force).
     fn variables(&self, t: &Tissue, eps: f64) -> Vec<f64> {
-        self.objective(eps).variables(t)
+        self.objective(eps).symmetric_variables(t)
     }
 
     fn tissue(&self, z: &State) -> Tissue {
@@ -417,8 +491,10 @@ impl<'a> Continuation<'a> {
             }
             let mut g = vec![0.0; u.len()];
             f.gradient(&u, &mut g);
-            let force = f.max_force(&g);
             let gr = pat.reduce(&g);
+            // the force on the free variables: the pin and the mirror tie may hold
+            // a reaction (recorded with the point)
+            let force = crate::energy::max_force(&gr);
             let h = self.cache.matrix(&f, &u);
             let fac = h
                 .factor_signed()
@@ -493,6 +569,19 @@ impl<'a> Continuation<'a> {
             max_iter: Method::Newton.default_max_iter(),
         };
         match relax_directly(&model, &start, &s) {
+            // a minimum far from the prediction is another branch: the one
+            // followed has ended (lost its stability, or folded)
+            Ok(r)
+                if (r.amplitude - start.mode_shape().amplitude).abs()
+                    > 0.5 * start.mode_shape().amplitude + 0.05 =>
+            {
+                Err(Failure::Jump(format!(
+                    "the relaxation at strain {:.6e} left the branch: |Y_1| {:.4} predicted, {:.4} found",
+                    zp.eps,
+                    start.mode_shape().amplitude,
+                    r.amplitude
+                )))
+            }
             Ok(r) => Ok((
                 State {
                     u: self.variables(&r.tissue, zp.eps),
@@ -523,6 +612,11 @@ impl<'a> Continuation<'a> {
         let t = f.tissue(&z.u);
         let mut g = vec![0.0; z.u.len()];
         let gain = f.gradient(&z.u, &mut g);
+        let pat = self.pattern();
+        let constraint_force = (0..g.len())
+            .filter(|&k| !pat.is_free(k))
+            .map(|k| g[k].abs())
+            .fold(0.0, f64::max);
         let yb = t.basal_heights();
         let amp = |m: usize| {
             let c = fourier_m(&yb, m);
@@ -550,6 +644,7 @@ impl<'a> Continuation<'a> {
             lowest_eigenvalues: lowest,
             negative_eigenvalues: negative,
             triangular_cells: tri,
+            constraint_force,
             corrector,
             events,
             tissue: t,

@@ -91,18 +91,37 @@ fn title(p: &Params) -> String {
     )
 }
 
-/// Unstable points (negative eigenvalues) in red, stable ones in the series colour.
-fn stability_colors(b: &Branch, base: Rgb) -> Vec<Rgb> {
-    b.points
-        .iter()
-        .map(|q| {
-            if q.negative_eigenvalues > 0 {
-                PALETTE[1]
-            } else {
-                base
-            }
-        })
-        .collect()
+/// The points of one quantity split by stability: stable filled, unstable (a
+/// negative eigenvalue of the pinned Hessian) as open rings.
+fn by_stability(
+    b: &Branch,
+    name: &str,
+    color: Rgb,
+    value: impl Fn(&BranchPoint) -> f64,
+) -> Vec<Series> {
+    let pick = |unstable: bool| -> Vec<(f64, f64)> {
+        b.points
+            .iter()
+            .filter(|q| (q.negative_eigenvalues > 0) == unstable)
+            .map(|q| (q.strain, value(q)))
+            .collect()
+    };
+    let mut out = vec![Series::new(
+        name,
+        pick(false),
+        Style::Points(Mark::Circle),
+        color,
+    )];
+    let unstable = pick(true);
+    if !unstable.is_empty() {
+        out.push(Series::new(
+            format!("{name}, unstable"),
+            unstable,
+            Style::Points(Mark::Ring),
+            color,
+        ));
+    }
+    out
 }
 
 fn amplitude_chart(p: &Params, b: &Branch) -> Chart {
@@ -112,28 +131,19 @@ fn amplitude_chart(p: &Params, b: &Branch) -> Chart {
         "|Y_m| / sqrt(A0)",
     );
     for (m, color) in [(0, PALETTE[0]), (1, PALETTE[2]), (2, PALETTE[3])] {
-        let pts = b
-            .points
-            .iter()
-            .map(|q| (q.strain, q.amplitudes[m]))
-            .collect();
-        let mut s = Series::new(
-            format!("|Y_{}|", m + 1),
-            pts,
-            Style::Points(Mark::Circle),
-            color,
-        );
-        if m == 0 {
-            s.point_colors = stability_colors(b, color);
-        }
-        c.series.push(s);
+        c.series
+            .extend(by_stability(b, &format!("|Y_{}|", m + 1), color, |q| {
+                q.amplitudes[m]
+            }));
     }
-    // the weakly nonlinear start, |Y| = sqrt(c (eps - eps_c)), over the first tenth
+    // the weakly nonlinear start, |Y| = sqrt(c (eps - eps_c)), on the side of eps_c
+    // where it exists (below it when subcritical), over a tenth of the range
     let (ec, slope) = (b.threshold.eps_c, b.weakly.amplitude_slope);
     let last = b.points.last().map_or(ec, |q| q.strain);
+    let span = 0.1 * (last - ec).abs() * slope.signum();
     let theory: Vec<(f64, f64)> = (0..=40)
         .map(|k| {
-            let e = ec + (last - ec) * 0.1 * k as f64 / 40.0;
+            let e = ec + span * k as f64 / 40.0;
             (e, (slope * (e - ec)).max(0.0).sqrt())
         })
         .collect();
@@ -152,15 +162,8 @@ fn load_chart(p: &Params, b: &Branch) -> Chart {
         "strain eps",
         "load mu = -dE/dLx",
     );
-    let pts = b.points.iter().map(|q| (q.strain, q.load)).collect();
-    let mut s = Series::new(
-        "buckled branch",
-        pts,
-        Style::Points(Mark::Circle),
-        PALETTE[0],
-    );
-    s.point_colors = stability_colors(b, PALETTE[0]);
-    c.series.push(s);
+    c.series
+        .extend(by_stability(b, "buckled branch", PALETTE[0], |q| q.load));
     let flat: Vec<(f64, f64)> = b
         .points
         .iter()
