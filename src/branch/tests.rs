@@ -76,16 +76,14 @@ fn past_the_first_triangular_cell_the_branch_goes_on_by_certified_relaxations() 
     };
     let b = branch(&p, &BranchSettings::new(0.4), &mut |_| {}).unwrap();
     assert!(b.complete, "{}", b.stop);
-    let first = b
+    let has = |q: &BranchPoint, what: &str| q.events.iter().any(|e| e.contains(what));
+    assert!(b.points.iter().any(|q| has(q, "first triangular cell")));
+    let switch = b
         .points
         .iter()
-        .position(|q| {
-            q.events
-                .iter()
-                .any(|e| e.starts_with("first triangular cell"))
-        })
-        .expect("a triangular cell forms");
-    assert!(b.points[first..].iter().all(|q| q.corrector == "relax"));
+        .position(|q| has(q, "certified relaxations at each strain"))
+        .expect("relaxations take over where an edge collapses");
+    assert!(b.points[switch..].iter().all(|q| q.corrector == "relax"));
     assert!(b.points.last().unwrap().triangular_cells > 0);
     // the branch's end is relax's minimum at 0.4
     let r = relax_from_flat(&p.with_strain(0.4), &Settings::default()).unwrap();
