@@ -6,9 +6,26 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
-const PANELS: [&str; 16] = [
-    "1d", "2a", "2b", "2c", "2d", "2e", "2f", "3b", "3c", "4a", "4b", "4c", "4d", "4e", "4f",
+const PANELS: [&str; 19] = [
+    "1d",
+    "2a",
+    "2b",
+    "2c",
+    "2d",
+    "2e",
+    "2f",
+    "3b",
+    "3c",
+    "4a",
+    "4b",
+    "4c",
+    "4d",
+    "4e",
+    "4f",
     "table1",
+    "branch_amplitude",
+    "branch_load",
+    "bifurcation",
 ];
 
 fn run(out: &Path, threads: &str) {
@@ -81,7 +98,8 @@ fn quick_reproduce_writes_every_panel_and_a_consistent_report() {
                 "{id}: no model points"
             );
             assert!(
-                rows.iter().any(|r| r.contains(",theory,")) || id == "3c",
+                // 3c shows shapes, bifurcation a quantity no closed form gives
+                rows.iter().any(|r| r.contains(",theory,")) || id == "3c" || id == "bifurcation",
                 "{id}: no theory curve"
             );
         }

@@ -219,14 +219,29 @@ pub fn branch(
         };
         match attempt {
             Ok((znew, relaxed)) => {
+                let prev = &points.last().expect("two points").1;
+                // the flat state is a solution too, a step's length away near the
+                // threshold: a corrector that lands on it (the amplitude halved in
+                // one step) is refused and the step shortened
+                let amplitude = c.tissue(&znew).mode_shape().amplitude;
+                if amplitude < 0.5 * prev.amplitudes[0] {
+                    pending.extend(events);
+                    ds *= 0.5;
+                    if ds < ds_min {
+                        stop = format!(
+                            "past strain {:.6e}: every step fell onto the flat state",
+                            z.eps
+                        );
+                        break;
+                    }
+                    continue;
+                }
                 let deps = znew.eps - z.eps;
                 if deps * last_deps < 0.0 {
                     events.push(format!("turning point near strain {:.6e}", z.eps));
                 }
                 last_deps = deps;
-                let pt = c.point(&znew, events, relaxed)?;
-                let prev = &points.last().expect("two points").1;
-                let mut pt = pt;
+                let mut pt = c.point(&znew, events, relaxed)?;
                 if pt.triangular_cells > 0 && prev.triangular_cells == 0 {
                     pt.events
                         .push(format!("first triangular cell at strain {:.6e}", pt.strain));

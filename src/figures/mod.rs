@@ -4,6 +4,7 @@
 //! thresholds, wavenumbers and tau; Newton relaxations for shapes) and drawn
 //! against the continuum theory's curves. No theory value enters a model series.
 
+mod beyond;
 mod justify;
 mod panels;
 pub(crate) mod report;
@@ -325,10 +326,27 @@ pub(crate) fn curve(
         .collect()
 }
 
-/// The panels, in the paper's order.
-pub const PANELS: [&str; 16] = [
-    "1d", "2a", "2b", "2c", "2d", "2e", "2f", "3b", "3c", "4a", "4b", "4c", "4d", "4e", "4f",
+/// The panels, in the paper's order, then those beyond the paper.
+pub const PANELS: [&str; 19] = [
+    "1d",
+    "2a",
+    "2b",
+    "2c",
+    "2d",
+    "2e",
+    "2f",
+    "3b",
+    "3c",
+    "4a",
+    "4b",
+    "4c",
+    "4d",
+    "4e",
+    "4f",
     "table1",
+    "branch_amplitude",
+    "branch_load",
+    "bifurcation",
 ];
 
 /// Computes one panel.
@@ -350,6 +368,9 @@ pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
         "4e" => panels::fig4e(o),
         "4f" => panels::fig4f(o),
         "table1" => table1::table1(o),
+        "branch_amplitude" => beyond::branch_amplitude(o),
+        "branch_load" => beyond::branch_load(o),
+        "bifurcation" => beyond::bifurcation(o),
         _ => Err(Error::InvalidParameter {
             name: "only",
             value: id.into(),

@@ -1,0 +1,285 @@
+//! Panels beyond the paper: the post-buckling branch in the paper's four limits
+//! with the weakly nonlinear slopes at its start, and where the bifurcation is
+//! sub- or supercritical.
+
+use super::panels::par_map;
+use super::{Builder, Check, Options, PanelOutput};
+use crate::branch::{Branch, BranchSettings, branch};
+use crate::error::Result;
+use crate::params::Params;
+use crate::plot::{Chart, PALETTE as COLORS, Scale};
+use crate::stability::{optimum, threshold, weakly_nonlinear};
+
+/// The paper's four limits, each at a box it buckles in: (label, params, strain
+/// range as a multiple of |eps_c| past it).
+fn limits() -> Vec<(&'static str, Params)> {
+    vec![
+        (
+            "BM, B = 0.1 (N = 20)",
+            Params {
+                bm_rigidity: 0.1,
+                ..Params::new(20)
+            },
+        ),
+        (
+            "stroma, K = 0.01 (N_opt = 47)",
+            Params {
+                stroma_modulus: 0.01,
+                ..Params::new(47)
+            },
+        ),
+        (
+            "Delta buckling, Delta = 0.5 (N = 20)",
+            Params {
+                delta: 0.5,
+                ..Params::new(20)
+            },
+        ),
+        (
+            "Delta wrinkling, Delta = 1.6 (N = 23)",
+            Params {
+                delta: 1.6,
+                ..Params::new(23)
+            },
+        ),
+    ]
+}
+
+/// The branches of the four limits, from eps_c to eps_c + 10 |eps_c|.
+fn branches(o: Options) -> Result<Vec<(&'static str, Params, Branch)>> {
+    let span = if o.quick { 4.0 } else { 10.0 };
+    par_map(&limits(), |(name, p)| {
+        let ec = threshold(p, 1, None)?.eps_c;
+        let s = BranchSettings {
+            first_step: 1e-4,
+            ..BranchSettings::new(ec + span * ec.abs())
+        };
+        Ok((*name, *p, branch(p, &s, &mut |_| {})?))
+    })
+}
+
+/// The slope |Y|^2 / (eps - eps_c) of a branch's first two points, extrapolated
+/// linearly to the threshold.
+fn start_slope(b: &Branch) -> f64 {
+    let ec = b.threshold.eps_c;
+    let s: Vec<(f64, f64)> = b.points[..2]
+        .iter()
+        .map(|q| (q.strain - ec, q.amplitudes[0].powi(2) / (q.strain - ec)))
+        .collect();
+    s[0].1 - (s[1].1 - s[0].1) * s[0].0 / (s[1].0 - s[0].0)
+}
+
+/// The branch's amplitude |Y_1| against (eps - eps_c) / |eps_c| in the paper's four
+/// limits, with the weakly nonlinear sqrt(c (eps - eps_c)).
+pub fn branch_amplitude(o: Options) -> Result<PanelOutput> {
+    let mut plot = Chart::new(
+        "Beyond the paper: buckled branch, amplitude (Gamma = 4)",
+        "(eps - eps_c) / |eps_c|",
+        "|Y_1| / sqrt(A0)",
+    );
+    plot.x.scale = Scale::Log;
+    plot.y.scale = Scale::Log;
+    let mut b = Builder::new("branch_amplitude", plot);
+    let all = branches(o)?;
+    for (k, (name, p, br)) in all.iter().enumerate() {
+        let ec = br.threshold.eps_c;
+        let pts: Vec<(f64, f64, Params)> = br
+            .points
+            .iter()
+            .map(|q| {
+                (
+                    (q.strain - ec) / ec.abs(),
+                    q.amplitudes[0],
+                    p.with_strain(q.strain),
+                )
+            })
+            .collect();
+        b.model(name, &pts, COLORS[k]);
+        let c = br.weakly.amplitude_slope;
+        let hi = pts.last().map_or(1.0, |q| q.0);
+        b.theory(
+            &format!("weakly nonlinear, c = {c:.4}"),
+            super::curve(1e-4, hi, 40, true, |x| (c * x * ec.abs()).sqrt()),
+            COLORS[k],
+            true,
+        );
+        let slope = start_slope(br);
+        b.push_check(Check {
+            what: format!(
+                "d|Y|^2/d eps at eps_c+ along the branch vs the weakly nonlinear c, {name}"
+            ),
+            regime: "the branch's first two points, 1e-4 and 2e-4 of the range past eps_c".into(),
+            deviation: (slope / c - 1.0).abs(),
+            tolerance: Some(5e-3),
+            points: 2,
+            error_model: "|Y|^2 / (eps - eps_c) = c + O(eps - eps_c); the linear extrapolation \
+                          of two points leaves O((eps - eps_c)^2), below 1e-6 here; the issue's \
+                          tolerance is 0.5 %"
+                .into(),
+            trend: None,
+            known_disagreement: None,
+        });
+    }
+    b.explain(
+        "Each branch is followed by pseudo-arclength continuation from the exact threshold \
+         (epiflex branch). Dashed: |Y| = sqrt(c (eps - eps_c)) with c from the exact third and \
+         fourth derivatives of the energy along the critical mode. All four bifurcations are \
+         supercritical; the amplitude leaves the square-root law at (eps - eps_c) ~ |eps_c|.",
+    );
+    Ok(b.finish())
+}
+
+/// The load along the same branches, mu / mu_c against eps / eps_c.
+pub fn branch_load(o: Options) -> Result<PanelOutput> {
+    let mut plot = Chart::new(
+        "Beyond the paper: buckled branch, load (Gamma = 4)",
+        "(eps - eps_c) / |eps_c|",
+        "mu / mu_c",
+    );
+    plot.x.scale = Scale::Log;
+    let mut b = Builder::new("branch_load", plot);
+    let all = branches(o)?;
+    for (k, (name, p, br)) in all.iter().enumerate() {
+        let ec = br.threshold.eps_c;
+        let mc = br.threshold.mu_c;
+        let pts: Vec<(f64, f64, Params)> = br
+            .points
+            .iter()
+            .map(|q| {
+                (
+                    (q.strain - ec) / ec.abs(),
+                    q.load / mc,
+                    p.with_strain(q.strain),
+                )
+            })
+            .collect();
+        b.model(name, &pts, COLORS[k]);
+        // the flat state's load (closed form of MODEL.md, "Strain"), unstable past eps_c
+        let hi = pts.last().map_or(1.0, |q| q.0);
+        // drawn while it stays within a third of mu_c (beyond, it would hide the branches)
+        let flat: Vec<(f64, f64)> = super::curve(1e-3, hi, 60, true, |x| {
+            p.with_strain(ec + x * ec.abs()).flat_load() / mc
+        })
+        .into_iter()
+        .take_while(|q| (q.1 - 1.0).abs() < 0.3)
+        .collect();
+        b.theory(&format!("flat state, {name}"), flat, COLORS[k], true)
+            .label = (k == 0).then(|| "flat state (dashed, in each case's colour)".to_string());
+        let first = &br.points[0];
+        b.push_check(Check {
+            what: format!("load at the branch's start vs mu_c of the Bloch threshold, {name}"),
+            regime: "first point, 1e-4 of the range past eps_c".into(),
+            deviation: (first.load / mc - 1.0).abs(),
+            tolerance: Some(1e-3),
+            points: 1,
+            error_model: "mu - mu_c = O(eps - eps_c) along the branch (its slope is the buckled \
+                          sheet's compliance); at 1e-4 of the range it is below 1e-4"
+                .into(),
+            trend: None,
+            known_disagreement: None,
+        });
+    }
+    b.explain(
+        "Dashed (one per case, its colour): the flat state's load, which grows as the cells are \
+         compressed; the buckled tissue carries much less, since it shortens by bending. With the \
+         BM or a differential tension the branch's load still rises slowly; on the Winkler stroma \
+         it falls, the softening that precedes localisation of folds on a foundation.",
+    );
+    Ok(b.finish())
+}
+
+/// 1 / c = d eps / d|Y|^2 at the threshold over Delta, at N_opt of each case: below
+/// zero the bifurcation is subcritical.
+pub fn bifurcation(o: Options) -> Result<PanelOutput> {
+    let mut plot = Chart::new(
+        "Beyond the paper: type of the bifurcation at N_opt (B = 0)",
+        "Delta",
+        "1 / c = d eps / d|Y_1|^2 at eps_c",
+    );
+    plot.y.scale = Scale::Linear;
+    let mut b = Builder::new("bifurcation", plot);
+    let n = if o.quick { 9 } else { 23 };
+    let cases = [
+        ("Gamma = 2.25, K = 1", 2.25, 1.0),
+        ("Gamma = 2.25, K = 0.1", 2.25, 0.1),
+        ("Gamma = 4, K = 1", 4.0, 1.0),
+        ("Gamma = 4, K = 0.1", 4.0, 0.1),
+    ];
+    for (k, (name, gamma, kk)) in cases.iter().enumerate() {
+        let lim = 0.95 * gamma;
+        let ds: Vec<f64> = (0..n)
+            .map(|i| -lim + 2.0 * lim * i as f64 / (n - 1) as f64)
+            .collect();
+        let pts: Vec<Option<(f64, f64, Params)>> = par_map(&ds, |&d| {
+            let p = Params {
+                gamma: *gamma,
+                delta: d,
+                stroma_modulus: *kk,
+                ..Params::new(20)
+            };
+            let nn = optimum(&p, None).map(|o| o.n_opt.max(6)).unwrap_or(20);
+            let q = Params { n_cells: nn, ..p };
+            Ok(threshold(&q, 1, None)
+                .and_then(|t| weakly_nonlinear(&q, &t))
+                .ok()
+                .map(|w| (d, 1.0 / w.amplitude_slope, q)))
+        })?;
+        let pts: Vec<(f64, f64, Params)> = pts.into_iter().flatten().collect();
+        b.model(name, &pts, COLORS[k]);
+    }
+    // one subcritical case followed by the branch: it must leave eps_c backwards
+    // and fold forward at a turning point below eps_c
+    let sub = Params {
+        gamma: 2.25,
+        delta: 2.0,
+        stroma_modulus: 1.0,
+        ..Params::new(7)
+    };
+    let ec = threshold(&sub, 1, None)?.eps_c;
+    let br = branch(&sub, &BranchSettings::new(ec + 0.2 * ec.abs()), &mut |_| {})?;
+    let fold = br
+        .points
+        .iter()
+        .filter(|q| q.events.iter().any(|e| e.starts_with("turning point")))
+        .map(|q| q.strain)
+        .next();
+    let backwards = br.points[0].strain < ec && br.points[0].negative_eigenvalues == 1;
+    b.push_check(Check {
+        what: "Gamma = 2.25, Delta = 2, K = 1, N = 7 (c < 0): the branch leaves eps_c backwards, \
+               unstable, and turns at a fold below eps_c"
+            .into(),
+        regime: "epiflex branch to 1.2 eps_c".into(),
+        deviation: match fold {
+            Some(f) if backwards && f < ec => 0.0,
+            _ => 1.0,
+        },
+        tolerance: Some(0.5),
+        points: br.points.len(),
+        error_model: format!(
+            "a yes/no test (0: as predicted). The fold found at strain {}, eps_c = {ec:.6e}",
+            fold.map_or("-".into(), |f| format!("{f:.6e}"))
+        ),
+        trend: None,
+        known_disagreement: None,
+    });
+    b.region(
+        "subcritical (c < 0): hysteresis",
+        vec![
+            (f64::NEG_INFINITY, 0.0),
+            (f64::INFINITY, 0.0),
+            (f64::INFINITY, f64::NEG_INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        ],
+        crate::render::ANTI_PHASE,
+    );
+    b.explain(
+        "c = d|Y_1|^2/d eps at eps_c from the weakly nonlinear analysis, each point at its own \
+         optimal wavelength N_opt. 1/c is plotted because c passes through infinity where the \
+         effective quartic coefficient changes sign. Weakly supported tissues buckle \
+         supercritically everywhere scanned; a strong stroma (K = 1) with a large differential \
+         tension at small Gamma makes the bifurcation subcritical (epiflex branch then finds the \
+         unstable branch folding back to a turning point below eps_c, and the stable branch \
+         beyond it).",
+    );
+    Ok(b.finish())
+}
