@@ -314,6 +314,26 @@ impl Tissue {
             .collect()
     }
 
+    /// Signed curvature dpsi/ds of the mid-line at each lateral edge's midpoint
+    /// m_i = (a_i + b_i)/2: the inverse radius of the circle through m_{i-1}, m_i,
+    /// m_{i+1}, positive where the mid-line turns counter-clockwise along the
+    /// chain (a groove, curving toward the apical side, which is up).
+    pub fn midline_curvature(&self) -> Vec<f64> {
+        let mid = |i: isize| {
+            let (a, b) = (self.apical(i), self.basal(i));
+            [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+        };
+        (0..self.n_cells() as isize)
+            .map(|i| {
+                let (p, m, q) = (mid(i - 1), mid(i), mid(i + 1));
+                let (u, v) = ([m[0] - p[0], m[1] - p[1]], [q[0] - m[0], q[1] - m[1]]);
+                let w = [q[0] - p[0], q[1] - p[1]];
+                // 2 sin(angle) / chord: kappa = 2 (u x v) / (|u| |v| |w|)
+                2.0 * (u[0] * v[1] - u[1] * v[0]) / (norm(u) * norm(v) * norm(w))
+            })
+            .collect()
+    }
+
     /// Thickness of each cell normal to the mid-line: the mean of its two lateral
     /// edges' [`Tissue::normal_thickness`].
     pub fn cell_thickness(&self) -> Vec<f64> {

@@ -107,3 +107,68 @@ fn a_fold_into_contact_ends_the_branch_where_relax_finds_it() {
         b.stop
     );
 }
+
+/// Least-squares slope and intercept of y against x.
+fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    (sxy / sxx, my - sxy / sxx * mx)
+}
+
+#[test]
+fn bent_tissue_thickness_follows_krajnc_ziherl_to_first_order() {
+    // Krajnc & Ziherl, PRE 92, 052713 (2015), Eq. (6): l = l0 - (alpha - beta)/4 dpsi/ds,
+    // alpha - beta = Delta. Their dpsi/ds is minus our mid-line curvature (positive
+    // in a groove, where Delta > 0 thickens the tissue: anti-phase). Stiff cells;
+    // the deviation shrinks as the wavelength grows against the cell (N up).
+    let delta = 0.3;
+    let mut last = f64::INFINITY;
+    for n in [40usize, 80, 160] {
+        let p = Params {
+            delta,
+            area_modulus: 1e4,
+            ..Params::new(n)
+        };
+        let b = branch(&p, &BranchSettings::new(0.3), &mut |_| {}).unwrap();
+        let t = &b.points.last().unwrap().tissue;
+        let (slope, l0) = line_fit(&t.midline_curvature(), &t.normal_thickness());
+        let dev = (slope / (delta / 4.0) - 1.0).abs();
+        assert!(dev < 0.05, "N = {n}: dl/dkappa = {slope} vs Delta/4");
+        assert!(
+            dev < 0.6 * last,
+            "N = {n}: {dev} does not shrink from {last}"
+        );
+        assert!((l0 / p.h() - 1.0).abs() < 5e-3);
+        last = dev;
+    }
+    assert!(last < 5e-3, "N = 160: {last}");
+}
+
+#[test]
+fn at_equal_tensions_the_leading_thickness_correction_is_the_cells_width() {
+    // Delta = 0: Krajnc & Ziherl's continuum (cells of vanishing width) has no
+    // curvature term below (dpsi/ds)^4 / (128 l0^3) (their Eq. C3). The discrete
+    // cells of width w add l0 w^2 kappa^2 / 8, which dominates at any resolvable w
+    // and vanishes as w -> 0 at fixed l0 = h (Gamma up, a down, Gamma a = 4).
+    for (gamma, n, tol) in [(4.0, 40usize, 0.02), (16.0, 160, 0.005)] {
+        let a = 4.0 / gamma;
+        let p = Params {
+            gamma,
+            cell_area: a,
+            area_modulus: 1e4 / (a * a),
+            ..Params::new(n)
+        };
+        let b = branch(&p, &BranchSettings::new(0.1), &mut |_| {}).unwrap();
+        let t = &b.points.last().unwrap().tissue;
+        let k2: Vec<f64> = t.midline_curvature().iter().map(|k| k * k).collect();
+        let (c2, l0) = line_fit(&k2, &t.normal_thickness());
+        let w = p.w0();
+        let want = l0 * w * w / 8.0;
+        assert!(
+            (c2 / want - 1.0).abs() < tol,
+            "Gamma {gamma}: c2 = {c2} vs {want}"
+        );
+    }
+}
