@@ -5,7 +5,7 @@
 //! "apical": [[x, y], ...]}` — read and written by the same code.
 
 use crate::error::{Error, Result};
-use crate::params::{Params, StrainReference};
+use crate::params::{Params, StrainReference, Stroma};
 use crate::tissue::Tissue;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -33,6 +33,13 @@ pub struct StateParams {
     pub cell_area: f64,
     /// N
     pub n_cells: i64,
+    /// The stroma's model (absent: Winkler), e.g. {"model": "half-space"}.
+    #[serde(default, skip_serializing_if = "is_winkler")]
+    pub stroma: Stroma,
+}
+
+fn is_winkler(s: &Stroma) -> bool {
+    *s == Stroma::Winkler
 }
 
 /// A state file.
@@ -62,6 +69,7 @@ impl StateFile {
                 area_modulus: p.area_modulus,
                 cell_area: p.cell_area,
                 n_cells: p.n_cells as i64,
+                stroma: p.stroma,
             },
             box_length: t.box_length,
             basal: (0..n).map(|i| t.basal(i)).collect(),
@@ -113,6 +121,7 @@ impl StateFile {
             n_cells: n,
             strain: 0.0,
             reference,
+            stroma: sp.stroma,
         };
         p.validate().map_err(|e| format!("params: {e}"))?;
         p.strain = p.strain_of_box(self.box_length);

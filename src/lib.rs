@@ -38,5 +38,5 @@ pub mod tissue;
 
 pub use energy::Model;
 pub use error::{Error, Result};
-pub use params::{Params, StrainReference};
+pub use params::{Params, StrainReference, Stroma};
 pub use tissue::{Phase, Tissue};

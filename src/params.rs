@@ -18,6 +18,86 @@ pub enum StrainReference {
     Paper,
 }
 
+/// How the stroma resists the basal surface (MODEL.md, "Energy" and "Half-space
+/// stroma").
+///
+/// - Winkler (the paper's, the default): K_bar/2 yb_i^2 lb_i with K_bar = K q1,
+///   a local spring tuned to the box's fundamental mode.
+/// - HalfSpace: E_s = (K/2) Lx sum_{m != 0} |m| q1 |Y_m|^2 (Y_m the discrete Fourier
+///   transform of the basal heights over the vertex index): mode m feels K |q_m|.
+/// - Layer: an elastic layer of `depth` d on a rigid base, with Poisson ratio
+///   `poisson`: mode m feels K |q| F(|q| d), [`layer_factor`].
+///
+/// Units. An elastic half-space of plane-strain modulus E_bar = E / (1 - nu^2)
+/// with a shear-free surface has the normal stiffness E_bar |q| / 2 per Fourier
+/// mode (pressure per displacement). The model's stiffness K |q| is in units of
+/// Gamma_l / A0 (energy Gamma_l sqrt(A0) per length sqrt(A0) per displacement
+/// squared, sqrt(A0)^2), so
+///
+///   K = E_bar sqrt(A0) / (2 Gamma_l):
+///
+/// E = 1 kPa, nu = 0.45, sqrt(A0) = 10 um, Gamma_l = 1 mN/m give K = 6.3.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case")]
+pub enum Stroma {
+    /// The paper's Winkler foundation, K_bar = K q1.
+    #[default]
+    Winkler,
+    /// An elastic half-space: K |q| per mode.
+    HalfSpace,
+    /// An elastic layer of finite depth on a rigid base.
+    Layer {
+        /// Depth d in sqrt(A0), > 0.
+        depth: f64,
+        /// Poisson ratio, 0 <= nu < 1/2.
+        poisson: f64,
+    },
+}
+
+impl Stroma {
+    /// "winkler", "half-space" or "layer".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Stroma::Winkler => "winkler",
+            Stroma::HalfSpace => "half-space",
+            Stroma::Layer { .. } => "layer",
+        }
+    }
+}
+
+/// F(qd) of the layer kernel, K |q| F(|q| d): the normal stiffness of an elastic
+/// layer of depth d (plane strain, Poisson ratio nu) bonded to a rigid base, its
+/// surface free of shear,
+///
+///   F = [(3 - 4 nu)(cosh 2qd - 1) + 2 (qd)^2 + 8 (1 - nu)^2] / [(3 - 4 nu) sinh 2qd - 2 qd].
+///
+/// The form of Huang, Hong & Suo (J. Mech. Phys. Solids 53, 2101, 2005) for a
+/// substrate of finite thickness with a shear-free interface; derived here from
+/// the Airy stress function (u_x = w_z = 0 at the base) and checked in its limits:
+/// F -> 1 for qd >> 1 (the half-space), and K |q| F -> 2 K (1 - nu)^2 / ((1 - 2 nu) d),
+/// the confined modulus over the depth (a Winkler foundation), for qd << 1.
+///
+/// ```
+/// use epiflex::params::layer_factor;
+/// assert!((layer_factor(30.0, 0.3) - 1.0).abs() < 1e-12);
+/// let (qd, nu) = (1e-3, 0.3);
+/// let winkler = 2.0 * (1.0 - nu) * (1.0 - nu) / (1.0 - 2.0 * nu);
+/// assert!((qd * layer_factor(qd, nu) / winkler - 1.0).abs() < 1e-5);
+/// ```
+pub fn layer_factor(qd: f64, nu: f64) -> f64 {
+    let a = 3.0 - 4.0 * nu;
+    let c = 8.0 * (1.0 - nu) * (1.0 - nu);
+    if qd > 20.0 {
+        // cosh and sinh overflow long before the ratio changes: F = 1 + O(e^-2qd)
+        let e = (-2.0 * qd).exp();
+        return (a * (1.0 - 2.0 * e) + 2.0 * (2.0 * qd * qd + c) * e) / (a - 4.0 * qd * e);
+    }
+    // cosh 2x - 1 = 2 sinh^2 x: no cancellation at small qd; the denominator's
+    // (3 - 4 nu - 1) 2qd stays away from zero for nu < 1/2
+    let sh = qd.sinh();
+    (2.0 * a * sh * sh + 2.0 * qd * qd + c) / (a * (2.0 * qd).sinh() - 2.0 * qd)
+}
+
 /// All parameters of one vertex-model problem, in units of sqrt(A0) and Gamma_l sqrt(A0).
 ///
 /// ```
@@ -47,6 +127,9 @@ pub struct Params {
     pub strain: f64,
     /// Length the strain is measured from.
     pub reference: StrainReference,
+    /// How the stroma responds (Winkler unless chosen).
+    #[serde(default)]
+    pub stroma: Stroma,
 }
 
 /// Largest N accepted: beyond this a state would not fit comfortably in memory.
@@ -65,6 +148,7 @@ impl Params {
             n_cells,
             strain: 0.0,
             reference: StrainReference::StressFree,
+            stroma: Stroma::Winkler,
         }
     }
 
@@ -110,6 +194,18 @@ impl Params {
                 self.stroma_modulus,
                 "stroma_modulus >= 0",
             ));
+        }
+        if let Stroma::Layer { depth, poisson } = self.stroma {
+            if !(depth.is_finite() && depth > 0.0) {
+                return Err(bad(
+                    "stroma_depth",
+                    depth,
+                    "a finite stroma_depth > 0 (in sqrt(A0))",
+                ));
+            }
+            if !(0.0..0.5).contains(&poisson) {
+                return Err(bad("stroma_poisson", poisson, "0 <= stroma_poisson < 0.5"));
+            }
         }
         if self.area_modulus <= 0.0 {
             return Err(bad("area_modulus", self.area_modulus, "area_modulus > 0"));
@@ -235,6 +331,58 @@ impl Params {
     /// Winkler stiffness of the stroma for the fundamental mode, K_bar = K q1.
     pub fn k_bar(&self) -> f64 {
         self.stroma_modulus * self.q1()
+    }
+
+    /// The stroma's stiffness for a mode of wavenumber q (theory frame): K q1 for
+    /// the Winkler stroma (the spring tuned to the fundamental mode, whatever q),
+    /// K |q| for the half-space, K |q| F(|q| d) for the layer.
+    pub fn stroma_stiffness(&self, q: f64) -> f64 {
+        let k = self.stroma_modulus;
+        match self.stroma {
+            Stroma::Winkler => k * self.q1(),
+            Stroma::HalfSpace => k * q.abs(),
+            Stroma::Layer { depth, poisson } => {
+                if q == 0.0 {
+                    // the uniform mode: the layer's Winkler limit
+                    2.0 * k * (1.0 - poisson).powi(2) / ((1.0 - 2.0 * poisson) * depth)
+                } else {
+                    k * q.abs() * layer_factor(q.abs() * depth, poisson)
+                }
+            }
+        }
+    }
+
+    /// The non-local stroma's stiffness of each Fourier mode m = 0..N of the box
+    /// (q_m = m' q1, m' = min(m, N - m)), with m = 0 free for the half-space (a
+    /// uniform shift costs nothing) and the layer's Winkler limit for the layer;
+    /// None for the Winkler stroma (a local term) or K = 0.
+    pub fn spectral_stroma(&self) -> Option<Vec<f64>> {
+        if self.stroma == Stroma::Winkler || self.stroma_modulus == 0.0 {
+            return None;
+        }
+        let n = self.n_cells;
+        Some(
+            (0..n)
+                .map(|m| {
+                    let mm = m.min(n - m);
+                    if mm == 0 && self.stroma == Stroma::HalfSpace {
+                        0.0
+                    } else {
+                        self.stroma_stiffness(mm as f64 * self.q1())
+                    }
+                })
+                .collect(),
+        )
+    }
+
+    /// The local Winkler coefficient of the energy: K_bar for the Winkler stroma, 0
+    /// for the non-local ones.
+    pub fn winkler_k_bar(&self) -> f64 {
+        if self.stroma == Stroma::Winkler {
+            self.k_bar()
+        } else {
+            0.0
+        }
     }
 
     /// Same parameters at another strain.

@@ -762,3 +762,66 @@ fn branch_writes_its_table_and_pictures_and_refuses_bad_input() {
         assert!(stderr(&o).contains(name), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn the_stroma_model_flags_are_checked_and_the_long_box_finds_the_optimum() {
+    for (args, name) in [
+        (&["threshold", "--stroma-depth", "2"][..], "stroma_depth"),
+        (&["threshold", "--stroma-model", "layer"], "stroma_depth"),
+        (
+            &[
+                "threshold",
+                "--stroma-model",
+                "layer",
+                "--stroma-depth",
+                "-1",
+            ],
+            "stroma_depth",
+        ),
+        (
+            &[
+                "threshold",
+                "--stroma-model",
+                "layer",
+                "--stroma-depth",
+                "2",
+                "--stroma-poisson",
+                "0.5",
+            ],
+            "stroma_poisson",
+        ),
+        (
+            &[
+                "relax",
+                "--stroma-model",
+                "half-space",
+                "--stroma-modulus",
+                "0.1",
+                "--strain",
+                "0.05",
+            ],
+            "stroma_model",
+        ),
+    ] {
+        let o = epiflex(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(name), "{args:?}: {}", stderr(&o));
+    }
+    let v = json(&epiflex(&[
+        "optimum",
+        "--stroma-modulus",
+        "0.01",
+        "--stroma-model",
+        "half-space",
+        "--box-cells",
+        "141",
+        "--json",
+    ]));
+    assert_eq!(v["n_opt"], 47);
+    assert_eq!(v["long_box"]["mode"], 3);
+    let (a, b) = (
+        v["eps_c"].as_f64().unwrap(),
+        v["long_box"]["eps_c"].as_f64().unwrap(),
+    );
+    assert!((a / b - 1.0).abs() < 1e-10, "{a} vs {b}");
+}

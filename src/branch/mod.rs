@@ -145,6 +145,7 @@ pub fn branch(
         });
     }
     let model = Model::new(p)?;
+    crate::relax::refuse_nonlocal(&model)?;
     let mut c = Continuation::new(&model, p, s)?;
     // the first two points at fixed strain on the side the branch leaves to
     let dir = if w.amplitude_slope > 0.0 { 1.0 } else { -1.0 };

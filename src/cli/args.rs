@@ -2,7 +2,7 @@
 //! that name the allowed range.
 
 use epiflex::minimize::Method;
-use epiflex::{Params, StrainReference};
+use epiflex::{Params, StrainReference, Stroma};
 
 /// A usage error of the CLI (exit code 2).
 #[derive(Debug)]
@@ -114,6 +114,28 @@ pub struct Material {
     /// Length the strain is measured from: stress-free L* = N w* (MODEL.md) or the paper's N w0.
     #[arg(long, value_enum, default_value = "stress-free")]
     pub strain_reference: Reference,
+    /// The stroma: winkler (the paper's K_bar = K q1), half-space (K |q| per mode) or
+    /// layer (depth --stroma-depth on a rigid base). K = E_bar sqrt(A0) / (2 Gamma_l)
+    /// for a stroma of plane-strain modulus E_bar = E / (1 - nu^2).
+    #[arg(long, value_enum, default_value = "winkler")]
+    pub stroma_model: StromaArg,
+    /// Depth d of the layer stroma, in sqrt(A0), > 0 (with --stroma-model layer).
+    #[arg(long, allow_negative_numbers = true)]
+    pub stroma_depth: Option<f64>,
+    /// Poisson ratio of the layer stroma, 0 <= nu < 0.5 (with --stroma-model layer) [default: 0.45]
+    #[arg(long, allow_negative_numbers = true)]
+    pub stroma_poisson: Option<f64>,
+}
+
+/// The stroma's model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StromaArg {
+    /// The paper's Winkler foundation, K_bar = K q1 (tuned to the box's fundamental mode).
+    Winkler,
+    /// An elastic half-space: mode q feels K |q|.
+    HalfSpace,
+    /// An elastic layer of depth --stroma-depth on a rigid base.
+    Layer,
 }
 
 impl TheoryMaterial {
@@ -123,6 +145,9 @@ impl TheoryMaterial {
             theory: self.clone(),
             area_modulus: None,
             strain_reference: Reference::StressFree,
+            stroma_model: StromaArg::Winkler,
+            stroma_depth: None,
+            stroma_poisson: None,
         }
     }
 }
@@ -165,6 +190,33 @@ impl Material {
         set(&mut p.area_modulus, self.area_modulus);
         set(&mut p.cell_area, t.cell_area);
         set(&mut p.strain, strain);
+        p.stroma = match self.stroma_model {
+            StromaArg::Winkler | StromaArg::HalfSpace
+                if self.stroma_depth.is_some() || self.stroma_poisson.is_some() =>
+            {
+                return Err(epiflex::Error::InvalidParameter {
+                    name: "stroma_depth",
+                    value: self
+                        .stroma_depth
+                        .or(self.stroma_poisson)
+                        .map_or(String::new(), |v| v.to_string()),
+                    range: "--stroma-depth and --stroma-poisson only with --stroma-model layer"
+                        .into(),
+                });
+            }
+            StromaArg::Winkler => p.stroma,
+            StromaArg::HalfSpace => Stroma::HalfSpace,
+            StromaArg::Layer => Stroma::Layer {
+                depth: self
+                    .stroma_depth
+                    .ok_or_else(|| epiflex::Error::InvalidParameter {
+                        name: "stroma_depth",
+                        value: "missing".into(),
+                        range: "--stroma-depth D > 0 with --stroma-model layer".into(),
+                    })?,
+                poisson: self.stroma_poisson.unwrap_or(0.45),
+            },
+        };
         p.validate()?;
         Ok(p)
     }

@@ -47,6 +47,11 @@ pub struct OptimumArgs {
     /// Largest N of the scan, >= n_min + 2 [default: from the theory's wavelength, or 120].
     #[arg(long, allow_negative_numbers = true, value_parser = count::<5>)]
     n_max: Option<usize>,
+    /// Also find the optimal wavelength the second way: the first unstable mode m of
+    /// one box of this many cells (wavelength N/m cells; physical with a half-space or
+    /// layer stroma, or K = 0).
+    #[arg(long, allow_negative_numbers = true, value_parser = count::<3>)]
+    box_cells: Option<usize>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -111,15 +116,18 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
         }
     };
     let mut v = threshold_json(&t);
-    if p.stroma_modulus > 0.0 && (a.all_modes || a.mode != 1) {
+    let winkler = p.stroma == epiflex::Stroma::Winkler;
+    if p.stroma_modulus > 0.0 && winkler && (a.all_modes || a.mode != 1) {
         v["note"] = json!("K > 0: K_bar = K q1 is tuned to m = 1; other modes are not physical");
     }
-    let first =
-        if p.stroma_modulus == 0.0 && !a.all_modes && matches!(a.method, ThresholdMethod::Bloch) {
-            Some(stability::first_unstable_mode(&p)?)
-        } else {
-            None
-        };
+    let first = if (p.stroma_modulus == 0.0 || !winkler)
+        && !a.all_modes
+        && matches!(a.method, ThresholdMethod::Bloch)
+    {
+        Some(stability::first_unstable_mode(&p)?)
+    } else {
+        None
+    };
     if let Some(f) = &first {
         v["first_unstable_mode"] = json!({"mode": f.mode, "eps_c": f.eps_c, "q": f.q});
     }
@@ -162,12 +170,39 @@ pub fn optimum(a: OptimumArgs) -> Result<()> {
         }
     };
     let o = stability::optimum(&p, range)?;
+    // the second way: the first unstable mode of one long box
+    let long = match a.box_cells {
+        Some(n) => {
+            let t = stability::first_unstable_mode(&epiflex::Params { n_cells: n, ..p })?;
+            Some(json!({
+                "box_cells": n, "mode": t.mode, "eps_c": t.eps_c,
+                "wavelength_cells": n as f64 / t.mode as f64,
+                "note": if p.stroma == epiflex::Stroma::Winkler && p.stroma_modulus > 0.0 {
+                    "Winkler stroma: K_bar = K q1 is tuned to the long box's m = 1, so its other modes are not physical; use --stroma-model half-space"
+                } else { "" },
+            }))
+        }
+        None => None,
+    };
     if a.json {
-        print_json(&json!({
+        let mut v = json!({
             "regime": o.regime, "n_opt": o.n_opt, "q0": o.q0, "q0_continuous": o.q0_continuous,
             "eps_c": o.eps_c, "tau": o.tau, "phase": o.phase, "scan": o.scan,
-        }));
+        });
+        if let Some(l) = &long {
+            v["long_box"] = l.clone();
+        }
+        print_json(&v);
     } else {
+        if let Some(l) = &long {
+            println!(
+                "long box       {} cells: first unstable mode m = {} (wavelength {:.2} cells) at eps_c = {:.9e}",
+                l["box_cells"],
+                l["mode"],
+                l["wavelength_cells"].as_f64().unwrap_or(f64::NAN),
+                l["eps_c"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
         println!("regime         {:?}", o.regime);
         println!(
             "N_opt          {}   (scanned {}..{})",

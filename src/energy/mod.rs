@@ -88,6 +88,8 @@ pub struct Model {
     /// The fundamental mode's critical strain, once computed (relax asks for it on
     /// every call; it does not depend on the strain).
     pub(crate) fundamental_threshold: Memo<f64>,
+    /// The non-local stroma (half-space, layer); None for the Winkler one.
+    pub spectral: Option<std::sync::Arc<stroma::Spectral>>,
 }
 
 /// A value computed at most once; equal to every other (a cache is not state).
@@ -223,7 +225,7 @@ impl Coefficients {
             area_modulus: p.area_modulus,
             cell_area: p.cell_area,
             bm_rigidity: p.bm_rigidity,
-            k_bar: p.k_bar(),
+            k_bar: p.winkler_k_bar(),
         }
     }
 
@@ -277,6 +279,9 @@ impl Model {
             params: *p,
             coef: Coefficients::new(p),
             fundamental_threshold: Memo::default(),
+            spectral: p
+                .spectral_stroma()
+                .map(|k| std::sync::Arc::new(stroma::Spectral::new(k))),
         })
     }
 
@@ -337,7 +342,18 @@ impl Model {
 
     /// Total energy.
     pub fn energy(&self, t: &Tissue) -> f64 {
-        self.coef.total(&t.dofs, t.box_length)
+        self.coef.total(&t.dofs, t.box_length) + self.spectral_energy(&t.dofs, t.box_length)
+    }
+
+    /// The non-local stroma's energy of stored coordinates (0 without one).
+    pub fn spectral_energy(&self, x: &[f64], lx: f64) -> f64 {
+        match &self.spectral {
+            Some(s) => {
+                let yb: Vec<f64> = x.chunks_exact(4).map(|c| c[1]).collect();
+                s.energy_gradient(lx, &yb, None)
+            }
+            None => 0.0,
+        }
     }
 
     /// Energy per term.
@@ -358,7 +374,7 @@ impl Model {
             basal: s[2],
             lateral: s[3],
             bending: s[4],
-            stroma: s[5],
+            stroma: s[5] + self.spectral_energy(&t.dofs, t.box_length),
         }
     }
 
@@ -438,6 +454,16 @@ impl Model {
         let r = self.site_grad(&site(x, fr, n - 1), prev);
         sum.add(r.e - per_site);
         add(g, n - 1, &r);
+        if let Some(sp) = &self.spectral {
+            // the flat state's basal heights are 0: E_s is already a difference
+            let yb: Vec<f64> = x.chunks_exact(4).map(|c| c[1]).collect();
+            let mut gy = vec![0.0; n];
+            let lx = fr.step * n as f64 + fr.wrap;
+            sum.add(sp.energy_gradient(lx, &yb, Some(&mut gy)));
+            for (j, v) in gy.iter().enumerate() {
+                g[4 * j + 1] += v;
+            }
+        }
         sum.value()
     }
 
@@ -524,7 +550,8 @@ impl Model {
             })
             .collect();
         let e = self.coef.total(&x, scale * t.box_length);
-        -e.eps / t.box_length
+        // the non-local stroma is proportional to Lx at fixed heights: dE_s/dLx = E_s / Lx
+        -e.eps / t.box_length - self.spectral_energy(&t.dofs, t.box_length) / t.box_length
     }
 
     /// The flat state with the area term relaxed in the same box as `t`.

@@ -26,3 +26,97 @@ pub fn stroma_grad_edge(k_bar: f64, y: f64, l: f64, u: [f64; 2]) -> (f64, [[f64;
     let g0 = [-g1[0], -g1[1] + k_bar * y * l];
     (c * l, [g0, g1])
 }
+
+/// The non-local stroma (half-space or layer, MODEL.md "Half-space stroma") on
+/// the basal heights yb_j:
+///
+///   E_s = (K/2) Lx sum_m k(m) |Y_m|^2 = Lx / (2 N^2) sum_m kappa_m |Yhat_m|^2,
+///
+/// with Yhat_m = sum_j yb_j e^{-2 pi i m j / N} and kappa_m = K k(m) the stiffness
+/// of mode m ([`crate::Params::spectral_stroma`]). Its gradient is the circulant
+/// (Lx / N^2) IDFT(kappa Yhat): two FFTs, O(N log N). The Hessian is that
+/// circulant in the basal heights, dense; it is diagonal in the Bloch blocks.
+pub struct Spectral {
+    kernel: Vec<f64>,
+    fwd: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    inv: std::sync::Arc<dyn rustfft::Fft<f64>>,
+}
+
+impl std::fmt::Debug for Spectral {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Spectral")
+            .field("kernel", &self.kernel)
+            .finish()
+    }
+}
+
+impl PartialEq for Spectral {
+    fn eq(&self, other: &Self) -> bool {
+        self.kernel == other.kernel
+    }
+}
+
+type C64 = rustfft::num_complex::Complex<f64>;
+
+impl Spectral {
+    /// The term for the stiffness kappa_m of each mode m = 0..N.
+    pub fn new(kernel: Vec<f64>) -> Self {
+        let mut planner = rustfft::FftPlanner::new();
+        let n = kernel.len();
+        Spectral {
+            fwd: planner.plan_fft_forward(n),
+            inv: planner.plan_fft_inverse(n),
+            kernel,
+        }
+    }
+
+    /// kappa_m of mode m.
+    pub fn mode_stiffness(&self, m: usize) -> f64 {
+        self.kernel[m % self.kernel.len()]
+    }
+
+    /// E_s of basal heights `yb` in a box of length `lx`, and its gradient with
+    /// respect to them added into `grad` (when given).
+    pub fn energy_gradient(&self, lx: f64, yb: &[f64], grad: Option<&mut [f64]>) -> f64 {
+        let n = yb.len();
+        let mut z: Vec<C64> = yb.iter().map(|&y| C64::new(y, 0.0)).collect();
+        self.fwd.process(&mut z);
+        let scale = lx / (n * n) as f64;
+        let e = 0.5
+            * scale
+            * z.iter()
+                .zip(&self.kernel)
+                .map(|(c, k)| k * c.norm_sqr())
+                .sum::<f64>();
+        if let Some(g) = grad {
+            for (c, k) in z.iter_mut().zip(&self.kernel) {
+                *c *= *k;
+            }
+            self.inv.process(&mut z);
+            for (gj, c) in g.iter_mut().zip(&z) {
+                *gj += scale * c.re;
+            }
+        }
+        e
+    }
+
+    /// E_s on any number type, by the O(N^2) sum (tests and dual numbers).
+    pub fn energy_generic<D: Scalar>(&self, lx: D, yb: &[D]) -> D {
+        let n = yb.len();
+        let mut e = D::from(0.0);
+        for (m, &k) in self.kernel.iter().enumerate() {
+            if k == 0.0 {
+                continue;
+            }
+            let (mut re, mut im) = (D::from(0.0), D::from(0.0));
+            for (j, &y) in yb.iter().enumerate() {
+                let (s, c) =
+                    (2.0 * std::f64::consts::PI * ((m * j) % n) as f64 / n as f64).sin_cos();
+                re += y * c;
+                im -= y * s;
+            }
+            e += (re * re + im * im) * k;
+        }
+        e * lx * (0.5 / (n * n) as f64)
+    }
+}

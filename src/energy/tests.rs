@@ -336,3 +336,58 @@ fn a_collapsed_edge_has_finite_forces_and_a_zero_subgradient() {
     let fd = (shift(1e-6) - shift(-1e-6)) / 2e-6;
     assert!((fd - (g[4 * 2 + 3] + g[4 * 3 + 3])).abs() < 1e-6, "{fd}");
 }
+
+fn nonlocal_stromas() -> [crate::params::Stroma; 3] {
+    use crate::params::Stroma;
+    [
+        Stroma::HalfSpace,
+        Stroma::Layer {
+            depth: 2.0,
+            poisson: 0.3,
+        },
+        Stroma::Layer {
+            depth: 0.3,
+            poisson: 0.45,
+        },
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// The non-local stroma by FFT: its energy equals the O(N^2) sum, its gradient
+    /// central differences of the whole energy, and its load dE/dLx.
+    #[test]
+    fn nonlocal_stroma_gradient_matches_central_differences(
+        n in 3usize..14, k in 0.01..1.0f64, seed in 0u64..1000, which in 0usize..3,
+    ) {
+        let p = Params { stroma_modulus: k, stroma: nonlocal_stromas()[which], strain: 0.02, ..Params::new(n) };
+        let model = Model::new(&p).unwrap();
+        let sp = model.spectral.clone().expect("non-local");
+        let t = random_state(&p, 0.08, seed, 0.3);
+        let yb: Vec<f64> = t.dofs.chunks_exact(4).map(|c| c[1]).collect();
+        let fast = sp.energy_gradient(t.box_length, &yb, None);
+        let slow = sp.energy_generic(t.box_length, &yb);
+        prop_assert!((fast - slow).abs() <= 1e-12 * slow.abs().max(1e-12));
+        let mut g = vec![0.0; t.dofs.len()];
+        let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+        prop_assert!((e - model.energy(&t)).abs() <= 1e-12 * e.abs().max(1.0));
+        let f = |x: &[f64]| model.energy(&Tissue { dofs: x.to_vec(), box_length: t.box_length });
+        for kk in 0..t.dofs.len() {
+            let fd = central_difference(f, &t.dofs, kk, 1e-6);
+            prop_assert!((fd - g[kk]).abs() <= 1e-6 * (1.0 + g[kk].abs()), "dof {kk}: fd {fd} vs {}", g[kk]);
+        }
+        // the load: -dE/dLx under the affine stretch
+        let stretched = |s: f64| {
+            let mut u = t.clone();
+            for kk in (0..u.dofs.len()).step_by(2) {
+                u.dofs[kk] *= 1.0 + s;
+            }
+            u.box_length *= 1.0 + s;
+            model.energy(&u)
+        };
+        let h = 1e-6;
+        let fd = -(stretched(h) - stretched(-h)) / (2.0 * h * t.box_length);
+        prop_assert!((fd - model.load(&t)).abs() <= 1e-6 * (1.0 + fd.abs()), "load {} vs fd {fd}", model.load(&t));
+    }
+}

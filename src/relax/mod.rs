@@ -826,6 +826,7 @@ pub fn relax(
     settings: &Settings,
     obs: &mut dyn Observer,
 ) -> Result<Relaxed> {
+    refuse_nonlocal(model)?;
     model.check_state(start).map_err(|e| match e {
         Error::InvalidState { message, .. } => {
             Error::state(format!("the starting state is not valid: {message}"))
@@ -942,6 +943,21 @@ fn summarized(
         collapsed_edges: collapsed,
         tissue,
     }
+}
+
+/// The Newton solver works on the sparse local Hessian; the non-local stroma's
+/// dense circulant block is not in it yet: refused by name, not approximated.
+pub(crate) fn refuse_nonlocal(model: &Model) -> Result<()> {
+    if model.spectral.is_some() {
+        return Err(Error::InvalidParameter {
+            name: "stroma_model",
+            value: model.params.stroma.name().into(),
+            range: "winkler for relax and branch (the half-space and layer stroma have \
+                    threshold, optimum, mode and the energy so far)"
+                .into(),
+        });
+    }
+    Ok(())
 }
 
 /// Failures that a continuation in strain may cure.

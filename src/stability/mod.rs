@@ -33,6 +33,10 @@ type Piece = (Vec<(isize, usize)>, Vec<f64>);
 pub struct FlatPieces {
     n_cells: usize,
     pieces: Vec<Piece>,
+    /// The parameters (the non-local stroma's stiffness per mode comes from them).
+    params: Params,
+    /// Width of a flat cell.
+    width: f64,
 }
 
 impl FlatPieces {
@@ -54,12 +58,29 @@ impl FlatPieces {
         Ok(FlatPieces {
             n_cells: p.n_cells,
             pieces,
+            params: *p,
+            width: w,
         })
     }
 
-    /// The 4x4 Hermitian block H(m) (dofs bx, by, ax, ay of one lateral edge).
+    /// The 4x4 Hermitian block H(m) (dofs bx, by, ax, ay of one lateral edge),
+    /// with the non-local stroma's w kappa_m on the basal height.
     pub fn block(&self, m: usize) -> Matrix4<C64> {
-        self.block_theta(2.0 * PI * m as f64 / self.n_cells as f64)
+        let mut h = self.block_theta(2.0 * PI * m as f64 / self.n_cells as f64);
+        if let Some(k) = self.params.spectral_stroma() {
+            h[(BY, BY)] += C64::from(self.width * k[m % self.n_cells]);
+        }
+        h
+    }
+
+    /// The block of a continuous wavenumber q (theory frame, Bloch phase q w0) of
+    /// the infinite chain: the non-local stroma at its stiffness for q.
+    pub fn block_q(&self, q: f64) -> Matrix4<C64> {
+        let mut h = self.block_theta(q * self.params.w0());
+        if self.params.spectral_stroma().is_some() {
+            h[(BY, BY)] += C64::from(self.width * self.params.stroma_stiffness(q));
+        }
+        h
     }
 
     /// The 4x4 block of a continuous Bloch phase theta (theta = 2 pi m / N for mode m).
@@ -139,6 +160,9 @@ pub struct Threshold {
 /// infinite chain, with the Winkler stroma tuned to q (K_bar = K q, as K_bar = K q1
 /// for the fundamental mode of a box).
 fn pieces_at_q(p: &Params, q: f64) -> Result<FlatPieces> {
+    if p.stroma != crate::params::Stroma::Winkler {
+        return FlatPieces::new(p);
+    }
     FlatPieces::new(&Params {
         stroma_modulus: p.stroma_modulus * q / p.q1(),
         ..*p
@@ -149,7 +173,7 @@ fn pieces_at_q(p: &Params, q: f64) -> Result<FlatPieces> {
 fn lowest_at_q(p: &Params, q: f64, eps: f64) -> f64 {
     match pieces_at_q(&p.with_strain(eps), q) {
         Ok(f) => f
-            .block_theta(q * p.w0())
+            .block_q(q)
             .symmetric_eigenvalues()
             .iter()
             .copied()
@@ -198,9 +222,7 @@ pub fn at_wavenumber(p: &Params, q: f64) -> Result<AtWavenumber> {
     let eps_c = brent(&mut f, a, b, 1e-13, 200)?;
     let eps_c = resolved(&mut f, eps_c, q, p.h(), || format!("q = {q:.4e}"))?;
     let at = p.with_strain(eps_c);
-    let eig = pieces_at_q(&at, q)?
-        .block_theta(q * p.w0())
-        .symmetric_eigen();
+    let eig = pieces_at_q(&at, q)?.block_q(q).symmetric_eigen();
     let k = eig.eigenvalues.imin();
     let shape = mode_tau(&eig.eigenvectors.column(k).into_owned());
     Ok(AtWavenumber {

@@ -283,3 +283,122 @@ fn a_threshold_below_the_eigenvalues_round_off_is_refused_not_reported() {
     let ok = crate::stability::critical_strain(&Params::new(1000), 1, 4.96e-6).unwrap();
     assert!((ok * 1e6 / 4.959 - 1.0).abs() < 2e-3, "{ok}");
 }
+
+#[test]
+fn the_half_space_threshold_of_the_fundamental_mode_is_winkler_s() {
+    use crate::params::Stroma;
+    for (n, k) in [(20usize, 0.05), (47, 0.01), (100, 0.1)] {
+        let w = Params {
+            stroma_modulus: k,
+            ..Params::new(n)
+        };
+        let h = Params {
+            stroma: Stroma::HalfSpace,
+            ..w
+        };
+        let (a, b) = (
+            threshold(&w, 1, None).unwrap().eps_c,
+            threshold(&h, 1, None).unwrap().eps_c,
+        );
+        // equal to the root finder's tolerance (1e-13 in eps); the eigenvalues at one
+        // strain to round-off
+        assert!((a / b - 1.0).abs() < 1e-10, "N = {n}: {a} vs {b}");
+        let (lw, lh) = (
+            lowest_eigenvalue(&w, 1, 0.9 * a),
+            lowest_eigenvalue(&h, 1, 0.9 * a),
+        );
+        // (the block's entries are O(kappa_A) = 100: 1e-14 of them)
+        assert!((lw - lh).abs() < 1e-12, "N = {n}: {lw} vs {lh}");
+    }
+}
+
+#[test]
+fn in_a_long_box_on_a_half_space_the_first_mode_has_the_optimal_wavelength() {
+    use crate::params::Stroma;
+    // K = 0.01: N_opt = 47. A box of 3 x 47 cells goes unstable first in m = 3,
+    // at the eps_c of 47 cells and m = 1 (MODEL.md: the Winkler stroma, tuned to
+    // the box's fundamental mode, gets this wrong)
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: Stroma::HalfSpace,
+        ..Params::new(47)
+    };
+    let opt = optimum(&p, None).unwrap();
+    assert_eq!(opt.n_opt, 47);
+    let long = first_unstable_mode(&Params { n_cells: 141, ..p }).unwrap();
+    assert_eq!(long.mode, 3);
+    assert!(
+        (long.eps_c / opt.eps_c - 1.0).abs() < 1e-10,
+        "{} vs {}",
+        long.eps_c,
+        opt.eps_c
+    );
+    let winkler = first_unstable_mode(&Params {
+        n_cells: 141,
+        stroma: Stroma::Winkler,
+        ..p
+    })
+    .unwrap();
+    // the Winkler spring, tuned to the long box's fundamental mode, is 3 times too
+    // soft for m = 3: the long box's threshold is far from the optimum's
+    assert!(
+        (winkler.eps_c / opt.eps_c - 1.0).abs() > 0.2,
+        "Winkler: {} vs {}",
+        winkler.eps_c,
+        opt.eps_c
+    );
+}
+
+#[test]
+fn a_layer_tends_to_the_half_space_when_deep_and_to_winkler_when_shallow() {
+    use crate::params::Stroma;
+    let base = Params {
+        stroma_modulus: 0.05,
+        ..Params::new(40)
+    };
+    let half = threshold(
+        &Params {
+            stroma: Stroma::HalfSpace,
+            ..base
+        },
+        1,
+        None,
+    )
+    .unwrap()
+    .eps_c;
+    let layer = |depth: f64| {
+        let p = Params {
+            stroma: Stroma::Layer {
+                depth,
+                poisson: 0.3,
+            },
+            ..base
+        };
+        threshold(&p, 1, None).unwrap().eps_c
+    };
+    // deep: q d >> 1, F = 1 + O(e^-2qd)
+    let q = base.q1();
+    let deep = layer(40.0 / q);
+    assert!((deep / half - 1.0).abs() < 1e-12, "{deep} vs {half}");
+    // shallow: a Winkler foundation of stiffness 2 K (1 - nu)^2 / ((1 - 2 nu) d), the
+    // deviation falling as (q d)^2
+    let mut last = f64::INFINITY;
+    for qd in [0.2, 0.1, 0.05] {
+        let d = qd / q;
+        let kw = 2.0 * base.stroma_modulus * 0.49 / (0.4 * d);
+        let w = threshold(
+            &Params {
+                stroma_modulus: kw / q,
+                ..base
+            },
+            1,
+            None,
+        )
+        .unwrap()
+        .eps_c;
+        let dev = (layer(d) / w - 1.0).abs();
+        assert!(dev < 0.3 * last, "q d = {qd}: {dev} after {last}");
+        last = dev;
+    }
+    assert!(last < 1e-3, "{last}");
+}
