@@ -85,10 +85,29 @@ fn stability(c: &mut Criterion) {
     g.finish();
 }
 
+/// The post-buckling branch from the threshold to 10 eps_c (cost per point: the
+/// mean over the number of points, printed).
+fn branches(c: &mut Criterion) {
+    use epiflex::branch::{BranchSettings, branch};
+    let mut g = c.benchmark_group("branch");
+    g.sample_size(10);
+    for n in [20usize, 100, 400] {
+        let p = Params::new(n);
+        let ec = threshold(&p, 1, None).unwrap().eps_c;
+        let s = BranchSettings::new(10.0 * ec);
+        let points = branch(&p, &s, &mut |_| {}).unwrap().points.len();
+        println!("branch/n{n}: {points} points");
+        g.bench_function(format!("n{n}_to_10x"), |b| {
+            b.iter(|| branch(black_box(&p), &s, &mut |_| {}).unwrap())
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     // plots would need system fonts; the numbers land in target/criterion/*/new/estimates.json
     config = Criterion::default().without_plots();
-    targets = relax_methods, grid, stability
+    targets = relax_methods, grid, stability, branches
 }
 criterion_main!(benches);

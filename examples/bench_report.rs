@@ -263,8 +263,34 @@ fn methods() {
     }
 }
 
+/// The branch's cost per point (criterion mean over the points of one branch).
+fn branch_table() {
+    use epiflex::branch::{BranchSettings, branch};
+    println!(
+        "\n| branch to 10 eps_c | points | mean | per point | per point and cell |\n|---|---|---|---|---|"
+    );
+    for n in [20usize, 100, 400] {
+        let p = Params::new(n);
+        let ec = threshold(&p, 1, None).unwrap().eps_c;
+        let pts = branch(&p, &BranchSettings::new(10.0 * ec), &mut |_| {})
+            .unwrap()
+            .points
+            .len();
+        if let Some(t) = mean_ns(&format!("branch/n{n}_to_10x")) {
+            let per = t / pts as f64;
+            println!(
+                "| N = {n} | {pts} | {} | {} | {} |",
+                fmt(t),
+                fmt(per),
+                fmt(per / n as f64)
+            );
+        }
+    }
+}
+
 fn main() {
     energy_tables();
+    branch_table();
     linalg_tables();
     relax_tables();
     methods();
