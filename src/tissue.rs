@@ -178,14 +178,20 @@ impl Tissue {
     /// midpoint of lateral edge i moves up by `amplitude` cos(2 pi i / N) and the
     /// edge turns with the midline's slope, so that it stays normal to it (the
     /// soft mode of a thin sheet; a plain vertical shift would shear the cells).
-    pub fn with_mode(mut self, amplitude: f64) -> Self {
+    pub fn with_mode(self, amplitude: f64) -> Self {
+        self.with_harmonic(amplitude, 1)
+    }
+
+    /// The same bend with m wavelengths in the box: the mid-line moves by
+    /// A cos(2 pi m i / N).
+    pub fn with_harmonic(mut self, amplitude: f64, m: usize) -> Self {
         let n = self.n_cells();
-        let q = 2.0 * PI / n as f64;
+        let q = 2.0 * PI * m as f64 / n as f64;
         for i in 0..n {
             let phase = q * i as f64;
             let dy = amplitude * phase.cos();
-            // slope of y = A cos(2 pi x / Lx) at the edge, per unit x
-            let slope = -amplitude * phase.sin() * 2.0 * PI / self.box_length;
+            // slope of y = A cos(2 pi m x / Lx) at the edge, per unit x
+            let slope = -amplitude * phase.sin() * 2.0 * PI * m as f64 / self.box_length;
             let (c, s) = (
                 1.0 / (1.0 + slope * slope).sqrt(),
                 slope / (1.0 + slope * slope).sqrt(),

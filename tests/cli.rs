@@ -792,13 +792,13 @@ fn the_stroma_model_flags_are_checked_and_the_long_box_finds_the_optimum() {
         ),
         (
             &[
-                "relax",
+                "branch",
                 "--stroma-model",
                 "half-space",
                 "--stroma-modulus",
                 "0.1",
-                "--strain",
-                "0.05",
+                "--strain-max",
+                "0.3",
             ],
             "stroma_model",
         ),

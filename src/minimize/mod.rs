@@ -14,6 +14,7 @@ mod fire;
 mod gd;
 pub mod linalg;
 mod newton;
+mod pcg;
 
 pub use fire::Fire;
 pub use gd::GradientDescent;
@@ -86,6 +87,19 @@ pub trait Objective {
     fn gradient_noise(&self, _x: &[f64], _g: &[f64]) -> Option<Vec<f64>> {
         None
     }
+    /// A dense part of the Hessian that [`Objective::hessian_blocks`] leaves out (a
+    /// non-local term), as an operator; its diagonal must be in the blocks. Newton
+    /// then solves with preconditioned conjugate gradients, the sparse part's
+    /// factorisation the preconditioner.
+    fn nonlocal(&self) -> Option<&dyn NonLocal> {
+        None
+    }
+}
+
+/// The off-diagonal rest of a dense Hessian term: out += (A - diag A) v.
+pub trait NonLocal {
+    /// Adds (A - diag A) v to `out` at the point x (all variables).
+    fn apply_off_diagonal(&self, x: &[f64], v: &[f64], out: &mut [f64]);
 }
 
 /// Stopping rule shared by all minimisers.
@@ -470,7 +484,10 @@ pub(crate) fn finish_first_order(
     s: &Settings,
 ) -> Result<Outcome> {
     let cache = HessianCache::new(f, &x)?;
-    let c = certify(f, &x, g, &cache, s);
+    let c = match f.nonlocal() {
+        Some(nl) => pcg::certify(f, nl, &x, g, &cache, s)?,
+        None => certify(f, &x, g, &cache, s),
+    };
     conclude(name, x, e, it, c, s)
 }
 

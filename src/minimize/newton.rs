@@ -209,6 +209,10 @@ impl Minimizer for Newton {
         s: &Settings,
         obs: &mut dyn Observer,
     ) -> Result<Outcome> {
+        // a dense non-local term: its own Newton, by preconditioned CG
+        if let Some(nl) = f.nonlocal() {
+            return super::pcg::minimize(self.name(), f, nl, x0, s, obs);
+        }
         let n = f.dim();
         let cache = HessianCache::new(f, &x0)?;
         let pat = cache.pattern();

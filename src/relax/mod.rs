@@ -341,17 +341,36 @@ impl Objective for TissueObjective<'_> {
     fn hessian_entries(&self, u: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
         self.model.hessian_entries_in(u, self.frame, put)
     }
+    /// The local pieces, and the non-local stroma's diagonal on each basal height.
     fn hessian_pattern(&self, _u: &[f64], put: &mut dyn FnMut(usize, usize)) {
-        self.model.hessian_structure(self.n, put)
+        self.model.hessian_structure(self.n, &mut *put);
+        if self.model.spectral.is_some() {
+            for j in 0..self.n {
+                put(4 * j + 1, 4 * j + 1);
+            }
+        }
     }
     fn hessian_blocks(&self, u: &[f64], block: &mut dyn FnMut(&[f64])) {
         self.model
-            .for_each_local_hessian_fast(u, self.frame, |lh| block(lh.hess))
+            .for_each_local_hessian_fast(u, self.frame, |lh| block(lh.hess));
+        if let Some(sp) = &self.model.spectral {
+            let d = [sp.diagonal(self.box_length)];
+            for _ in 0..self.n {
+                block(&d);
+            }
+        }
     }
-    /// x of b_j0 always (x translation); y of b_j0 too when K = 0 (y translation).
+    fn nonlocal(&self) -> Option<&dyn crate::minimize::NonLocal> {
+        self.model
+            .spectral
+            .as_ref()
+            .map(|_| self as &dyn crate::minimize::NonLocal)
+    }
+    /// x of b_j0 always (x translation); y of b_j0 too when the stroma does not
+    /// hold the tissue's height (K = 0, or a half-space: y translation).
     fn pinned(&self) -> Vec<usize> {
         let j = 4 * self.crest;
-        if self.model.coef.k_bar == 0.0 {
+        if self.y_free() {
             vec![j, j + 1]
         } else {
             vec![j]
@@ -456,7 +475,7 @@ impl Objective for TissueObjective<'_> {
     /// the same forces, rounded differently.
     fn gradient_noise(&self, x: &[f64], g: &[f64]) -> Option<Vec<f64>> {
         let t = 0.37 * self.box_length / self.n as f64;
-        let ty = if self.model.coef.k_bar == 0.0 { t } else { 0.0 };
+        let ty = if self.y_free() { t } else { 0.0 };
         let moved: Vec<f64> = x
             .iter()
             .enumerate()
@@ -466,6 +485,28 @@ impl Objective for TissueObjective<'_> {
         self.model
             .energy_delta_gradient_in(&moved, self.frame, &mut g2, self.per_site);
         Some(g2.iter().zip(g).map(|(a, b)| a - b).collect())
+    }
+}
+
+impl crate::minimize::NonLocal for TissueObjective<'_> {
+    fn apply_off_diagonal(&self, _x: &[f64], v: &[f64], out: &mut [f64]) {
+        if let Some(sp) = &self.model.spectral {
+            let vy: Vec<f64> = v.chunks_exact(4).map(|c| c[1]).collect();
+            let mut oy = vec![0.0; self.n];
+            sp.apply_off_diagonal(self.box_length, &vy, &mut oy);
+            for (j, o) in oy.iter().enumerate() {
+                out[4 * j + 1] += o;
+            }
+        }
+    }
+}
+
+impl TissueObjective<'_> {
+    /// Whether a uniform shift in y costs nothing (no stroma, or a half-space).
+    fn y_free(&self) -> bool {
+        self.model.coef.k_bar == 0.0
+            && !matches!(self.model.params.stroma, crate::params::Stroma::Layer { .. }
+                if self.model.params.stroma_modulus > 0.0)
     }
 }
 
@@ -826,7 +867,6 @@ pub fn relax(
     settings: &Settings,
     obs: &mut dyn Observer,
 ) -> Result<Relaxed> {
-    refuse_nonlocal(model)?;
     model.check_state(start).map_err(|e| match e {
         Error::InvalidState { message, .. } => {
             Error::state(format!("the starting state is not valid: {message}"))
@@ -881,14 +921,12 @@ pub fn relax(
     Ok(summarized(model, sol, method, target, continuation))
 }
 
-/// A certified relaxation from `start` at the strain of `model` by one solve,
-/// without the continuation in strain that [`relax`] falls back to (for callers
-/// that follow a branch themselves and start near the minimum).
-pub(crate) fn relax_directly(
-    model: &Model,
-    start: &Tissue,
-    settings: &Settings,
-) -> Result<Relaxed> {
+/// A certified relaxation from `start` at the strain of `model` (Newton) by one
+/// solve, without the continuation in strain that [`relax`] falls back to: for
+/// callers that follow a branch themselves or start near the minimum (e.g. a
+/// wrinkled start of many wavelengths, which the fundamental-mode continuation
+/// of [`relax`] knows nothing of).
+pub fn relax_directly(model: &Model, start: &Tissue, settings: &Settings) -> Result<Relaxed> {
     let target = model.params.strain;
     let sol = solve(
         model,
@@ -952,8 +990,8 @@ pub(crate) fn refuse_nonlocal(model: &Model) -> Result<()> {
         return Err(Error::InvalidParameter {
             name: "stroma_model",
             value: model.params.stroma.name().into(),
-            range: "winkler for relax and branch (the half-space and layer stroma have \
-                    threshold, optimum, mode and the energy so far)"
+            range: "winkler for branch (its bordered Newton factors the sparse Hessian; the \
+                    half-space and layer stroma have relax, threshold, optimum and mode)"
                 .into(),
         });
     }

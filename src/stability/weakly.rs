@@ -368,6 +368,15 @@ mod tests {
                     ..Params::new(47)
                 },
             ),
+            // the half-space's Newton goes by preconditioned CG on its FFT product
+            (
+                "half-space stroma",
+                Params {
+                    stroma_modulus: 0.01,
+                    stroma: crate::params::Stroma::HalfSpace,
+                    ..Params::new(47)
+                },
+            ),
         ];
         for (name, p) in cases {
             let t = threshold(&p, 1, None).unwrap();
