@@ -185,6 +185,28 @@ pub struct Certificate {
 }
 
 impl Certificate {
+    /// The certificate of a point whose Hessian is not positive definite, with a
+    /// bound (or estimate) of its lowest eigenvalue.
+    pub(crate) fn not_positive_definite(
+        max_force: f64,
+        min_eigenvalue: f64,
+        noise_force: f64,
+    ) -> Self {
+        Certificate {
+            max_force,
+            newton_step: f64::INFINITY,
+            min_eigenvalue,
+            lowest_eigenvalues: Vec::new(),
+            positive_definite: false,
+            noise_force,
+            noise_step: f64::INFINITY,
+            decrement: f64::INFINITY,
+            certified: false,
+            step: Vec::new(),
+            noise: Vec::new(),
+        }
+    }
+
     /// Why a point is not a certified minimum, in words; None when it is.
     pub fn failure(&self, s: &Settings) -> Option<String> {
         if !self.positive_definite {
@@ -343,19 +365,7 @@ pub fn certify(
             while shift < scale && h.factor(shift).is_none() {
                 shift *= 10.0;
             }
-            Certificate {
-                max_force,
-                newton_step: f64::INFINITY,
-                min_eigenvalue: -shift,
-                lowest_eigenvalues: Vec::new(),
-                positive_definite: false,
-                noise_force,
-                noise_step: f64::INFINITY,
-                decrement: f64::INFINITY,
-                certified: false,
-                step: Vec::new(),
-                noise: Vec::new(),
-            }
+            Certificate::not_positive_definite(max_force, -shift, noise_force)
         }
     }
 }

@@ -119,19 +119,7 @@ pub(crate) fn certify(
     let noise = f.gradient_noise(x, g);
     let noise_force = noise.as_ref().map_or(0.0, |d| f.max_force(d));
     let gr = pat.reduce(g);
-    let not_pd = |curv: f64| Certificate {
-        max_force,
-        newton_step: f64::INFINITY,
-        min_eigenvalue: curv,
-        lowest_eigenvalues: Vec::new(),
-        positive_definite: false,
-        noise_force,
-        noise_step: f64::INFINITY,
-        decrement: f64::INFINITY,
-        certified: false,
-        step: Vec::new(),
-        noise: Vec::new(),
-    };
+    let not_pd = |curv: f64| Certificate::not_positive_definite(max_force, curv, noise_force);
     let minus: Vec<f64> = gr.iter().map(|v| -v).collect();
     let step = match pcg(&op, &m, &minus, RTOL) {
         Ok(p) => p,
