@@ -318,16 +318,29 @@ impl<'a> TissueObjective<'a> {
     }
 }
 
-/// The vertex nearest the crest of a tissue's m = 1 basal undulation.
+/// The vertex nearest a crest of a tissue's dominant basal undulation (the m = 1
+/// mode unless another harmonic is larger: a wrinkled state of many wavelengths).
 pub fn crest(t: &Tissue) -> usize {
     let n = t.n_cells();
-    let y = t.mode_shape().y1;
-    if y[0].hypot(y[1]) <= 0.0 {
+    let yb = t.basal_heights();
+    let amp = |m: usize| {
+        let c = crate::tissue::fourier_m(&yb, m);
+        (c[0].hypot(c[1]), c)
+    };
+    let (mut m, (mut a, mut y)) = (1, amp(1));
+    // a harmonic must clearly dominate the fundamental to move the crest off it
+    for k in 2..=n / 2 {
+        let (ak, yk) = amp(k);
+        if ak > 2.0 * a {
+            (m, a, y) = (k, ak, yk);
+        }
+    }
+    if a <= 0.0 {
         return 0;
     }
-    // yb_j ~ |Y| cos(2 pi j / N + phi): largest at j = -phi N / (2 pi)
+    // yb_j ~ |Y| cos(2 pi m j / N + phi): largest at j = -phi N / (2 pi m)
     let phi = y[1].atan2(y[0]);
-    ((-phi * n as f64 / (2.0 * PI)).round() as i64).rem_euclid(n as i64) as usize
+    ((-phi * n as f64 / (2.0 * PI * m as f64)).round() as i64).rem_euclid(n as i64) as usize
 }
 
 impl Objective for TissueObjective<'_> {
