@@ -43,10 +43,23 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// A direction of non-positive curvature met by conjugate gradients.
+struct NegativeCurvature {
+    /// d.A d / d.d
+    curvature: f64,
+    /// The direction d.
+    direction: Vec<f64>,
+}
+
 /// Solves A p = b by conjugate gradients preconditioned with `m` (a factorisation
 /// of an approximation of A), to a residual of `rtol` |b| in the preconditioned
-/// norm; Err(curvature) at a direction d with d.A d <= 0 (A not positive definite).
-fn pcg(op: &Operator, m: &Factor, b: &[f64], rtol: f64) -> std::result::Result<Vec<f64>, f64> {
+/// norm; Err at a direction d with d.A d <= 0 (A not positive definite).
+fn pcg(
+    op: &Operator,
+    m: &Factor,
+    b: &[f64],
+    rtol: f64,
+) -> std::result::Result<Vec<f64>, NegativeCurvature> {
     let n = b.len();
     let mut x = vec![0.0; n];
     let mut r = b.to_vec();
@@ -62,7 +75,10 @@ fn pcg(op: &Operator, m: &Factor, b: &[f64], rtol: f64) -> std::result::Result<V
         let ad = op.apply(&d);
         let curv = dot(&d, &ad);
         if curv.is_nan() || curv <= 0.0 {
-            return Err(curv / dot(&d, &d).max(1e-300));
+            return Err(NegativeCurvature {
+                curvature: curv / dot(&d, &d).max(1e-300),
+                direction: d,
+            });
         }
         let alpha = rz / curv;
         for k in 0..n {
@@ -123,7 +139,7 @@ pub(crate) fn certify(
     let minus: Vec<f64> = gr.iter().map(|v| -v).collect();
     let step = match pcg(&op, &m, &minus, RTOL) {
         Ok(p) => p,
-        Err(curv) => return Ok(not_pd(curv)),
+        Err(nc) => return Ok(not_pd(nc.curvature)),
     };
     // the lowest eigenvalue by inverse iteration (each solve by PCG)
     let mut v: Vec<f64> = (0..gr.len())
@@ -141,7 +157,7 @@ pub(crate) fn certify(
         v.iter_mut().for_each(|a| *a /= nv);
         let w = match pcg(&op, &m, &v, 1e-10) {
             Ok(w) => w,
-            Err(curv) => return Ok(not_pd(curv)),
+            Err(nc) => return Ok(not_pd(nc.curvature)),
         };
         let next = 1.0 / dot(&v, &w);
         let done = (next - lambda).abs() <= 1e-8 * next.abs();
@@ -158,7 +174,7 @@ pub(crate) fn certify(
     let noise = match noise {
         Some(d) => match pcg(&op, &m, &pat.reduce(&d), 1e-8) {
             Ok(w) => pat.expand(&w),
-            Err(curv) => return Ok(not_pd(curv)),
+            Err(nc) => return Ok(not_pd(nc.curvature)),
         },
         None => Vec::new(),
     };
@@ -209,14 +225,19 @@ pub(crate) fn minimize(
         };
         let gr = pat.reduce(&g);
         let minus: Vec<f64> = gr.iter().map(|v| -v).collect();
-        // off a minimum's basin the Hessian may be indefinite: the preconditioned
-        // steepest descent direction instead
+        // off a minimum's basin the Hessian may be indefinite: then along the
+        // direction of negative curvature CG met (downhill, its largest component
+        // 0.05, a tenth of a cell in sqrt(A0): the line search shortens it), which
+        // leaves a saddle where steepest descent would creep along it
         let (p, newton) = match pcg(&op, &m, &minus, RTOL) {
             Ok(p) => (p, true),
-            Err(_) => {
-                let mut p = minus.clone();
-                m.solve(&mut p);
-                (p, false)
+            Err(nc) => {
+                let mut d = nc.direction;
+                let slope = dot(&gr, &d);
+                let len = d.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-300);
+                let scale = 0.05 / len * if slope > 0.0 { -1.0 } else { 1.0 };
+                d.iter_mut().for_each(|v| *v *= scale);
+                (d, false)
             }
         };
         let full = pat.expand(&p);

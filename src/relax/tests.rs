@@ -432,3 +432,33 @@ proptest::proptest! {
         );
     }
 }
+
+#[test]
+fn on_a_half_space_newton_by_cg_and_fire_reach_the_same_certified_minimum() {
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: crate::params::Stroma::HalfSpace,
+        ..Params::new(47)
+    };
+    let ec = crate::stability::threshold(&p, 1, None).unwrap().eps_c;
+    let q = p.with_strain(2.0 * ec);
+    let model = Model::new(&q).unwrap();
+    let start = Tissue::flat(&q).unwrap().with_mode(START_AMPLITUDE);
+    let run = |method: Method, step_tol: f64| {
+        let s = Settings {
+            tol: 1e-10,
+            step_tol,
+            max_iter: method.default_max_iter(),
+        };
+        relax(&model, &start, method, &s, &mut Silent).unwrap()
+    };
+    let (a, b) = (run(Method::Newton, 1e-6), run(Method::Fire, 1e-4));
+    assert!(a.certified && b.certified && a.min_eigenvalue > 0.0);
+    assert!(
+        (a.amplitude - b.amplitude).abs() < 1e-5 * a.amplitude,
+        "{} vs {}",
+        a.amplitude,
+        b.amplitude
+    );
+    assert!((a.energy - b.energy).abs() < 1e-10 * a.energy.abs());
+}
