@@ -100,21 +100,10 @@ impl Spectral {
         e
     }
 
-    /// The Hessian's diagonal: (Lx / N^2) sum_m kappa_m on every basal height.
-    pub fn diagonal(&self, lx: f64) -> f64 {
-        let n = self.kernel.len();
-        lx / (n * n) as f64 * self.kernel.iter().sum::<f64>()
-    }
-
-    /// Adds (C - diag C) v to `out`, C the circulant Hessian on the basal heights.
-    pub fn apply_off_diagonal(&self, lx: f64, v: &[f64], out: &mut [f64]) {
-        let d = self.diagonal(lx);
-        let mut g = vec![0.0; v.len()];
-        // the gradient is linear in the heights: C v
-        self.energy_gradient(lx, v, Some(&mut g));
-        for ((o, gv), vv) in out.iter_mut().zip(&g).zip(v) {
-            *o += gv - d * vv;
-        }
+    /// Adds C v to `out`, C the circulant Hessian on the basal heights (the
+    /// gradient is linear in them).
+    pub fn apply(&self, lx: f64, v: &[f64], out: &mut [f64]) {
+        self.energy_gradient(lx, v, Some(out));
     }
 
     /// E_s on any number type, by the O(N^2) sum (tests and dual numbers).

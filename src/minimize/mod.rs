@@ -88,18 +88,19 @@ pub trait Objective {
         None
     }
     /// A dense part of the Hessian that [`Objective::hessian_blocks`] leaves out (a
-    /// non-local term), as an operator; its diagonal must be in the blocks. Newton
-    /// then solves with preconditioned conjugate gradients, the sparse part's
-    /// factorisation the preconditioner.
+    /// non-local term), as an operator. Newton then solves with preconditioned
+    /// conjugate gradients, the sparse part's factorisation the preconditioner
+    /// (without the dense part's diagonal: its mean would stiffen the soft long
+    /// waves, where the dense part is weak, and CG would need thousands of steps).
     fn nonlocal(&self) -> Option<&dyn NonLocal> {
         None
     }
 }
 
-/// The off-diagonal rest of a dense Hessian term: out += (A - diag A) v.
+/// A dense Hessian term as an operator: out += A v.
 pub trait NonLocal {
-    /// Adds (A - diag A) v to `out` at the point x (all variables).
-    fn apply_off_diagonal(&self, x: &[f64], v: &[f64], out: &mut [f64]);
+    /// Adds A v to `out` at the point x (all variables).
+    fn apply(&self, x: &[f64], v: &[f64], out: &mut [f64]);
 }
 
 /// Stopping rule shared by all minimisers.

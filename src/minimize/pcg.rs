@@ -17,8 +17,8 @@ use super::{
 };
 use crate::error::{Error, Result};
 
-/// H v in the reduced variables: the envelope matrix (sparse part and the
-/// non-local diagonal) plus the non-local off-diagonal rest.
+/// H v in the reduced variables: the envelope matrix (the sparse part) plus the
+/// non-local term.
 struct Operator<'a> {
     nl: &'a dyn NonLocal,
     pat: &'a Pattern,
@@ -30,8 +30,7 @@ impl Operator<'_> {
     fn apply(&self, v: &[f64]) -> Vec<f64> {
         let mut out = self.h.matvec(v);
         let mut extra = vec![0.0; v.len()];
-        self.nl
-            .apply_off_diagonal(self.x, &self.pat.expand(v), &mut extra);
+        self.nl.apply(self.x, &self.pat.expand(v), &mut extra);
         for (o, e) in out.iter_mut().zip(self.pat.reduce(&extra)) {
             *o += e;
         }

@@ -856,12 +856,15 @@ pub(crate) fn draw_colorbar(s: &mut Svg, cb: &ColorBar, x: f64, top: f64, h: f64
     if let Some(e) = t.exponent {
         label.push_str(&format!(" (\u{00d7} 10{})", ticks::superscript(e)));
     }
+    // the caption runs along the bar: on a short bar, smaller (down to 8 px) so
+    // that it is not cut off by the picture's edges
+    let size = (13.0 * (h + 30.0) / text::width(&label, 13.0, false).max(1.0)).clamp(8.0, 13.0);
     s.text(
         (x + colorbar_width(cb) - 8.0, top + 0.5 * h),
         &label,
         TextStyle {
             vertical: true,
-            ..TextStyle::new(13.0, Anchor::Middle)
+            ..TextStyle::new(size, Anchor::Middle)
         },
         &[],
     );

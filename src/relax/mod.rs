@@ -354,24 +354,12 @@ impl Objective for TissueObjective<'_> {
     fn hessian_entries(&self, u: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
         self.model.hessian_entries_in(u, self.frame, put)
     }
-    /// The local pieces, and the non-local stroma's diagonal on each basal height.
     fn hessian_pattern(&self, _u: &[f64], put: &mut dyn FnMut(usize, usize)) {
-        self.model.hessian_structure(self.n, &mut *put);
-        if self.model.spectral.is_some() {
-            for j in 0..self.n {
-                put(4 * j + 1, 4 * j + 1);
-            }
-        }
+        self.model.hessian_structure(self.n, put)
     }
     fn hessian_blocks(&self, u: &[f64], block: &mut dyn FnMut(&[f64])) {
         self.model
-            .for_each_local_hessian_fast(u, self.frame, |lh| block(lh.hess));
-        if let Some(sp) = &self.model.spectral {
-            let d = [sp.diagonal(self.box_length)];
-            for _ in 0..self.n {
-                block(&d);
-            }
-        }
+            .for_each_local_hessian_fast(u, self.frame, |lh| block(lh.hess))
     }
     fn nonlocal(&self) -> Option<&dyn crate::minimize::NonLocal> {
         self.model
@@ -502,11 +490,11 @@ impl Objective for TissueObjective<'_> {
 }
 
 impl crate::minimize::NonLocal for TissueObjective<'_> {
-    fn apply_off_diagonal(&self, _x: &[f64], v: &[f64], out: &mut [f64]) {
+    fn apply(&self, _x: &[f64], v: &[f64], out: &mut [f64]) {
         if let Some(sp) = &self.model.spectral {
             let vy: Vec<f64> = v.chunks_exact(4).map(|c| c[1]).collect();
             let mut oy = vec![0.0; self.n];
-            sp.apply_off_diagonal(self.box_length, &vy, &mut oy);
+            sp.apply(self.box_length, &vy, &mut oy);
             for (j, o) in oy.iter().enumerate() {
                 out[4 * j + 1] += o;
             }
