@@ -371,7 +371,10 @@ impl Objective for TissueObjective<'_> {
     /// hold the tissue's height (K = 0, or a half-space: y translation).
     fn pinned(&self) -> Vec<usize> {
         let j = 4 * self.crest;
-        if self.y_free() {
+        // on a half-space the uniform height is held in the Hessian operator
+        // instead (NonLocal::apply): a pin at one vertex leaves the shift of all
+        // the others nearly free in a long box (an eigenvalue ~1e-13 at N = 1e3)
+        if self.y_free() && self.model.spectral.is_none() {
             vec![j, j + 1]
         } else {
             vec![j]
@@ -495,6 +498,14 @@ impl crate::minimize::NonLocal for TissueObjective<'_> {
             let vy: Vec<f64> = v.chunks_exact(4).map(|c| c[1]).collect();
             let mut oy = vec![0.0; self.n];
             sp.apply(self.box_length, &vy, &mut oy);
+            if self.y_free() {
+                // the uniform mode, an exact symmetry, given mode 1's stiffness: the
+                // Hessian becomes definite without pinning a vertex; the gradient has
+                // no uniform part, so the steps never move the mean height
+                let n = self.n as f64;
+                let k0 = sp.mode_stiffness(1) * self.box_length / (n * n) * vy.iter().sum::<f64>();
+                oy.iter_mut().for_each(|o| *o += k0);
+            }
             for (j, o) in oy.iter().enumerate() {
                 out[4 * j + 1] += o;
             }

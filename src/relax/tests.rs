@@ -462,3 +462,35 @@ fn on_a_half_space_newton_by_cg_and_fire_reach_the_same_certified_minimum() {
     );
     assert!((a.energy - b.energy).abs() < 1e-10 * a.energy.abs());
 }
+
+#[test]
+fn five_wrinkles_on_a_half_space_are_a_certified_minimum() {
+    // 5 x 47 cells at 1.2 eps_c of the optimal wavelength (K = 0.01): started from
+    // five wrinkles, the minimum keeps them; the uniform height is held in the
+    // Hessian, not by a pinned vertex (which left a near-free mode)
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: crate::params::Stroma::HalfSpace,
+        ..Params::new(235)
+    };
+    let ec = crate::stability::threshold(&Params { n_cells: 47, ..p }, 1, None)
+        .unwrap()
+        .eps_c;
+    let q = p.with_strain(1.2 * ec);
+    let model = Model::new(&q).unwrap();
+    let start = Tissue::flat(&q).unwrap().with_harmonic(0.25, 5);
+    let r = relax_directly(&model, &start, &Settings::default()).unwrap();
+    assert!(
+        r.certified && r.min_eigenvalue > 1e-6,
+        "{}",
+        r.min_eigenvalue
+    );
+    let yb = r.tissue.basal_heights();
+    let y5 = crate::tissue::fourier_m(&yb, 5);
+    assert!(y5[0].hypot(y5[1]) > 0.2);
+    assert!(
+        r.amplitude < 1e-6,
+        "the fundamental stays out: {}",
+        r.amplitude
+    );
+}
