@@ -158,7 +158,9 @@ pub(crate) fn certify(
             Ok(w) => w,
             Err(nc) => return Ok(not_pd(nc.curvature)),
         };
-        let next = 1.0 / dot(&v, &w);
+        // the Rayleigh quotient of the new iterate, by the exact product: an upper
+        // bound on the lowest eigenvalue whatever the accuracy of the solve
+        let next = dot(&w, &op.apply(&w)) / dot(&w, &w);
         let done = (next - lambda).abs() <= 1e-8 * next.abs();
         lambda = next;
         v = w;
