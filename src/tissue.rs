@@ -356,6 +356,26 @@ impl Tissue {
         )
     }
 
+    /// The same observables for the harmonic m (m wavelengths in the box): |Y_m| and
+    /// tau_m = Lambda_m / Y_m, MODEL.md's definitions at mode m.
+    pub fn mode_shape_of(&self, m: usize) -> ModeShape {
+        ModeShape::from_amplitudes(
+            fourier_m(&self.basal_heights(), m),
+            fourier_m(&self.lateral_lengths(), m),
+        )
+    }
+
+    /// The harmonic m = 1..N/2 of the largest basal-height amplitude.
+    pub fn dominant_harmonic(&self) -> usize {
+        let yb = self.basal_heights();
+        (1..=(self.n_cells() / 2).max(1))
+            .max_by(|&a, &b| {
+                let (fa, fb) = (fourier_m(&yb, a), fourier_m(&yb, b));
+                fa[0].hypot(fa[1]).total_cmp(&fb[0].hypot(fb[1]))
+            })
+            .unwrap_or(1)
+    }
+
     /// First inverted cell (area <= 0 or not finite), if any, as (cell, area).
     pub fn inverted_cell(&self) -> Option<(usize, f64)> {
         self.areas()

@@ -825,3 +825,30 @@ fn the_stroma_model_flags_are_checked_and_the_long_box_finds_the_optimum() {
     );
     assert!((a / b - 1.0).abs() < 1e-10, "{a} vs {b}");
 }
+
+#[test]
+fn relax_starts_from_several_wavelengths_and_reports_the_dominant_one() {
+    let v = json(&epiflex(&[
+        "relax",
+        "--n-cells",
+        "235",
+        "--stroma-modulus",
+        "0.01",
+        "--stroma-model",
+        "half-space",
+        "--strain",
+        "0.0081566",
+        "--harmonic",
+        "5",
+        "--perturb",
+        "0.25",
+        "--json",
+    ]));
+    assert_eq!(v["certified"], true);
+    assert_eq!(v["dominant_mode"]["m"], 5);
+    assert!(v["dominant_mode"]["amplitude"].as_f64().unwrap() > 0.2);
+    assert_eq!(v["dominant_mode"]["phase"], "in");
+    let o = epiflex(&["relax", "--harmonic", "50"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--harmonic 50"), "{}", stderr(&o));
+}

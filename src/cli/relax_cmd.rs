@@ -37,6 +37,10 @@ pub struct RelaxArgs {
     /// midline moves by A cos(2 pi i / N), the lateral edges turn to stay normal to it.
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true, value_parser = finite, conflicts_with = "from_state")]
     perturb: f64,
+    /// Number of wavelengths m of the start's undulation A cos(2 pi m i / N): m > 1
+    /// for a long box on a half-space or layer stroma (every mode physical there).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = count::<1>, conflicts_with = "from_state")]
+    harmonic: usize,
     /// Amplitude of seeded uniform noise added to every coordinate of the flat start.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite, conflicts_with = "from_state")]
     noise: f64,
@@ -116,8 +120,16 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         }
         None => {
             let p = a.material.resolve(a.n_cells, a.strain, None)?;
+            if a.harmonic > p.n_cells / 2 {
+                return Err(Usage::new(format!(
+                    "--harmonic {} is out of range: 1 <= m <= n_cells / 2 = {}",
+                    a.harmonic,
+                    p.n_cells / 2
+                ))
+                .into());
+            }
             let t = Tissue::flat(&p)?
-                .with_mode(a.perturb)
+                .with_harmonic(a.perturb, a.harmonic)
                 .with_noise(a.noise, a.seed as u64);
             (p, t)
         }
@@ -141,6 +153,12 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
 
     obs.finish();
     let r = r?;
+    // the harmonic of the largest basal undulation (m = 1 for a buckle; more for
+    // wrinkles in a long box), with its amplitude and tau
+    let m = r.tissue.dominant_harmonic();
+    let shape = r.tissue.mode_shape_of(m);
+    let dominant =
+        json!({"m": m, "amplitude": shape.amplitude, "tau": shape.tau, "phase": shape.phase});
     let summary = || {
         json!({
             "energy": r.energy,
@@ -165,6 +183,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
             "method": r.method,
             "load": r.load,
             "strain": r.strain,
+            "dominant_mode": dominant,
             "params": params,
         })
     };
@@ -229,6 +248,16 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         match r.tau {
             Some(t) => println!("tau          {t:.6e}  (phase {})", r.phase.as_str()),
             None => println!("tau          -  (flat)"),
+        }
+        if m != 1 && shape.amplitude > r.amplitude {
+            println!(
+                "dominant     m = {m}: |Y_{m}| = {:.6e}, tau_{m} = {}  (the m = 1 values above are MODEL.md's)",
+                shape.amplitude,
+                shape.tau.map_or("-".into(), |t| format!(
+                    "{t:.6e} (phase {})",
+                    shape.phase.as_str()
+                ))
+            );
         }
         println!("load mu      {:.6e}", r.load);
         super::print_written(&written);
