@@ -790,18 +790,6 @@ fn the_stroma_model_flags_are_checked_and_the_long_box_finds_the_optimum() {
             ],
             "stroma_poisson",
         ),
-        (
-            &[
-                "branch",
-                "--stroma-model",
-                "half-space",
-                "--stroma-modulus",
-                "0.1",
-                "--strain-max",
-                "0.3",
-            ],
-            "stroma_model",
-        ),
     ] {
         let o = epiflex(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");

@@ -145,7 +145,6 @@ pub fn branch(
         });
     }
     let model = Model::new(p)?;
-    crate::relax::refuse_nonlocal(&model)?;
     let mut c = Continuation::new(&model, p, s)?;
     // the first two points at fixed strain on the side the branch leaves to
     let dir = if w.amplitude_slope > 0.0 { 1.0 } else { -1.0 };
@@ -511,12 +510,42 @@ impl<'a> Continuation<'a> {
             // the force on the free variables: the pin and the mirror tie may hold
             // a reaction (recorded with the point)
             let force = crate::energy::max_force(&gr);
+            // H^-1: the signed envelope factorisation, or with a non-local stroma
+            // conjugate gradients (which need H positive definite: a stable branch)
             let h = self.cache.matrix(&f, &u);
-            let fac = h
-                .factor_signed()
-                .ok_or_else(|| Failure::Other("singular Hessian".into()))?;
+            let fac = if self.model.spectral.is_none() {
+                Some(
+                    h.factor_signed()
+                        .ok_or_else(|| Failure::Other("singular Hessian".into()))?,
+                )
+            } else {
+                None
+            };
+            let solve = |b: &mut Vec<f64>| -> std::result::Result<(), Failure> {
+                match (&fac, f.nonlocal()) {
+                    (Some(fac), _) => {
+                        fac.solve(b);
+                        Ok(())
+                    }
+                    (None, Some(nl)) => {
+                        match crate::minimize::pcg::solve(&f, nl, &self.cache, &u, b) {
+                            Ok(Some(x)) => {
+                                *b = x;
+                                Ok(())
+                            }
+                            Ok(None) => Err(Failure::Other(
+                                "the Hessian is not positive definite: with a non-local \
+                                 stroma the branch is followed on stable stretches only"
+                                    .into(),
+                            )),
+                            Err(e) => Err(Failure::Other(e.to_string())),
+                        }
+                    }
+                    (None, None) => unreachable!("a factor or a non-local operator"),
+                }
+            };
             let mut y1 = gr.clone();
-            fac.solve(&mut y1);
+            solve(&mut y1)?;
             let (du, de) = match arc {
                 None => (y1.iter().map(|v| -v).collect::<Vec<f64>>(), 0.0),
                 Some((t_u, t_e, zp)) => {
@@ -529,7 +558,7 @@ impl<'a> Continuation<'a> {
                         .zip(&gm)
                         .map(|(a, b)| (a - b) / (2.0 * he))
                         .collect();
-                    fac.solve(&mut y2);
+                    solve(&mut y2)?;
                     let tr = pat.reduce(t_u);
                     let nres = dot(
                         t_u,
@@ -671,6 +700,23 @@ impl<'a> Continuation<'a> {
     /// number of negative ones.
     fn stability(&self, z: &State) -> (Vec<f64>, usize) {
         let f = self.objective(z.eps);
+        if let Some(nl) = f.nonlocal() {
+            // the CG certificate's lowest eigenvalue (inverse iteration)
+            let mut g = vec![0.0; z.u.len()];
+            f.gradient(&z.u, &mut g);
+            return match crate::minimize::pcg::certify(
+                &f,
+                nl,
+                &z.u,
+                &g,
+                &self.cache,
+                &Settings::default(),
+            ) {
+                Ok(c) if c.positive_definite => (c.lowest_eigenvalues, 0),
+                Ok(c) => (vec![c.min_eigenvalue], 1),
+                Err(_) => (vec![f64::NAN], 0),
+            };
+        }
         let h = self.cache.matrix(&f, &z.u);
         if let Some(fac) = h.factor(0.0) {
             return (lowest_eigenvalues(self.pattern(), &fac, 3), 0);
@@ -709,6 +755,9 @@ impl<'a> Continuation<'a> {
     /// Fourier mode (of the basal heights) of the eigenvector nearest zero.
     fn soft_mode(&self, z: &State) -> Option<usize> {
         let f = self.objective(z.eps);
+        if f.nonlocal().is_some() {
+            return None;
+        }
         let h = self.cache.matrix(&f, &z.u);
         let fac = h.factor_signed()?;
         let (_, v) = self.nearest_zero(&h, &fac);

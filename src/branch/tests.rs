@@ -172,3 +172,30 @@ fn at_equal_tensions_the_leading_thickness_correction_is_the_cells_width() {
         );
     }
 }
+
+#[test]
+fn on_a_half_space_the_branch_goes_by_conjugate_gradients_and_meets_relax() {
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: crate::params::Stroma::HalfSpace,
+        ..Params::new(47)
+    };
+    let th = threshold(&p, 1, None).unwrap();
+    let s = BranchSettings {
+        first_step: 2e-4,
+        ..BranchSettings::new(3.0 * th.eps_c)
+    };
+    let b = branch(&p, &s, &mut |_| {}).unwrap();
+    assert!(b.complete, "{}", b.stop);
+    assert!(b.points.iter().all(|q| q.negative_eigenvalues == 0));
+    let q: Vec<(f64, f64)> = b.points[..2]
+        .iter()
+        .map(|x| (x.strain - th.eps_c, x.amplitudes[0].powi(2)))
+        .collect();
+    let (s1, s2) = (q[0].1 / q[0].0, q[1].1 / q[1].0);
+    let c = s1 - (s2 - s1) * q[0].0 / (q[1].0 - q[0].0);
+    assert!((c / b.weakly.amplitude_slope - 1.0).abs() < 5e-3);
+    let end = b.points.last().unwrap();
+    let r = relax_from_flat(&p.with_strain(end.strain), &Settings::default()).unwrap();
+    assert!((r.amplitude - end.amplitudes[0]).abs() < 1e-6 * r.amplitude);
+}

@@ -14,7 +14,7 @@ mod fire;
 mod gd;
 pub mod linalg;
 mod newton;
-mod pcg;
+pub(crate) mod pcg;
 
 pub use fire::Fire;
 pub use gd::GradientDescent;

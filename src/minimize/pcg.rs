@@ -117,6 +117,22 @@ fn preconditioner(h: &Hessian) -> Result<Factor> {
 
 const RTOL: f64 = 1e-12;
 
+/// H^-1 b in the reduced variables of `cache` at x, by PCG; None where the Hessian
+/// shows a direction of non-positive curvature (it is not positive definite).
+pub(crate) fn solve(
+    f: &dyn Objective,
+    nl: &dyn NonLocal,
+    cache: &HessianCache,
+    x: &[f64],
+    b: &[f64],
+) -> Result<Option<Vec<f64>>> {
+    let pat = cache.pattern();
+    let h = cache.matrix(f, x);
+    let m = preconditioner(&h)?;
+    let op = Operator { nl, pat, h: &h, x };
+    Ok(pcg(&op, &m, b, RTOL).ok())
+}
+
 /// The certificate of x with a non-local Hessian term.
 pub(crate) fn certify(
     f: &dyn Objective,

@@ -995,21 +995,6 @@ fn summarized(
     }
 }
 
-/// The Newton solver works on the sparse local Hessian; the non-local stroma's
-/// dense circulant block is not in it yet: refused by name, not approximated.
-pub(crate) fn refuse_nonlocal(model: &Model) -> Result<()> {
-    if model.spectral.is_some() {
-        return Err(Error::InvalidParameter {
-            name: "stroma_model",
-            value: model.params.stroma.name().into(),
-            range: "winkler for branch (its bordered Newton factors the sparse Hessian; the \
-                    half-space and layer stroma have relax, threshold, optimum and mode)"
-                .into(),
-        });
-    }
-    Ok(())
-}
-
 /// Failures that a continuation in strain may cure.
 fn recoverable(e: &Error) -> bool {
     matches!(
