@@ -109,6 +109,20 @@ pub struct Branch {
     pub complete: bool,
 }
 
+impl Branch {
+    /// d|Y_1|^2/d eps at the threshold from the branch itself: |Y|^2 / (eps - eps_c)
+    /// of the first two points, extrapolated linearly to eps_c (to compare with
+    /// the weakly nonlinear `amplitude_slope`).
+    pub fn start_slope(&self) -> f64 {
+        let ec = self.threshold.eps_c;
+        let s: Vec<(f64, f64)> = self.points[..2]
+            .iter()
+            .map(|q| (q.strain - ec, q.amplitudes[0].powi(2) / (q.strain - ec)))
+            .collect();
+        s[0].1 - (s[1].1 - s[0].1) * s[0].0 / (s[1].0 - s[0].0)
+    }
+}
+
 /// Follows the buckled branch of `p` (its N, material; its strain is ignored)
 /// from the threshold to `s.strain_max`, calling `progress` at every point.
 ///

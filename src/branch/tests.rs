@@ -22,12 +22,7 @@ fn near_threshold_the_branch_has_the_weakly_nonlinear_slope() {
         let b = branch(&p, &s, &mut |_| {}).unwrap();
         assert!(b.complete, "{}", b.stop);
         // |Y|^2 = c d + c2 d^2 from the first two points, extrapolated to d = 0
-        let q: Vec<(f64, f64)> = b.points[..2]
-            .iter()
-            .map(|x| (x.strain - th.eps_c, x.amplitudes[0].powi(2)))
-            .collect();
-        let (s1, s2) = (q[0].1 / q[0].0, q[1].1 / q[1].0);
-        let c = s1 - (s2 - s1) * q[0].0 / (q[1].0 - q[0].0);
+        let c = b.start_slope();
         let dev = (c / b.weakly.amplitude_slope - 1.0).abs();
         assert!(
             dev < 5e-3,
@@ -188,12 +183,7 @@ fn on_a_half_space_the_branch_goes_by_conjugate_gradients_and_meets_relax() {
     let b = branch(&p, &s, &mut |_| {}).unwrap();
     assert!(b.complete, "{}", b.stop);
     assert!(b.points.iter().all(|q| q.negative_eigenvalues == 0));
-    let q: Vec<(f64, f64)> = b.points[..2]
-        .iter()
-        .map(|x| (x.strain - th.eps_c, x.amplitudes[0].powi(2)))
-        .collect();
-    let (s1, s2) = (q[0].1 / q[0].0, q[1].1 / q[1].0);
-    let c = s1 - (s2 - s1) * q[0].0 / (q[1].0 - q[0].0);
+    let c = b.start_slope();
     assert!((c / b.weakly.amplitude_slope - 1.0).abs() < 5e-3);
     let end = b.points.last().unwrap();
     let r = relax_from_flat(&p.with_strain(end.strain), &Settings::default()).unwrap();

@@ -58,17 +58,6 @@ fn branches(o: Options) -> Result<Vec<(&'static str, Params, Branch)>> {
     })
 }
 
-/// The slope |Y|^2 / (eps - eps_c) of a branch's first two points, extrapolated
-/// linearly to the threshold.
-fn start_slope(b: &Branch) -> f64 {
-    let ec = b.threshold.eps_c;
-    let s: Vec<(f64, f64)> = b.points[..2]
-        .iter()
-        .map(|q| (q.strain - ec, q.amplitudes[0].powi(2) / (q.strain - ec)))
-        .collect();
-    s[0].1 - (s[1].1 - s[0].1) * s[0].0 / (s[1].0 - s[0].0)
-}
-
 /// The branch's amplitude |Y_1| against (eps - eps_c) / |eps_c| in the paper's four
 /// limits, with the weakly nonlinear sqrt(c (eps - eps_c)).
 pub fn branch_amplitude(o: Options) -> Result<PanelOutput> {
@@ -103,7 +92,7 @@ pub fn branch_amplitude(o: Options) -> Result<PanelOutput> {
             COLORS[k],
             true,
         );
-        let slope = start_slope(br);
+        let slope = br.start_slope();
         b.push_check(Check {
             what: format!(
                 "d|Y|^2/d eps at eps_c+ along the branch vs the weakly nonlinear c, {name}"
