@@ -80,6 +80,7 @@ impl Stroma {
 /// ```
 /// use epiflex::params::layer_factor;
 /// assert!((layer_factor(30.0, 0.3) - 1.0).abs() < 1e-12);
+/// assert_eq!(layer_factor(1e300, 0.3), 1.0);
 /// let (qd, nu) = (1e-3, 0.3);
 /// let winkler = 2.0 * (1.0 - nu) * (1.0 - nu) / (1.0 - 2.0 * nu);
 /// assert!((qd * layer_factor(qd, nu) / winkler - 1.0).abs() < 1e-5);
@@ -88,9 +89,12 @@ pub fn layer_factor(qd: f64, nu: f64) -> f64 {
     let a = 3.0 - 4.0 * nu;
     let c = 8.0 * (1.0 - nu) * (1.0 - nu);
     if qd > 20.0 {
-        // cosh and sinh overflow long before the ratio changes: F = 1 + O(e^-2qd)
+        // cosh and sinh overflow long before the ratio changes: F = 1 + O(e^-2qd),
+        // the powers of qd folded into the exponentials (no inf * 0 at huge depth)
         let e = (-2.0 * qd).exp();
-        return (a * (1.0 - 2.0 * e) + 2.0 * (2.0 * qd * qd + c) * e) / (a - 4.0 * qd * e);
+        let x2e = (2.0 * qd.ln() - 2.0 * qd).exp();
+        let xe = (qd.ln() - 2.0 * qd).exp();
+        return (a * (1.0 - 2.0 * e) + 4.0 * x2e + 2.0 * c * e) / (a - 4.0 * xe);
     }
     // cosh 2x - 1 = 2 sinh^2 x: no cancellation at small qd; the denominator's
     // (3 - 4 nu - 1) 2qd stays away from zero for nu < 1/2
