@@ -1,4 +1,4 @@
-//! Small numerical helpers: Brent's root finder and a parabola vertex.
+//! Small numerical helpers: Brent's root finder, a parabola vertex, a dot product.
 //!
 //! Brent is written here because the `roots` crate's version returns an
 //! iterate that may lie outside its final bracket on convergence and
@@ -202,6 +202,11 @@ pub fn parabola_vertex(p: [(f64, f64); 3]) -> Option<(f64, f64)> {
     }
     let xv = -b / (2.0 * a);
     Some((xv, c - b * b / (4.0 * a)))
+}
+
+/// Sum of products of two slices (the shorter one's length).
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]

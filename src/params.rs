@@ -361,22 +361,25 @@ impl Params {
     /// uniform shift costs nothing) and the layer's Winkler limit for the layer;
     /// None for the Winkler stroma (a local term) or K = 0.
     pub fn spectral_stroma(&self) -> Option<Vec<f64>> {
-        if self.stroma == Stroma::Winkler || self.stroma_modulus == 0.0 {
-            return None;
-        }
+        self.has_nonlocal_stroma()
+            .then(|| (0..self.n_cells).map(|m| self.mode_stroma(m)).collect())
+    }
+
+    /// Whether the stroma is a non-local term (half-space or layer, with K > 0).
+    pub fn has_nonlocal_stroma(&self) -> bool {
+        self.stroma != Stroma::Winkler && self.stroma_modulus != 0.0
+    }
+
+    /// The non-local stroma's stiffness of the box's mode m (one entry of
+    /// [`Params::spectral_stroma`], without building the others).
+    pub fn mode_stroma(&self, m: usize) -> f64 {
         let n = self.n_cells;
-        Some(
-            (0..n)
-                .map(|m| {
-                    let mm = m.min(n - m);
-                    if mm == 0 && self.stroma == Stroma::HalfSpace {
-                        0.0
-                    } else {
-                        self.stroma_stiffness(mm as f64 * self.q1())
-                    }
-                })
-                .collect(),
-        )
+        let mm = (m % n).min(n - m % n);
+        if mm == 0 && self.stroma == Stroma::HalfSpace {
+            0.0
+        } else {
+            self.stroma_stiffness(mm as f64 * self.q1())
+        }
     }
 
     /// The local Winkler coefficient of the energy: K_bar for the Winkler stroma, 0

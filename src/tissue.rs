@@ -98,6 +98,28 @@ pub fn fourier_m1(values: &[f64]) -> [f64; 2] {
     fourier_m(values, 1)
 }
 
+/// The complex amplitudes of every Fourier mode m = 0..=N/2 of a periodic
+/// sequence, normalised as [`fourier_m`], by one FFT (where many modes are
+/// wanted: N single sums would cost O(N^2)).
+pub fn harmonics(values: &[f64]) -> Vec<[f64; 2]> {
+    use rustfft::num_complex::Complex;
+    let n = values.len();
+    let mut z: Vec<Complex<f64>> = values.iter().map(|&v| Complex::new(v, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut z);
+    let f = 2.0 / n as f64;
+    z[..=n / 2].iter().map(|c| [f * c.re, f * c.im]).collect()
+}
+
+/// The mode m in `from..=N/2` of the largest amplitude of a periodic sequence.
+pub fn dominant_mode(values: &[f64], from: usize) -> usize {
+    let h = harmonics(values);
+    (from..h.len())
+        .max_by(|&a, &b| h[a][0].hypot(h[a][1]).total_cmp(&h[b][0].hypot(h[b][1])))
+        .unwrap_or(from)
+}
+
 /// Complex amplitude of Fourier mode m, normalised as [`fourier_m1`] (the
 /// amplitude of f_j = A cos(2 pi m j / N) is A, for 0 < m < N/2).
 pub fn fourier_m(values: &[f64], m: usize) -> [f64; 2] {
@@ -350,10 +372,7 @@ impl Tissue {
 
     /// m = 1 amplitudes of l_j and yb_j, the buckling amplitude |Y| and tau = Lambda/Y.
     pub fn mode_shape(&self) -> ModeShape {
-        ModeShape::from_amplitudes(
-            fourier_m1(&self.basal_heights()),
-            fourier_m1(&self.lateral_lengths()),
-        )
+        self.mode_shape_of(1)
     }
 
     /// The same observables for the harmonic m (m wavelengths in the box): |Y_m| and
@@ -367,13 +386,7 @@ impl Tissue {
 
     /// The harmonic m = 1..N/2 of the largest basal-height amplitude.
     pub fn dominant_harmonic(&self) -> usize {
-        let yb = self.basal_heights();
-        (1..=(self.n_cells() / 2).max(1))
-            .max_by(|&a, &b| {
-                let (fa, fb) = (fourier_m(&yb, a), fourier_m(&yb, b));
-                fa[0].hypot(fa[1]).total_cmp(&fb[0].hypot(fb[1]))
-            })
-            .unwrap_or(1)
+        dominant_mode(&self.basal_heights(), 1)
     }
 
     /// First inverted cell (area <= 0 or not finite), if any, as (cell, area).

@@ -20,6 +20,7 @@ use crate::energy::Model;
 use crate::error::{Error, Result};
 use crate::minimize::linalg::{Factor, Pattern, lowest_eigenvalues};
 use crate::minimize::{DEFAULT_STEP_TOL, DEFAULT_TOL, HessianCache, Method, Objective, Settings};
+use crate::numeric::dot;
 use crate::params::Params;
 use crate::relax::{COLLAPSE, TissueObjective, edges_with_lengths, relax_directly};
 use crate::stability::{Threshold, WeaklyNonlinear, threshold, weakly_nonlinear};
@@ -425,10 +426,6 @@ fn dist(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 struct Continuation<'a> {
     model: &'a Model,
     params: Params,
@@ -627,18 +624,14 @@ impl<'a> Continuation<'a> {
             step_tol: self.settings.step_tol,
             max_iter: Method::Newton.default_max_iter(),
         };
+        let predicted = start.mode_shape().amplitude;
         match relax_directly(&model, &start, &s) {
             // a minimum far from the prediction is another branch: the one
             // followed has ended (lost its stability, or folded)
-            Ok(r)
-                if (r.amplitude - start.mode_shape().amplitude).abs()
-                    > 0.5 * start.mode_shape().amplitude + 0.05 =>
-            {
+            Ok(r) if (r.amplitude - predicted).abs() > 0.5 * predicted + 0.05 => {
                 Err(Failure::Jump(format!(
-                    "the relaxation at strain {:.6e} left the branch: |Y_1| {:.4} predicted, {:.4} found",
-                    zp.eps,
-                    start.mode_shape().amplitude,
-                    r.amplitude
+                    "the relaxation at strain {:.6e} left the branch: |Y_1| {predicted:.4} predicted, {:.4} found",
+                    zp.eps, r.amplitude
                 )))
             }
             Ok(r) => Ok((
@@ -777,11 +770,7 @@ impl<'a> Continuation<'a> {
         let (_, v) = self.nearest_zero(&h, &fac);
         let n = v.len() / 4;
         let yb: Vec<f64> = (0..n).map(|j| v[4 * j + 1]).collect();
-        (0..=n / 2).max_by(|&a, &b| {
-            let fa = fourier_m(&yb, a);
-            let fb = fourier_m(&yb, b);
-            fa[0].hypot(fa[1]).total_cmp(&fb[0].hypot(fb[1]))
-        })
+        Some(crate::tissue::dominant_mode(&yb, 0))
     }
 }
 

@@ -11,6 +11,7 @@ use super::{
     conclude, not_certified,
 };
 use crate::error::Result;
+use crate::numeric::dot;
 
 /// Trust-region Newton minimiser (the default: robust near and far past a threshold).
 #[derive(Debug, Clone, Copy)]
@@ -34,10 +35,6 @@ impl Default for Newton {
             grow: 2.0,
         }
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Root mean square over the free variables.

@@ -16,6 +16,7 @@ use super::{
     conclude,
 };
 use crate::error::{Error, Result};
+use crate::numeric::dot;
 
 /// H v in the reduced variables: the envelope matrix (the sparse part) plus the
 /// non-local term.
@@ -36,10 +37,6 @@ impl Operator<'_> {
         }
         out
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// A direction of non-positive curvature met by conjugate gradients.

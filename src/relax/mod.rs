@@ -322,11 +322,8 @@ impl<'a> TissueObjective<'a> {
 /// mode unless another harmonic is larger: a wrinkled state of many wavelengths).
 pub fn crest(t: &Tissue) -> usize {
     let n = t.n_cells();
-    let yb = t.basal_heights();
-    let amp = |m: usize| {
-        let c = crate::tissue::fourier_m(&yb, m);
-        (c[0].hypot(c[1]), c)
-    };
+    let h = crate::tissue::harmonics(&t.basal_heights());
+    let amp = |m: usize| (h[m][0].hypot(h[m][1]), h[m]);
     let (mut m, (mut a, mut y)) = (1, amp(1));
     // a harmonic must clearly dominate the fundamental to move the crest off it
     for k in 2..=n / 2 {

@@ -67,8 +67,8 @@ impl FlatPieces {
     /// with the non-local stroma's w kappa_m on the basal height.
     pub fn block(&self, m: usize) -> Matrix4<C64> {
         let mut h = self.block_theta(2.0 * PI * m as f64 / self.n_cells as f64);
-        if let Some(k) = self.params.spectral_stroma() {
-            h[(BY, BY)] += C64::from(self.width * k[m % self.n_cells]);
+        if self.params.has_nonlocal_stroma() {
+            h[(BY, BY)] += C64::from(self.width * self.params.mode_stroma(m));
         }
         h
     }
@@ -77,7 +77,7 @@ impl FlatPieces {
     /// the infinite chain: the non-local stroma at its stiffness for q.
     pub fn block_q(&self, q: f64) -> Matrix4<C64> {
         let mut h = self.block_theta(q * self.params.w0());
-        if self.params.spectral_stroma().is_some() {
+        if self.params.has_nonlocal_stroma() {
             h[(BY, BY)] += C64::from(self.width * self.params.stroma_stiffness(q));
         }
         h

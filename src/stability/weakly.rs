@@ -16,7 +16,7 @@
 //! second-order dual numbers along phi (num-dual). r holds only the harmonics
 //! 0 and 2m, so H^+ r is solved in those Bloch blocks; no 4N x 4N matrix is formed.
 
-use super::{C64, FlatPieces, Threshold};
+use super::{C64, FlatPieces, Threshold, lowest_eigenvalue};
 use crate::energy::{Frame, Model, dof_index, gather_into};
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -89,11 +89,6 @@ impl WeaklyNonlinear {
     }
 }
 
-/// Lowest eigenvalue of the Bloch block of mode m of the flat state at `eps`.
-fn eigenvalue(p: &Params, m: usize, eps: f64) -> Result<f64> {
-    Ok(FlatPieces::new(&p.with_strain(eps))?.lowest(m).0)
-}
-
 /// c, the bifurcation's type and the second-order state of the threshold `t` of `p`.
 ///
 /// ```
@@ -142,8 +137,9 @@ pub fn weakly_nonlinear(p: &Params, t: &Threshold) -> Result<WeaklyNonlinear> {
     // below 1e-8 of the slope
     let h = 1e-4;
     let ec = t.eps_c;
-    let l = |d: f64| eigenvalue(p, m, ec + d);
-    let slope = (8.0 * (l(h)? - l(-h)?) - (l(2.0 * h)? - l(-2.0 * h)?)) / (12.0 * h);
+    // (NaN where a strain has no flat state: the finiteness check below says so)
+    let l = |d: f64| lowest_eigenvalue(p, m, ec + d);
+    let slope = (8.0 * (l(h) - l(-h)) - (l(2.0 * h) - l(-2.0 * h))) / (12.0 * h);
 
     let (r, e4) = third_and_fourth(&model, &flat, &phi);
 
