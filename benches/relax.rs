@@ -104,10 +104,44 @@ fn branches(c: &mut Criterion) {
     g.finish();
 }
 
+/// Periodic wrinkles on a half-space (K = 0.01) at 1.002 eps_c of N_opt = 47,
+/// relaxed to a certified minimum by Newton-CG, boxes of 10 and 50 wrinkles (the
+/// long boxes of BENCHMARKS.md are minutes: scripts/halfspace.sh).
+fn half_space(c: &mut Criterion) {
+    use epiflex::params::Stroma;
+    use epiflex::relax::relax_directly;
+    let mut g = c.benchmark_group("half_space");
+    g.sample_size(10);
+    let one = Params {
+        stroma_modulus: 0.01,
+        stroma: Stroma::HalfSpace,
+        ..Params::new(47)
+    };
+    let ec = threshold(&one, 1, None).unwrap().eps_c;
+    for m in [10usize, 50] {
+        let p = Params {
+            n_cells: 47 * m,
+            ..one.clone()
+        }
+        .with_strain(1.002 * ec);
+        let model = Model::new(&p).unwrap();
+        let start = Tissue::flat(&p).unwrap().with_harmonic(0.25, m);
+        assert!(
+            relax_directly(&model, &start, &Settings::default())
+                .unwrap()
+                .certified
+        );
+        g.bench_function(format!("relax_{}_cells_{m}_wrinkles", 47 * m), |b| {
+            b.iter(|| relax_directly(black_box(&model), &start, &Settings::default()).unwrap())
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     // plots would need system fonts; the numbers land in target/criterion/*/new/estimates.json
     config = Criterion::default().without_plots();
-    targets = relax_methods, grid, stability, branches
+    targets = relax_methods, grid, stability, branches, half_space
 }
 criterion_main!(benches);

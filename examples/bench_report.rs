@@ -288,9 +288,28 @@ fn branch_table() {
     }
 }
 
+/// Certified relaxations of periodic wrinkles on a half-space, side by side.
+fn half_space_table() {
+    println!("\n| half-space, 1.002 eps_c | mean | ratio |\n|---|---|---|");
+    let base = mean_ns("half_space/relax_470_cells_10_wrinkles");
+    for (cells, m) in [(470, 10), (2350, 50)] {
+        if let (Some(t), Some(b)) = (
+            mean_ns(&format!("half_space/relax_{cells}_cells_{m}_wrinkles")),
+            base,
+        ) {
+            println!(
+                "| {cells} cells, {m} wrinkles | {} | {:.1} x |",
+                fmt(t),
+                t / b
+            );
+        }
+    }
+}
+
 fn main() {
     energy_tables();
     branch_table();
+    half_space_table();
     linalg_tables();
     relax_tables();
     methods();

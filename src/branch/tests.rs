@@ -185,6 +185,13 @@ fn on_a_half_space_the_branch_goes_by_conjugate_gradients_and_meets_relax() {
     assert!(b.points.iter().all(|q| q.negative_eigenvalues == 0));
     let c = b.start_slope();
     assert!((c / b.weakly.amplitude_slope - 1.0).abs() < 5e-3);
+    // the load falls as the wrinkles grow (d mu / d eps ~ -0.12): stable at fixed
+    // box length, but a negative tangent stiffness, so in a long box the periodic
+    // wrinkles lose stability to a slow modulation of the strain (BENCHMARKS.md)
+    assert!(
+        b.points.windows(2).all(|w| w[1].load < w[0].load),
+        "the load falls along the branch"
+    );
     let end = b.points.last().unwrap();
     let r = relax_from_flat(&p.with_strain(end.strain), &Settings::default()).unwrap();
     assert!((r.amplitude - end.amplitudes[0]).abs() < 1e-6 * r.amplitude);

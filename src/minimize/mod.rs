@@ -101,6 +101,13 @@ pub trait Objective {
 pub trait NonLocal {
     /// Adds A v to `out` at the point x (all variables).
     fn apply(&self, x: &[f64], v: &[f64], out: &mut [f64]);
+
+    /// A diagonal (all variables) standing in for the term in the sparse
+    /// preconditioner, the `level`-th of a rising ladder (the preconditioner takes
+    /// the first that makes the sparse part definite); None past the last.
+    fn preconditioner_diagonal(&self, _level: usize) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// Stopping rule shared by all minimisers.

@@ -1,8 +1,10 @@
 //! Newton for objectives with a dense non-local Hessian term ([`NonLocal`]): the
 //! step solves H p = -g by preconditioned conjugate gradients, the operator the
 //! sparse part's envelope matrix plus the non-local term by its own (FFT) product,
-//! the preconditioner the envelope Cholesky of the sparse part. No dense matrix
-//! is formed; each product is O(N log N), each preconditioning O(N).
+//! the preconditioner the envelope Cholesky of the sparse part plus a diagonal
+//! standing in for the non-local term ([`NonLocal::preconditioner_diagonal`]: a
+//! Winkler foundation for the stroma). No dense matrix is formed; each product
+//! is O(N log N), each preconditioning O(N).
 //!
 //! The certificate is the same as for the sparse Newton (MODEL.md, "Certified
 //! minimum"): force, Newton step and noise step within their tolerances and the
@@ -93,9 +95,24 @@ fn pcg(
     Ok(x)
 }
 
-/// The sparse part's factorisation, shifted up by decades until it exists (a
-/// preconditioner need not be the matrix).
-fn preconditioner(h: &Hessian) -> Result<Factor> {
+/// The sparse part's factorisation with the non-local term's stand-in diagonal,
+/// or shifted up by decades until it exists (a preconditioner need not be the
+/// matrix).
+fn preconditioner(h: &Hessian, nl: &dyn NonLocal, pat: &Pattern) -> Result<Factor> {
+    for level in 0.. {
+        let Some(d) = nl.preconditioner_diagonal(level) else {
+            break;
+        };
+        let d: Vec<(usize, f64)> = pat
+            .reduce(&d)
+            .into_iter()
+            .enumerate()
+            .filter(|&(_, v)| v != 0.0)
+            .collect();
+        if let Some(f) = h.plus_diagonal(&d).factor(0.0) {
+            return Ok(f);
+        }
+    }
     if let Some(f) = h.factor(0.0) {
         return Ok(f);
     }
@@ -125,7 +142,7 @@ pub(crate) fn solve(
 ) -> Result<Option<Vec<f64>>> {
     let pat = cache.pattern();
     let h = cache.matrix(f, x);
-    let m = preconditioner(&h)?;
+    let m = preconditioner(&h, nl, pat)?;
     let op = Operator { nl, pat, h: &h, x };
     Ok(pcg(&op, &m, b, RTOL).ok())
 }
@@ -141,7 +158,7 @@ pub(crate) fn certify(
 ) -> Result<Certificate> {
     let pat = cache.pattern();
     let h = cache.matrix(f, x);
-    let m = preconditioner(&h)?;
+    let m = preconditioner(&h, nl, pat)?;
     let op = Operator { nl, pat, h: &h, x };
     let max_force = f.max_force(g);
     let noise = f.gradient_noise(x, g);
@@ -230,7 +247,7 @@ pub(crate) fn minimize(
     for it in 0.. {
         let mf = checkpoint(name, f, s, obs, Point::at(it, &x, e, &g))?;
         let h = cache.matrix(f, &x);
-        let m = preconditioner(&h)?;
+        let m = preconditioner(&h, nl, pat)?;
         let op = Operator {
             nl,
             pat,

@@ -508,6 +508,23 @@ impl crate::minimize::NonLocal for TissueObjective<'_> {
             }
         }
     }
+
+    /// The stiffness of mode 2^level on each basal height: a Winkler foundation
+    /// as stiff as the stroma at that wavelength.
+    fn preconditioner_diagonal(&self, level: usize) -> Option<Vec<f64>> {
+        let sp = self.model.spectral.as_ref()?;
+        let m = 1usize.checked_shl(level as u32)?;
+        if m > self.n / 2 {
+            return None;
+        }
+        let n = self.n as f64;
+        let k = sp.mode_stiffness(m) * self.box_length / n;
+        let mut d = vec![0.0; 4 * self.n];
+        for j in 0..self.n {
+            d[4 * j + 1] = k;
+        }
+        Some(d)
+    }
 }
 
 impl TissueObjective<'_> {
@@ -1062,6 +1079,23 @@ fn first_threshold(model: &Model) -> f64 {
     })
 }
 
+/// The continuation's base (the steps grow eps - base) and first strain: base is
+/// the threshold where the target is past it, else 0 (steps grown from a base
+/// above the first strain would run away from the target, to strains below -1).
+fn continuation_start(eps_c: f64, target: f64) -> (f64, f64) {
+    let base = if eps_c > 0.0 && eps_c < target {
+        eps_c
+    } else {
+        0.0
+    };
+    let first = if eps_c > 0.0 && 3.0 * eps_c < target {
+        3.0 * eps_c
+    } else {
+        base + 0.1 * (target - base)
+    };
+    (base, first)
+}
+
 /// Continuation in strain up to `target`: from 3 eps_c (or a tenth of the target
 /// when the box has no positive threshold), each step growing eps - eps_c by a
 /// factor of 1.75 (up to 2.5 where steps converge fast, down to 1 + 1e-4 where
@@ -1076,17 +1110,12 @@ fn continuation(
     obs: &mut dyn Observer,
 ) -> Result<Solved> {
     let p = model.params;
-    let first = if eps_c > 0.0 && 3.0 * eps_c < target {
-        3.0 * eps_c
-    } else {
-        0.1 * target
-    };
+    let (base, first) = continuation_start(eps_c, target);
     let mut at = first;
     let mut state = start.clone();
     // each step grows eps - eps_c by at most this factor (the predictor's error
     // grows as the fourth power of the step)
     let mut ratio = 1.75f64;
-    let base = eps_c.max(0.0);
     let mut strains: Vec<f64> = Vec::new();
     let mut iterations = 0;
     // energy of the buckle at the last minimum, E - E_flat

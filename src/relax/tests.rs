@@ -494,3 +494,19 @@ fn five_wrinkles_on_a_half_space_are_a_certified_minimum() {
         r.amplitude
     );
 }
+
+#[test]
+fn continuation_steps_from_below_the_threshold_approach_the_target() {
+    // a target just past the threshold (direct Newton failed there): the first
+    // strain lies between the threshold and the target, and growing eps - base
+    // by any ratio > 1 moves toward the target, never to strains below -1
+    for (eps_c, target) in [(0.0068, 0.0082), (0.01, 0.5), (-0.01, 0.2), (0.3, 0.2)] {
+        let (base, first) = continuation_start(eps_c, target);
+        assert!(
+            base < first && first < target,
+            "{eps_c} {target}: {base} {first}"
+        );
+        let next = base + (first - base) * 1.75;
+        assert!(next > first, "{eps_c} {target}");
+    }
+}

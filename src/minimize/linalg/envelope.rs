@@ -275,6 +275,25 @@ impl Hessian {
         EnvelopeFactor::new::<true>(&self.env, &self.a, 0.0)
     }
 
+    /// A + diag(d) for the (variable, value) entries of `d`: the matrix a
+    /// preconditioner factors when a non-local term is added to A by its product.
+    pub fn plus_diagonal(&self, d: &[(usize, f64)]) -> Hessian {
+        let e = &*self.env;
+        let mut pos = vec![0usize; e.n];
+        for (k, &v) in e.perm.iter().enumerate() {
+            pos[v] = k;
+        }
+        let mut a = e.buffer(Some(&self.a));
+        for &(v, val) in d {
+            let k = pos[v];
+            a[e.start[k] + k - e.first[k]] += val;
+        }
+        Hessian {
+            env: self.env.clone(),
+            a,
+        }
+    }
+
     /// y = A x (x and y indexed by variable).
     pub fn matvec(&self, x: &[f64]) -> Vec<f64> {
         let e = &*self.env;
