@@ -3,7 +3,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use epiflex::minimize::{Method, Settings, Silent};
 use epiflex::relax::relax;
-use epiflex::stability::{optimum, threshold, threshold_by_relaxation};
+use epiflex::stability::{optimum, optimum_scan, threshold, threshold_by_relaxation};
 use epiflex::{Model, Params, Tissue};
 use std::hint::black_box;
 
@@ -79,8 +79,12 @@ fn stability(c: &mut Criterion) {
         stroma_modulus: 0.05,
         ..Params::new(20)
     };
-    g.bench_function("optimum_scan_100_n", |b| {
+    // N_opt over 100 N: by bracketing (the default) and by the full scan
+    g.bench_function("optimum_bracket_100_n", |b| {
         b.iter(|| optimum(black_box(&k), Some((10, 109))).unwrap())
+    });
+    g.bench_function("optimum_scan_100_n", |b| {
+        b.iter(|| optimum_scan(black_box(&k), Some((10, 109))).unwrap())
     });
     g.finish();
 }
@@ -121,7 +125,7 @@ fn half_space(c: &mut Criterion) {
     for m in [10usize, 50] {
         let p = Params {
             n_cells: 47 * m,
-            ..one.clone()
+            ..one
         }
         .with_strain(1.002 * ec);
         let model = Model::new(&p).unwrap();

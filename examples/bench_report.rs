@@ -118,6 +118,7 @@ fn relax_tables() {
     for id in [
         "stability/threshold_bloch_n40",
         "stability/threshold_relax_protocol_n40",
+        "stability/optimum_bracket_100_n",
         "stability/optimum_scan_100_n",
     ] {
         if let (Some(t), Some(b)) = (mean_ns(id), bloch) {
@@ -306,8 +307,23 @@ fn half_space_table() {
     }
 }
 
+/// Sweep throughput (criterion's elements per second).
+fn sweep_table() {
+    println!("\n| sweep, 2 cores | points | mean | points per second |\n|---|---|---|---|");
+    for (id, n) in [
+        ("sweep/threshold_n40", 200),
+        ("sweep/optimum_k_positive", 200),
+        ("sweep/relax_n40", 40),
+    ] {
+        if let Some(t) = mean_ns(id) {
+            println!("| {id} | {n} | {} | {:.0} |", fmt(t), n as f64 / (t * 1e-9));
+        }
+    }
+}
+
 fn main() {
     energy_tables();
+    sweep_table();
     branch_table();
     half_space_table();
     linalg_tables();

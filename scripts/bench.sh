@@ -4,5 +4,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
-cargo bench --features compare-faer --bench energy --bench relax --bench linalg
+cargo bench --features compare-faer --bench energy --bench relax --bench linalg --bench sweep
 cargo run --release --example bench_report

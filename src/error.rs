@@ -16,6 +16,16 @@ pub enum Error {
         value: String,
         range: String,
     },
+    /// A sweep config that cannot be run: where (file:line:column), the key, why.
+    #[error("{location}: key '{key}': {message}")]
+    Config {
+        location: String,
+        key: String,
+        message: String,
+    },
+    /// A data file (a sweep's CSV) that is not what it should be.
+    #[error("{}: {message}", path.display())]
+    BadFile { path: PathBuf, message: String },
     /// A state file or state that is not a valid tissue.
     #[error("invalid state{}: {message}", location.as_ref().map(|p| format!(" in {}", p.display())).unwrap_or_default())]
     InvalidState {
@@ -118,7 +128,10 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::InvalidParameter { .. } | Error::InvalidState { .. }
+            Error::InvalidParameter { .. }
+                | Error::InvalidState { .. }
+                | Error::Config { .. }
+                | Error::BadFile { .. }
         ) || matches!(self, Error::Io { action, .. } if *action == "read")
     }
 

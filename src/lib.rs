@@ -33,6 +33,8 @@ pub mod plot;
 pub mod relax;
 pub mod render;
 pub mod stability;
+pub mod sweep;
+pub mod tasks;
 pub mod theory;
 pub mod tissue;
 

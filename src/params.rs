@@ -55,6 +55,47 @@ pub enum Stroma {
 }
 
 impl Stroma {
+    /// The stroma named `model` ("winkler", "half-space" or "layer"), the layer's
+    /// depth and Poisson ratio (default 0.45) given only with "layer": the one
+    /// place where the CLI's flags and a sweep's keys become a stroma.
+    ///
+    /// ```
+    /// use epiflex::Stroma;
+    /// assert_eq!(Stroma::from_parts("half-space", None, None).unwrap(), Stroma::HalfSpace);
+    /// assert!(Stroma::from_parts("winkler", Some(3.0), None).is_err());
+    /// ```
+    pub fn from_parts(model: &str, depth: Option<f64>, poisson: Option<f64>) -> Result<Stroma> {
+        let bad = |name: &'static str, value: String, range: &str| Error::InvalidParameter {
+            name,
+            value,
+            range: range.into(),
+        };
+        match model {
+            "winkler" | "half-space" if depth.is_some() || poisson.is_some() => Err(bad(
+                "stroma_depth",
+                depth.or(poisson).map_or(String::new(), |v| v.to_string()),
+                "stroma_depth and stroma_poisson only with stroma_model layer",
+            )),
+            "winkler" => Ok(Stroma::Winkler),
+            "half-space" => Ok(Stroma::HalfSpace),
+            "layer" => Ok(Stroma::Layer {
+                depth: depth.ok_or_else(|| {
+                    bad(
+                        "stroma_depth",
+                        "missing".into(),
+                        "stroma_depth D > 0 with stroma_model layer",
+                    )
+                })?,
+                poisson: poisson.unwrap_or(0.45),
+            }),
+            other => Err(bad(
+                "stroma_model",
+                other.into(),
+                "winkler, half-space or layer",
+            )),
+        }
+    }
+
     /// "winkler", "half-space" or "layer".
     pub fn name(&self) -> &'static str {
         match self {

@@ -352,7 +352,11 @@ fn threshold_optimum_mode_and_theory_print_their_fields() {
     ]));
     assert_eq!(o["regime"], "buckling");
     assert_eq!(o["n_opt"], 40);
-    assert_eq!(o["scan"].as_array().unwrap().len(), 31);
+    // bracketing evaluates a few N of the range, which the output states
+    assert_eq!(o["range"], serde_json::json!([10, 40]));
+    assert_eq!(o["search"], "bracket");
+    let scan = o["scan"].as_array().unwrap();
+    assert!(scan.len() < 31 && scan.last().unwrap()[0] == 40);
 
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("mode");
@@ -838,5 +842,5 @@ fn relax_starts_from_several_wavelengths_and_reports_the_dominant_one() {
     assert_eq!(v["dominant_mode"]["phase"], "in");
     let o = epiflex(&["relax", "--harmonic", "50"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--harmonic 50"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("harmonic = 50"), "{}", stderr(&o));
 }

@@ -190,32 +190,34 @@ impl Material {
         set(&mut p.area_modulus, self.area_modulus);
         set(&mut p.cell_area, t.cell_area);
         set(&mut p.strain, strain);
-        p.stroma = match self.stroma_model {
-            StromaArg::Winkler | StromaArg::HalfSpace
-                if self.stroma_depth.is_some() || self.stroma_poisson.is_some() =>
-            {
-                return Err(epiflex::Error::InvalidParameter {
-                    name: "stroma_depth",
-                    value: self
-                        .stroma_depth
-                        .or(self.stroma_poisson)
-                        .map_or(String::new(), |v| v.to_string()),
-                    range: "--stroma-depth and --stroma-poisson only with --stroma-model layer"
-                        .into(),
-                });
-            }
-            StromaArg::Winkler => p.stroma,
-            StromaArg::HalfSpace => Stroma::HalfSpace,
-            StromaArg::Layer => Stroma::Layer {
-                depth: self
-                    .stroma_depth
-                    .ok_or_else(|| epiflex::Error::InvalidParameter {
-                        name: "stroma_depth",
-                        value: "missing".into(),
-                        range: "--stroma-depth D > 0 with --stroma-model layer".into(),
-                    })?,
-                poisson: self.stroma_poisson.unwrap_or(0.45),
-            },
+        let model = match self.stroma_model {
+            StromaArg::Winkler => "winkler",
+            StromaArg::HalfSpace => "half-space",
+            StromaArg::Layer => "layer",
+        };
+        // the default flag keeps the base's stroma (a state file's)
+        let keep = self.stroma_model == StromaArg::Winkler
+            && self.stroma_depth.is_none()
+            && self.stroma_poisson.is_none();
+        p.stroma = if keep {
+            p.stroma
+        } else {
+            Stroma::from_parts(model, self.stroma_depth, self.stroma_poisson).map_err(
+                |e| match e {
+                    // in the flags' words
+                    epiflex::Error::InvalidParameter { name, value, range } => {
+                        epiflex::Error::InvalidParameter {
+                            name,
+                            value,
+                            range: range
+                                .replace("stroma_model", "--stroma-model")
+                                .replace("stroma_depth", "--stroma-depth")
+                                .replace("stroma_poisson", "--stroma-poisson"),
+                        }
+                    }
+                    e => e,
+                },
+            )?
         };
         p.validate()?;
         Ok(p)

@@ -229,7 +229,7 @@ fn write_outputs(dir: &Path, p: &Params, b: &Branch, shapes: usize) -> Result<Ve
     let summary = dir.join("branch.json");
     write_atomic(
         &summary,
-        serde_json::to_string_pretty(&json_of(p, b))?.as_bytes(),
+        serde_json::to_string_pretty(&epiflex::tasks::branch_json(p, b))?.as_bytes(),
     )?;
     written.push(summary);
     if !b.points.is_empty() {
@@ -238,18 +238,6 @@ fn write_outputs(dir: &Path, p: &Params, b: &Branch, shapes: usize) -> Result<Ve
         written.extend(plot::save(&dir.join("shapes"), &strip(p, b, shapes))?);
     }
     Ok(written)
-}
-
-fn json_of(p: &Params, b: &Branch) -> serde_json::Value {
-    json!({
-        "params": p,
-        "eps_c": b.threshold.eps_c,
-        "amplitude_slope": b.weakly.amplitude_slope,
-        "bifurcation": b.weakly.bifurcation,
-        "complete": b.complete,
-        "stop": b.stop,
-        "points": b.points,
-    })
 }
 
 pub fn run(a: BranchArgs) -> Result<()> {
@@ -296,7 +284,7 @@ pub fn run(a: BranchArgs) -> Result<()> {
         None => Vec::new(),
     };
     if a.json {
-        let mut v = json_of(&p, &b);
+        let mut v = epiflex::tasks::branch_json(&p, &b);
         v["written"] = json!(written);
         print_json(&v);
     } else {

@@ -8,6 +8,7 @@ mod progress;
 mod relax_cmd;
 mod reproduce_cmd;
 mod stability_cmd;
+mod sweep_cmd;
 mod theory_cmd;
 
 use anyhow::Result;
@@ -61,6 +62,17 @@ enum Command {
     Theory(Box<theory_cmd::TheoryArgs>),
     /// Reproduce every figure panel and Table 1 of the paper, with a report (the main job).
     Reproduce(reproduce_cmd::ReproduceArgs),
+    /// Run a task over a grid of parameters from a TOML config: one CSV row per point,
+    /// in parallel, resumable (--resume), in deterministic shards (--shard I/N).
+    ///
+    /// Failed points are recorded (status, message) and the sweep goes on. Rows are
+    /// flushed as they finish; at the end the file is sorted by point. A sidecar
+    /// NAME.json holds the config, the version and the wall time.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Join the shards of one sweep into one CSV sorted by point.
+    Merge(sweep_cmd::MergeArgs),
+    /// Plot a sweep's CSV: lines, points, or a phase diagram (SVG and PNG).
+    Plot(sweep_cmd::PlotArgs),
 }
 
 /// Runs the CLI; exit code 0 on success, 2 on bad input, 1 on a failed computation.
@@ -76,6 +88,9 @@ pub fn run() -> ExitCode {
         Command::Theory(a) => theory_cmd::theory(*a),
         Command::Branch(a) => branch_cmd::run(*a),
         Command::Reproduce(a) => reproduce_cmd::reproduce(a),
+        Command::Sweep(a) => sweep_cmd::sweep(a),
+        Command::Merge(a) => sweep_cmd::merge(a),
+        Command::Plot(a) => sweep_cmd::plot(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

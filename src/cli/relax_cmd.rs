@@ -6,7 +6,7 @@ use anyhow::Result;
 use epiflex::io::{read_state, write_atomic, write_state};
 use epiflex::minimize::{Method, Settings};
 use epiflex::render::{Coloring, TissuePicture};
-use epiflex::{Model, Tissue, plot};
+use epiflex::{Model, plot, tasks};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -109,6 +109,17 @@ pub fn energy(a: EnergyArgs) -> Result<()> {
     Ok(())
 }
 
+/// The start of `relax` from the flags (the minimiser's settings are checked apart).
+fn start_options(a: &RelaxArgs) -> tasks::RelaxOptions {
+    tasks::RelaxOptions {
+        perturb: a.perturb,
+        harmonic: a.harmonic,
+        noise: a.noise,
+        seed: a.seed as u64,
+        ..Default::default()
+    }
+}
+
 pub fn relax(a: RelaxArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         out_dir("--out", dir)?;
@@ -120,17 +131,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         }
         None => {
             let p = a.material.resolve(a.n_cells, a.strain, None)?;
-            if a.harmonic > p.n_cells / 2 {
-                return Err(Usage::new(format!(
-                    "--harmonic {} is out of range: 1 <= m <= n_cells / 2 = {}",
-                    a.harmonic,
-                    p.n_cells / 2
-                ))
-                .into());
-            }
-            let t = Tissue::flat(&p)?
-                .with_harmonic(a.perturb, a.harmonic)
-                .with_noise(a.noise, a.seed as u64);
+            let t = tasks::relax_start(&p, &start_options(&a))?;
             (p, t)
         }
     };
@@ -153,40 +154,9 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
 
     obs.finish();
     let r = r?;
-    // the harmonic of the largest basal undulation (m = 1 for a buckle; more for
-    // wrinkles in a long box), with its amplitude and tau
+    let summary = || tasks::relax_json(&params, &r);
     let m = r.tissue.dominant_harmonic();
     let shape = r.tissue.mode_shape_of(m);
-    let dominant =
-        json!({"m": m, "amplitude": shape.amplitude, "tau": shape.tau, "phase": shape.phase});
-    let summary = || {
-        json!({
-            "energy": r.energy,
-            "flat_energy": r.flat_energy,
-            "amplitude": r.amplitude,
-            "amplitude_error": r.amplitude_error,
-            "energy_error": r.energy_error,
-            "tau": r.tau,
-            "phase": r.phase,
-            "max_force": r.max_force,
-            "newton_step": r.newton_step,
-            "noise_step": r.noise_step,
-            "min_eigenvalue": r.min_eigenvalue,
-            "lowest_eigenvalues": r.lowest_eigenvalues,
-            "sliding_stiffness": r.sliding_stiffness,
-            "iterations": r.iterations,
-            "converged": r.converged,
-            "certified": r.certified,
-            "continuation": r.continuation,
-            "triangular_cells": r.triangular_cells,
-            "collapsed_edges": r.collapsed_edges,
-            "method": r.method,
-            "load": r.load,
-            "strain": r.strain,
-            "dominant_mode": dominant,
-            "params": params,
-        })
-    };
     let mut written = Vec::new();
     if let Some(dir) = &a.out {
         let state = dir.join("state.json");

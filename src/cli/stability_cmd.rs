@@ -7,7 +7,7 @@ use epiflex::io::{write_atomic, write_state};
 use epiflex::plot;
 use epiflex::render::{Coloring, TissuePicture, phase_label};
 use epiflex::stability::{self, Threshold};
-use serde_json::json;
+use epiflex::tasks;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -76,14 +76,6 @@ pub struct ModeArgs {
     out: PathBuf,
 }
 
-pub(crate) fn threshold_json(t: &Threshold) -> serde_json::Value {
-    json!({
-        "eps_c": t.eps_c, "mu_c": t.mu_c, "mu_c_from_strain": t.mu_c_from_strain, "q": t.q,
-        "tau": t.tau, "tau_imag": t.tau_imag, "phase": t.phase, "mode": t.mode,
-        "n_cells": t.n_cells, "method": t.method,
-    })
-}
-
 fn print_threshold(t: &Threshold) {
     println!(
         "mode m        {} of N = {} ({})",
@@ -103,48 +95,23 @@ fn print_threshold(t: &Threshold) {
 
 pub fn threshold(a: ThresholdArgs) -> Result<()> {
     let p = a.material.resolve(a.n_cells, None, None)?;
-    let t = match a.method {
-        ThresholdMethod::Bloch if a.all_modes => stability::first_unstable_mode(&p)?,
-        ThresholdMethod::Bloch => stability::threshold(&p, a.mode, None)?,
-        ThresholdMethod::Relax => {
-            if a.all_modes || a.mode != 1 {
-                return Err(
-                    Usage::new("--method relax finds the fundamental mode only (m = 1)").into(),
-                );
-            }
-            stability::threshold_by_relaxation(&p, None)?
+    let o = tasks::ThresholdOptions {
+        mode: a.mode,
+        all_modes: a.all_modes,
+        by_relaxation: matches!(a.method, ThresholdMethod::Relax),
+    };
+    let r = tasks::threshold(&p, &o).map_err(|e| match e {
+        epiflex::Error::InvalidParameter { name: "mode", .. } => {
+            Usage::new("--method relax finds the fundamental mode only (m = 1)").into()
         }
-    };
-    let mut v = threshold_json(&t);
-    let winkler = p.stroma == epiflex::Stroma::Winkler;
-    if p.stroma_modulus > 0.0 && winkler && (a.all_modes || a.mode != 1) {
-        v["note"] = json!("K > 0: K_bar = K q1 is tuned to m = 1; other modes are not physical");
-    }
-    let first = if (p.stroma_modulus == 0.0 || !winkler)
-        && !a.all_modes
-        && matches!(a.method, ThresholdMethod::Bloch)
-    {
-        Some(stability::first_unstable_mode(&p)?)
-    } else {
-        None
-    };
-    if let Some(f) = &first {
-        v["first_unstable_mode"] = json!({"mode": f.mode, "eps_c": f.eps_c, "q": f.q});
-    }
-    // the weakly nonlinear coefficient of the reported mode (MODEL.md)
-    let w = match a.method {
-        ThresholdMethod::Bloch => stability::weakly_nonlinear(&p, &t)?,
-        // on the exact root: the protocol's eps_c is an extrapolation
-        ThresholdMethod::Relax => {
-            stability::weakly_nonlinear(&p, &stability::threshold(&p, 1, None)?)?
-        }
-    };
-    v["amplitude_slope"] = json!(w.amplitude_slope);
-    v["bifurcation"] = json!(w.bifurcation);
+        e => anyhow::Error::from(e),
+    })?;
+    let (t, w, first) = (&r.threshold, &r.weakly, &r.first);
+    let v = r.to_json();
     if a.json {
         print_json(&v);
     } else {
-        print_threshold(&t);
+        print_threshold(t);
         println!(
             "d|Y|^2/d eps  {:.6e}   ({} bifurcation)",
             w.amplitude_slope,
@@ -162,36 +129,15 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
 
 pub fn optimum(a: OptimumArgs) -> Result<()> {
     let p = a.material.resolve(None, None, None)?;
-    let range = match (a.n_min, a.n_max) {
-        (None, None) => None,
-        (lo, hi) => {
-            let (dlo, dhi) = stability::default_range(&p);
-            Some((lo.unwrap_or(dlo), hi.unwrap_or(dhi)))
-        }
+    let o = tasks::OptimumOptions {
+        n_min: a.n_min,
+        n_max: a.n_max,
+        box_cells: a.box_cells,
     };
-    let o = stability::optimum(&p, range)?;
-    // the second way: the first unstable mode of one long box
-    let long = match a.box_cells {
-        Some(n) => {
-            let t = stability::first_unstable_mode(&epiflex::Params { n_cells: n, ..p })?;
-            Some(json!({
-                "box_cells": n, "mode": t.mode, "eps_c": t.eps_c,
-                "wavelength_cells": n as f64 / t.mode as f64,
-                "note": if p.stroma == epiflex::Stroma::Winkler && p.stroma_modulus > 0.0 {
-                    "Winkler stroma: K_bar = K q1 is tuned to the long box's m = 1, so its other modes are not physical; use --stroma-model half-space"
-                } else { "" },
-            }))
-        }
-        None => None,
-    };
+    let r = tasks::optimum(&p, &o)?;
+    let (o, long) = (&r.optimum, &r.long_box);
     if a.json {
-        let mut v = json!({
-            "regime": o.regime, "n_opt": o.n_opt, "q0": o.q0, "q0_continuous": o.q0_continuous,
-            "eps_c": o.eps_c, "tau": o.tau, "phase": o.phase, "scan": o.scan,
-        });
-        if let Some(l) = &long {
-            v["long_box"] = l.clone();
-        }
+        let v = r.to_json();
         print_json(&v);
     } else {
         if let Some(l) = &long {
@@ -205,10 +151,15 @@ pub fn optimum(a: OptimumArgs) -> Result<()> {
         }
         println!("regime         {:?}", o.regime);
         println!(
-            "N_opt          {}   (scanned {}..{})",
+            "N_opt          {}   (range {}..{}, {} N evaluated by {})",
             o.n_opt,
-            o.scan[0].0,
-            o.scan.last().map_or(0, |s| s.0)
+            o.range.0,
+            o.range.1,
+            o.scan.len(),
+            match o.search {
+                stability::Search::Bracket => "bracketing",
+                stability::Search::Scan => "a full scan",
+            }
         );
         println!("q0             {:.6}", o.q0);
         match o.q0_continuous {
@@ -253,7 +204,7 @@ pub fn mode(a: ModeArgs) -> Result<()> {
     let json_path = a.out.join("mode.json");
     write_atomic(
         &json_path,
-        serde_json::to_string_pretty(&threshold_json(&t))?.as_bytes(),
+        serde_json::to_string_pretty(&tasks::threshold_json(&t))?.as_bytes(),
     )?;
     let title = format!(
         "critical mode m = {} of N = {}: eps_c = {:.3e}, tau = {} ({})",

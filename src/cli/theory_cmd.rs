@@ -4,7 +4,6 @@ use super::args::{TheoryMaterial, Usage, count, finite};
 use super::print_json;
 use anyhow::Result;
 use epiflex::theory::{MuForm, RATIONAL_MAX_TRUNCATION, Theory};
-use epiflex::{Params, Phase};
 use serde_json::json;
 
 #[derive(clap::Args)]
@@ -92,84 +91,57 @@ pub fn theory(a: TheoryArgs) -> Result<()> {
     if a.mu_curve {
         return mu_curve(&th, &a);
     }
-    let l = match a.length {
-        Some(l) if l > 0.0 => l,
-        Some(l) => {
-            return Err(Usage::new(format!("--length = {l} must be a positive number")).into());
+    let v = epiflex::tasks::theory_json(&p, a.length).map_err(|e| match e {
+        epiflex::Error::InvalidParameter { value, .. } => {
+            Usage::new(format!("--length = {value} must be a positive number")).into()
         }
-        None => p.theory_length(),
+        e => anyhow::Error::from(e),
+    })?;
+    if a.json {
+        print_json(&v);
+        return Ok(());
+    }
+    let num = |v: &serde_json::Value| {
+        v.as_f64()
+            .map(|x| format!("{x:.6e}"))
+            .unwrap_or_else(|| "undefined".into())
     };
-    let forms = th.closed_forms(l);
-    let pred = th.predict(l);
-    let q1 = 2.0 * std::f64::consts::PI / l;
-    let mut numeric = serde_json::Map::new();
-    for (name, f) in [
-        ("series", MuForm::Series),
-        ("rational", MuForm::Rational),
-        ("polynomial", MuForm::Polynomial),
-    ] {
-        let q0 = th.q0(f).ok().flatten();
-        let mu = match f {
-            MuForm::Rational => th.mu_rational_checked(q1).ok().flatten(),
-            _ => th.mu(f, q1).ok().filter(|v| v.is_finite()),
-        };
-        numeric.insert(
-            name.into(),
-            json!({"q0": q0, "mu_at_2pi_over_L": mu, "eps_at_2pi_over_L": mu.map(|m| m / (2.0 * th.h().powi(2)))}),
+    let pred = &v["prediction"];
+    println!(
+        "tissue length L = {}, h = {:.6}",
+        v["length"].as_f64().unwrap_or(f64::NAN),
+        th.h()
+    );
+    println!(
+        "prediction: {} with {} thickness modulation (tau = {:.4e})",
+        pred["instability"].as_str().unwrap_or("-"),
+        match pred["phase"].as_str() {
+            Some("in") => "in-phase",
+            Some("anti") => "anti-phase",
+            _ => "no",
+        },
+        pred["tau"].as_f64().unwrap_or(f64::NAN)
+    );
+    println!(
+        "{:<24} {:>14}  {:<4} regime / equation",
+        "quantity", "value", "ok?"
+    );
+    for f in v["closed_forms"].as_array().into_iter().flatten() {
+        println!(
+            "{:<24} {:>14}  {:<4} {} / {}",
+            f["name"].as_str().unwrap_or("-"),
+            num(&f["value"]),
+            if f["applicable"] == true { "yes" } else { "no" },
+            f["regime"].as_str().unwrap_or("-"),
+            f["equation"].as_str().unwrap_or("-")
         );
     }
-    if a.json {
-        print_json(&json!({
-            "length": l, "h": th.h(), "prediction": pred, "closed_forms": forms, "mu_forms": numeric,
-            "params": params_json(&p),
-        }));
-    } else {
-        println!("tissue length L = {l}, h = {:.6}", th.h());
+    for (name, m) in v["mu_forms"].as_object().into_iter().flatten() {
         println!(
-            "prediction: {} with {} thickness modulation (tau = {:.4e})",
-            pred.instability,
-            match pred.phase {
-                Phase::In => "in-phase",
-                Phase::Anti => "anti-phase",
-                Phase::None => "no",
-            },
-            pred.tau
+            "mu form {name:<10} q0 = {}   mu(2 pi/L) = {}",
+            num(&m["q0"]),
+            num(&m["mu_at_2pi_over_L"])
         );
-        println!(
-            "{:<24} {:>14}  {:<4} regime / equation",
-            "quantity", "value", "ok?"
-        );
-        for f in &forms {
-            println!(
-                "{:<24} {:>14}  {:<4} {} / {}",
-                f.name,
-                f.value
-                    .map(|v| format!("{v:.6e}"))
-                    .unwrap_or_else(|| "undefined".into()),
-                if f.applicable { "yes" } else { "no" },
-                f.regime,
-                f.equation
-            );
-        }
-        let show = |v: &serde_json::Value| {
-            v.as_f64()
-                .map(|x| format!("{x:.6e}"))
-                .unwrap_or_else(|| "undefined".into())
-        };
-        for (name, v) in &numeric {
-            println!(
-                "mu form {name:<10} q0 = {}   mu(2 pi/L) = {}",
-                show(&v["q0"]),
-                show(&v["mu_at_2pi_over_L"])
-            );
-        }
     }
     Ok(())
-}
-
-fn params_json(p: &Params) -> serde_json::Value {
-    json!({
-        "gamma": p.gamma, "delta": p.delta, "bm_rigidity": p.bm_rigidity,
-        "stroma_modulus": p.stroma_modulus, "cell_area": p.cell_area, "n_cells": p.n_cells,
-    })
 }

@@ -5,6 +5,7 @@
 //! against the continuum theory's curves. No theory value enters a model series.
 
 mod beyond;
+pub mod configs;
 mod justify;
 mod panels;
 pub(crate) mod report;
@@ -272,6 +273,7 @@ impl Builder {
             label: Some(label.into()),
             polygon,
             color,
+            opacity: plot::REGION_OPACITY,
         });
     }
 

@@ -1,6 +1,7 @@
 //! The figure panels. Model points: discrete model only (Bloch thresholds and
 //! optima, Newton relaxations); curves: the continuum theory.
 
+use super::configs::{self, Point, grid, points, series};
 use super::justify::{
     Comparison, Path, closer, longer, longer24, smaller, softer, weaker_b, weaker_delta,
 };
@@ -37,38 +38,6 @@ fn opt(p: &Params) -> Result<Optimum> {
     optimum(p, None)
 }
 
-/// A Bloch-threshold sweep: (x, value(threshold at params(x)), params(x)) for each x.
-fn thr_sweep(
-    xs: &[f64],
-    params: impl Fn(f64) -> Params + Sync + Send,
-    value: impl Fn(&Threshold) -> Option<f64> + Sync + Send,
-) -> Result<Vec<(f64, f64, Params)>> {
-    par_map(xs, |&x| {
-        let p = params(x);
-        Ok((x, value(&thr(&p)?).unwrap_or(f64::NAN), p))
-    })
-}
-
-/// A sweep at the optimal wavelength: (x, value(optimum at params(x)), params(x) at N_opt).
-fn opt_sweep(
-    xs: &[f64],
-    params: impl Fn(f64) -> Params + Sync + Send,
-    value: impl Fn(&Optimum) -> Option<f64> + Sync + Send,
-) -> Result<Vec<(f64, f64, Params)>> {
-    par_map(xs, |&x| {
-        let p = params(x);
-        let o = opt(&p)?;
-        Ok((
-            x,
-            value(&o).unwrap_or(f64::NAN),
-            Params {
-                n_cells: o.n_opt,
-                ..p
-            },
-        ))
-    })
-}
-
 /// Gamma = 4 defaults for N cells.
 fn base(n: usize) -> Params {
     Params::new(n)
@@ -90,18 +59,6 @@ fn pick<T: Clone>(full: &[T], quick: bool, every: usize) -> Vec<T> {
     } else {
         full.to_vec()
     }
-}
-
-fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-        .collect()
-}
-
-fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|i| (a.ln() + (b.ln() - a.ln()) * i as f64 / (n - 1) as f64).exp())
-        .collect()
 }
 
 const L10: f64 = 10.0;
@@ -505,18 +462,9 @@ pub fn fig2b(o: Options) -> Result<PanelOutput> {
         ..base(80)
     };
     let e0 = thr(&p0)?.eps_c;
-    let bs = pick(&linspace(0.0, 1.0, 11), o.quick, 3);
-    let ds = pick(&linspace(0.0, 1.3, 14), o.quick, 3);
-    let ratio = |t: &Threshold| Some(t.eps_c / e0);
-    let pb = thr_sweep(
-        &bs,
-        |x| Params {
-            bm_rigidity: x,
-            ..p0
-        },
-        ratio,
-    )?;
-    let pd = thr_sweep(&ds, |x| Params { delta: x, ..p0 }, ratio)?;
+    let ratio = |t: &Point| t.num("eps_c").map(|e| e / e0);
+    let pb = series(&points(&grid("2b_bm", o.quick, 3)?)?, "bm_rigidity", ratio);
+    let pd = series(&points(&grid("2b_delta", o.quick, 3)?)?, "delta", ratio);
     b.model("model vs B", &pb, COLORS[0]);
     b.theory(
         "theory 1 + 4B",
@@ -573,14 +521,6 @@ pub fn fig2b(o: Options) -> Result<PanelOutput> {
     Ok(b.finish())
 }
 
-/// Delta where eps_c of a long box (N = 200) changes sign: the discrete Delta_c^[B].
-pub(crate) fn delta_c_model(bm: f64) -> Result<f64> {
-    delta_c_of(&Params {
-        bm_rigidity: bm,
-        ..base(200)
-    })
-}
-
 /// Delta > 0 where eps_c of the box of `p` changes sign (bisection to 1e-9).
 pub(crate) fn delta_c_of(p: &Params) -> Result<f64> {
     let f = |d: f64| -> Result<f64> { Ok(thr(&Params { delta: d, ..*p })?.eps_c) };
@@ -601,17 +541,14 @@ pub fn fig2c(o: Options) -> Result<PanelOutput> {
         "B",
     );
     let mut b = Builder::new("2c", plot);
-    let bs = pick(&[0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5], o.quick, 3);
-    let pts = par_map(&bs, |&bm| {
-        Ok((
-            delta_c_model(bm)?,
-            bm,
-            Params {
-                bm_rigidity: bm,
-                ..base(200)
-            },
-        ))
-    })?;
+    // the boundary task of figures/2c.toml: the Delta of eps_c's sign change, per B
+    let pts: Vec<(f64, f64, Params)> = points(&grid("2c", o.quick, 3)?)?
+        .iter()
+        .map(|p| {
+            let d = p.num("boundary").unwrap_or(f64::NAN);
+            (d, p.params.bm_rigidity, p.params)
+        })
+        .collect();
     // shade the model's regions: wrinkling right of its boundary, buckling left
     let edge: Vec<(f64, f64)> = pts.iter().map(|(d, bm, _)| (*d, *bm)).collect();
     let (first, last) = (edge[0], edge[edge.len() - 1]);
@@ -654,25 +591,13 @@ pub fn fig2d(o: Options) -> Result<PanelOutput> {
         "q0 sqrt(A0)",
     );
     let mut b = Builder::new("2d", plot);
-    let ds = pick(&[1.45, 1.5, 1.55, 1.6, 1.7, 1.8, 1.9, 2.0, 2.2], o.quick, 3);
-    let q0 = |o: &Optimum| o.q0_continuous;
-    let pts = opt_sweep(
-        &ds,
-        |d| Params {
-            delta: d,
-            ..base(20)
-        },
-        q0,
-    )?;
-    let inc = opt_sweep(
-        &ds,
-        |d| Params {
-            delta: d,
-            area_modulus: 1e4,
-            ..base(20)
-        },
-        q0,
-    )?;
+    let all = points(&grid("2d", o.quick, 3)?)?;
+    let (soft, hard): (Vec<Point>, Vec<Point>) = all
+        .into_iter()
+        .partition(|p| p.input("area_modulus") == Some(100.0));
+    let q0 = |p: &Point| p.num("q0_continuous");
+    let pts = series(&soft, "delta", q0);
+    let inc = series(&hard, "delta", q0);
     let th = |d: f64| Theory {
         gamma: 4.0,
         delta: d,
@@ -827,15 +752,9 @@ pub fn fig2e(o: Options) -> Result<PanelOutput> {
     plot.x.scale = Scale::Log;
     plot.y.scale = Scale::Log;
     let mut b = Builder::new("2e", plot);
-    let ks = pick(&logspace(1e-4, 0.1, 7), o.quick, 3);
-    let pts = opt_sweep(
-        &ks,
-        |k| Params {
-            stroma_modulus: k,
-            ..base(20)
-        },
-        |o| o.q0_continuous,
-    )?;
+    let pts = series(&points(&grid("2e", o.quick, 3)?)?, "stroma_modulus", |p| {
+        p.num("q0_continuous")
+    });
     let th = |k: f64| Theory {
         gamma: 4.0,
         delta: 0.0,
@@ -885,18 +804,9 @@ pub fn fig2f(o: Options) -> Result<PanelOutput> {
         ..base(20)
     };
     let q0 = opt(&p0)?.q0_continuous.unwrap_or(f64::NAN);
-    let bs = pick(&linspace(0.0, 0.15, 7), o.quick, 3);
-    let ds = pick(&linspace(-0.6, 0.6, 9), o.quick, 2);
-    let ratio = |o: &Optimum| o.q0_continuous.map(|q| q / q0);
-    let qb = opt_sweep(
-        &bs,
-        |x| Params {
-            bm_rigidity: x,
-            ..p0
-        },
-        ratio,
-    )?;
-    let qd = opt_sweep(&ds, |x| Params { delta: x, ..p0 }, ratio)?;
+    let ratio = |p: &Point| p.num("q0_continuous").map(|q| q / q0);
+    let qb = series(&points(&grid("2f_bm", o.quick, 3)?)?, "bm_rigidity", ratio);
+    let qd = series(&points(&grid("2f_delta", o.quick, 2)?)?, "delta", ratio);
     b.model("model vs B", &qb, COLORS[0]);
     b.theory(
         "theory 1 - 8B/6",
@@ -1173,15 +1083,9 @@ pub fn fig4a(o: Options) -> Result<PanelOutput> {
     );
     let mut b = Builder::new("4a", plot);
     b.phase_regions();
-    let bs = pick(&linspace(0.0, 1.0, 11), o.quick, 3);
-    let pts = thr_sweep(
-        &bs,
-        |x| Params {
-            bm_rigidity: x,
-            ..base(40)
-        },
-        |t| Some(t.tau.unwrap_or(0.0)),
-    )?;
+    let pts = series(&points(&grid("4a", o.quick, 3)?)?, "bm_rigidity", |p| {
+        Some(p.num("tau").unwrap_or(0.0))
+    });
     let th = |x: f64| {
         Theory {
             gamma: 4.0,
@@ -1225,15 +1129,10 @@ pub fn fig4b(o: Options) -> Result<PanelOutput> {
     plot.y.scale = Scale::Log;
     let mut b = Builder::new("4b", plot);
     b.phase_regions();
-    let ks = pick(&logspace(1e-4, 0.1, 7), o.quick, 3);
-    let pts = opt_sweep(
-        &ks,
-        |k| Params {
-            stroma_modulus: k,
-            ..base(20)
-        },
-        |o| o.tau_continuous,
-    )?;
+    // the grid of Fig 2E
+    let pts = series(&points(&grid("2e", o.quick, 3)?)?, "stroma_modulus", |p| {
+        p.num("tau_continuous")
+    });
     let th = |k: f64| {
         Theory {
             gamma: 4.0,
@@ -1275,15 +1174,9 @@ pub fn fig4c(o: Options) -> Result<PanelOutput> {
     );
     let mut b = Builder::new("4c", plot);
     b.phase_regions();
-    let ds = pick(&linspace(-1.2, 1.2, 13), o.quick, 3);
-    let pts = thr_sweep(
-        &ds,
-        |d| Params {
-            delta: d,
-            ..base(40)
-        },
-        |t| Some(t.tau.unwrap_or(0.0)),
-    )?;
+    let pts = series(&points(&grid("4c", o.quick, 3)?)?, "delta", |p| {
+        Some(p.num("tau").unwrap_or(0.0))
+    });
     let th = |d: f64| {
         Theory {
             gamma: 4.0,
@@ -1331,21 +1224,14 @@ pub fn fig4d(o: Options) -> Result<PanelOutput> {
     );
     let mut b = Builder::new("4d", plot);
     b.phase_regions();
+    // quick: a third of |Delta| on both sides (symmetric, as tau is odd in Delta)
     let half = pick(&[1.45, 1.5, 1.55, 1.6, 1.7, 1.8, 2.0], o.quick, 3);
-    let ds: Vec<f64> = half
-        .iter()
-        .map(|d| -d)
-        .rev()
-        .chain(half.iter().copied())
-        .collect();
-    let pts = opt_sweep(
-        &ds,
-        |d| Params {
-            delta: d,
-            ..base(20)
-        },
-        |o| o.tau_continuous,
-    )?;
+    let keep = |s: &crate::sweep::Scalar| s.as_f64().is_some_and(|d| half.contains(&d.abs()));
+    let pts = series(
+        &points(&configs::config("4d")?.retain_first(keep))?,
+        "delta",
+        |p| p.num("tau_continuous"),
+    );
     let th = |d: f64| {
         Theory {
             gamma: 4.0,

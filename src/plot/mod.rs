@@ -145,9 +145,15 @@ pub struct Region {
     pub label: Option<String>,
     /// Vertices in data units.
     pub polygon: Vec<(f64, f64)>,
-    /// Fill colour (drawn light).
+    /// Fill colour.
     pub color: Rgb,
+    /// Fill opacity: [`REGION_OPACITY`] (light, the data drawn over it), 1 for
+    /// the cells of a colour map.
+    pub opacity: f64,
 }
+
+/// The usual fill opacity of a region.
+pub const REGION_OPACITY: f64 = 0.22;
 
 impl Region {
     /// The half plane y > at (above = true) or y < at, across the whole x range.
@@ -166,6 +172,7 @@ impl Region {
                 (f64::NEG_INFINITY, far),
             ],
             color,
+            opacity: REGION_OPACITY,
         }
     }
 }
@@ -579,41 +586,50 @@ impl Chart {
                     fr.px((ax(x, &self.x, xr.0, xr.1), ax(y, &self.y, yr.0, yr.1)))
                 })
                 .collect();
-            s.polygon(&poly, r.color, 0.22, None, &[("class", "region".into())]);
+            s.polygon(
+                &poly,
+                r.color,
+                r.opacity,
+                None,
+                &[("class", "region".into())],
+            );
         }
-        let minor_stroke = Stroke::solid(GRID_MINOR, 1.0);
-        for &m in &xt.minor {
-            let (a, _) = fr.px((m, yr.0));
-            s.line((a, fr.top), (a, fr.top + fr.h), minor_stroke, &[]);
-        }
-        for &m in &yt.minor {
-            let (_, b) = fr.px((xr.0, m));
-            s.line((fr.left, b), (fr.left + fr.w, b), minor_stroke, &[]);
-        }
-        let grid = Stroke::solid(GRID, 1.0);
-        if !matches!(self.x.scale, Scale::Category(_)) {
-            for t in &xt.major {
-                let (a, _) = fr.px((t.pos, yr.0));
-                s.line((a, fr.top), (a, fr.top + fr.h), grid, &[]);
+        // no grid over a colour map (its cells fill the plot)
+        if !self.regions.iter().any(|r| r.opacity >= 1.0) {
+            let minor_stroke = Stroke::solid(GRID_MINOR, 1.0);
+            for &m in &xt.minor {
+                let (a, _) = fr.px((m, yr.0));
+                s.line((a, fr.top), (a, fr.top + fr.h), minor_stroke, &[]);
             }
-        }
-        if !matches!(self.y.scale, Scale::Category(_)) {
-            for t in &yt.major {
-                let (_, b) = fr.px((xr.0, t.pos));
-                s.line((fr.left, b), (fr.left + fr.w, b), grid, &[]);
+            for &m in &yt.minor {
+                let (_, b) = fr.px((xr.0, m));
+                s.line((fr.left, b), (fr.left + fr.w, b), minor_stroke, &[]);
             }
-        } else {
-            for t in &yt.major {
-                let (_, b) = fr.px((xr.0, t.pos));
-                s.line(
-                    (fr.left, b),
-                    (fr.left + fr.w, b),
-                    Stroke {
-                        dash: Some((2.0, 3.0)),
-                        ..grid
-                    },
-                    &[],
-                );
+            let grid = Stroke::solid(GRID, 1.0);
+            if !matches!(self.x.scale, Scale::Category(_)) {
+                for t in &xt.major {
+                    let (a, _) = fr.px((t.pos, yr.0));
+                    s.line((a, fr.top), (a, fr.top + fr.h), grid, &[]);
+                }
+            }
+            if !matches!(self.y.scale, Scale::Category(_)) {
+                for t in &yt.major {
+                    let (_, b) = fr.px((xr.0, t.pos));
+                    s.line((fr.left, b), (fr.left + fr.w, b), grid, &[]);
+                }
+            } else {
+                for t in &yt.major {
+                    let (_, b) = fr.px((xr.0, t.pos));
+                    s.line(
+                        (fr.left, b),
+                        (fr.left + fr.w, b),
+                        Stroke {
+                            dash: Some((2.0, 3.0)),
+                            ..grid
+                        },
+                        &[],
+                    );
+                }
             }
         }
         // lines below markers

@@ -169,6 +169,29 @@ fn pieces_at_q(p: &Params, q: f64) -> Result<FlatPieces> {
     })
 }
 
+/// The root eps_c(q) of the lowest eigenvalue at wavenumber q, from `guess` (a
+/// nearby root) or the theory's estimate, without the round-off check of
+/// [`resolved`] (for searches; the result they report is checked).
+fn root_at_q(p: &Params, q: f64, guess: Option<f64>) -> Result<f64> {
+    let (guess, scale) = match guess {
+        Some(g) => (g, 1e-3 * g.abs().max(1e-6)),
+        None => {
+            let n_equiv = 2.0 * PI / (q * p.w0());
+            let g = crate::theory::eps_c_estimate(
+                &Params {
+                    n_cells: (n_equiv.round() as usize).max(3),
+                    ..*p
+                },
+                1,
+            );
+            (g, 0.25 * g.abs().max(1e-4))
+        }
+    };
+    let mut f = |e: f64| lowest_at_q(p, q, e);
+    let (a, b) = bracket(&mut f, guess, scale)?;
+    brent(&mut f, a, b, 1e-13, 200)
+}
+
 /// Lowest eigenvalue of the Bloch block at continuous wavenumber q and strain eps.
 fn lowest_at_q(p: &Params, q: f64, eps: f64) -> f64 {
     match pieces_at_q(&p.with_strain(eps), q) {
@@ -209,17 +232,8 @@ pub fn at_wavenumber(p: &Params, q: f64) -> Result<AtWavenumber> {
             range: format!("0 < q < pi / w0 = {}", PI / p.w0()),
         });
     }
-    let n_equiv = 2.0 * PI / (q * p.w0());
-    let guess = crate::theory::eps_c_estimate(
-        &Params {
-            n_cells: (n_equiv.round() as usize).max(3),
-            ..*p
-        },
-        1,
-    );
+    let eps_c = root_at_q(p, q, None)?;
     let mut f = |e: f64| lowest_at_q(p, q, e);
-    let (a, b) = bracket(&mut f, guess, 0.25 * guess.abs().max(1e-4))?;
-    let eps_c = brent(&mut f, a, b, 1e-13, 200)?;
     let eps_c = resolved(&mut f, eps_c, q, p.h(), || format!("q = {q:.4e}"))?;
     let at = p.with_strain(eps_c);
     let eig = pieces_at_q(&at, q)?.block_q(q).symmetric_eigen();
@@ -237,8 +251,11 @@ pub fn at_wavenumber(p: &Params, q: f64) -> Result<AtWavenumber> {
 /// The wavenumber in (q_lo, q_hi) that minimises the dispersion eps_c(q) (Brent, to
 /// 1e-9 relative in q), with its threshold.
 pub fn minimum_wavenumber(p: &Params, q_lo: f64, q_hi: f64) -> Result<AtWavenumber> {
+    // (a warm start from the last root would be faster, but near Delta_c at large
+    // kappa_A the roots' noise, ~1e-9 on eps_c ~ -3e-6, makes q0 depend on the
+    // path at the 1e-4 level: every root from the theory's estimate)
     let (q, _) = crate::numeric::minimize(
-        |q| at_wavenumber(p, q).map(|t| t.eps_c).unwrap_or(f64::NAN),
+        |q| root_at_q(p, q, None).unwrap_or(f64::NAN),
         q_lo,
         q_hi,
         1e-9 * q_hi,
@@ -405,13 +422,33 @@ pub fn first_unstable_mode(p: &Params) -> Result<Threshold> {
     let ms: Vec<usize> = (1..=p.n_cells / 2).collect();
     // A short mode may stay stable for every strain the flat state exists at:
     // it simply has no threshold and cannot be first.
-    let all: Vec<Option<Threshold>> = ms.par_iter().map(|&m| threshold(p, m, None).ok()).collect();
-    all.into_iter()
-        .flatten()
-        .min_by(|a, b| a.eps_c.total_cmp(&b.eps_c))
-        .ok_or_else(|| {
-            Error::Numerical("no mode becomes unstable for strains in (-0.99, 0.99)".into())
-        })
+    // the first crossing of the lowest eigenvalue over all modes: one root of
+    // min_m lambda_m(eps), each evaluation one flat state and N/2 Bloch blocks
+    let lowest = |e: f64| -> (f64, usize) {
+        match FlatPieces::new(&p.with_strain(e)) {
+            Ok(f) => ms
+                .iter()
+                .map(|&m| (f.lowest(m).0, m))
+                .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a }),
+            Err(_) => (f64::NAN, 0),
+        }
+    };
+    let mut g = |e: f64| lowest(e).0;
+    let guess = ms
+        .iter()
+        .map(|&m| crate::theory::eps_c_estimate(p, m))
+        .filter(|e| e.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let guess = if guess.is_finite() { guess } else { 0.0 };
+    let no = || Error::Numerical("no mode becomes unstable for strains in (-0.99, 0.99)".into());
+    let (a, b) = bracket(&mut g, guess, 0.25 * guess.abs().max(1e-4)).map_err(|_| no())?;
+    let eps = brent(&mut g, a, b, 1e-13, 200)?;
+    // the mode that crosses there (the lowest just past the root)
+    let m = lowest(eps + 1e-9 * eps.abs().max(1e-9)).1;
+    if m == 0 {
+        return Err(no());
+    }
+    threshold(p, m, Some(eps))
 }
 
 /// Buckling (the box length sets the mode) or wrinkling (an intrinsic wavelength).
@@ -447,8 +484,12 @@ pub struct Optimum {
     pub tau: Option<f64>,
     /// sign(tau) at N_opt.
     pub phase: Phase,
-    /// (N, eps_c(N)) over the range.
+    /// (N, eps_c(N)) at the N evaluated, sorted by N (every N with [`Search::Scan`]).
     pub scan: Vec<(usize, f64)>,
+    /// The range of N searched.
+    pub range: (usize, usize),
+    /// How N_opt was found.
+    pub search: Search,
 }
 
 /// Default N range: around the theory's estimate of the wavelength, or 3..=120 for buckling.
@@ -464,8 +505,116 @@ pub fn default_range(p: &Params) -> (usize, usize) {
     }
 }
 
-/// eps_c(N) for N in `range` (inclusive; default from [`default_range`]), its minimum and the regime.
+/// How [`optimum`] found N_opt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Search {
+    /// A coarse grid, then golden-section refinement of its bracket.
+    Bracket,
+    /// Every N of the range (eps_c(N) was not unimodal on the coarse grid).
+    Scan,
+}
+
+/// eps_c(N) of the fundamental mode for each N, in parallel, sorted by N.
+fn eps_of(p: &Params, ns: &[usize]) -> Result<Vec<(usize, f64)>> {
+    ns.par_iter()
+        .map(|&n| {
+            let q = Params { n_cells: n, ..*p };
+            Ok((
+                n,
+                critical_strain(&q, 1, crate::theory::eps_c_estimate(&q, 1))?,
+            ))
+        })
+        .collect()
+}
+
+/// Whether values along increasing N fall strictly, then rise strictly (a V,
+/// either arm possibly empty): what a unimodal eps_c(N) shows on any subset.
+fn v_shaped(pts: &[(usize, f64)]) -> bool {
+    let k = (0..pts.len())
+        .min_by(|&a, &b| pts[a].1.total_cmp(&pts[b].1))
+        .unwrap_or(0);
+    pts[..=k].windows(2).all(|w| w[1].1 < w[0].1) && pts[k..].windows(2).all(|w| w[1].1 > w[0].1)
+}
+
+/// The minimum of eps_c(N) over the integers of [lo, hi] by bracketing: eps_c on
+/// a coarse grid of 9 N, then golden-section search in the bracket around the
+/// grid's minimum. Every evaluated point must lie on one V (unimodal); where
+/// they do not, None (the caller scans every N).
+/// eps_c at each N given.
+type Evaluator<'a> = &'a dyn Fn(&[usize]) -> Result<Vec<(usize, f64)>>;
+
+fn bracket_minimum(eval: Evaluator, lo: usize, hi: usize) -> Result<Option<Vec<(usize, f64)>>> {
+    let mut grid: Vec<usize> = (0..9).map(|k| lo + (hi - lo) * k / 8).collect();
+    grid.dedup();
+    let mut seen: std::collections::BTreeMap<usize, f64> = eval(&grid)?.into_iter().collect();
+    let coarse: Vec<(usize, f64)> = seen.iter().map(|(&n, &e)| (n, e)).collect();
+    if !v_shaped(&coarse) {
+        return Ok(None);
+    }
+    let k = (0..coarse.len())
+        .min_by(|&a, &b| coarse[a].1.total_cmp(&coarse[b].1))
+        .expect("non-empty grid");
+    // the minimum lies between the grid's neighbours of its smallest value
+    let (mut a, mut b) = (
+        coarse[k.saturating_sub(1)].0,
+        coarse[(k + 1).min(coarse.len() - 1)].0,
+    );
+    let mut f = |n: usize| -> Result<f64> {
+        if let Some(&e) = seen.get(&n) {
+            return Ok(e);
+        }
+        let e = eval(&[n])?[0].1;
+        seen.insert(n, e);
+        Ok(e)
+    };
+    // golden sections on the integers until the bracket holds three points
+    const R: f64 = 0.381_966_011_250_105_1;
+    while b - a > 2 {
+        let c = a + ((b - a) as f64 * R).round().max(1.0) as usize;
+        let d = (b - ((b - a) as f64 * R).round().max(1.0) as usize).max(c + 1);
+        if d >= b {
+            break;
+        }
+        if f(c)? <= f(d)? { b = d } else { a = c }
+    }
+    // both neighbours of the minimum (the continuous q0 lies between them)
+    let mut best = a;
+    for n in a..=b {
+        if f(n)? < f(best)? {
+            best = n;
+        }
+    }
+    for n in [best.saturating_sub(1), best + 1] {
+        if (lo..=hi).contains(&n) {
+            f(n)?;
+        }
+    }
+    let pts: Vec<(usize, f64)> = seen.into_iter().collect();
+    Ok(v_shaped(&pts).then_some(pts))
+}
+
+/// The minimum of eps_c(N) over N in `range` (inclusive; default from
+/// [`default_range`]) and the regime: by bracketing ([`Search::Bracket`]), or by
+/// scanning every N where eps_c(N) is not unimodal on the coarse grid. `scan`
+/// holds the N evaluated. [`optimum_scan`] scans every N.
+///
+/// ```
+/// use epiflex::{Params, stability::{optimum, optimum_scan}};
+/// let p = Params { delta: 2.0, ..Params::new(20) };
+/// let (a, b) = (optimum(&p, None).unwrap(), optimum_scan(&p, None).unwrap());
+/// assert_eq!((a.n_opt, a.eps_c), (b.n_opt, b.eps_c));
+/// assert!(a.scan.len() < b.scan.len());
+/// ```
 pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
+    let (lo, hi) = check_range(p, range)?;
+    match bracket_minimum(&|ns: &[usize]| eps_of(p, ns), lo, hi)? {
+        Some(pts) => assemble(p, pts, (lo, hi), Search::Bracket),
+        None => optimum_scan(p, range),
+    }
+}
+
+fn check_range(p: &Params, range: Option<(usize, usize)>) -> Result<(usize, usize)> {
     let (lo, hi) = range.unwrap_or_else(|| default_range(p));
     if lo < 3 || hi < lo + 2 {
         return Err(Error::InvalidParameter {
@@ -474,24 +623,33 @@ pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
             range: "3 <= n_min and n_min + 2 <= n_max".into(),
         });
     }
+    Ok((lo, hi))
+}
+
+/// [`optimum`] by eps_c(N) at every N of the range.
+pub fn optimum_scan(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
+    let (lo, hi) = check_range(p, range)?;
     let ns: Vec<usize> = (lo..=hi).collect();
-    let eps: Vec<Result<f64>> = ns
-        .par_iter()
-        .map(|&n| {
-            let q = Params { n_cells: n, ..*p };
-            critical_strain(&q, 1, crate::theory::eps_c_estimate(&q, 1))
-        })
-        .collect();
-    let mut scan = Vec::with_capacity(ns.len());
-    for (n, e) in ns.iter().zip(eps) {
-        scan.push((*n, e?));
-    }
+    assemble(p, eps_of(p, &ns)?, (lo, hi), Search::Scan)
+}
+
+/// The optimum from the evaluated points `scan` (sorted by N, their minimum a
+/// local minimum of eps_c(N) on the integers, or at an end of the range).
+fn assemble(
+    p: &Params,
+    scan: Vec<(usize, f64)>,
+    range: (usize, usize),
+    search: Search,
+) -> Result<Optimum> {
     let k = (0..scan.len())
         .min_by(|&a, &b| scan[a].1.total_cmp(&scan[b].1))
         .expect("non-empty scan");
     let n_opt = scan[k].0;
-    let interior = k > 0 && k + 1 < scan.len();
-    let regime = if k + 1 == scan.len() {
+    let interior = k > 0
+        && k + 1 < scan.len()
+        && scan[k - 1].0 + 1 == scan[k].0
+        && scan[k].0 + 1 == scan[k + 1].0;
+    let regime = if scan[k].0 == range.1 {
         Regime::Buckling
     } else {
         Regime::Wrinkling
@@ -526,6 +684,8 @@ pub fn optimum(p: &Params, range: Option<(usize, usize)>) -> Result<Optimum> {
         tau: best.tau,
         phase: best.phase,
         scan,
+        range,
+        search,
     })
 }
 

@@ -402,3 +402,60 @@ fn a_layer_tends_to_the_half_space_when_deep_and_to_winkler_when_shallow() {
     }
     assert!(last < 1e-3, "{last}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 40, ..Default::default() })]
+    /// Bracketing finds the full scan's N_opt and eps_c over random parameters, or
+    /// says it fell back to the scan (eps_c(N) not unimodal on its grid).
+    #[test]
+    fn bracketing_finds_the_scan_s_optimum(
+        gamma in 1.5f64..9.0,
+        dfrac in -0.8f64..0.8,
+        bm in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0f64..1.0],
+        k in proptest::prop_oneof![proptest::strategy::Just(0.0), 1e-3f64..0.3],
+        half in proptest::bool::ANY,
+    ) {
+        let p = Params {
+            gamma,
+            delta: dfrac * gamma,
+            bm_rigidity: bm,
+            stroma_modulus: k,
+            stroma: if half { crate::params::Stroma::HalfSpace } else { crate::params::Stroma::Winkler },
+            ..Params::new(20)
+        };
+        let (a, b) = (optimum(&p, None).unwrap(), optimum_scan(&p, None).unwrap());
+        proptest::prop_assert_eq!(a.n_opt, b.n_opt, "{:?} {:?}", p, a.search);
+        proptest::prop_assert_eq!(a.eps_c, b.eps_c);
+        proptest::prop_assert_eq!(a.regime, b.regime);
+        proptest::prop_assert_eq!(a.q0_continuous, b.q0_continuous);
+        // every evaluated point is the scan's own value
+        for (n, e) in &a.scan {
+            proptest::prop_assert_eq!(Some(e), b.scan.iter().find(|s| s.0 == *n).map(|s| &s.1));
+        }
+    }
+}
+
+#[test]
+fn a_function_that_is_not_unimodal_is_detected_and_a_unimodal_one_bracketed() {
+    let eval = |f: fn(f64) -> f64| {
+        move |ns: &[usize]| -> Result<Vec<(usize, f64)>> {
+            Ok(ns.iter().map(|&n| (n, f(n as f64))).collect())
+        }
+    };
+    // two wells, at N = 20 and N = 80: the coarse grid over 3..100 sees both
+    let two = eval(|n| ((n - 20.0) * (n - 80.0)).powi(2) + n);
+    assert!(bracket_minimum(&two, 3, 100).unwrap().is_none());
+    // one well at N = 37.3: found with both neighbours, few evaluations
+    let one = eval(|n| (n - 37.3).powi(2));
+    let pts = bracket_minimum(&one, 3, 400).unwrap().unwrap();
+    let best = pts.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
+    assert_eq!(best, 37);
+    assert!(pts.iter().any(|p| p.0 == 36) && pts.iter().any(|p| p.0 == 38));
+    assert!(pts.len() < 25, "{} evaluations", pts.len());
+    // falling to the end of the range (buckling)
+    let down = eval(|n| 1.0 / n);
+    let pts = bracket_minimum(&down, 3, 120).unwrap().unwrap();
+    assert_eq!(pts.last().unwrap().0, 120);
+    assert!(!v_shaped(&[(3, 1.0), (4, 0.5), (5, 0.7), (6, 0.6)]));
+    assert!(v_shaped(&[(3, 1.0), (4, 0.5), (5, 0.7), (6, 0.8)]));
+}

@@ -1,0 +1,197 @@
+//! The `sweep` and `merge` subcommands.
+
+use super::args::count;
+use anyhow::Result;
+use epiflex::sweep::{self, Config, RunOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// The sweep's TOML: task, [params], [sweep], [zip], [options] (README, "Sweeps").
+    config: PathBuf,
+    /// The CSV written, one row per point [default: the config's name with .csv, here].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads [default: one per core]. The numbers do not depend on it.
+    #[arg(long, value_parser = count::<1>)]
+    threads: Option<usize>,
+    /// Run the I-th of N deterministic slices of the points (points with index % N = I - 1).
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Go on with an existing --out: skip the points already in it.
+    #[arg(long)]
+    resume: bool,
+}
+
+#[derive(clap::Args)]
+pub struct PlotArgs {
+    /// A sweep's CSV.
+    file: PathBuf,
+    /// Column on the x axis (an input, or a numeric output).
+    #[arg(long)]
+    x: String,
+    /// Column on the y axis.
+    #[arg(long)]
+    y: String,
+    /// Column that colours or groups the points: a category (regime, phase, status
+    /// of a boundary) or a value with a colour bar.
+    #[arg(long)]
+    color: Option<String>,
+    /// line (by x, one line per --color value), scatter, or phase (a shaded phase
+    /// diagram over two inputs).
+    #[arg(long, value_enum, default_value = "scatter")]
+    kind: KindArg,
+    /// Logarithmic x axis.
+    #[arg(long)]
+    log_x: bool,
+    /// Logarithmic y axis.
+    #[arg(long)]
+    log_y: bool,
+    /// Theory boundaries to draw: delta-c (sqrt(2 (1 + 4B)), axes delta and
+    /// bm_rigidity), delta-i (the inversion of tau, axes delta and stroma_modulus).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    theory: Vec<BoundaryArg>,
+    /// Title [default: y vs x].
+    #[arg(long)]
+    title: Option<String>,
+    /// The picture: FILE.svg and FILE.png are both written [default: the CSV's name with .png].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum KindArg {
+    Line,
+    Scatter,
+    Phase,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum BoundaryArg {
+    DeltaC,
+    DeltaI,
+}
+
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// Shard CSVs of one sweep.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The merged CSV, sorted by point.
+    #[arg(short, long)]
+    out: PathBuf,
+}
+
+/// A bar with rate and ETA on a terminal; otherwise a line per 5 %.
+struct Progress {
+    bar: Option<ProgressBar>,
+    last: Mutex<usize>,
+}
+
+impl Progress {
+    fn new(total: usize, skipped: usize) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::new(total as u64);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} points [{elapsed} < {eta}, {per_sec}]",
+                )
+                .expect("template"),
+            );
+            bar.set_position(skipped as u64);
+            bar
+        });
+        Progress {
+            bar,
+            last: Mutex::new(0),
+        }
+    }
+
+    fn tick(&self, done: usize, total: usize) {
+        match &self.bar {
+            Some(b) => b.set_position(done as u64),
+            None => {
+                let pct = 100 * done / total.max(1);
+                let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+                if pct / 5 > *last / 5 || done == total {
+                    *last = pct;
+                    eprintln!("sweep: {done}/{total} points ({pct} %)");
+                }
+            }
+        }
+    }
+}
+
+pub fn sweep(a: SweepArgs) -> Result<()> {
+    let c = Config::from_file(&a.config)?;
+    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        let stem = a.config.file_stem().unwrap_or_default().to_string_lossy();
+        match shard {
+            Some((i, n)) => PathBuf::from(format!("{stem}.{i}-of-{n}.csv")),
+            None => PathBuf::from(format!("{stem}.csv")),
+        }
+    });
+    let o = RunOptions {
+        out: out.clone(),
+        threads: a.threads,
+        shard,
+        resume: a.resume,
+    };
+    let (i, n) = shard.unwrap_or((1, 1));
+    let total = (0..c.len()).filter(|p| p % n == i - 1).count();
+    let progress = Progress::new(total, 0);
+    let s = sweep::run(&c, &o, &|done, total| progress.tick(done, total))?;
+    if let Some(b) = &progress.bar {
+        b.finish_and_clear();
+    }
+    println!(
+        "wrote {} ({} points: {} run now, {} already there; {} failed) in {:.2} s",
+        out.display(),
+        s.points,
+        s.ran,
+        s.skipped,
+        s.failed,
+        s.seconds
+    );
+    Ok(())
+}
+
+pub fn merge(a: MergeArgs) -> Result<()> {
+    let n = sweep::merge(&a.inputs, &a.out)?;
+    println!("wrote {} ({n} points)", a.out.display());
+    Ok(())
+}
+
+pub fn plot(a: PlotArgs) -> Result<()> {
+    use epiflex::sweep::plot::{Boundary, Kind, PlotSpec, chart};
+    let (header, rows) = sweep::read_csv(&a.file)?;
+    let spec = PlotSpec {
+        x: a.x,
+        y: a.y,
+        color: a.color,
+        kind: match a.kind {
+            KindArg::Line => Kind::Line,
+            KindArg::Scatter => Kind::Scatter,
+            KindArg::Phase => Kind::Phase,
+        },
+        log_x: a.log_x,
+        log_y: a.log_y,
+        theory: a
+            .theory
+            .iter()
+            .map(|t| match t {
+                BoundaryArg::DeltaC => Boundary::DeltaC,
+                BoundaryArg::DeltaI => Boundary::DeltaI,
+            })
+            .collect(),
+        title: a.title,
+    };
+    let ch = chart(&header, &rows, &spec)?;
+    let out = a.out.unwrap_or_else(|| a.file.with_extension("png"));
+    super::print_written(&epiflex::plot::save(&out, &ch)?);
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! The `boundary` task: where an output of another task changes value along one
+//! parameter (Fig 2C's buckling/wrinkling line is the root in Delta of a change
+//! of `regime`, per B), by bisection to a tolerance.
+//!
+//! ```toml
+//! task = "boundary"
+//! [sweep]
+//! bm_rigidity = [0.0, 0.5]
+//! [options]
+//! of = "optimum"        # threshold | optimum | theory
+//! column = "regime"     # an output column of that task
+//! test = "value"        # or "sign": where a number changes sign
+//! along = "delta"       # the parameter searched
+//! from = 0.0
+//! to = 3.0
+//! xtol = 1e-3
+//! ```
+
+use super::config::{Config, REAL_PARAMETERS, Scalar, error_at, params_of};
+use super::tasks::{Opts, TaskSpec, cell};
+use crate::error::{Error, Result};
+use crate::params::Params;
+use serde_json::{Value, json};
+
+/// The checked options of a boundary search.
+#[derive(Debug, Clone)]
+pub struct BoundarySpec {
+    inner: Box<TaskSpec>,
+    column: String,
+    along: String,
+    from: f64,
+    to: f64,
+    xtol: f64,
+    /// Compare the sign of a number instead of the value.
+    sign: bool,
+}
+
+impl BoundarySpec {
+    pub(crate) fn new(c: &Config) -> Result<Self> {
+        let o = Opts::new(
+            c,
+            &[
+                "of", "column", "along", "from", "to", "xtol", "test", "n_min", "n_max",
+            ],
+        )?;
+        let sign = o.string("test", "value", &["value", "sign"])? == "sign";
+        let of = o.string("of", "optimum", &["threshold", "optimum", "theory"])?;
+        // the inner task with its defaults (and the scan range for optimum)
+        let inner = match of.as_str() {
+            "threshold" => TaskSpec::Threshold(Default::default()),
+            "theory" => TaskSpec::Theory(None),
+            _ => TaskSpec::Optimum(crate::tasks::OptimumOptions {
+                n_min: o.opt_usize("n_min", 3)?,
+                n_max: o.opt_usize("n_max", 5)?,
+                box_cells: None,
+            }),
+        };
+        let columns = inner.columns();
+        let column = o.string(
+            "column",
+            "regime",
+            &columns.iter().map(String::as_str).collect::<Vec<_>>(),
+        )?;
+        let along = o.string("along", "delta", REAL_PARAMETERS)?;
+        if c.input_names().contains(&along) {
+            return Err(error_at(
+                &c.source,
+                &c.text,
+                0,
+                &along,
+                format!("the boundary's parameter {along} may not be fixed or swept as well"),
+            ));
+        }
+        let from = o.f64("from", 0.0, |_| true, "a number")?;
+        let to = o.f64("to", 1.0, |_| true, "a number")?;
+        let xtol = o.f64(
+            "xtol",
+            1e-4 * (to - from).abs().max(1e-300),
+            |v| v > 0.0,
+            "a positive number",
+        )?;
+        if from == to {
+            return Err(error_at(
+                &c.source,
+                &c.text,
+                0,
+                "to",
+                "from and to must differ".into(),
+            ));
+        }
+        Ok(BoundarySpec {
+            inner: Box::new(inner),
+            column,
+            along,
+            from,
+            to,
+            xtol,
+            sign,
+        })
+    }
+
+    pub(crate) fn columns(&self) -> Vec<String> {
+        ["boundary", "below", "above", "evaluations"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
+    /// The inner task's column at `x` of the searched parameter.
+    fn value(&self, p: &Params, x: f64) -> Result<String> {
+        let mut inputs = params_inputs(p);
+        inputs.push((self.along.clone(), Scalar::Float(x)));
+        let q = params_of(&inputs)?;
+        let v = cell(&self.inner.run(&q)?, &self.column);
+        if !self.sign {
+            return Ok(v);
+        }
+        match v.parse::<f64>() {
+            Ok(x) if x > 0.0 => Ok("positive".into()),
+            Ok(x) if x < 0.0 => Ok("negative".into()),
+            Ok(_) => Ok("zero".into()),
+            Err(_) => Err(Error::Numerical(format!(
+                "{} = '{v}' at {} = {x} is not a number (test = \"sign\")",
+                self.column, self.along
+            ))),
+        }
+    }
+
+    /// The root: bisection between `from` and `to` until the bracket is xtol wide.
+    pub(crate) fn run(&self, p: &Params) -> Result<Value> {
+        let (mut a, mut b) = (self.from, self.to);
+        let (va, vb) = (self.value(p, a)?, self.value(p, b)?);
+        if va == vb {
+            return Err(Error::Numerical(format!(
+                "{} is {va} at both {} = {a} and {b}: no boundary in between",
+                self.column, self.along
+            )));
+        }
+        let mut n = 2;
+        while (b - a).abs() > self.xtol && n < 200 {
+            let m = 0.5 * (a + b);
+            let vm = self.value(p, m)?;
+            n += 1;
+            if vm == va {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        Ok(
+            json!({"boundary": 0.5 * (a + b), "below": va, "above": self.value(p, b)?, "evaluations": n + 1}),
+        )
+    }
+}
+
+/// `p` as the inputs of [`params_of`].
+fn params_inputs(p: &Params) -> Vec<(String, Scalar)> {
+    let mut v = vec![
+        ("gamma".to_string(), Scalar::Float(p.gamma)),
+        ("delta".to_string(), Scalar::Float(p.delta)),
+        ("bm_rigidity".to_string(), Scalar::Float(p.bm_rigidity)),
+        (
+            "stroma_modulus".to_string(),
+            Scalar::Float(p.stroma_modulus),
+        ),
+        ("cell_area".to_string(), Scalar::Float(p.cell_area)),
+        ("area_modulus".to_string(), Scalar::Float(p.area_modulus)),
+        ("n_cells".to_string(), Scalar::Int(p.n_cells as i64)),
+        ("strain".to_string(), Scalar::Float(p.strain)),
+        (
+            "strain_reference".to_string(),
+            Scalar::Str(match p.reference {
+                crate::params::StrainReference::StressFree => "stress-free".into(),
+                crate::params::StrainReference::Paper => "paper".into(),
+            }),
+        ),
+        (
+            "stroma_model".to_string(),
+            Scalar::Str(p.stroma.name().into()),
+        ),
+    ];
+    if let crate::params::Stroma::Layer { depth, poisson } = p.stroma {
+        v.push(("stroma_depth".into(), Scalar::Float(depth)));
+        v.push(("stroma_poisson".into(), Scalar::Float(poisson)));
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_survive_the_round_trip_through_inputs() {
+        let p = Params {
+            delta: 0.7,
+            stroma: crate::params::Stroma::Layer {
+                depth: 3.0,
+                poisson: 0.3,
+            },
+            stroma_modulus: 0.1,
+            ..Params::new(31)
+        };
+        assert_eq!(params_of(&params_inputs(&p)).unwrap(), p);
+    }
+}

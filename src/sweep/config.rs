@@ -1,0 +1,456 @@
+//! The sweep's TOML: task, fixed parameters, the grid (outer product of the
+//! `[sweep]` axes, then the `[zip]` columns as one axis) and the task's options.
+//! Every error names the file, line, column and key.
+
+use crate::error::{Error, Result};
+use crate::params::{Params, StrainReference, Stroma};
+use std::collections::BTreeMap;
+use std::path::Path;
+use toml::{Spanned, Value};
+
+/// The parameters a config may fix or sweep: the CLI's flags with underscores
+/// (the real numbers first).
+pub const PARAMETERS: &[&str] = &[
+    "gamma",
+    "delta",
+    "bm_rigidity",
+    "stroma_modulus",
+    "cell_area",
+    "area_modulus",
+    "strain",
+    "n_cells",
+    "strain_reference",
+    "stroma_model",
+    "stroma_depth",
+    "stroma_poisson",
+];
+
+/// The parameters of the material and the strain (what a boundary may search along).
+pub const REAL_PARAMETERS: &[&str] = PARAMETERS.split_at(7).0;
+
+type Table = BTreeMap<Spanned<String>, Spanned<Value>>;
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    task: Spanned<String>,
+    #[serde(default)]
+    params: Table,
+    #[serde(default)]
+    sweep: Table,
+    #[serde(default)]
+    zip: Table,
+    #[serde(default)]
+    options: Table,
+}
+
+/// One value of a parameter or option (a number, an integer, a string or a flag).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum Scalar {
+    Int(i64),
+    Float(f64),
+    Str(String),
+    Bool(bool),
+}
+
+impl Scalar {
+    /// As it is written in a CSV cell (floats in their shortest exact form).
+    pub fn cell(&self) -> String {
+        match self {
+            Scalar::Int(v) => v.to_string(),
+            Scalar::Float(v) => v.to_string(),
+            Scalar::Str(s) => s.clone(),
+            Scalar::Bool(b) => b.to_string(),
+        }
+    }
+
+    pub fn as_f64(&self) -> Option<f64> {
+        match *self {
+            Scalar::Int(v) => Some(v as f64),
+            Scalar::Float(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// An integer, or a float with an integer value.
+    pub fn as_int(&self) -> Option<i64> {
+        match *self {
+            Scalar::Int(v) => Some(v),
+            Scalar::Float(v) if v.fract() == 0.0 && v.abs() < 9e15 => Some(v as i64),
+            _ => None,
+        }
+    }
+}
+
+/// One axis of the grid: a single swept name, or the zipped names varied together.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub names: Vec<String>,
+    /// values[k] holds one value per name.
+    pub values: Vec<Vec<Scalar>>,
+}
+
+/// A parsed, checked sweep configuration.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Where it came from (for messages).
+    pub source: String,
+    /// The file's text, kept for the sidecar.
+    pub text: String,
+    pub task: String,
+    /// Fixed parameters, in the file's order.
+    pub fixed: Vec<(String, Scalar)>,
+    /// The grid's axes, the first the slowest.
+    pub axes: Vec<Axis>,
+    /// The task's options, in the file's order (checked by the task).
+    pub options: Vec<(String, Scalar, Location)>,
+}
+
+/// A place in the config file, for messages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Location {
+    pub line: usize,
+    pub column: usize,
+}
+
+pub(crate) fn location(text: &str, offset: usize) -> Location {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Location { line, column }
+}
+
+/// A config error at `offset` about `key`.
+pub(crate) fn error_at(source: &str, text: &str, offset: usize, key: &str, msg: String) -> Error {
+    let l = location(text, offset);
+    Error::Config {
+        location: format!("{source}:{}:{}", l.line, l.column),
+        key: key.into(),
+        message: msg,
+    }
+}
+
+fn scalar(v: &Value) -> Option<Scalar> {
+    match v {
+        Value::Integer(i) => Some(Scalar::Int(*i)),
+        Value::Float(f) => Some(Scalar::Float(*f)),
+        Value::String(s) => Some(Scalar::Str(s.clone())),
+        Value::Boolean(b) => Some(Scalar::Bool(*b)),
+        _ => None,
+    }
+}
+
+/// An axis's values: an array, or { linspace = [a, b, n] } / { logspace = [a, b, n] }.
+fn axis_values(v: &Value) -> std::result::Result<Vec<Scalar>, String> {
+    match v {
+        Value::Array(a) if !a.is_empty() => a
+            .iter()
+            .map(|x| scalar(x).ok_or_else(|| format!("{x} is not a number, string or flag")))
+            .collect(),
+        Value::Array(_) => Err("an empty list of values".into()),
+        Value::Table(t) if t.len() == 1 => {
+            let (kind, spec) = t.iter().next().expect("one entry");
+            let nums: Option<Vec<f64>> = spec
+                .as_array()
+                .map(|a| a.iter().filter_map(|x| scalar(x)?.as_f64()).collect());
+            let (a, b, n) = match nums.as_deref() {
+                Some(&[a, b, n]) if n >= 1.0 && n.fract() == 0.0 && n <= 1e7 => (a, b, n as usize),
+                _ => return Err(format!("{kind} takes [start, stop, count >= 1]")),
+            };
+            let t = |k: usize| {
+                if n == 1 {
+                    0.0
+                } else {
+                    k as f64 / (n - 1) as f64
+                }
+            };
+            match kind.as_str() {
+                "linspace" => Ok((0..n)
+                    .map(|k| {
+                        if k == n - 1 && n > 1 {
+                            b
+                        } else {
+                            a + (b - a) * t(k)
+                        }
+                    })
+                    .map(Scalar::Float)
+                    .collect()),
+                // decades by powers of ten, the ends exactly as written
+                "logspace" if a > 0.0 && b > 0.0 => Ok((0..n)
+                    .map(|k| match k {
+                        0 => a,
+                        _ if k == n - 1 => b,
+                        _ => 10f64.powf(a.log10() + (b.log10() - a.log10()) * t(k)),
+                    })
+                    .map(Scalar::Float)
+                    .collect()),
+                "logspace" => Err("logspace takes positive start and stop".into()),
+                other => Err(format!("'{other}': expected linspace or logspace")),
+            }
+        }
+        _ => Err(
+            "expected a list of values, { linspace = [a, b, n] } or { logspace = [a, b, n] }"
+                .into(),
+        ),
+    }
+}
+
+/// Entries of a table in the file's order.
+fn ordered(t: &Table) -> Vec<(&Spanned<String>, &Spanned<Value>)> {
+    let mut v: Vec<_> = t.iter().collect();
+    v.sort_by_key(|(k, _)| k.span().start);
+    v
+}
+
+impl Config {
+    /// Reads and checks a config file.
+    pub fn from_file(path: &Path) -> Result<Config> {
+        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
+            action: "read",
+            path: path.into(),
+            cause,
+        })?;
+        Config::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks the text of a config; `source` names it in messages.
+    ///
+    /// ```
+    /// let c = epiflex::sweep::Config::parse(
+    ///     "task = \"threshold\"\n[sweep]\ndelta = [0.0, 1.0]\nn_cells = [20, 30]\n", "inline").unwrap();
+    /// assert_eq!(c.len(), 4);
+    /// let e = epiflex::sweep::Config::parse("task = \"threshold\"\n[sweep]\ndelat = [0.0]\n", "inline");
+    /// assert!(e.unwrap_err().to_string().contains("inline:3:1"));
+    /// ```
+    pub fn parse(text: &str, source: &str) -> Result<Config> {
+        let raw: Raw = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            let key = e.message().split('`').nth(1).unwrap_or("").to_string();
+            error_at(source, text, offset, &key, e.message().trim().to_string())
+        })?;
+        let err = |s: &Spanned<String>, msg: String| {
+            error_at(source, text, s.span().start, s.get_ref(), msg)
+        };
+        let task = raw.task.get_ref().clone();
+        if !super::TASKS.contains(&task.as_str()) {
+            return Err(error_at(
+                source,
+                text,
+                raw.task.span().start,
+                "task",
+                format!(
+                    "'{task}' is not a task: expected one of {}",
+                    super::TASKS.join(", ")
+                ),
+            ));
+        }
+        let not_param = |k: &Spanned<String>| {
+            err(
+                k,
+                format!(
+                    "'{}' is not a parameter: expected one of {}",
+                    k.get_ref(),
+                    PARAMETERS.join(", ")
+                ),
+            )
+        };
+        let mut seen: Vec<String> = Vec::new();
+        let mut once = |k: &Spanned<String>| -> Result<()> {
+            if !PARAMETERS.contains(&k.get_ref().as_str()) {
+                return Err(not_param(k));
+            }
+            if seen.contains(k.get_ref()) {
+                return Err(err(
+                    k,
+                    "given twice (fixed, swept or zipped: one of them)".into(),
+                ));
+            }
+            seen.push(k.get_ref().clone());
+            Ok(())
+        };
+        let one = |k: &Spanned<String>, v: &Spanned<Value>, msg: &str| {
+            scalar(v.get_ref())
+                .ok_or_else(|| error_at(source, text, v.span().start, k.get_ref(), msg.into()))
+        };
+        let mut fixed = Vec::new();
+        for (k, v) in ordered(&raw.params) {
+            once(k)?;
+            let s = one(k, v, "expected one value (a list belongs in [sweep])")?;
+            fixed.push((k.get_ref().clone(), s));
+        }
+        let mut axes = Vec::new();
+        for (k, v) in ordered(&raw.sweep) {
+            once(k)?;
+            let values = axis_values(v.get_ref())
+                .map_err(|m| error_at(source, text, v.span().start, k.get_ref(), m))?;
+            axes.push(Axis {
+                names: vec![k.get_ref().clone()],
+                values: values.into_iter().map(|s| vec![s]).collect(),
+            });
+        }
+        let mut zip = Axis {
+            names: Vec::new(),
+            values: Vec::new(),
+        };
+        for (k, v) in ordered(&raw.zip) {
+            once(k)?;
+            let values = axis_values(v.get_ref())
+                .map_err(|m| error_at(source, text, v.span().start, k.get_ref(), m))?;
+            if !zip.names.is_empty() && values.len() != zip.values.len() {
+                return Err(err(
+                    k,
+                    format!(
+                        "{} values, but {} has {}: zipped columns have equal lengths",
+                        values.len(),
+                        zip.names[0],
+                        zip.values.len()
+                    ),
+                ));
+            }
+            if zip.names.is_empty() {
+                zip.values = values.into_iter().map(|s| vec![s]).collect();
+            } else {
+                for (row, s) in zip.values.iter_mut().zip(values) {
+                    row.push(s);
+                }
+            }
+            zip.names.push(k.get_ref().clone());
+        }
+        if !zip.names.is_empty() {
+            axes.push(zip);
+        }
+        let mut options = Vec::new();
+        for (k, v) in ordered(&raw.options) {
+            let s = one(k, v, "expected one value")?;
+            options.push((k.get_ref().clone(), s, location(text, k.span().start)));
+        }
+        let c = Config {
+            source: source.into(),
+            text: text.into(),
+            task,
+            fixed,
+            axes,
+            options,
+        };
+        // the options and every point's parameters checked before anything runs
+        super::tasks::TaskSpec::new(&c)?;
+        Ok(c)
+    }
+
+    /// The grid with only every `every`-th value of its first axis, and its last
+    /// (a quick run of a figure).
+    pub fn thinned(&self, every: usize) -> Config {
+        let mut c = self.clone();
+        if let Some(a) = c.axes.first_mut() {
+            let last = a.values.last().cloned();
+            let mut v: Vec<Vec<Scalar>> = a.values.iter().step_by(every.max(1)).cloned().collect();
+            if (a.values.len() - 1) % every.max(1) != 0 {
+                v.extend(last);
+            }
+            a.values = v;
+        }
+        c
+    }
+
+    /// The grid with only the values of its first axis that `keep` accepts.
+    pub fn retain_first(&self, keep: impl Fn(&Scalar) -> bool) -> Config {
+        let mut c = self.clone();
+        if let Some(a) = c.axes.first_mut() {
+            a.values.retain(|v| keep(&v[0]));
+        }
+        c
+    }
+
+    /// Number of points of the grid.
+    pub fn len(&self) -> usize {
+        self.axes.iter().map(|a| a.values.len()).product()
+    }
+
+    /// Whether the grid is empty (never: every axis has a value).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The names of the inputs (fixed, then swept), the CSV's input columns.
+    pub fn input_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.fixed.iter().map(|(k, _)| k.clone()).collect();
+        for a in &self.axes {
+            v.extend(a.names.iter().cloned());
+        }
+        v
+    }
+
+    /// The inputs of point `index` of the canonical enumeration (mixed radix,
+    /// the first axis slowest), in the order of [`Config::input_names`].
+    pub fn point(&self, index: usize) -> Vec<(String, Scalar)> {
+        let mut v = self.fixed.clone();
+        let mut rest = index;
+        let mut digits = vec![0; self.axes.len()];
+        for (d, a) in digits.iter_mut().zip(&self.axes).rev() {
+            *d = rest % a.values.len();
+            rest /= a.values.len();
+        }
+        for (a, &d) in self.axes.iter().zip(&digits) {
+            for (name, s) in a.names.iter().zip(&a.values[d]) {
+                v.push((name.clone(), s.clone()));
+            }
+        }
+        v
+    }
+}
+
+/// The parameters of one point: the CLI's defaults (N = 20), the inputs set and
+/// the result validated.
+pub fn params_of(inputs: &[(String, Scalar)]) -> Result<Params> {
+    let mut p = Params::new(20);
+    let (mut model, mut depth, mut poisson) = (None, None, None);
+    let bad = |name: &str, s: &Scalar, range: &str| Error::InvalidParameter {
+        name: PARAMETERS
+            .iter()
+            .find(|&&n| n == name)
+            .copied()
+            .unwrap_or("parameter"),
+        value: s.cell(),
+        range: range.into(),
+    };
+    for (name, s) in inputs {
+        let num = || s.as_f64().ok_or_else(|| bad(name, s, "a number"));
+        match name.as_str() {
+            "gamma" => p.gamma = num()?,
+            "delta" => p.delta = num()?,
+            "bm_rigidity" => p.bm_rigidity = num()?,
+            "stroma_modulus" => p.stroma_modulus = num()?,
+            "cell_area" => p.cell_area = num()?,
+            "area_modulus" => p.area_modulus = num()?,
+            "strain" => p.strain = num()?,
+            "n_cells" => {
+                let n = s.as_int().filter(|&n| n >= 3).ok_or_else(|| {
+                    bad(
+                        name,
+                        s,
+                        &format!("integer 3 <= n_cells <= {}", crate::params::MAX_CELLS),
+                    )
+                })?;
+                p.n_cells = usize::try_from(n).unwrap_or(usize::MAX);
+            }
+            "strain_reference" => {
+                p.reference = match s {
+                    Scalar::Str(v) if v == "stress-free" => StrainReference::StressFree,
+                    Scalar::Str(v) if v == "paper" => StrainReference::Paper,
+                    _ => return Err(bad(name, s, "stress-free or paper")),
+                }
+            }
+            "stroma_model" => match s {
+                Scalar::Str(v) => model = Some(v.clone()),
+                _ => return Err(bad(name, s, "winkler, half-space or layer")),
+            },
+            "stroma_depth" => depth = Some(num()?),
+            "stroma_poisson" => poisson = Some(num()?),
+            _ => return Err(bad(name, s, "a parameter name")),
+        }
+    }
+    p.stroma = Stroma::from_parts(model.as_deref().unwrap_or("winkler"), depth, poisson)?;
+    p.validate()?;
+    Ok(p)
+}

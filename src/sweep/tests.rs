@@ -1,0 +1,212 @@
+//! The config's grid and its errors, the columns against the commands' JSON, and
+//! a Fig 2C-style phase boundary.
+
+use super::*;
+
+fn parse(text: &str) -> Result<Config> {
+    Config::parse(text, "test.toml")
+}
+
+fn err(text: &str) -> String {
+    parse(text).unwrap_err().to_string()
+}
+
+#[test]
+fn the_grid_is_the_outer_product_with_zip_as_one_axis_the_first_axis_slowest() {
+    let c = parse(
+        "task = \"threshold\"\n[params]\ngamma = 4.0\n[sweep]\ndelta = [0.0, 0.5]\n\
+         bm_rigidity = { linspace = [0.0, 1.0, 3] }\n[zip]\nn_cells = [20, 30]\nstroma_modulus = [0.0, 0.1]\n",
+    )
+    .unwrap();
+    assert_eq!(c.len(), 2 * 3 * 2);
+    assert_eq!(
+        c.input_names(),
+        ["gamma", "delta", "bm_rigidity", "n_cells", "stroma_modulus"]
+    );
+    let cells = |i: usize| -> Vec<String> { c.point(i).iter().map(|(_, s)| s.cell()).collect() };
+    assert_eq!(cells(0), ["4", "0", "0", "20", "0"]);
+    assert_eq!(cells(1), ["4", "0", "0", "30", "0.1"]);
+    assert_eq!(cells(2), ["4", "0", "0.5", "20", "0"]);
+    assert_eq!(cells(11), ["4", "0.5", "1", "30", "0.1"]);
+    // every point once
+    let all: std::collections::BTreeSet<Vec<String>> = (0..c.len()).map(cells).collect();
+    assert_eq!(all.len(), c.len());
+}
+
+#[test]
+fn logspace_and_linspace_keep_their_ends_exactly() {
+    let c = parse("task = \"theory\"\n[sweep]\nstroma_modulus = { logspace = [1e-3, 1e-1, 3] }\ndelta = { linspace = [0.1, 0.3, 3] }\n").unwrap();
+    let k: Vec<f64> = c.axes[0]
+        .values
+        .iter()
+        .map(|v| v[0].as_f64().unwrap())
+        .collect();
+    assert_eq!(k[0], 1e-3);
+    assert_eq!(k[2], 1e-1);
+    assert!((k[1] - 1e-2).abs() < 1e-17);
+    let d: Vec<f64> = c.axes[1]
+        .values
+        .iter()
+        .map(|v| v[0].as_f64().unwrap())
+        .collect();
+    assert_eq!((d[0], d[2]), (0.1, 0.3));
+}
+
+#[test]
+fn each_config_error_names_the_line_and_the_key() {
+    let cases: &[(&str, &str, &str)] = &[
+        // (config, location, key)
+        (
+            "task = \"threshold\"\n[sweep]\ndelat = [0.0]\n",
+            "test.toml:3:1",
+            "delat",
+        ),
+        (
+            "task = \"threshold\"\n[params]\ngamma = 4.0\nfoo = 1\n",
+            "test.toml:4:1",
+            "foo",
+        ),
+        (
+            "task = \"threshold\"\n[sweeps]\ndelta = [0.0]\n",
+            "test.toml:2:2",
+            "sweeps",
+        ),
+        ("task = \"thresh\"\n", "test.toml:1:8", "task"),
+        (
+            "task = \"threshold\"\n[options]\nmod = 2\n",
+            "test.toml:3:1",
+            "mod",
+        ),
+        (
+            "task = \"threshold\"\n[options]\nmode = 0\n",
+            "test.toml:3:1",
+            "mode",
+        ),
+        (
+            "task = \"relax\"\n[options]\nmethod = \"bfgs\"\n",
+            "test.toml:3:1",
+            "method",
+        ),
+        (
+            "task = \"threshold\"\n[sweep]\ndelta = []\n",
+            "test.toml:3:9",
+            "delta",
+        ),
+        (
+            "task = \"threshold\"\n[sweep]\ndelta = { linspace = [0, 1] }\n",
+            "test.toml:3:9",
+            "delta",
+        ),
+        (
+            "task = \"threshold\"\n[zip]\ndelta = [0, 1]\ngamma = [4]\n",
+            "test.toml:4:1",
+            "gamma",
+        ),
+        (
+            "task = \"threshold\"\n[params]\ndelta = 1\n[sweep]\ndelta = [0, 1]\n",
+            "test.toml:5:1",
+            "delta",
+        ),
+        (
+            "task = \"threshold\"\n[params]\ndelta = [1, 2]\n",
+            "test.toml:3:9",
+            "delta",
+        ),
+        ("task = \"threshold\"\n[params\n", "test.toml:2:8", ""),
+    ];
+    for (text, at, key) in cases {
+        let e = err(text);
+        assert!(e.starts_with(at), "{text:?}: {e}");
+        if !key.is_empty() {
+            assert!(e.contains(&format!("'{key}'")), "{text:?}: {e}");
+        }
+    }
+    // the message says what is allowed
+    assert!(err("task = \"threshold\"\n[sweep]\ndelat = [0.0]\n").contains("bm_rigidity"));
+    assert!(err("task = \"relax\"\n[options]\nmethod = \"bfgs\"\n").contains("newton"));
+}
+
+#[test]
+fn the_columns_hold_every_output_of_the_commands_json() {
+    let p = crate::Params::new(20);
+    let inputs: Vec<String> = PARAMETERS.iter().map(|s| s.to_string()).collect();
+    for (task, options) in [
+        ("threshold", ""),
+        ("threshold", "[options]\nall_modes = true\n"),
+        ("optimum", "[options]\nbox_cells = 60\n"),
+        ("relax", ""),
+        ("theory", ""),
+        ("branch", "[options]\nstrain_max = 0.05\nmax_points = 5\n"),
+    ] {
+        let c = parse(&format!("task = \"{task}\"\n{options}")).unwrap();
+        let spec = TaskSpec::new(&c).unwrap();
+        let v = spec.run(&p.with_strain(0.05)).unwrap();
+        let cols = spec.columns();
+        for leaf in leaves(&v) {
+            assert!(
+                cols.contains(&leaf) || inputs.contains(&leaf),
+                "{task}: output {leaf} has no column"
+            );
+        }
+        for col in &cols {
+            assert!(!inputs.contains(col), "{task}: {col} is an input too");
+        }
+    }
+}
+
+#[test]
+fn a_failed_point_is_recorded_and_the_others_run() {
+    let c = parse("task = \"threshold\"\n[sweep]\ndelta = [0.0, 5.0]\n").unwrap();
+    let spec = TaskSpec::new(&c).unwrap();
+    let cols = spec.columns();
+    let ok = compute(&c, &spec, &cols, 0);
+    let bad = compute(&c, &spec, &cols, 1);
+    assert_eq!(ok[ok.len() - 2], "ok");
+    assert_eq!(bad[bad.len() - 2], "failed");
+    assert!(bad[bad.len() - 1].contains("delta = 5"), "{:?}", bad.last());
+}
+
+#[test]
+fn shards_partition_the_points() {
+    let c = parse("task = \"theory\"\n[sweep]\ndelta = { linspace = [0, 1, 10] }\n").unwrap();
+    let mut seen = vec![0; c.len()];
+    for i in 1..=3 {
+        for p in (0..c.len()).filter(|p| p % 3 == i - 1) {
+            seen[p] += 1;
+        }
+    }
+    assert!(seen.iter().all(|&s| s == 1));
+    assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+    for bad in ["0/3", "4/3", "1", "a/b"] {
+        assert!(parse_shard(bad).is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn a_fig_2c_sweep_puts_the_boundary_within_one_grid_step_of_theory() {
+    // the sign of eps_c (N = 200) over a (Delta, B) grid, step 0.05 in Delta: for
+    // each B the grid's boundary, midway between the last buckling and the first
+    // wrinkling Delta, lies within one step of Delta_c = sqrt(2 (1 + 4B))
+    let c = parse(
+        "task = \"threshold\"\n[params]\nn_cells = 200\n[sweep]\nbm_rigidity = [0.0, 0.2, 0.5]\n\
+         delta = { linspace = [1.0, 3.0, 41] }\n",
+    )
+    .unwrap();
+    let spec = TaskSpec::new(&c).unwrap();
+    let cols = spec.columns();
+    let step = 0.05;
+    for (k, bm) in [0.0f64, 0.2, 0.5].iter().enumerate() {
+        let row = |j: usize| -> (f64, f64) {
+            let r = compute(&c, &spec, &cols, k * 41 + j);
+            (r[3].parse().unwrap(), r[4].parse().unwrap())
+        };
+        let j = (0..41).find(|&j| row(j).1 < 0.0).unwrap();
+        assert!(j > 0 && (j..41).all(|i| row(i).1 < 0.0), "one sign change");
+        let grid = 0.5 * (row(j - 1).0 + row(j).0);
+        let theory = (2.0 * (1.0 + 4.0 * bm)).sqrt();
+        assert!(
+            (grid - theory).abs() <= step,
+            "B = {bm}: the grid's boundary {grid} vs {theory}"
+        );
+    }
+}
