@@ -20,6 +20,7 @@ pub(crate) fn config(name: &str) -> Result<Config> {
         "4a" => include_str!("../../figures/4a.toml"),
         "4c" => include_str!("../../figures/4c.toml"),
         "4d" => include_str!("../../figures/4d.toml"),
+        "4e" => include_str!("../../figures/4e.toml"),
         other => return Err(Error::Numerical(format!("no shipped config {other}"))),
     };
     Config::parse(text, &format!("figures/{name}.toml"))
@@ -27,7 +28,7 @@ pub(crate) fn config(name: &str) -> Result<Config> {
 
 /// The names of the shipped configs.
 pub const SHIPPED: &[&str] = &[
-    "2b_bm", "2b_delta", "2c", "2d", "2e", "2f_bm", "2f_delta", "4a", "4c", "4d",
+    "2b_bm", "2b_delta", "2c", "2d", "2e", "2f_bm", "2f_delta", "4a", "4c", "4d", "4e",
 ];
 
 /// A point of a panel's sweep: its parameters (at N_opt for an optimum), the

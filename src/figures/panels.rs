@@ -1280,29 +1280,15 @@ pub fn fig4e(o: Options) -> Result<PanelOutput> {
         "tau^[K,Delta,B] (theory)",
     );
     let mut b = Builder::new("4e", plot);
-    let ks = pick(&[0.01, 0.03, 0.05, 0.1], o.quick, 2);
-    let ds = pick(&[-0.1, 0.0, 0.1, 0.2, 0.3], o.quick, 2);
-    let grid: Vec<(f64, f64)> = ks
+    let c = configs::config("4e")?;
+    let c = if o.quick { c.thinned_all(2) } else { c };
+    let pts: Vec<(f64, f64, Params)> = points(&c)?
         .iter()
-        .flat_map(|&k| ds.iter().map(move |&d| (k, d)))
+        .map(|p| {
+            let th = Theory::new(&p.params).tau_k_delta_b();
+            (p.num("tau_continuous").unwrap_or(f64::NAN), th, p.params)
+        })
         .collect();
-    let pts = par_map(&grid, |&(k, d)| {
-        let p = Params {
-            stroma_modulus: k,
-            delta: d,
-            ..base(20)
-        };
-        let o = opt(&p)?;
-        let th = Theory::new(&p).tau_k_delta_b();
-        Ok((
-            o.tau_continuous.unwrap_or(f64::NAN),
-            th,
-            Params {
-                n_cells: o.n_opt,
-                ..p
-            },
-        ))
-    })?;
     let lim = pts
         .iter()
         .fold(0.0f64, |m, p| m.max(p.0.abs()).max(p.1.abs()))

@@ -353,6 +353,18 @@ impl Config {
         c
     }
 
+    /// The grid with every `every`-th value of each axis (and each axis's last).
+    pub fn thinned_all(&self, every: usize) -> Config {
+        let mut c = self.clone();
+        let n = c.axes.len();
+        for k in 0..n {
+            c.axes.rotate_left(k);
+            c = c.thinned(every);
+            c.axes.rotate_right(k);
+        }
+        c
+    }
+
     /// The grid with only the values of its first axis that `keep` accepts.
     pub fn retain_first(&self, keep: impl Fn(&Scalar) -> bool) -> Config {
         let mut c = self.clone();
