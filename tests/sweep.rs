@@ -279,3 +279,46 @@ fn plot_draws_a_phase_diagram_lines_and_points_and_refuses_what_it_cannot_draw()
         );
     }
 }
+
+#[test]
+fn a_panel_s_model_points_are_its_shipped_sweep() {
+    // Fig 2E's model points (reproduce) and `epiflex sweep figures/2e.toml`: the
+    // same grid through the same engine, the same numbers (to the panel CSV's
+    // 13 digits)
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    ok(&run(&["reproduce", "--only", "2e", "--out", s(&out)]));
+    let csv = dir.path().join("2e.csv");
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/2e.toml");
+    ok(&run(&["sweep", s(&cfg), "--out", s(&csv)]));
+    let panel = std::fs::read_to_string(out.join("2e.csv")).unwrap();
+    let model: Vec<(f64, f64)> = panel
+        .lines()
+        .filter(|l| l.starts_with("vertex model,model,"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[2].parse().unwrap(), f[3].parse().unwrap())
+        })
+        .collect();
+    let mut r = csv::Reader::from_path(&csv).unwrap();
+    let h = r.headers().unwrap().clone();
+    let (ik, iq) = (
+        h.iter().position(|c| c == "stroma_modulus").unwrap(),
+        h.iter().position(|c| c == "q0_continuous").unwrap(),
+    );
+    let rows: Vec<(f64, f64)> = r
+        .records()
+        .map(|x| {
+            let x = x.unwrap();
+            (x[ik].parse().unwrap(), x[iq].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(model.len(), 7);
+    assert_eq!(rows.len(), 7);
+    for ((k, q), (k2, q2)) in model.iter().zip(&rows) {
+        assert!(
+            (k / k2 - 1.0).abs() < 1e-12 && (q / q2 - 1.0).abs() < 1e-12,
+            "{k} {q} vs {k2} {q2}"
+        );
+    }
+}
