@@ -209,6 +209,30 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// Least-squares line y = a x + b through `pts`: (a, b, standard error of a from
+/// the residuals, None with fewer than three points).
+///
+/// ```
+/// let (a, b, e) = epiflex::numeric::line_fit(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]);
+/// assert!((a - 2.0).abs() < 1e-15 && (b - 1.0).abs() < 1e-15 && e.unwrap() < 1e-15);
+/// ```
+pub fn line_fit(pts: &[(f64, f64)]) -> (f64, f64, Option<f64>) {
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let a = sxy / sxx;
+    let b = my - a * mx;
+    let err = (pts.len() > 2).then(|| {
+        let ss: f64 = pts.iter().map(|p| (p.1 - a * p.0 - b).powi(2)).sum();
+        (ss / (n - 2.0) / sxx).sqrt()
+    });
+    (a, b, err)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

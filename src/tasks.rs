@@ -166,6 +166,7 @@ impl OptimumReport {
         let mut v = json!({
             "regime": o.regime, "n_opt": o.n_opt, "q0": o.q0, "q0_continuous": o.q0_continuous,
             "eps_c_continuous": o.eps_c_continuous, "tau_continuous": o.tau_continuous,
+            "mu_c_continuous": o.mu_c_continuous,
             "eps_c": o.eps_c, "tau": o.tau, "phase": o.phase, "scan": o.scan,
             "range": o.range, "search": o.search,
         });

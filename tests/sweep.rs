@@ -322,3 +322,41 @@ fn a_panel_s_model_points_are_its_shipped_sweep() {
         );
     }
 }
+
+#[test]
+fn table_1_s_exponents_are_the_fits_of_its_shipped_sweeps() {
+    // q0 ~ K^x on a stroma: the fit `epiflex sweep figures/table1_stroma_k.toml`
+    // prints equals the exponent Table 1 reports, and both approach 1/3
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    ok(&run(&["reproduce", "--only", "table1", "--out", s(&out)]));
+    let table = std::fs::read_to_string(out.join("table1.csv")).unwrap();
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("wavenumber q0,K,"))
+        .unwrap();
+    let exponent: f64 = row.split(',').nth(3).unwrap().parse().unwrap();
+    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/table1_stroma_k.toml");
+    let csv = dir.path().join("k.csv");
+    let o = run(&["sweep", s(&cfg), "--out", s(&csv)]);
+    ok(&o);
+    let said = String::from_utf8_lossy(&o.stdout);
+    let line = said
+        .lines()
+        .find(|l| l.contains("q0_continuous vs stroma_modulus at 100:"))
+        .unwrap();
+    let slope: f64 = line
+        .split("slope ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (slope - exponent).abs() < 5e-5,
+        "{slope} vs {exponent} (4 digits)"
+    );
+    assert!((slope - 1.0 / 3.0).abs() < 0.01, "{slope}");
+}

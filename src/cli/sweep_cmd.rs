@@ -157,6 +157,23 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         s.failed,
         s.seconds
     );
+    for f in &s.fits {
+        println!(
+            "fit ({}) {} vs {}{}: slope {:.6}{} (intercept {:.6}, {} points)",
+            f.kind,
+            f.y,
+            f.x,
+            f.by.as_ref()
+                .map(|b| format!(" at {b}"))
+                .unwrap_or_default(),
+            f.slope,
+            f.slope_error
+                .map(|e| format!(" +- {e:.2e}"))
+                .unwrap_or_default(),
+            f.intercept,
+            f.points
+        );
+    }
     Ok(())
 }
 

@@ -86,8 +86,11 @@ proptest! {
         }
         let h = model.hessian_dense(&t.dofs, t.box_length);
         let hs = model.hessian_sparse(&t.dofs, t.box_length);
-        let step = 1e-6;
-        for k in 0..n {
+        // differences of the gradient at two steps, extrapolated (Richardson, error
+        // O(h^4)); what the two steps disagree by bounds the differences' own error,
+        // large where a random state is nearly degenerate (H ~ 1e5 at an almost
+        // collapsed edge) and ~1e-9 elsewhere, while a wrong Hessian entry stays off
+        let fd_at = |k: usize, step: f64| -> Vec<f64> {
             let mut xp = t.dofs.clone();
             let mut xm = t.dofs.clone();
             xp[k] += step;
@@ -95,9 +98,14 @@ proptest! {
             let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
             model.energy_gradient(&xp, t.box_length, &mut gp);
             model.energy_gradient(&xm, t.box_length, &mut gm);
+            gp.iter().zip(&gm).map(|(a, b)| (a - b) / (2.0 * step)).collect()
+        };
+        for k in 0..n {
+            let (f1, f2) = (fd_at(k, 2e-5), fd_at(k, 1e-5));
             for r in 0..n {
-                let fd = (gp[r] - gm[r]) / (2.0 * step);
-                prop_assert!((fd - h[(r, k)]).abs() <= 1e-5 * (1.0 + h[(r, k)].abs()), "H[{r},{k}] = {} vs fd {fd}", h[(r, k)]);
+                let fd = (4.0 * f2[r] - f1[r]) / 3.0;
+                let tol = 1e-6 * (1.0 + h[(r, k)].abs()) + (f1[r] - f2[r]).abs();
+                prop_assert!((fd - h[(r, k)]).abs() <= tol, "H[{r},{k}] = {} vs fd {fd} (+- {tol:.1e})", h[(r, k)]);
                 prop_assert!((h[(r, k)] - h[(k, r)]).abs() <= 1e-12 * (1.0 + h[(r, k)].abs()));
             }
         }

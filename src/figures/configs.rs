@@ -21,6 +21,10 @@ pub(crate) fn config(name: &str) -> Result<Config> {
         "4c" => include_str!("../../figures/4c.toml"),
         "4d" => include_str!("../../figures/4d.toml"),
         "4e" => include_str!("../../figures/4e.toml"),
+        "table1_buck_h" => include_str!("../../figures/table1_buck_h.toml"),
+        "table1_buck_l" => include_str!("../../figures/table1_buck_l.toml"),
+        "table1_stroma_k" => include_str!("../../figures/table1_stroma_k.toml"),
+        "table1_stroma_h" => include_str!("../../figures/table1_stroma_h.toml"),
         other => return Err(Error::Numerical(format!("no shipped config {other}"))),
     };
     Config::parse(text, &format!("figures/{name}.toml"))
@@ -28,7 +32,21 @@ pub(crate) fn config(name: &str) -> Result<Config> {
 
 /// The names of the shipped configs.
 pub const SHIPPED: &[&str] = &[
-    "2b_bm", "2b_delta", "2c", "2d", "2e", "2f_bm", "2f_delta", "4a", "4c", "4d", "4e",
+    "2b_bm",
+    "2b_delta",
+    "2c",
+    "2d",
+    "2e",
+    "2f_bm",
+    "2f_delta",
+    "4a",
+    "4c",
+    "4d",
+    "4e",
+    "table1_buck_h",
+    "table1_buck_l",
+    "table1_stroma_k",
+    "table1_stroma_h",
 ];
 
 /// A point of a panel's sweep: its parameters (at N_opt for an optimum), the

@@ -82,14 +82,7 @@ impl Trend {
         if lp.len() < 2 {
             return None;
         }
-        let n = lp.len() as f64;
-        let (mx, my) = (
-            lp.iter().map(|p| p.0).sum::<f64>() / n,
-            lp.iter().map(|p| p.1).sum::<f64>() / n,
-        );
-        let sxx: f64 = lp.iter().map(|p| (p.0 - mx).powi(2)).sum();
-        let sxy: f64 = lp.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-        (sxx > 0.0).then(|| sxy / sxx)
+        Some(crate::numeric::line_fit(&lp).0).filter(|s| s.is_finite())
     }
 }
 

@@ -1,12 +1,13 @@
 //! Table 1: scaling exponents measured by log-log fits on the vertex model,
 //! beside the paper's exponents for epithelia and those of solid plates.
 
+use super::configs::{self, Point, points};
 use super::panels::par_map;
 use super::{Builder, Check, Options, PanelOutput};
 use crate::error::Result;
 use crate::params::Params;
 use crate::plot::{Chart, Mark, PALETTE as COLORS, Scale, Style};
-use crate::stability::{optimum, threshold};
+use crate::stability::optimum;
 use std::fmt::Write as _;
 
 /// One row: the quantity, what it is varied against, the regime, the measured
@@ -23,17 +24,10 @@ struct Row {
     supported_plate: &'static str,
 }
 
-/// Slope of log y against log x (least squares).
+/// Slope of log |y| against log x (least squares).
 fn loglog_slope(pts: &[(f64, f64)]) -> f64 {
     let lp: Vec<(f64, f64)> = pts.iter().map(|(x, y)| (x.ln(), y.abs().ln())).collect();
-    let n = lp.len() as f64;
-    let (mx, my) = (
-        lp.iter().map(|p| p.0).sum::<f64>() / n,
-        lp.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = lp.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = lp.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    sxy / sxx
+    crate::numeric::line_fit(&lp).0
 }
 
 impl Row {
@@ -52,7 +46,8 @@ impl Row {
     }
 }
 
-/// (q0, mu_c, eps_c) of the optimum (wrinkling).
+/// (q0, mu_c, eps_c) of the optimum (wrinkling): at the continuous optimum, or at
+/// N_opt where there is none.
 fn opt3(p: &Params) -> Result<(f64, f64, f64)> {
     let o = optimum(p, None)?;
     let e = o.eps_c_continuous.unwrap_or(o.eps_c);
@@ -63,61 +58,68 @@ fn opt3(p: &Params) -> Result<(f64, f64, f64)> {
     ))
 }
 
+/// The table's sweeps, shipped as `figures/table1_*.toml` (with their [[fit]]s),
+/// for both area moduli.
+pub(crate) struct Sweeps {
+    buck_h: Vec<Point>,
+    buck_l: Vec<Point>,
+    st_k: Vec<Point>,
+    st_h: Vec<Point>,
+}
+
+impl Sweeps {
+    pub(crate) fn run() -> Result<Self> {
+        let get = |name: &str| points(&configs::config(name)?);
+        Ok(Sweeps {
+            buck_h: get("table1_buck_h")?,
+            buck_l: get("table1_buck_l")?,
+            st_k: get("table1_stroma_k")?,
+            st_h: get("table1_stroma_h")?,
+        })
+    }
+}
+
+/// (x(p), mu_c, eps_c) of the threshold points at area modulus `ka`.
+fn buckling(pts: &[Point], ka: f64, x: impl Fn(&Point) -> f64) -> Vec<(f64, f64, f64)> {
+    pts.iter()
+        .filter(|p| p.input("area_modulus") == Some(ka))
+        .map(|p| {
+            let n = |k: &str| p.num(k).unwrap_or(f64::NAN);
+            (x(p), n("mu_c"), n("eps_c"))
+        })
+        .collect()
+}
+
+/// (x(p), q0, mu_c, eps_c) of the optimum points at area modulus `ka`, at the
+/// continuous optimum.
+fn wrinkled(pts: &[Point], ka: f64, x: impl Fn(&Point) -> f64) -> Vec<(f64, f64, f64, f64)> {
+    pts.iter()
+        .filter(|p| p.input("area_modulus") == Some(ka))
+        .map(|p| {
+            let n = |k: &str| p.num(k).unwrap_or(f64::NAN);
+            (
+                x(p),
+                n("q0_continuous"),
+                n("mu_c_continuous"),
+                n("eps_c_continuous"),
+            )
+        })
+        .collect()
+}
+
 /// The rows of Table 1 with cells of area modulus `ka`, and the model's Delta_c.
-fn table_rows(ka: f64) -> Result<(Vec<Row>, f64)> {
-    let hs: Vec<usize> = vec![16, 18, 20, 22, 25, 28, 30];
-    // buckling, K = B = Delta = 0: vs h at L = 10 (N = 10 h), vs L at h = 2
-    let buck_h = par_map(&hs, |&n| {
-        let h = n as f64 / 10.0;
-        let t = threshold(
-            &Params {
-                gamma: h * h,
-                ..Params {
-                    area_modulus: ka,
-                    ..Params::new(n)
-                }
-            },
-            1,
-            None,
-        )?;
-        Ok((h, t.mu_c, t.eps_c))
-    })?;
-    let ls: Vec<usize> = vec![20, 30, 40, 60, 80, 120];
-    let buck_l = par_map(&ls, |&n| {
-        let t = threshold(
-            &Params {
-                area_modulus: ka,
-                ..Params::new(n)
-            },
-            1,
-            None,
-        )?;
-        Ok((n as f64 / 2.0, t.mu_c, t.eps_c))
-    })?;
+fn table_rows(ka: f64, sw: &Sweeps) -> Result<(Vec<Row>, f64)> {
+    let h = |p: &Point| p.input("gamma").unwrap_or(f64::NAN).sqrt();
+    // buckling, K = B = Delta = 0: vs h at L = 10 (N = 10 h), vs L = N w0 at h = 2
+    let buck_h = buckling(&sw.buck_h, ka, h);
+    let buck_l = buckling(&sw.buck_l, ka, |p| {
+        p.input("n_cells").unwrap_or(f64::NAN) / 2.0
+    });
     // stroma, Delta = B = 0: vs K at Gamma = 4, vs h at K = 0.01
-    let ks: Vec<f64> = vec![1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
-    let st_k = par_map(&ks, |&k| {
-        let (q, mu, e) = opt3(&Params {
-            stroma_modulus: k,
-            ..Params {
-                area_modulus: ka,
-                ..Params::new(20)
-            }
-        })?;
-        Ok((k, q, mu, e))
-    })?;
-    let st_h = par_map(&hs, |&n| {
-        let h = n as f64 / 10.0;
-        let (q, mu, e) = opt3(&Params {
-            gamma: h * h,
-            stroma_modulus: 0.01,
-            ..Params {
-                area_modulus: ka,
-                ..Params::new(20)
-            }
-        })?;
-        Ok((h, q, mu, e))
-    })?;
+    let st_k = wrinkled(&sw.st_k, ka, |p| {
+        p.input("stroma_modulus").unwrap_or(f64::NAN)
+    });
+    let st_h = wrinkled(&sw.st_h, ka, h);
     // wrinkling by Delta (K = B = 0) against Delta - Delta_c of the model itself
     let dc = super::panels::delta_c_of(&Params {
         area_modulus: ka,
@@ -280,9 +282,10 @@ fn table_rows(ka: f64) -> Result<(Vec<Row>, f64)> {
 /// Table 1. Always on the full grids, also with `--quick`: the curvature of a fit (its
 /// error model) needs more than three points, and the whole table takes 0.2 s.
 pub fn table1(_o: Options) -> Result<PanelOutput> {
-    let (rows, dc) = table_rows(100.0)?;
+    let sw = Sweeps::run()?;
+    let (rows, dc) = table_rows(100.0, &sw)?;
     // the same fits with nearly incompressible cells: the compliance's share of each exponent
-    let (stiff, _) = table_rows(1e4)?;
+    let (stiff, _) = table_rows(1e4, &sw)?;
     let mut plot = Chart::new(
         format!("Table 1: scaling exponents, vertex model vs the paper (model Delta_c = {dc:.4})"),
         "exponent x",

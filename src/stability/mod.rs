@@ -476,6 +476,8 @@ pub struct Optimum {
     pub q0_continuous: Option<f64>,
     /// eps_c at the continuous q0.
     pub eps_c_continuous: Option<f64>,
+    /// The flat state's load at eps_c_continuous.
+    pub mu_c_continuous: Option<f64>,
     /// tau at the continuous q0.
     pub tau_continuous: Option<f64>,
     /// eps_c at N_opt.
@@ -538,14 +540,24 @@ fn v_shaped(pts: &[(usize, f64)]) -> bool {
 }
 
 /// The minimum of eps_c(N) over the integers of [lo, hi] by bracketing: eps_c on
-/// a coarse grid of 9 N, then golden-section search in the bracket around the
+/// a coarse geometric grid of 13 N, then golden-section search in the bracket around the
 /// grid's minimum. Every evaluated point must lie on one V (unimodal); where
 /// they do not, None (the caller scans every N).
 /// eps_c at each N given.
 type Evaluator<'a> = &'a dyn Fn(&[usize]) -> Result<Vec<(usize, f64)>>;
 
 fn bracket_minimum(eval: Evaluator, lo: usize, hi: usize) -> Result<Option<Vec<(usize, f64)>>> {
-    let mut grid: Vec<usize> = (0..9).map(|k| lo + (hi - lo) * k / 8).collect();
+    // geometric in N (even in the wavelength's log): a short-wavelength well at
+    // small N (wrinkling at N = 8 beside a buckling tail falling to N = 120) lies
+    // between grid points a linear grid spaces by 15
+    let m = 13;
+    let ratio = (hi as f64 / lo as f64).ln();
+    let mut grid: Vec<usize> = (0..m)
+        .map(|k| {
+            let n = (lo as f64 * (ratio * k as f64 / (m - 1) as f64).exp()).round() as usize;
+            n.clamp(lo, hi)
+        })
+        .collect();
     grid.dedup();
     let mut seen: std::collections::BTreeMap<usize, f64> = eval(&grid)?.into_iter().collect();
     let coarse: Vec<(usize, f64)> = seen.iter().map(|(&n, &e)| (n, e)).collect();
@@ -679,6 +691,7 @@ fn assemble(
         q0: q_of(n_opt),
         q0_continuous: cont.as_ref().map(|c| c.q),
         eps_c_continuous: cont.as_ref().map(|c| c.eps_c),
+        mu_c_continuous: cont.as_ref().map(|c| c.mu_c),
         tau_continuous: cont.as_ref().and_then(|c| c.tau),
         eps_c: best.eps_c,
         tau: best.tau,

@@ -42,6 +42,30 @@ struct Raw {
     zip: Table,
     #[serde(default)]
     options: Table,
+    #[serde(default)]
+    fit: Vec<RawFit>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFit {
+    x: Spanned<String>,
+    y: Spanned<String>,
+    #[serde(default)]
+    kind: Option<Spanned<String>>,
+    #[serde(default)]
+    by: Option<Spanned<String>>,
+}
+
+/// A fit after the sweep ([[fit]]): y against x over the points with status ok,
+/// a straight line (`linear`) or a power law (`loglog`: the slope of log |y|
+/// against log x is the exponent), one per value of the input `by` if given.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FitSpec {
+    pub x: String,
+    pub y: String,
+    pub loglog: bool,
+    pub by: Option<String>,
 }
 
 /// One value of a parameter or option (a number, an integer, a string or a flag).
@@ -87,7 +111,7 @@ impl Scalar {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
     pub names: Vec<String>,
-    /// values[k] holds one value per name.
+    /// `values[k]` holds one value per name.
     pub values: Vec<Vec<Scalar>>,
 }
 
@@ -105,6 +129,8 @@ pub struct Config {
     pub axes: Vec<Axis>,
     /// The task's options, in the file's order (checked by the task).
     pub options: Vec<(String, Scalar, Location)>,
+    /// Fits after the sweep.
+    pub fits: Vec<FitSpec>,
 }
 
 /// A place in the config file, for messages.
@@ -332,10 +358,66 @@ impl Config {
             fixed,
             axes,
             options,
+            fits: Vec::new(),
         };
-        // the options and every point's parameters checked before anything runs
-        super::tasks::TaskSpec::new(&c)?;
-        Ok(c)
+        // the options checked before anything runs, and the fits' columns
+        let spec = super::tasks::TaskSpec::new(&c)?;
+        let mut columns = c.input_names();
+        columns.extend(spec.columns());
+        let mut fits = Vec::new();
+        for f in &raw.fit {
+            let column = |k: &Spanned<String>, what: &str| -> Result<String> {
+                if columns.contains(k.get_ref()) {
+                    Ok(k.get_ref().clone())
+                } else {
+                    Err(error_at(
+                        source,
+                        text,
+                        k.span().start,
+                        what,
+                        format!(
+                            "'{}' is not a column of this sweep: expected one of {}",
+                            k.get_ref(),
+                            columns.join(", ")
+                        ),
+                    ))
+                }
+            };
+            let loglog = match &f.kind {
+                None => true,
+                Some(k) if k.get_ref() == "loglog" => true,
+                Some(k) if k.get_ref() == "linear" => false,
+                Some(k) => {
+                    return Err(error_at(
+                        source,
+                        text,
+                        k.span().start,
+                        "kind",
+                        format!("'{}': expected loglog or linear", k.get_ref()),
+                    ));
+                }
+            };
+            let by = match &f.by {
+                Some(b) if c.input_names().contains(b.get_ref()) => Some(b.get_ref().clone()),
+                Some(b) => {
+                    return Err(error_at(
+                        source,
+                        text,
+                        b.span().start,
+                        "by",
+                        format!("'{}' is not an input of this sweep", b.get_ref()),
+                    ));
+                }
+                None => None,
+            };
+            fits.push(FitSpec {
+                x: column(&f.x, "x")?,
+                y: column(&f.y, "y")?,
+                loglog,
+                by,
+            });
+        }
+        Ok(Config { fits, ..c })
     }
 
     /// The grid with only every `every`-th value of its first axis, and its last

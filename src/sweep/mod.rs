@@ -24,7 +24,7 @@ mod tasks;
 #[cfg(test)]
 mod tests;
 
-pub use config::{Axis, Config, PARAMETERS, Scalar, params_of};
+pub use config::{Axis, Config, FitSpec, PARAMETERS, Scalar, params_of};
 pub use tasks::{TaskSpec, cell, leaves};
 
 use crate::error::{Error, Result};
@@ -83,6 +83,8 @@ pub struct Summary {
     /// Of those, failed.
     pub failed: usize,
     pub seconds: f64,
+    /// The config's fits over the file's rows.
+    pub fits: Vec<Fit>,
 }
 
 /// The CSV header of a config: point, inputs, outputs, status, message.
@@ -329,6 +331,7 @@ pub fn run(
         ran: todo.len(),
         failed,
         seconds: started.elapsed().as_secs_f64(),
+        fits: fits(&head, &rows, &c.fits),
     };
     let side = serde_json::json!({
         "config": c.text, "config_source": c.source, "epiflex_version": env!("CARGO_PKG_VERSION"),
@@ -342,6 +345,73 @@ pub fn run(
             .as_bytes(),
     )?;
     Ok(summary)
+}
+
+/// The result of a [`FitSpec`] over a sweep's rows.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Fit {
+    pub x: String,
+    pub y: String,
+    /// "loglog" (slope = exponent) or "linear".
+    pub kind: &'static str,
+    /// The value of the `by` input of this fit, if any.
+    pub by: Option<String>,
+    pub slope: f64,
+    pub intercept: f64,
+    /// Standard error of the slope from the residuals (None with two points).
+    pub slope_error: Option<f64>,
+    pub points: usize,
+}
+
+/// Least-squares fits of `specs` over the rows with status ok (points where x or
+/// y is empty, or not positive on a log axis, left out); a fit with fewer than
+/// two points is absent.
+pub fn fits(header: &[String], rows: &Rows, specs: &[FitSpec]) -> Vec<Fit> {
+    let col = |n: &str| header.iter().position(|h| h == n);
+    let status = header.len() - 2;
+    let mut out = Vec::new();
+    for f in specs {
+        let (Some(ix), Some(iy)) = (col(&f.x), col(&f.y)) else {
+            continue;
+        };
+        let ib = f.by.as_deref().and_then(col);
+        let mut groups: Vec<plot::Group> = Vec::new();
+        for r in rows.values().filter(|r| r[status] == "ok") {
+            let (Ok(x), Ok(y)) = (r[ix].parse::<f64>(), r[iy].parse::<f64>()) else {
+                continue;
+            };
+            let (x, y) = if f.loglog {
+                if x <= 0.0 || y == 0.0 {
+                    continue;
+                }
+                (x.ln(), y.abs().ln())
+            } else {
+                (x, y)
+            };
+            let key = ib.map(|i| r[i].clone());
+            match groups.iter_mut().find(|g| g.0 == key) {
+                Some(g) => g.1.push((x, y)),
+                None => groups.push((key, vec![(x, y)])),
+            }
+        }
+        for (by, pts) in groups {
+            if pts.len() < 2 {
+                continue;
+            }
+            let (slope, intercept, slope_error) = crate::numeric::line_fit(&pts);
+            out.push(Fit {
+                x: f.x.clone(),
+                y: f.y.clone(),
+                kind: if f.loglog { "loglog" } else { "linear" },
+                by,
+                slope,
+                intercept,
+                slope_error,
+                points: pts.len(),
+            });
+        }
+    }
+    out
 }
 
 /// Joins shard files (equal headers) into `out`, sorted by point; a point in two

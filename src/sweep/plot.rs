@@ -44,7 +44,7 @@ pub struct PlotSpec {
 }
 
 /// A labelled set of (x, y) points.
-type Group = (Option<String>, Vec<(f64, f64)>);
+pub(crate) type Group = (Option<String>, Vec<(f64, f64)>);
 
 /// Colours of a value scale, low to high (a perceptually ordered ramp).
 const RAMP: [Rgb; 5] = [

@@ -47,6 +47,7 @@ const OPTIMUM: &[&str] = &[
     "q0_continuous",
     "eps_c_continuous",
     "tau_continuous",
+    "mu_c_continuous",
     "eps_c",
     "tau",
     "phase",

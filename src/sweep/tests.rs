@@ -210,3 +210,79 @@ fn a_fig_2c_sweep_puts_the_boundary_within_one_grid_step_of_theory() {
         );
     }
 }
+
+#[test]
+fn fits_are_least_squares_lines_per_group_and_their_errors_name_the_key() {
+    let c = parse(
+        "task = \"theory\"\n[sweep]\ndelta = [0.0]\n[[fit]]\nx = \"delta\"\ny = \"h\"\nkind = \"linear\"\n",
+    )
+    .unwrap();
+    assert_eq!(c.fits.len(), 1);
+    assert!(!c.fits[0].loglog);
+    // y = 3 x^2 on a log-log axis: slope 2 (and the group of b = 1 on its own)
+    let header: Vec<String> = ["point", "x", "b", "y", "status", "message"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut rows = Rows::new();
+    for (i, x) in [1.0f64, 2.0, 4.0, 8.0].iter().enumerate() {
+        for b in [0, 1] {
+            let y = (3 + b) as f64 * x * x;
+            let k = 2 * i + b;
+            rows.insert(
+                k,
+                vec![
+                    k.to_string(),
+                    x.to_string(),
+                    b.to_string(),
+                    y.to_string(),
+                    "ok".into(),
+                    String::new(),
+                ],
+            );
+        }
+    }
+    rows.insert(
+        99,
+        vec![
+            "99".into(),
+            "3".into(),
+            "0".into(),
+            String::new(),
+            "failed".into(),
+            "x".into(),
+        ],
+    );
+    let spec = FitSpec {
+        x: "x".into(),
+        y: "y".into(),
+        loglog: true,
+        by: Some("b".into()),
+    };
+    let f = fits(&header, &rows, &[spec]);
+    assert_eq!(f.len(), 2);
+    for g in &f {
+        assert!((g.slope - 2.0).abs() < 1e-12 && g.points == 4, "{g:?}");
+    }
+    assert!((f[1].intercept - 4f64.ln()).abs() < 1e-12);
+    for (text, at, key) in [
+        ("[[fit]]\nx = \"delt\"\ny = \"h\"\n", "test.toml:6:5", "x"),
+        (
+            "[[fit]]\nx = \"delta\"\ny = \"h\"\nkind = \"cubic\"\n",
+            "test.toml:8:8",
+            "kind",
+        ),
+        (
+            "[[fit]]\nx = \"delta\"\ny = \"h\"\nby = \"gamma\"\n",
+            "test.toml:8:6",
+            "by",
+        ),
+        ("[[fit]]\nx = \"delta\"\nz = \"h\"\n", "test.toml:7:1", "z"),
+    ] {
+        let e = err(&format!(
+            "task = \"theory\"\n[sweep]\ndelta = [0.0]\n\n{text}"
+        ));
+        assert!(e.starts_with(at), "{text}: {e}");
+        assert!(e.contains(&format!("'{key}'")), "{text}: {e}");
+    }
+}
