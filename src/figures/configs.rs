@@ -10,6 +10,9 @@ use serde_json::Value;
 /// The shipped config `figures/{name}.toml`.
 pub(crate) fn config(name: &str) -> Result<Config> {
     let text = match name {
+        "1d_gamma" => include_str!("../../figures/1d_gamma.toml"),
+        "1d_area" => include_str!("../../figures/1d_area.toml"),
+        "1d_area_n20" => include_str!("../../figures/1d_area_n20.toml"),
         "2b_bm" => include_str!("../../figures/2b_bm.toml"),
         "2b_delta" => include_str!("../../figures/2b_delta.toml"),
         "2c" => include_str!("../../figures/2c.toml"),
@@ -21,6 +24,13 @@ pub(crate) fn config(name: &str) -> Result<Config> {
         "4c" => include_str!("../../figures/4c.toml"),
         "4d" => include_str!("../../figures/4d.toml"),
         "4e" => include_str!("../../figures/4e.toml"),
+        "h_buckling" => include_str!("../../figures/h_buckling.toml"),
+        "h_bm" => include_str!("../../figures/h_bm.toml"),
+        "h_stroma_001" => include_str!("../../figures/h_stroma_001.toml"),
+        "h_stroma_01" => include_str!("../../figures/h_stroma_01.toml"),
+        "h_delta_05" => include_str!("../../figures/h_delta_05.toml"),
+        "h_delta_06" => include_str!("../../figures/h_delta_06.toml"),
+        "h_delta_16" => include_str!("../../figures/h_delta_16.toml"),
         "table1_buck_h" => include_str!("../../figures/table1_buck_h.toml"),
         "table1_buck_l" => include_str!("../../figures/table1_buck_l.toml"),
         "table1_stroma_k" => include_str!("../../figures/table1_stroma_k.toml"),
@@ -32,6 +42,9 @@ pub(crate) fn config(name: &str) -> Result<Config> {
 
 /// The names of the shipped configs.
 pub const SHIPPED: &[&str] = &[
+    "1d_gamma",
+    "1d_area",
+    "1d_area_n20",
     "2b_bm",
     "2b_delta",
     "2c",
@@ -43,6 +56,13 @@ pub const SHIPPED: &[&str] = &[
     "4c",
     "4d",
     "4e",
+    "h_buckling",
+    "h_bm",
+    "h_stroma_001",
+    "h_stroma_01",
+    "h_delta_05",
+    "h_delta_06",
+    "h_delta_16",
     "table1_buck_h",
     "table1_buck_l",
     "table1_stroma_k",

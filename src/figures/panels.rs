@@ -76,34 +76,23 @@ pub fn fig1d(o: Options) -> Result<PanelOutput> {
     plot.x.scale = Scale::Log;
     plot.y.scale = Scale::Log;
     let mut b = Builder::new("1d", plot);
-    // aspect ratio: a = 1, h = sqrt(Gamma), N = L h
-    let ns_g = pick(&[15usize, 16, 18, 20, 22, 25, 28, 30], o.quick, 3);
-    let by_gamma = par_map(&ns_g, |&n| {
-        let h = n as f64 / L10;
-        let p = Params {
-            gamma: h * h,
-            ..base(n)
-        };
-        Ok((h, thr(&p)?.mu_c, p))
+    // the three ways of varying h (figures/1d_*.toml): by the aspect ratio
+    // (Gamma = h^2, N = L h), by the cell area at fixed L (N = 40 / h) and by the
+    // cell area at N = 20
+    let mu = |name: &str, every: usize, h: fn(&Point) -> f64| -> Result<Vec<(f64, f64, Params)>> {
+        Ok(points(&grid(name, o.quick, every)?)?
+            .iter()
+            .map(|p| (h(p), p.num("mu_c").unwrap_or(f64::NAN), p.params))
+            .collect())
+    };
+    let by_gamma = mu("1d_gamma", 3, |p| {
+        p.input("n_cells").unwrap_or(f64::NAN) / L10
     })?;
-    // area at fixed aspect ratio Gamma = 4: h = 2 sqrt(a), N = L / w0 = 40 / h
-    let ns_a = pick(&[12usize, 14, 16, 20, 25, 32], o.quick, 2);
-    let by_area = par_map(&ns_a, |&n| {
-        let h = 40.0 / n as f64;
-        let p = Params {
-            cell_area: h * h / 4.0,
-            ..base(n)
-        };
-        Ok((h, thr(&p)?.mu_c, p))
+    let by_area = mu("1d_area", 2, |p| {
+        40.0 / p.input("n_cells").unwrap_or(f64::NAN)
     })?;
-    // area at fixed aspect ratio and fixed cell number N = 20 (L = 10 sqrt(a) varies)
-    let hs_n = pick(&[1.25, 1.6, 2.0, 2.5, 3.2], o.quick, 2);
-    let by_area_n = par_map(&hs_n, |&h| {
-        let p = Params {
-            cell_area: h * h / 4.0,
-            ..base(20)
-        };
-        Ok((h, thr(&p)?.mu_c, p))
+    let by_area_n = mu("1d_area_n20", 2, |p| {
+        (4.0 * p.input("cell_area").unwrap_or(f64::NAN)).sqrt()
     })?;
     let mu0 = Theory::new(&base(20)).mu_0(L10);
     b.model(
@@ -264,6 +253,8 @@ pub fn fig1d(o: Options) -> Result<PanelOutput> {
 /// One mechanism of a thickness sweep (Figs 2A, 4F).
 struct HCase {
     label: &'static str,
+    /// Its sweep over h, `figures/{config}.toml`.
+    config: &'static str,
     delta: f64,
     b: f64,
     k: f64,
@@ -298,20 +289,28 @@ fn thickness_sweep(
     theory: fn(usize, &Theory, f64) -> f64,
     color_offset: usize,
 ) -> Result<()> {
-    let ns = pick(&[32usize, 36, 40, 44, 50, 56, 60], o.quick, 3);
     for (k, c) in cases.iter().enumerate() {
-        let pts = par_map(&ns, |&n| {
-            let h = n as f64 / L20;
-            let p = Params {
-                gamma: h * h,
-                delta: c.delta,
-                bm_rigidity: c.b,
-                stroma_modulus: c.k,
-                ..base(n)
-            };
-            let t = thr_at(&p, c.wrinkling)?;
-            Ok((h, value(t).unwrap_or(f64::NAN).abs(), p))
-        })?;
+        // the case's sweep (figures/h_*.toml): N = 20 h zipped with Gamma = h^2
+        let pts: Vec<(f64, f64, Params)> = points(&grid(c.config, o.quick, 3)?)?
+            .into_iter()
+            .map(|pt| {
+                let n = pt.input("n_cells").unwrap_or(f64::NAN);
+                let t = if c.wrinkling {
+                    match (pt.num("eps_c_continuous"), pt.num("q0_continuous")) {
+                        (Some(e), Some(_)) => (e, pt.num("tau_continuous")),
+                        _ => (pt.num("eps_c").unwrap_or(f64::NAN), pt.num("tau")),
+                    }
+                } else {
+                    (pt.num("eps_c").unwrap_or(f64::NAN), pt.num("tau"))
+                };
+                // the box of the grid's N (not N_opt): the buckling comparisons' box
+                let p = Params {
+                    n_cells: n as usize,
+                    ..pt.params
+                };
+                (n / L20, value(t).unwrap_or(f64::NAN).abs(), p)
+            })
+            .collect();
         let th_h = |h: f64| {
             theory(
                 k,
@@ -382,8 +381,9 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
     plot.y.scale = Scale::Log;
     let mut b = Builder::new("2a", plot);
     let buck = "buckling, L = 20";
-    let case = |label, delta, bm, k, wrinkling, regime, path| HCase {
+    let case = |label, config, delta, bm, k, wrinkling, regime, path| HCase {
         label,
+        config,
         delta,
         b: bm,
         k,
@@ -394,6 +394,7 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
     let cases = [
         case(
             "eps_0 (K = B = Delta = 0)",
+            "h_buckling",
             0.0,
             0.0,
             0.0,
@@ -403,6 +404,7 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
         ),
         case(
             "eps^[B] (B = 0.1)",
+            "h_bm",
             0.0,
             0.1,
             0.0,
@@ -412,6 +414,7 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
         ),
         case(
             "eps^[K] (K = 0.01)",
+            "h_stroma_001",
             0.0,
             0.0,
             0.01,
@@ -421,6 +424,7 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
         ),
         case(
             "eps_buck^[Delta] (Delta = 0.5)",
+            "h_delta_05",
             0.5,
             0.0,
             0.0,
@@ -430,6 +434,7 @@ pub fn fig2a(o: Options) -> Result<PanelOutput> {
         ),
         case(
             "|eps_wrink^[Delta]| (Delta = 1.6)",
+            "h_delta_16",
             1.6,
             0.0,
             0.0,
@@ -1322,8 +1327,9 @@ pub fn fig4f(o: Options) -> Result<PanelOutput> {
     let wr =
         "one mechanism alone, at the optimal q; K = 0.1 and Delta - sqrt 2 = 0.19 are not small";
     let bk = "one mechanism alone; L = 20, q h up to 0.94 at h = 3";
-    let case = |label, delta, bm, k, wrinkling, regime, path| HCase {
+    let case = |label, config, delta, bm, k, wrinkling, regime, path| HCase {
         label,
+        config,
         delta,
         b: bm,
         k,
@@ -1334,6 +1340,7 @@ pub fn fig4f(o: Options) -> Result<PanelOutput> {
     let cases = [
         case(
             "tau^[B] (B = 0.1)",
+            "h_bm",
             0.0,
             0.1,
             0.0,
@@ -1341,9 +1348,19 @@ pub fn fig4f(o: Options) -> Result<PanelOutput> {
             bk,
             longer(BUCKLING),
         ),
-        case("tau^[K] (K = 0.1)", 0.0, 0.0, 0.1, true, wr, softer(STROMA)),
+        case(
+            "tau^[K] (K = 0.1)",
+            "h_stroma_01",
+            0.0,
+            0.0,
+            0.1,
+            true,
+            wr,
+            softer(STROMA),
+        ),
         case(
             "tau_buck^[Delta] (Delta = 0.6)",
+            "h_delta_06",
             0.6,
             0.0,
             0.0,
@@ -1353,6 +1370,7 @@ pub fn fig4f(o: Options) -> Result<PanelOutput> {
         ),
         case(
             "tau_wrink^[Delta] (Delta = 1.6)",
+            "h_delta_16",
             1.6,
             0.0,
             0.0,
