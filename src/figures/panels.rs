@@ -783,15 +783,13 @@ pub fn fig2e(o: Options) -> Result<PanelOutput> {
     let small: Vec<(f64, f64, Params)> = pts.iter().filter(|p| p.0 <= 0.011).cloned().collect();
     let model = |p: &Params| Ok(opt(p)?.q0_continuous.unwrap_or(f64::NAN));
     let theory = |p: &Params| Theory::new(p).q0_k();
-    let c = Comparison {
-        what: "q0 vs (2K)^(1/3)",
-        regime: "Delta = B = 0, K <= 0.01",
-        points: small.iter().map(|p| p.2).collect(),
-        model: &model,
-        theory: &theory,
-        floor: 0.0,
-    };
-    b.compare(&c, &model_vs(&small, &theory), &softer(STROMA))?;
+    let c = Comparison::at(
+        "q0 vs (2K)^(1/3)",
+        "Delta = B = 0, K <= 0.01",
+        &model,
+        &theory,
+    );
+    b.compare_at(&c, &small, &softer(STROMA))?;
     Ok(b.finish())
 }
 
@@ -936,15 +934,14 @@ pub fn fig3b(o: Options) -> Result<PanelOutput> {
         );
         let model = |p: &Params| delta_i_model(p);
         let theory = |p: &Params| Theory::new(p).delta_i();
-        let c = Comparison {
-            what: &format!("Delta_i vs 2^(-1/3) K^(2/3)/(1 - 4B/3), B = {bm}"),
-            regime: "small K, B; at the optimal wavenumber",
-            points: pts.iter().map(|p| p.2).collect(),
-            model: &model,
-            theory: &theory,
-            floor: 0.0,
-        };
-        b.compare(&c, &model_vs(&pts, &theory), &softer(STROMA))?;
+        let what = format!("Delta_i vs 2^(-1/3) K^(2/3)/(1 - 4B/3), B = {bm}");
+        let c = Comparison::at(
+            &what,
+            "small K, B; at the optimal wavenumber",
+            &model,
+            &theory,
+        );
+        b.compare_at(&c, &pts, &softer(STROMA))?;
     }
     if let Some(edge) = &inversion_b0 {
         // the B = 0 model surface splits the plane: anti-phase above, in phase below
@@ -1111,15 +1108,13 @@ pub fn fig4a(o: Options) -> Result<PanelOutput> {
     let tau = |p: &Params| Ok(thr(p)?.tau.unwrap_or(0.0));
     let tau_b = |p: &Params| Theory::new(p).tau_b(p.theory_length());
     let with_b: Vec<(f64, f64, Params)> = pts.iter().filter(|p| p.0 > 0.0).cloned().collect();
-    let c = Comparison {
-        what: "tau vs tau^[B]",
-        regime: "K = Delta = 0, buckling, L = 20",
-        points: with_b.iter().map(|p| p.2).collect(),
-        model: &tau,
-        theory: &tau_b,
-        floor: 0.0,
-    };
-    b.compare(&c, &model_vs(&with_b, &tau_b), &longer(BUCKLING))?;
+    let c = Comparison::at(
+        "tau vs tau^[B]",
+        "K = Delta = 0, buckling, L = 20",
+        &tau,
+        &tau_b,
+    );
+    b.compare_at(&c, &with_b, &longer(BUCKLING))?;
     Ok(b.finish())
 }
 
@@ -1158,15 +1153,8 @@ pub fn fig4b(o: Options) -> Result<PanelOutput> {
     let small: Vec<(f64, f64, Params)> = pts.iter().filter(|p| p.0 <= 0.011).cloned().collect();
     let tau = |p: &Params| Ok(opt(p)?.tau_continuous.unwrap_or(f64::NAN));
     let tau_k = |p: &Params| Theory::new(p).tau_k();
-    let c = Comparison {
-        what: "tau vs tau^[K]",
-        regime: "Delta = B = 0, K <= 0.01",
-        points: small.iter().map(|p| p.2).collect(),
-        model: &tau,
-        theory: &tau_k,
-        floor: 0.0,
-    };
-    b.compare(&c, &model_vs(&small, &tau_k), &softer(STROMA))?;
+    let c = Comparison::at("tau vs tau^[K]", "Delta = B = 0, K <= 0.01", &tau, &tau_k);
+    b.compare_at(&c, &small, &softer(STROMA))?;
     Ok(b.finish())
 }
 
@@ -1208,15 +1196,14 @@ pub fn fig4c(o: Options) -> Result<PanelOutput> {
     b.note(-1.1, -0.015, "in phase (tau > 0) for Delta < 0");
     let tau = |p: &Params| Ok(thr(p)?.tau.unwrap_or(0.0));
     let tau_buck = |p: &Params| Theory::new(p).tau_buck(p.theory_length());
-    let c = Comparison {
-        what: "tau vs tau_buck^[Delta]",
-        regime: "K = B = 0, |Delta| < sqrt 2, L = 20",
-        points: pts.iter().map(|p| p.2).collect(),
-        model: &tau,
-        theory: &tau_buck,
-        floor: 0.1,
-    };
-    b.compare(&c, &model_vs(&pts, &tau_buck), &longer24(BUCKLING4))?;
+    let c = Comparison::at(
+        "tau vs tau_buck^[Delta]",
+        "K = B = 0, |Delta| < sqrt 2, L = 20",
+        &tau,
+        &tau_buck,
+    )
+    .floor(0.1);
+    b.compare_at(&c, &pts, &longer24(BUCKLING4))?;
     Ok(b.finish())
 }
 
@@ -1265,15 +1252,13 @@ pub fn fig4d(o: Options) -> Result<PanelOutput> {
     let near: Vec<(f64, f64, Params)> = pts.iter().filter(|p| p.0.abs() <= 1.55).cloned().collect();
     let tau = |p: &Params| Ok(opt(p)?.tau_continuous.unwrap_or(f64::NAN));
     let tau_w = |p: &Params| Theory::new(p).tau_wrink();
-    let c = Comparison {
-        what: "tau vs tau_wrink^[Delta] near Delta_c",
-        regime: "K = B = 0, |Delta| - sqrt 2 <= 0.14 (first order)",
-        points: near.iter().map(|p| p.2).collect(),
-        model: &tau,
-        theory: &tau_w,
-        floor: 0.0,
-    };
-    b.compare(&c, &model_vs(&near, &tau_w), &closer(WRINKLING))?;
+    let c = Comparison::at(
+        "tau vs tau_wrink^[Delta] near Delta_c",
+        "K = B = 0, |Delta| - sqrt 2 <= 0.14 (first order)",
+        &tau,
+        &tau_w,
+    );
+    b.compare_at(&c, &near, &closer(WRINKLING))?;
     Ok(b.finish())
 }
 
