@@ -276,6 +276,7 @@ pub fn branch_json(p: &Params, b: &Branch) -> Value {
     json!({
         "params": p,
         "eps_c": b.threshold.eps_c,
+        "mu_c": b.threshold.mu_c,
         "amplitude_slope": b.weakly.amplitude_slope,
         "bifurcation": b.weakly.bifurcation,
         "complete": b.complete,

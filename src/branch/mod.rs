@@ -115,13 +115,16 @@ impl Branch {
     /// of the first two points, extrapolated linearly to eps_c (to compare with
     /// the weakly nonlinear `amplitude_slope`).
     pub fn start_slope(&self) -> f64 {
-        let ec = self.threshold.eps_c;
-        let s: Vec<(f64, f64)> = self.points[..2]
-            .iter()
-            .map(|q| (q.strain - ec, q.amplitudes[0].powi(2) / (q.strain - ec)))
-            .collect();
-        s[0].1 - (s[1].1 - s[0].1) * s[0].0 / (s[1].0 - s[0].0)
+        let q = |k: usize| (self.points[k].strain, self.points[k].amplitudes[0]);
+        start_slope(self.threshold.eps_c, [q(0), q(1)])
     }
+}
+
+/// d|Y_1|^2/d eps at eps_c+ from two points (strain, |Y_1|) past the threshold
+/// eps_c: |Y|^2 / (eps - eps_c) extrapolated linearly to eps_c.
+pub fn start_slope(eps_c: f64, pts: [(f64, f64); 2]) -> f64 {
+    let s = pts.map(|(e, y)| (e - eps_c, y * y / (e - eps_c)));
+    s[0].1 - (s[1].1 - s[0].1) * s[0].0 / (s[1].0 - s[0].0)
 }
 
 /// Follows the buckled branch of `p` (its N, material; its strain is ignored)

@@ -2,60 +2,80 @@
 //! with the weakly nonlinear slopes at its start, and where the bifurcation is
 //! sub- or supercritical.
 
+use super::configs;
 use super::panels::par_map;
 use super::{Builder, Check, Options, PanelOutput};
-use crate::branch::{Branch, BranchSettings, branch};
+use crate::branch::{BranchSettings, branch};
 use crate::error::Result;
 use crate::params::Params;
 use crate::plot::{Chart, PALETTE as COLORS, Scale};
 use crate::stability::{optimum, threshold, weakly_nonlinear};
 
-/// The paper's four limits, each at a box it buckles in: (label, params, strain
-/// range as a multiple of |eps_c| past it).
-fn limits() -> Vec<(&'static str, Params)> {
-    vec![
-        (
-            "BM, B = 0.1 (N = 20)",
-            Params {
-                bm_rigidity: 0.1,
-                ..Params::new(20)
-            },
-        ),
-        (
-            "stroma, K = 0.01 (N_opt = 47)",
-            Params {
-                stroma_modulus: 0.01,
-                ..Params::new(47)
-            },
-        ),
-        (
-            "Delta buckling, Delta = 0.5 (N = 20)",
-            Params {
-                delta: 0.5,
-                ..Params::new(20)
-            },
-        ),
-        (
-            "Delta wrinkling, Delta = 1.6 (N = 23)",
-            Params {
-                delta: 1.6,
-                ..Params::new(23)
-            },
-        ),
-    ]
+/// A branch as the sweep's `branch` task gives it: its case, parameters, threshold
+/// (eps_c, mu_c), weakly nonlinear slope and points (strain, load, |Y_1|).
+struct Traced {
+    name: String,
+    p: Params,
+    eps_c: f64,
+    mu_c: f64,
+    slope: f64,
+    points: Vec<(f64, f64, f64)>,
 }
 
-/// The branches of the four limits, from eps_c to eps_c + 10 |eps_c|.
-fn branches(o: Options) -> Result<Vec<(&'static str, Params, Branch)>> {
-    let span = if o.quick { 4.0 } else { 10.0 };
-    par_map(&limits(), |(name, p)| {
-        let ec = threshold(p, 1, None)?.eps_c;
-        let s = BranchSettings {
-            first_step: 1e-4,
-            ..BranchSettings::new(ec + span * ec.abs())
-        };
-        Ok((*name, *p, branch(p, &s, &mut |_| {})?))
-    })
+impl Traced {
+    /// d|Y|^2/d eps at eps_c+ from the first two points ([`Branch::start_slope`]).
+    fn start_slope(&self) -> f64 {
+        crate::branch::start_slope(
+            self.eps_c,
+            [
+                (self.points[0].0, self.points[0].2),
+                (self.points[1].0, self.points[1].2),
+            ],
+        )
+    }
+}
+
+/// The name of a limit from its parameters.
+fn limit_name(p: &Params) -> String {
+    let n = p.n_cells;
+    if p.bm_rigidity > 0.0 {
+        format!("BM, B = {} (N = {n})", p.bm_rigidity)
+    } else if p.stroma_modulus > 0.0 {
+        format!("stroma, K = {} (N_opt = {n})", p.stroma_modulus)
+    } else if p.delta.abs() < crate::theory::delta_c(0.0) {
+        format!("Delta buckling, Delta = {} (N = {n})", p.delta)
+    } else {
+        format!("Delta wrinkling, Delta = {} (N = {n})", p.delta)
+    }
+}
+
+/// The branches of the four limits (figures/branch_limits.toml), from eps_c to
+/// eps_c + 10 |eps_c| (4 |eps_c| quick).
+fn branches(o: Options) -> Result<Vec<Traced>> {
+    let mut c = configs::config("branch_limits")?;
+    if o.quick {
+        c = c.with_option("span", crate::sweep::Scalar::Float(4.0));
+    }
+    configs::points(&c)?
+        .into_iter()
+        .map(|pt| {
+            let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+            let points = pt.value["points"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|q| (num(&q["strain"]), num(&q["load"]), num(&q["amplitudes"][0])))
+                .collect();
+            Ok(Traced {
+                name: limit_name(&pt.params),
+                p: pt.params,
+                eps_c: pt.num("eps_c").unwrap_or(f64::NAN),
+                mu_c: pt.num("mu_c").unwrap_or(f64::NAN),
+                slope: pt.num("amplitude_slope").unwrap_or(f64::NAN),
+                points,
+            })
+        })
+        .collect()
 }
 
 /// The branch's amplitude |Y_1| against (eps - eps_c) / |eps_c| in the paper's four
@@ -70,21 +90,15 @@ pub fn branch_amplitude(o: Options) -> Result<PanelOutput> {
     plot.y.scale = Scale::Log;
     let mut b = Builder::new("branch_amplitude", plot);
     let all = branches(o)?;
-    for (k, (name, p, br)) in all.iter().enumerate() {
-        let ec = br.threshold.eps_c;
+    for (k, br) in all.iter().enumerate() {
+        let (name, p, ec) = (&br.name, &br.p, br.eps_c);
         let pts: Vec<(f64, f64, Params)> = br
             .points
             .iter()
-            .map(|q| {
-                (
-                    (q.strain - ec) / ec.abs(),
-                    q.amplitudes[0],
-                    p.with_strain(q.strain),
-                )
-            })
+            .map(|&(strain, _, y1)| ((strain - ec) / ec.abs(), y1, p.with_strain(strain)))
             .collect();
         b.model(name, &pts, COLORS[k]);
-        let c = br.weakly.amplitude_slope;
+        let c = br.slope;
         let hi = pts.last().map_or(1.0, |q| q.0);
         b.theory(
             &format!("weakly nonlinear, c = {c:.4}"),
@@ -128,19 +142,12 @@ pub fn branch_load(o: Options) -> Result<PanelOutput> {
     plot.x.scale = Scale::Log;
     let mut b = Builder::new("branch_load", plot);
     let all = branches(o)?;
-    for (k, (name, p, br)) in all.iter().enumerate() {
-        let ec = br.threshold.eps_c;
-        let mc = br.threshold.mu_c;
+    for (k, br) in all.iter().enumerate() {
+        let (name, p, ec, mc) = (&br.name, &br.p, br.eps_c, br.mu_c);
         let pts: Vec<(f64, f64, Params)> = br
             .points
             .iter()
-            .map(|q| {
-                (
-                    (q.strain - ec) / ec.abs(),
-                    q.load / mc,
-                    p.with_strain(q.strain),
-                )
-            })
+            .map(|&(strain, load, _)| ((strain - ec) / ec.abs(), load / mc, p.with_strain(strain)))
             .collect();
         b.model(name, &pts, COLORS[k]);
         // the flat state's load (closed form of MODEL.md, "Strain"), unstable past eps_c
@@ -154,11 +161,11 @@ pub fn branch_load(o: Options) -> Result<PanelOutput> {
         .collect();
         b.theory(&format!("flat state, {name}"), flat, COLORS[k], true)
             .label = (k == 0).then(|| "flat state (dashed, in each case's colour)".to_string());
-        let first = &br.points[0];
+        let first_load = br.points[0].1;
         b.push_check(Check {
             what: format!("load at the branch's start vs mu_c of the Bloch threshold, {name}"),
             regime: "first point, 1e-4 of the range past eps_c".into(),
-            deviation: (first.load / mc - 1.0).abs(),
+            deviation: (first_load / mc - 1.0).abs(),
             tolerance: Some(1e-3),
             points: 1,
             error_model: "mu - mu_c = O(eps - eps_c) along the branch (its slope is the buckled \

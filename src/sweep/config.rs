@@ -447,6 +447,18 @@ impl Config {
         c
     }
 
+    /// The config with option `name` set to `value` (a panel's quick variant).
+    pub fn with_option(&self, name: &str, value: Scalar) -> Config {
+        let mut c = self.clone();
+        match c.options.iter_mut().find(|(k, _, _)| k == name) {
+            Some(o) => o.1 = value,
+            None => c
+                .options
+                .push((name.into(), value, Location { line: 0, column: 0 })),
+        }
+        c
+    }
+
     /// The grid with only the values of its first axis that `keep` accepts.
     pub fn retain_first(&self, keep: impl Fn(&Scalar) -> bool) -> Config {
         let mut c = self.clone();

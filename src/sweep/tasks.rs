@@ -16,7 +16,9 @@ pub enum TaskSpec {
     Threshold(t::ThresholdOptions),
     Optimum(t::OptimumOptions),
     Relax(t::RelaxOptions),
-    Branch(BranchSettings),
+    /// The settings, and the end as a span past the threshold (strain_max =
+    /// eps_c + span |eps_c| at each point) where given.
+    Branch(BranchSettings, Option<f64>),
     Theory(Option<f64>),
     Boundary(super::boundary::BoundarySpec),
 }
@@ -89,6 +91,7 @@ const RELAX: &[&str] = &[
 ];
 const BRANCH: &[&str] = &[
     "eps_c",
+    "mu_c",
     "amplitude_slope",
     "bifurcation",
     "complete",
@@ -143,7 +146,7 @@ impl<'a> Opts<'a> {
         Ok(Opts { c, known })
     }
 
-    fn err_at(c: &Config, loc: &Location, key: &str, msg: String) -> Error {
+    pub(crate) fn err_at(c: &Config, loc: &Location, key: &str, msg: String) -> Error {
         Error::Config {
             location: format!("{}:{}:{}", c.source, loc.line, loc.column),
             key: key.into(),
@@ -298,23 +301,53 @@ impl TaskSpec {
             "branch" => {
                 let o = Opts::new(
                     c,
-                    &["strain_max", "first_step", "max_points", "tol", "step_tol"],
-                )?;
-                let d =
-                    BranchSettings::new(o.required_f64("strain_max", "eps_c < strain_max < 1")?);
-                let pos = |v: f64| v > 0.0;
-                TaskSpec::Branch(BranchSettings {
-                    first_step: o.f64(
+                    &[
+                        "strain_max",
+                        "span",
                         "first_step",
-                        d.first_step,
-                        |v| v > 0.0 && v < 0.5,
-                        "0 < first_step < 0.5",
+                        "max_points",
+                        "tol",
+                        "step_tol",
+                    ],
+                )?;
+                // the end: a strain, or a span past each point's own threshold
+                let span = match o.get("span") {
+                    Some(_) => Some(o.f64("span", 1.0, |v| v > 0.0, "a positive number")?),
+                    None => None,
+                };
+                let end = match (span, o.get("strain_max")) {
+                    (Some(_), Some((_, l))) => {
+                        return Err(Opts::err_at(
+                            c,
+                            l,
+                            "strain_max",
+                            "give strain_max or span (the end at eps_c + span |eps_c|), not both"
+                                .into(),
+                        ));
+                    }
+                    (Some(_), None) => 1.0,
+                    (None, _) => o.required_f64(
+                        "strain_max",
+                        "eps_c < strain_max < 1, or span > 0 for eps_c + span |eps_c|",
                     )?,
-                    max_points: o.opt_usize("max_points", 3)?.unwrap_or(d.max_points),
-                    tol: o.f64("tol", d.tol, pos, "a positive number")?,
-                    step_tol: o.f64("step_tol", d.step_tol, pos, "a positive number")?,
-                    ..d
-                })
+                };
+                let d = BranchSettings::new(end);
+                let pos = |v: f64| v > 0.0;
+                TaskSpec::Branch(
+                    BranchSettings {
+                        first_step: o.f64(
+                            "first_step",
+                            d.first_step,
+                            |v| v > 0.0 && v < 0.5,
+                            "0 < first_step < 0.5",
+                        )?,
+                        max_points: o.opt_usize("max_points", 3)?.unwrap_or(d.max_points),
+                        tol: o.f64("tol", d.tol, pos, "a positive number")?,
+                        step_tol: o.f64("step_tol", d.step_tol, pos, "a positive number")?,
+                        ..d
+                    },
+                    span,
+                )
             }
             "theory" => {
                 let o = Opts::new(c, &["length"])?;
@@ -334,7 +367,7 @@ impl TaskSpec {
             TaskSpec::Threshold(_) => THRESHOLD,
             TaskSpec::Optimum(_) => OPTIMUM,
             TaskSpec::Relax(_) => RELAX,
-            TaskSpec::Branch(_) => BRANCH,
+            TaskSpec::Branch(..) => BRANCH,
             TaskSpec::Theory(_) => THEORY,
             TaskSpec::Boundary(b) => return b.columns(),
         };
@@ -350,8 +383,18 @@ impl TaskSpec {
                 let r = t::relax(p, o)?;
                 Ok(t::relax_json(p, &r))
             }
-            TaskSpec::Branch(s) => {
-                let b = branch(p, s, &mut |_| {})?;
+            TaskSpec::Branch(s, span) => {
+                let s = match span {
+                    Some(f) => {
+                        let ec = crate::stability::threshold(p, 1, None)?.eps_c;
+                        BranchSettings {
+                            strain_max: ec + f * ec.abs(),
+                            ..*s
+                        }
+                    }
+                    None => *s,
+                };
+                let b = branch(p, &s, &mut |_| {})?;
                 Ok(t::branch_json(p, &b))
             }
             TaskSpec::Theory(l) => t::theory_json(p, *l),

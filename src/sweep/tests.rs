@@ -88,6 +88,16 @@ fn each_config_error_names_the_line_and_the_key() {
             "method",
         ),
         (
+            "task = \"branch\"\n[options]\nspan = 2.0\nstrain_max = 0.1\n",
+            "test.toml:4:1",
+            "strain_max",
+        ),
+        (
+            "task = \"branch\"\n[options]\nspan = -2.0\n",
+            "test.toml:3:1",
+            "span",
+        ),
+        (
             "task = \"threshold\"\n[sweep]\ndelta = []\n",
             "test.toml:3:9",
             "delta",
