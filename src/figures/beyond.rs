@@ -3,13 +3,12 @@
 //! sub- or supercritical.
 
 use super::configs;
-use super::panels::par_map;
 use super::{Builder, Check, Options, PanelOutput};
 use crate::branch::{BranchSettings, branch};
 use crate::error::Result;
 use crate::params::Params;
 use crate::plot::{Chart, PALETTE as COLORS, Scale};
-use crate::stability::{optimum, threshold, weakly_nonlinear};
+use crate::stability::threshold;
 
 /// A branch as the sweep's `branch` task gives it: its case, parameters, threshold
 /// (eps_c, mu_c), weakly nonlinear slope and points (strain, load, |Y_1|).
@@ -194,34 +193,21 @@ pub fn bifurcation(o: Options) -> Result<PanelOutput> {
     );
     plot.y.scale = Scale::Linear;
     let mut b = Builder::new("bifurcation", plot);
-    let n = if o.quick { 9 } else { 23 };
-    let cases = [
-        ("Gamma = 2.25, K = 1", 2.25, 1.0),
-        ("Gamma = 2.25, K = 0.1", 2.25, 0.1),
-        ("Gamma = 4, K = 1", 4.0, 1.0),
-        ("Gamma = 4, K = 0.1", 4.0, 0.1),
-    ];
-    for (k, (name, gamma, kk)) in cases.iter().enumerate() {
-        let lim = 0.95 * gamma;
-        let ds: Vec<f64> = (0..n)
-            .map(|i| -lim + 2.0 * lim * i as f64 / (n - 1) as f64)
-            .collect();
-        let pts: Vec<Option<(f64, f64, Params)>> = par_map(&ds, |&d| {
-            let p = Params {
-                gamma: *gamma,
-                delta: d,
-                stroma_modulus: *kk,
-                ..Params::new(20)
-            };
-            let nn = optimum(&p, None).map(|o| o.n_opt.max(6)).unwrap_or(20);
-            let q = Params { n_cells: nn, ..p };
-            Ok(threshold(&q, 1, None)
-                .and_then(|t| weakly_nonlinear(&q, &t))
-                .ok()
-                .map(|w| (d, 1.0 / w.amplitude_slope, q)))
-        })?;
-        let pts: Vec<(f64, f64, Params)> = pts.into_iter().flatten().collect();
-        b.model(name, &pts, COLORS[k]);
+    // figures/bifurcation_g*.toml: thresholds at each point's N_opt over Delta
+    let mut k = 0;
+    for (cfg, gamma) in [("bifurcation_g225", "2.25"), ("bifurcation_g4", "4")] {
+        let all = configs::points_ok(&configs::grid(cfg, o.quick, 3)?)?;
+        for kk in [1.0, 0.1] {
+            let pts: Vec<(f64, f64, Params)> = all
+                .iter()
+                .filter(|p| p.input("stroma_modulus") == Some(kk))
+                .filter_map(|p| {
+                    Some((p.input("delta")?, 1.0 / p.num("amplitude_slope")?, p.params))
+                })
+                .collect();
+            b.model(&format!("Gamma = {gamma}, K = {kk}"), &pts, COLORS[k]);
+            k += 1;
+        }
     }
     // one subcritical case followed by the branch: it must leave eps_c backwards
     // and fold forward at a turning point below eps_c

@@ -24,6 +24,8 @@ pub(crate) fn config(name: &str) -> Result<Config> {
         "4c" => include_str!("../../figures/4c.toml"),
         "4d" => include_str!("../../figures/4d.toml"),
         "4e" => include_str!("../../figures/4e.toml"),
+        "bifurcation_g225" => include_str!("../../figures/bifurcation_g225.toml"),
+        "bifurcation_g4" => include_str!("../../figures/bifurcation_g4.toml"),
         "branch_limits" => include_str!("../../figures/branch_limits.toml"),
         "h_buckling" => include_str!("../../figures/h_buckling.toml"),
         "h_bm" => include_str!("../../figures/h_bm.toml"),
@@ -57,6 +59,8 @@ pub const SHIPPED: &[&str] = &[
     "4c",
     "4d",
     "4e",
+    "bifurcation_g225",
+    "bifurcation_g4",
     "branch_limits",
     "h_buckling",
     "h_bm",
@@ -96,9 +100,20 @@ impl Point {
 
 /// Every point of `c` by the sweep engine; the first failure is the panel's error.
 pub(crate) fn points(c: &Config) -> Result<Vec<Point>> {
-    evaluate(c)?
+    evaluate(c)?.into_iter().map(point).collect()
+}
+
+/// The points of `c` that succeed (a panel that shows only where its quantity exists).
+pub(crate) fn points_ok(c: &Config) -> Result<Vec<Point>> {
+    Ok(evaluate(c)?
         .into_iter()
-        .map(|e| {
+        .filter_map(|e| point(e).ok())
+        .collect())
+}
+
+fn point(e: crate::sweep::Evaluated) -> Result<Point> {
+    {
+        {
             let (mut params, value) = e.result?;
             if let Some(n) = value.get("n_opt").and_then(Value::as_u64) {
                 params.n_cells = n as usize;
@@ -108,8 +123,8 @@ pub(crate) fn points(c: &Config) -> Result<Vec<Point>> {
                 value,
                 inputs: e.inputs,
             })
-        })
-        .collect()
+        }
+    }
 }
 
 /// (x, y, params) of the points, x an input, y from the output (NaN where None).

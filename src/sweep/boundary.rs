@@ -47,7 +47,7 @@ impl BoundarySpec {
         let of = o.string("of", "optimum", &["threshold", "optimum", "theory"])?;
         // the inner task with its defaults (and the scan range for optimum)
         let inner = match of.as_str() {
-            "threshold" => TaskSpec::Threshold(Default::default()),
+            "threshold" => TaskSpec::Threshold(Default::default(), None),
             "theory" => TaskSpec::Theory(None),
             _ => TaskSpec::Optimum(crate::tasks::OptimumOptions {
                 n_min: o.opt_usize("n_min", 3)?,

@@ -13,7 +13,9 @@ use serde_json::Value;
 /// A task with its checked options.
 #[derive(Debug, Clone)]
 pub enum TaskSpec {
-    Threshold(t::ThresholdOptions),
+    /// The options, and the box as the optimum's N_opt, at least this many cells
+    /// (`at_optimum`, `min_cells`), where given.
+    Threshold(t::ThresholdOptions, Option<usize>),
     Optimum(t::OptimumOptions),
     Relax(t::RelaxOptions),
     /// The settings, and the end as a span past the threshold (strain_max =
@@ -41,6 +43,7 @@ const THRESHOLD: &[&str] = &[
     "first_unstable_mode.q",
     "amplitude_slope",
     "bifurcation",
+    "n_opt",
 ];
 const OPTIMUM: &[&str] = &[
     "regime",
@@ -245,12 +248,29 @@ impl TaskSpec {
     pub fn new(c: &Config) -> Result<TaskSpec> {
         Ok(match c.task.as_str() {
             "threshold" => {
-                let o = Opts::new(c, &["mode", "all_modes", "method"])?;
-                TaskSpec::Threshold(t::ThresholdOptions {
-                    mode: o.opt_usize("mode", 1)?.unwrap_or(1),
-                    all_modes: o.flag("all_modes")?,
-                    by_relaxation: o.string("method", "bloch", &["bloch", "relax"])? == "relax",
-                })
+                let o = Opts::new(
+                    c,
+                    &["mode", "all_modes", "method", "at_optimum", "min_cells"],
+                )?;
+                let floor = o.opt_usize("min_cells", 3)?;
+                let at_optimum = o.flag("at_optimum")?;
+                if floor.is_some() && !at_optimum {
+                    let (_, l) = o.get("min_cells").expect("given");
+                    return Err(Opts::err_at(
+                        c,
+                        l,
+                        "min_cells",
+                        "min_cells bounds N_opt from below: only with at_optimum = true".into(),
+                    ));
+                }
+                TaskSpec::Threshold(
+                    t::ThresholdOptions {
+                        mode: o.opt_usize("mode", 1)?.unwrap_or(1),
+                        all_modes: o.flag("all_modes")?,
+                        by_relaxation: o.string("method", "bloch", &["bloch", "relax"])? == "relax",
+                    },
+                    at_optimum.then_some(floor.unwrap_or(3)),
+                )
             }
             "optimum" => {
                 let o = Opts::new(c, &["n_min", "n_max", "box_cells"])?;
@@ -364,7 +384,7 @@ impl TaskSpec {
     /// The output columns.
     pub fn columns(&self) -> Vec<String> {
         let v: &[&str] = match self {
-            TaskSpec::Threshold(_) => THRESHOLD,
+            TaskSpec::Threshold(..) => THRESHOLD,
             TaskSpec::Optimum(_) => OPTIMUM,
             TaskSpec::Relax(_) => RELAX,
             TaskSpec::Branch(..) => BRANCH,
@@ -377,7 +397,15 @@ impl TaskSpec {
     /// The task's JSON at one point.
     pub fn run(&self, p: &Params) -> Result<Value> {
         match self {
-            TaskSpec::Threshold(o) => Ok(t::threshold(p, o)?.to_json()),
+            TaskSpec::Threshold(o, None) => Ok(t::threshold(p, o)?.to_json()),
+            // in the box of the optimal wavelength: N_opt of the default range, at
+            // least `floor` cells
+            TaskSpec::Threshold(o, Some(floor)) => {
+                let n = crate::stability::optimum(p, None)?.n_opt.max(*floor);
+                let mut v = t::threshold(&Params { n_cells: n, ..*p }, o)?.to_json();
+                v["n_opt"] = serde_json::json!(n);
+                Ok(v)
+            }
             TaskSpec::Optimum(o) => Ok(t::optimum(p, o)?.to_json()),
             TaskSpec::Relax(o) => {
                 let r = t::relax(p, o)?;

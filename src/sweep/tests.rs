@@ -98,6 +98,11 @@ fn each_config_error_names_the_line_and_the_key() {
             "span",
         ),
         (
+            "task = \"threshold\"\n[options]\nmin_cells = 6\n",
+            "test.toml:3:1",
+            "min_cells",
+        ),
+        (
             "task = \"threshold\"\n[sweep]\ndelta = []\n",
             "test.toml:3:9",
             "delta",
