@@ -28,6 +28,9 @@ pub const PARAMETERS: &[&str] = &[
 /// The parameters of the material and the strain (what a boundary may search along).
 pub const REAL_PARAMETERS: &[&str] = PARAMETERS.split_at(7).0;
 
+/// The largest grid a config may describe.
+pub const MAX_POINTS: usize = 1_000_000_000;
+
 type Table = BTreeMap<Spanned<String>, Spanned<Value>>;
 
 #[derive(serde::Deserialize)]
@@ -345,6 +348,19 @@ impl Config {
         }
         if !zip.names.is_empty() {
             axes.push(zip);
+        }
+        // the grid's size, checked (the product of the axes must not overflow)
+        let mut size: usize = 1;
+        for a in &axes {
+            size = size.checked_mul(a.values.len()).filter(|&n| n <= MAX_POINTS).ok_or_else(|| {
+                error_at(
+                    source,
+                    text,
+                    0,
+                    "sweep",
+                    format!("the grid has more than {MAX_POINTS} points: split it into several sweeps"),
+                )
+            })?;
         }
         let mut options = Vec::new();
         for (k, v) in ordered(&raw.options) {

@@ -136,6 +136,11 @@ fn each_config_error_names_the_line_and_the_key() {
             assert!(e.contains(&format!("'{key}'")), "{text:?}: {e}");
         }
     }
+    // a grid too large to enumerate
+    let e = err(
+        "task = \"theory\"\n[sweep]\ndelta = { linspace = [0, 1, 100000] }\ngamma = { linspace = [2, 3, 100000] }\n",
+    );
+    assert!(e.contains("more than 1000000000 points"), "{e}");
     // the message says what is allowed
     assert!(err("task = \"threshold\"\n[sweep]\ndelat = [0.0]\n").contains("bm_rigidity"));
     assert!(err("task = \"relax\"\n[options]\nmethod = \"bfgs\"\n").contains("newton"));
