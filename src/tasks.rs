@@ -210,6 +210,13 @@ pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::Tissue> {
             range: format!("1 <= m <= n_cells / 2 = {}", p.n_cells / 2),
         });
     }
+    Ok(crate::Tissue::flat(p)?
+        .with_harmonic(o.perturb, o.harmonic)
+        .with_noise(o.noise, o.seed))
+}
+
+/// The `relax` command without its pictures: a certified minimum or the error.
+pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
     for (name, v) in [("tol", o.settings.tol), ("step_tol", o.settings.step_tol)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(Error::InvalidParameter {
@@ -219,13 +226,6 @@ pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::Tissue> {
             });
         }
     }
-    Ok(crate::Tissue::flat(p)?
-        .with_harmonic(o.perturb, o.harmonic)
-        .with_noise(o.noise, o.seed))
-}
-
-/// The `relax` command without its pictures: a certified minimum or the error.
-pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
     let start = relax_start(p, o)?;
     let model = crate::Model::new(p)?;
     crate::relax::relax(

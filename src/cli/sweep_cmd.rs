@@ -92,16 +92,15 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(total: usize, skipped: usize) -> Self {
+    fn new() -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = ProgressBar::new(total as u64);
+            let bar = ProgressBar::new(0);
             bar.set_style(
                 ProgressStyle::with_template(
                     "{bar:40} {pos}/{len} points [{elapsed} < {eta}, {per_sec}]",
                 )
                 .expect("template"),
             );
-            bar.set_position(skipped as u64);
             bar
         });
         Progress {
@@ -112,7 +111,11 @@ impl Progress {
 
     fn tick(&self, done: usize, total: usize) {
         match &self.bar {
-            Some(b) => b.set_position(done as u64),
+            // the run's own count (the shard's points, those done before included)
+            Some(b) => {
+                b.set_length(total as u64);
+                b.set_position(done as u64);
+            }
             None => {
                 let pct = 100 * done / total.max(1);
                 let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
@@ -141,9 +144,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         shard,
         resume: a.resume,
     };
-    let (i, n) = shard.unwrap_or((1, 1));
-    let total = (0..c.len()).filter(|p| p % n == i - 1).count();
-    let progress = Progress::new(total, 0);
+    let progress = Progress::new();
     let s = sweep::run(&c, &o, &|done, total| progress.tick(done, total))?;
     if let Some(b) = &progress.bar {
         b.finish_and_clear();

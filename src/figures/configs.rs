@@ -111,20 +111,17 @@ pub(crate) fn points_ok(c: &Config) -> Result<Vec<Point>> {
         .collect())
 }
 
+/// A point of the engine's output, at N_opt where the task found one.
 fn point(e: crate::sweep::Evaluated) -> Result<Point> {
-    {
-        {
-            let (mut params, value) = e.result?;
-            if let Some(n) = value.get("n_opt").and_then(Value::as_u64) {
-                params.n_cells = n as usize;
-            }
-            Ok(Point {
-                params,
-                value,
-                inputs: e.inputs,
-            })
-        }
+    let (mut params, value) = e.result?;
+    if let Some(n) = value.get("n_opt").and_then(Value::as_u64) {
+        params.n_cells = n as usize;
     }
+    Ok(Point {
+        params,
+        value,
+        inputs: e.inputs,
+    })
 }
 
 /// (x, y, params) of the points, x an input, y from the output (NaN where None).

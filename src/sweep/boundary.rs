@@ -16,7 +16,9 @@
 //! xtol = 1e-3
 //! ```
 
-use super::config::{Config, REAL_PARAMETERS, Scalar, error_at, params_of};
+#[cfg(test)]
+use super::config::params_of;
+use super::config::{Config, REAL_PARAMETERS, error_at, set_real};
 use super::tasks::{Opts, TaskSpec, cell};
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -108,9 +110,9 @@ impl BoundarySpec {
 
     /// The inner task's column at `x` of the searched parameter.
     fn value(&self, p: &Params, x: f64) -> Result<String> {
-        let mut inputs = params_inputs(p);
-        inputs.push((self.along.clone(), Scalar::Float(x)));
-        let q = params_of(&inputs)?;
+        let mut q = *p;
+        set_real(&mut q, &self.along, x);
+        q.validate()?;
         let v = cell(&self.inner.run(&q)?, &self.column);
         if !self.sign {
             return Ok(v);
@@ -129,7 +131,7 @@ impl BoundarySpec {
     /// The root: bisection between `from` and `to` until the bracket is xtol wide.
     pub(crate) fn run(&self, p: &Params) -> Result<Value> {
         let (mut a, mut b) = (self.from, self.to);
-        let (va, vb) = (self.value(p, a)?, self.value(p, b)?);
+        let (va, mut vb) = (self.value(p, a)?, self.value(p, b)?);
         if va == vb {
             return Err(Error::Numerical(format!(
                 "{} is {va} at both {} = {a} and {b}: no boundary in between",
@@ -144,46 +146,11 @@ impl BoundarySpec {
             if vm == va {
                 a = m;
             } else {
-                b = m;
+                (b, vb) = (m, vm);
             }
         }
-        Ok(
-            json!({"boundary": 0.5 * (a + b), "below": va, "above": self.value(p, b)?, "evaluations": n + 1}),
-        )
+        Ok(json!({"boundary": 0.5 * (a + b), "below": va, "above": vb, "evaluations": n}))
     }
-}
-
-/// `p` as the inputs of [`params_of`].
-fn params_inputs(p: &Params) -> Vec<(String, Scalar)> {
-    let mut v = vec![
-        ("gamma".to_string(), Scalar::Float(p.gamma)),
-        ("delta".to_string(), Scalar::Float(p.delta)),
-        ("bm_rigidity".to_string(), Scalar::Float(p.bm_rigidity)),
-        (
-            "stroma_modulus".to_string(),
-            Scalar::Float(p.stroma_modulus),
-        ),
-        ("cell_area".to_string(), Scalar::Float(p.cell_area)),
-        ("area_modulus".to_string(), Scalar::Float(p.area_modulus)),
-        ("n_cells".to_string(), Scalar::Int(p.n_cells as i64)),
-        ("strain".to_string(), Scalar::Float(p.strain)),
-        (
-            "strain_reference".to_string(),
-            Scalar::Str(match p.reference {
-                crate::params::StrainReference::StressFree => "stress-free".into(),
-                crate::params::StrainReference::Paper => "paper".into(),
-            }),
-        ),
-        (
-            "stroma_model".to_string(),
-            Scalar::Str(p.stroma.name().into()),
-        ),
-    ];
-    if let crate::params::Stroma::Layer { depth, poisson } = p.stroma {
-        v.push(("stroma_depth".into(), Scalar::Float(depth)));
-        v.push(("stroma_poisson".into(), Scalar::Float(poisson)));
-    }
-    v
 }
 
 #[cfg(test)]
@@ -191,16 +158,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn params_survive_the_round_trip_through_inputs() {
-        let p = Params {
-            delta: 0.7,
-            stroma: crate::params::Stroma::Layer {
-                depth: 3.0,
-                poisson: 0.3,
-            },
-            stroma_modulus: 0.1,
-            ..Params::new(31)
-        };
-        assert_eq!(params_of(&params_inputs(&p)).unwrap(), p);
+    fn the_search_moves_one_parameter_and_keeps_the_rest() {
+        let c = Config::parse(
+            "task = \"boundary\"\n[params]\nn_cells = 200\nstroma_model = \"layer\"\n\
+             stroma_depth = 3.0\nstroma_modulus = 0.1\n[options]\nof = \"threshold\"\n\
+             column = \"eps_c\"\ntest = \"sign\"\nfrom = 1.0\nto = 3.5\n",
+            "t.toml",
+        )
+        .unwrap();
+        let p = params_of(&c.point(0)).unwrap();
+        let mut q = p;
+        set_real(&mut q, "delta", 0.7);
+        assert_eq!(q, Params { delta: 0.7, ..p });
+        assert!(matches!(
+            q.stroma,
+            crate::params::Stroma::Layer { depth: 3.0, .. }
+        ));
     }
 }

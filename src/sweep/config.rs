@@ -118,6 +118,19 @@ pub struct Axis {
     pub values: Vec<Vec<Scalar>>,
 }
 
+impl Axis {
+    /// Keeps every `every`-th value and the last.
+    fn thin(&mut self, every: usize) {
+        let every = every.max(1);
+        let last = self.values.last().cloned();
+        let mut v: Vec<Vec<Scalar>> = self.values.iter().step_by(every).cloned().collect();
+        if !(self.values.len() - 1).is_multiple_of(every) {
+            v.extend(last);
+        }
+        self.values = v;
+    }
+}
+
 /// A parsed, checked sweep configuration.
 #[derive(Debug, Clone)]
 pub struct Config {
@@ -441,12 +454,7 @@ impl Config {
     pub fn thinned(&self, every: usize) -> Config {
         let mut c = self.clone();
         if let Some(a) = c.axes.first_mut() {
-            let last = a.values.last().cloned();
-            let mut v: Vec<Vec<Scalar>> = a.values.iter().step_by(every.max(1)).cloned().collect();
-            if (a.values.len() - 1) % every.max(1) != 0 {
-                v.extend(last);
-            }
-            a.values = v;
+            a.thin(every);
         }
         c
     }
@@ -454,12 +462,7 @@ impl Config {
     /// The grid with every `every`-th value of each axis (and each axis's last).
     pub fn thinned_all(&self, every: usize) -> Config {
         let mut c = self.clone();
-        let n = c.axes.len();
-        for k in 0..n {
-            c.axes.rotate_left(k);
-            c = c.thinned(every);
-            c.axes.rotate_right(k);
-        }
+        c.axes.iter_mut().for_each(|a| a.thin(every));
         c
     }
 
@@ -522,6 +525,20 @@ impl Config {
     }
 }
 
+/// Sets the real parameter `name` (one of [`REAL_PARAMETERS`]) of `p`.
+pub(crate) fn set_real(p: &mut Params, name: &str, v: f64) {
+    match name {
+        "gamma" => p.gamma = v,
+        "delta" => p.delta = v,
+        "bm_rigidity" => p.bm_rigidity = v,
+        "stroma_modulus" => p.stroma_modulus = v,
+        "cell_area" => p.cell_area = v,
+        "area_modulus" => p.area_modulus = v,
+        "strain" => p.strain = v,
+        other => unreachable!("{other} is not a real parameter"),
+    }
+}
+
 /// The parameters of one point: the CLI's defaults (N = 20), the inputs set and
 /// the result validated.
 pub fn params_of(inputs: &[(String, Scalar)]) -> Result<Params> {
@@ -539,13 +556,9 @@ pub fn params_of(inputs: &[(String, Scalar)]) -> Result<Params> {
     for (name, s) in inputs {
         let num = || s.as_f64().ok_or_else(|| bad(name, s, "a number"));
         match name.as_str() {
-            "gamma" => p.gamma = num()?,
-            "delta" => p.delta = num()?,
-            "bm_rigidity" => p.bm_rigidity = num()?,
-            "stroma_modulus" => p.stroma_modulus = num()?,
-            "cell_area" => p.cell_area = num()?,
-            "area_modulus" => p.area_modulus = num()?,
-            "strain" => p.strain = num()?,
+            n if REAL_PARAMETERS.contains(&n) => {
+                set_real(&mut p, n, num()?);
+            }
             "n_cells" => {
                 let n = s.as_int().filter(|&n| n >= 3).ok_or_else(|| {
                     bad(

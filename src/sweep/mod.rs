@@ -267,11 +267,10 @@ pub fn run(
             });
         }
         done = rows;
-        // rewrite without a partial last line before appending
-        write_sorted(&o.out, &head, &done)?;
-    } else {
-        write_sorted(&o.out, &head, &done)?;
     }
+    // the header of a new file; an old one rewritten without the partial last line
+    // of a killed run, so that rows are appended after whole lines
+    write_sorted(&o.out, &head, &done)?;
     let todo: Vec<usize> = mine
         .iter()
         .copied()
