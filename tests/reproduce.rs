@@ -264,3 +264,84 @@ fn known_disagreements_and_progress_read_as_such() {
         "{stderr}"
     );
 }
+
+/// Copies the repository's `figures/` into `to`.
+fn copy_figures(to: &Path) {
+    let from = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures");
+    std::fs::create_dir_all(to.join("panels")).unwrap();
+    for sub in ["", "panels"] {
+        for f in std::fs::read_dir(from.join(sub)).unwrap() {
+            let f = f.unwrap().path();
+            if f.is_file() {
+                std::fs::copy(&f, to.join(sub).join(f.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+}
+
+#[test]
+fn a_user_changes_a_panel_in_its_files_and_reproduce_draws_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let figs = dir.path().join("figures");
+    copy_figures(&figs);
+    // another grid for Fig 4A's sweep, another title, a comparison at B <= 0.5 only
+    let sweep = std::fs::read_to_string(figs.join("4a.toml")).unwrap();
+    let sweep = sweep.replace("linspace = [0.0, 1.0, 11]", "linspace = [0.0, 0.5, 6]");
+    assert!(
+        sweep.contains("[0.0, 0.5, 6]"),
+        "the shipped 4a grid changed: {sweep}"
+    );
+    std::fs::write(figs.join("4a.toml"), sweep).unwrap();
+    let panel = std::fs::read_to_string(figs.join("panels/4a.toml")).unwrap();
+    let panel = panel.replace("title = \"Fig 4A:", "title = \"My 4A:");
+    std::fs::write(figs.join("panels/4a.toml"), &panel).unwrap();
+    let out = dir.path().join("out");
+    let run = |figs: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_epiflex"))
+            .args(["reproduce", "--only", "4a", "--figures"])
+            .arg(figs)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = run(&figs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("4a.csv")).unwrap();
+    let model: Vec<&str> = csv.lines().filter(|l| l.contains(",model,")).collect();
+    assert_eq!(model.len(), 6, "{csv}");
+    assert!(
+        model
+            .iter()
+            .all(|l| l.split(',').nth(6).unwrap().parse::<f64>().unwrap() <= 0.5)
+    );
+    let svg = std::fs::read_to_string(out.join("4a.svg")).unwrap();
+    assert!(svg.contains("My 4A:"));
+    // a broken panel file is a config error naming the file, line and key (exit 2)
+    std::fs::write(
+        figs.join("panels/4a.toml"),
+        panel.replace("theory = \"tau_b\"", "theory = \"tau_x\""),
+    )
+    .unwrap();
+    let o = run(&figs);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("panels/4a.toml:") && err.contains("key 'theory'") && err.contains("tau_x"),
+        "{err}"
+    );
+    // a panel file is not a sweep, and the error says what runs it
+    let o = Command::new(env!("CARGO_BIN_EXE_epiflex"))
+        .arg("sweep")
+        .arg(figs.join("panels/2c.toml"))
+        .arg("--out")
+        .arg(dir.path().join("x.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("this is a panel file"));
+    // a folder that is not laid out as figures/ is refused
+    let o = run(&dir.path().join("nowhere"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("figures"));
+}

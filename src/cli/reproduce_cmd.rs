@@ -13,8 +13,8 @@ pub struct ReproduceArgs {
     /// Output folder for the CSVs, plots (SVG, PNG), report.md and report.html.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Only these panels, comma-separated (1d,2a,2b,2c,2d,2e,2f,3b,3c,4a,4b,4c,4d,4e,4f,table1);
-    /// the report keeps the other panels already in --out.
+    /// Only these panels, comma-separated (1d,2a,2b,2c,2d,2e,2f,3b,3c,4a,4b,4c,4d,4e,4f,table1,
+    /// branch_amplitude,branch_load,bifurcation); the report keeps the other panels already in --out.
     #[arg(long, value_delimiter = ',')]
     only: Option<Vec<String>>,
     /// Coarser grids, same panels (about half the time of the full run, which takes about a second).
@@ -26,6 +26,10 @@ pub struct ReproduceArgs {
     /// Keep the panels an earlier (interrupted) run of this version and mode finished in --out.
     #[arg(long)]
     resume: bool,
+    /// Read the panels' configs from this folder, laid out as the repository's figures/
+    /// (the sweeps, and panels/*.toml), instead of the built-in copies: a changed panel.
+    #[arg(long)]
+    figures: Option<PathBuf>,
 }
 
 /// The panels asked for: known ids, each once, in the order given.
@@ -65,6 +69,9 @@ pub fn reproduce(a: ReproduceArgs) -> Result<()> {
     use epiflex::figures::{self, Options};
     out_dir("--out", &a.out)?;
     let ids = selected(&a.only)?;
+    if let Some(dir) = &a.figures {
+        figures::configs::read_from(dir)?;
+    }
     let threads = a.threads.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -98,14 +105,15 @@ pub fn reproduce(a: ReproduceArgs) -> Result<()> {
                 quick: a.quick,
                 resume: a.resume,
             },
-            &|id| {
+            &|id, ok| {
+                let state = if ok { "done" } else { "failed" };
                 bar.inc(1);
-                bar.set_message(format!("done {id}"));
+                bar.set_message(format!("{state} {id}"));
                 if !tty {
                     let mut d = done.lock().unwrap_or_else(|e| e.into_inner());
                     *d += 1;
                     eprintln!(
-                        "[{}/{total}] panel {id} done ({:.1} s)",
+                        "[{}/{total}] panel {id} {state} ({:.1} s)",
                         *d,
                         start.elapsed().as_secs_f64()
                     );

@@ -129,7 +129,25 @@ impl Progress {
 }
 
 pub fn sweep(a: SweepArgs) -> Result<()> {
-    let c = Config::from_file(&a.config)?;
+    let c = Config::from_file(&a.config).map_err(|e| {
+        // a panel file (figures/panels/*.toml) is not a sweep: say what runs it
+        let panel = std::fs::read_to_string(&a.config).is_ok_and(|t| t.contains("[[series]]"));
+        match e {
+            epiflex::Error::Config {
+                location,
+                key,
+                message,
+            } if panel => epiflex::Error::Config {
+                location,
+                key,
+                message: format!(
+                    "{message} (this is a panel file: `epiflex reproduce --figures DIR` runs the \
+                     panels of DIR/panels/, their sweeps are DIR/*.toml)"
+                ),
+            },
+            e => e,
+        }
+    })?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
     let out = a.out.clone().unwrap_or_else(|| {
         let stem = a.config.file_stem().unwrap_or_default().to_string_lossy();

@@ -7,8 +7,36 @@ use crate::params::Params;
 use crate::sweep::{Config, Scalar, evaluate};
 use serde_json::Value;
 
-/// The shipped config `figures/{name}.toml`.
+/// A folder laid out as `figures/` whose files replace the built-in ones
+/// (`reproduce --figures DIR`), set once per process.
+static FOLDER: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+
+/// Reads the panels' configs from `dir` (laid out as the repository's
+/// `figures/`: sweeps in it, panels in `dir/panels/`) instead of the built-in
+/// copies, for the rest of the process.
+pub fn read_from(dir: &std::path::Path) -> Result<()> {
+    if !dir.join("panels").is_dir() {
+        return Err(Error::InvalidParameter {
+            name: "figures",
+            value: dir.display().to_string(),
+            range: "a folder laid out as the repository's figures/ (sweeps, and panels/)".into(),
+        });
+    }
+    let dir = dir.to_path_buf();
+    match FOLDER.get_or_init(|| dir.clone()) {
+        d if *d == dir => Ok(()),
+        d => Err(Error::Numerical(format!(
+            "the figures are read from {} already",
+            d.display()
+        ))),
+    }
+}
+
+/// The shipped config `figures/{name}.toml` (or the one in the folder of [`read_from`]).
 pub(crate) fn config(name: &str) -> Result<Config> {
+    if let Some(dir) = FOLDER.get() {
+        return Config::from_file(&dir.join(format!("{name}.toml")));
+    }
     let text = match name {
         "1d_gamma" => include_str!("../../figures/1d_gamma.toml"),
         "1d_area" => include_str!("../../figures/1d_area.toml"),
@@ -20,6 +48,7 @@ pub(crate) fn config(name: &str) -> Result<Config> {
         "2e" => include_str!("../../figures/2e.toml"),
         "2f_bm" => include_str!("../../figures/2f_bm.toml"),
         "2f_delta" => include_str!("../../figures/2f_delta.toml"),
+        "3b" => include_str!("../../figures/3b.toml"),
         "4a" => include_str!("../../figures/4a.toml"),
         "4c" => include_str!("../../figures/4c.toml"),
         "4d" => include_str!("../../figures/4d.toml"),
@@ -55,6 +84,7 @@ pub const SHIPPED: &[&str] = &[
     "2e",
     "2f_bm",
     "2f_delta",
+    "3b",
     "4a",
     "4c",
     "4d",
@@ -74,6 +104,49 @@ pub const SHIPPED: &[&str] = &[
     "table1_stroma_k",
     "table1_stroma_h",
 ];
+
+/// The panels declared as data, `figures/panels/{id}.toml` (run by
+/// [`super::engine`]), by id.
+pub(crate) const PANEL_SPECS: &[(&str, &str)] = &[
+    ("1d", include_str!("../../figures/panels/1d.toml")),
+    ("2a", include_str!("../../figures/panels/2a.toml")),
+    ("2b", include_str!("../../figures/panels/2b.toml")),
+    ("2c", include_str!("../../figures/panels/2c.toml")),
+    ("2d", include_str!("../../figures/panels/2d.toml")),
+    ("2e", include_str!("../../figures/panels/2e.toml")),
+    ("2f", include_str!("../../figures/panels/2f.toml")),
+    ("3b", include_str!("../../figures/panels/3b.toml")),
+    ("3c", include_str!("../../figures/panels/3c.toml")),
+    ("4a", include_str!("../../figures/panels/4a.toml")),
+    ("4b", include_str!("../../figures/panels/4b.toml")),
+    ("4c", include_str!("../../figures/panels/4c.toml")),
+    ("4d", include_str!("../../figures/panels/4d.toml")),
+    ("4e", include_str!("../../figures/panels/4e.toml")),
+    ("4f", include_str!("../../figures/panels/4f.toml")),
+];
+
+/// The declared panel `id`, parsed and checked.
+pub(crate) fn panel(id: &str) -> Option<Result<super::spec::PanelSpec>> {
+    if let Some(dir) = FOLDER.get() {
+        let path = dir.join("panels").join(format!("{id}.toml"));
+        if !PANEL_SPECS.iter().any(|p| p.0 == id) {
+            return None;
+        }
+        return Some(
+            std::fs::read_to_string(&path)
+                .map_err(|cause| Error::Io {
+                    action: "read",
+                    path: path.clone(),
+                    cause,
+                })
+                .and_then(|text| super::spec::PanelSpec::parse(&text, &path.display().to_string())),
+        );
+    }
+    PANEL_SPECS
+        .iter()
+        .find(|p| p.0 == id)
+        .map(|p| super::spec::PanelSpec::parse(p.1, &format!("figures/panels/{id}.toml")))
+}
 
 /// A point of a panel's sweep: its parameters (at N_opt for an optimum), the
 /// task's JSON and the inputs.
@@ -124,23 +197,6 @@ fn point(e: crate::sweep::Evaluated) -> Result<Point> {
     })
 }
 
-/// (x, y, params) of the points, x an input, y from the output (NaN where None).
-pub(crate) fn series(
-    pts: &[Point],
-    x: &str,
-    y: impl Fn(&Point) -> Option<f64>,
-) -> Vec<(f64, f64, Params)> {
-    pts.iter()
-        .map(|p| {
-            (
-                p.input(x).unwrap_or(f64::NAN),
-                y(p).unwrap_or(f64::NAN),
-                p.params,
-            )
-        })
-        .collect()
-}
-
 /// The panel's grid: the whole config, or in quick mode every `every`-th value
 /// of its first axis (and the last).
 pub(crate) fn grid(name: &str, quick: bool, every: usize) -> Result<Config> {
@@ -161,6 +217,9 @@ mod tests {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("figures");
         for f in std::fs::read_dir(dir).unwrap() {
             let f = f.unwrap().path();
+            if f.is_dir() {
+                continue;
+            }
             let stem = f.file_stem().unwrap().to_string_lossy().to_string();
             assert!(
                 SHIPPED.contains(&stem.as_str()),
@@ -173,6 +232,25 @@ mod tests {
                 config(&stem).unwrap().text
             );
         }
+    }
+
+    #[test]
+    fn every_panel_config_checks_and_is_built_in() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/panels");
+        let mut files = 0;
+        for f in std::fs::read_dir(dir).unwrap() {
+            let f = f.unwrap().path();
+            let id = f.file_stem().unwrap().to_string_lossy().to_string();
+            let built = PANEL_SPECS.iter().find(|p| p.0 == id);
+            assert_eq!(
+                built.map(|p| p.1),
+                Some(std::fs::read_to_string(&f).unwrap().as_str()),
+                "{id}"
+            );
+            panel(&id).unwrap().unwrap();
+            files += 1;
+        }
+        assert_eq!(files, PANEL_SPECS.len());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! stated order, and the tolerance at the panel is 1.5 times the deviation the
 //! error model extrapolates back from the first step of the path.
 
-use super::panels::par_map;
+use super::par_map;
 use super::{Builder, Check, Trend};
 use crate::error::Result;
 use crate::params::Params;
@@ -180,48 +180,7 @@ pub(crate) struct Comparison<'a> {
     pub floor: f64,
 }
 
-impl<'a> Comparison<'a> {
-    /// A comparison of `model` with `theory` (its points set by
-    /// [`Builder::compare_at`]), the deviation relative to |theory| (floor 0).
-    pub(crate) fn at(
-        what: &'a str,
-        regime: &'a str,
-        model: &'a (dyn Fn(&Params) -> Result<f64> + Sync),
-        theory: &'a (dyn Fn(&Params) -> f64 + Sync),
-    ) -> Self {
-        Comparison {
-            what,
-            regime,
-            points: Vec::new(),
-            model,
-            theory,
-            floor: 0.0,
-        }
-    }
-
-    /// The floor of the deviation, relative to the largest |theory|.
-    pub(crate) fn floor(self, floor: f64) -> Self {
-        Comparison { floor, ..self }
-    }
-}
-
 impl Builder {
-    /// [`Builder::compare`] at the model points `pts` (x, model value, params):
-    /// the comparison's points are theirs, the panel's pairs (value, theory).
-    pub(crate) fn compare_at(
-        &mut self,
-        c: &Comparison,
-        pts: &[(f64, f64, Params)],
-        path: &Path,
-    ) -> Result<()> {
-        let c = Comparison {
-            points: pts.iter().map(|p| p.2).collect(),
-            ..*c
-        };
-        let panel: Vec<(f64, f64)> = pts.iter().map(|(_, y, p)| (*y, (c.theory)(p))).collect();
-        self.compare(&c, &panel, path)
-    }
-
     /// Compares model and theory at the panel's points with the tolerance from
     /// the error model of `path`: the deviation is recomputed at each step of the
     /// path, the error model's s^order law extrapolates the first step back to

@@ -6,9 +6,12 @@
 
 mod beyond;
 pub mod configs;
+mod engine;
+mod forms;
 mod justify;
-mod panels;
+mod notes;
 pub(crate) mod report;
+mod spec;
 mod table1;
 
 pub use report::{md_row_cells, write_reports};
@@ -346,22 +349,14 @@ pub const PANELS: [&str; 19] = [
 
 /// Computes one panel.
 pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
+    if let Some(spec) = configs::panel(id) {
+        let id = PANELS
+            .iter()
+            .find(|&&p| p == id)
+            .expect("every declared panel is listed");
+        return engine::run(id, &spec?, o);
+    }
     match id {
-        "1d" => panels::fig1d(o),
-        "2a" => panels::fig2a(o),
-        "2b" => panels::fig2b(o),
-        "2c" => panels::fig2c(o),
-        "2d" => panels::fig2d(o),
-        "2e" => panels::fig2e(o),
-        "2f" => panels::fig2f(o),
-        "3b" => panels::fig3b(o),
-        "3c" => panels::fig3c(o),
-        "4a" => panels::fig4a(o),
-        "4b" => panels::fig4b(o),
-        "4c" => panels::fig4c(o),
-        "4d" => panels::fig4d(o),
-        "4e" => panels::fig4e(o),
-        "4f" => panels::fig4f(o),
         "table1" => table1::table1(o),
         "branch_amplitude" => beyond::branch_amplitude(o),
         "branch_load" => beyond::branch_load(o),
@@ -485,7 +480,7 @@ pub fn reproduce(
     dir: &Path,
     ids: &[&str],
     o: Options,
-    progress: &(dyn Fn(&str) + Sync),
+    progress: &(dyn Fn(&str, bool) + Sync),
 ) -> Result<Run> {
     std::fs::create_dir_all(dir).map_err(|cause| Error::Io {
         action: "write",
@@ -496,7 +491,7 @@ pub fn reproduce(
         .par_iter()
         .map(|id| {
             let r = run_panel(dir, id, o);
-            progress(id);
+            progress(id, r.is_ok());
             r
         })
         .collect();
@@ -504,4 +499,16 @@ pub fn reproduce(
     let report: Vec<PanelRecord> = PANELS.iter().filter_map(|id| recorded(dir, id)).collect();
     write_reports(dir, &report)?;
     Ok(Run { ran, report })
+}
+
+/// Ordered parallel map that stops at the first error.
+pub(crate) fn par_map<T: Sync, R: Send>(
+    xs: &[T],
+    f: impl Fn(&T) -> Result<R> + Sync + Send,
+) -> Result<Vec<R>> {
+    xs.par_iter()
+        .map(f)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect()
 }

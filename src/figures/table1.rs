@@ -2,7 +2,7 @@
 //! beside the paper's exponents for epithelia and those of solid plates.
 
 use super::configs::{self, Point, points};
-use super::panels::par_map;
+use super::par_map;
 use super::{Builder, Check, Options, PanelOutput};
 use crate::error::Result;
 use crate::params::Params;
@@ -121,7 +121,7 @@ fn table_rows(ka: f64, sw: &Sweeps) -> Result<(Vec<Row>, f64)> {
     });
     let st_h = wrinkled(&sw.st_h, ka, h);
     // wrinkling by Delta (K = B = 0) against Delta - Delta_c of the model itself
-    let dc = super::panels::delta_c_of(&Params {
+    let dc = delta_c_of(&Params {
         area_modulus: ka,
         ..Params::new(200)
     })?;
@@ -277,6 +277,20 @@ fn table_rows(ka: f64, sw: &Sweeps) -> Result<(Vec<Row>, f64)> {
         },
     ];
     Ok((rows, dc))
+}
+
+/// Delta > 0 where eps_c of the box of `p` changes sign (bisection to 1e-9).
+fn delta_c_of(p: &Params) -> Result<f64> {
+    let f = |d: f64| -> Result<f64> {
+        Ok(crate::stability::threshold(&Params { delta: d, ..*p }, 1, None)?.eps_c)
+    };
+    let dc = crate::theory::delta_c(p.bm_rigidity);
+    let (mut lo, mut hi) = (dc - 0.3, (dc + 0.3).min(0.999 * p.gamma));
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid)? > 0.0 { lo = mid } else { hi = mid }
+    }
+    Ok(0.5 * (lo + hi))
 }
 
 /// Table 1. Always on the full grids, also with `--quick`: the curvature of a fit (its

@@ -18,9 +18,9 @@
 //! ```
 
 mod boundary;
-mod config;
+pub(crate) mod config;
 pub mod plot;
-mod tasks;
+pub(crate) mod tasks;
 #[cfg(test)]
 mod tests;
 
@@ -45,6 +45,7 @@ pub const TASKS: &[&str] = &[
     "branch",
     "theory",
     "boundary",
+    "inversion",
 ];
 
 /// How to run a sweep.

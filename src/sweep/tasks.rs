@@ -23,6 +23,9 @@ pub enum TaskSpec {
     Branch(BranchSettings, Option<f64>),
     Theory(Option<f64>),
     Boundary(super::boundary::BoundarySpec),
+    /// The phase inversion Delta_i at the optimal wavenumber of Delta = 0: the
+    /// bracket [from, to] of Delta and the tolerance.
+    Inversion(f64, f64, f64),
 }
 
 /// The output columns of each task (every key its JSON can have, `params`
@@ -101,6 +104,7 @@ const BRANCH: &[&str] = &[
     "stop",
     "points",
 ];
+const INVERSION: &[&str] = &["delta_i", "q0", "evaluations"];
 const THEORY: &[&str] = &[
     "length",
     "h",
@@ -377,6 +381,13 @@ impl TaskSpec {
                 })
             }
             "boundary" => TaskSpec::Boundary(super::boundary::BoundarySpec::new(c)?),
+            "inversion" => {
+                let o = Opts::new(c, &["from", "to", "xtol"])?;
+                let from = o.f64("from", -0.2, |_| true, "a number")?;
+                let to = o.f64("to", 0.6, |v| v > from, "a number above from")?;
+                let xtol = o.f64("xtol", 1e-12, |v| v > 0.0, "a positive number")?;
+                TaskSpec::Inversion(from, to, xtol)
+            }
             other => unreachable!("task {other} checked by the parser"),
         })
     }
@@ -389,6 +400,7 @@ impl TaskSpec {
             TaskSpec::Relax(_) => RELAX,
             TaskSpec::Branch(..) => BRANCH,
             TaskSpec::Theory(_) => THEORY,
+            TaskSpec::Inversion(..) => INVERSION,
             TaskSpec::Boundary(b) => return b.columns(),
         };
         v.iter().map(|s| s.to_string()).collect()
@@ -427,8 +439,38 @@ impl TaskSpec {
             }
             TaskSpec::Theory(l) => t::theory_json(p, *l),
             TaskSpec::Boundary(b) => b.run(p),
+            TaskSpec::Inversion(from, to, xtol) => inversion(p, *from, *to, *xtol),
         }
     }
+}
+
+/// The phase inversion of Fig 3B: the Delta in [from, to] where tau of the
+/// critical mode at q0 (the continuous optimal wavenumber of the same tissue at
+/// Delta = 0) changes sign, by bisection to `xtol`. Above it the modulation is
+/// anti-phase (tau < 0), below in phase.
+pub(crate) fn inversion(p: &Params, from: f64, to: f64, xtol: f64) -> Result<Value> {
+    let q0 = crate::stability::optimum(&Params { delta: 0.0, ..*p }, None)?
+        .q0_continuous
+        .ok_or_else(|| Error::Numerical("no optimal wavenumber at Delta = 0 (buckling)".into()))?;
+    let tau = |d: f64| -> Result<f64> {
+        Ok(
+            crate::stability::at_wavenumber(&Params { delta: d, ..*p }, q0)?
+                .tau
+                .unwrap_or(0.0),
+        )
+    };
+    let (mut lo, mut hi) = (from, to);
+    let mut n = 0;
+    while hi - lo > xtol && n < 200 {
+        let mid = 0.5 * (lo + hi);
+        if tau(mid)? > 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+        n += 1;
+    }
+    Ok(serde_json::json!({"delta_i": 0.5 * (lo + hi), "q0": q0, "evaluations": n}))
 }
 
 /// The value at a dotted path of `v`, as a CSV cell: numbers in their shortest

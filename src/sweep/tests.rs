@@ -306,3 +306,30 @@ fn fits_are_least_squares_lines_per_group_and_their_errors_name_the_key() {
         assert!(e.contains(&format!("'{key}'")), "{text}: {e}");
     }
 }
+
+#[test]
+fn the_inversion_task_finds_where_tau_changes_sign_and_approaches_delta_i() {
+    let c = parse(
+        "task = \"inversion\"\n[params]\ngamma = 4.0\n[sweep]\nstroma_modulus = [0.001, 0.01]\n",
+    )
+    .unwrap();
+    let mut dev = Vec::new();
+    for e in evaluate(&c).unwrap() {
+        let (p, v) = e.result.unwrap();
+        let (di, q0) = (v["delta_i"].as_f64().unwrap(), v["q0"].as_f64().unwrap());
+        // tau at the wavenumber q0 of Delta = 0: in phase below delta_i, anti-phase above
+        let tau = |d: f64| {
+            crate::stability::at_wavenumber(&crate::Params { delta: d, ..p }, q0)
+                .unwrap()
+                .tau
+                .unwrap()
+        };
+        assert!(tau(di - 1e-6) > 0.0 && tau(di + 1e-6) < 0.0, "{v}");
+        let theory = crate::theory::Theory::new(&p).delta_i();
+        dev.push((di / theory - 1.0).abs());
+    }
+    // the closed form's small-K expansion: closer at the smaller K
+    assert!(dev[0] < dev[1] && dev[0] < 0.1, "{dev:?}");
+    let e = err("task = \"inversion\"\n[options]\nfrom = 0.5\nto = 0.1\n");
+    assert!(e.contains("test.toml:4:") && e.contains("'to'"), "{e}");
+}

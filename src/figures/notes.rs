@@ -1,0 +1,87 @@
+//! Explanations under a panel that quote numbers computed for them (named in a
+//! panel config's `explain`). Everything else a panel says is in its config.
+
+use super::engine::Points;
+use crate::error::Result;
+use crate::params::Params;
+use crate::theory::{MuForm, Theory};
+
+/// An explanation from the panel's model series (label, points).
+type Note = fn(&[(&str, &Points)]) -> Result<String>;
+
+const NOTES: &[(&str, Note)] = &[
+    ("printed_q0_delta_b", printed_q0_delta_b),
+    ("delta_i_b_dependence", delta_i_b_dependence),
+];
+
+/// The explanation called `name`.
+pub(crate) fn note(name: &str) -> Option<Note> {
+    NOTES.iter().find(|n| n.0 == name).map(|n| n.1)
+}
+
+/// Their names.
+pub(crate) fn names() -> String {
+    NOTES.iter().map(|n| n.0).collect::<Vec<_>>().join(", ")
+}
+
+/// Fig 2D: why the SI's printed q0_D_B departs from the model away from Delta_c.
+fn printed_q0_delta_b(series: &[(&str, &Points)]) -> Result<String> {
+    let t = Theory::new(&Params {
+        delta: 2.2,
+        ..Params::new(20)
+    });
+    let q0 = |f: MuForm| t.q0(f).ok().flatten().unwrap_or(f64::NAN);
+    let model22 = series
+        .iter()
+        .find(|s| s.0.contains("1e4"))
+        .and_then(|s| s.1.iter().find(|p| (p.0 - 2.2).abs() < 1e-9))
+        .map(|p| format!("{:.3}", p.1))
+        .unwrap_or_else(|| "(not computed in --quick)".into());
+    Ok(format!(
+        "Why the SI's \"exact\" q0_D_B falls below the model away from Delta_c. The printed form \
+         2 h sqrt(Delta^2 - 2 - 8B) / sqrt(64 B^2 + 8B (2 h^2 Delta - Delta^2 + 6) + (h^4 - 8) Delta^2 + 12) is the \
+         minimiser of c2 q^2 + c4' q^4 with c2 = (8B - Delta^2 + 2)/8 as in SI eq. mu_delta_b but \
+         c4' = ((h^4 - 8) Delta^2 + 12)/(64 h^2) at B = 0, whereas the series has c4 = (h^4 - Delta^2)/(32 h^2); \
+         the two agree only at Delta^2 = 2, so the printed form is right to first order in |Delta| - Delta_c and \
+         no further. Neither is the minimum of the series itself. At Gamma = 4, Delta = 2.2: printed {:.3}, \
+         minimum of the series {:.3}, first-order form {:.3}, minimum of the exact root of SI eq. polinom {:.3}, \
+         model (kappa_A = 1e4) {model22}. The exact polynomial root is the theory that follows the model; the \
+         comparisons above measure how each closed form departs from it.",
+        t.q0_delta_b_exact(),
+        q0(MuForm::Series),
+        t.q0_delta_b(),
+        q0(MuForm::Polynomial),
+    ))
+}
+
+/// Fig 3B: the B-dependence of Delta_i at small K, model against the closed form.
+fn delta_i_b_dependence(_: &[(&str, &Points)]) -> Result<String> {
+    let small = Params {
+        stroma_modulus: 1e-3,
+        ..Params::new(20)
+    };
+    let delta_i = |bm: f64| -> Result<f64> {
+        let v = crate::sweep::tasks::inversion(
+            &Params {
+                bm_rigidity: bm,
+                ..small
+            },
+            -0.2,
+            0.6,
+            1e-12,
+        )?;
+        Ok(v["delta_i"].as_f64().unwrap_or(f64::NAN))
+    };
+    let d0 = delta_i(0.0)?;
+    let (r1, r01) = (delta_i(0.1)? / d0, delta_i(0.01)? / d0);
+    Ok(format!(
+        "Delta_i for B > 0: the closed form's B-dependence 1/(1 - 4B/3) is not the model's, and the \
+         deviation does not shrink as K -> 0 (see the error models). At K = 1e-3 the model gives \
+         Delta_i(B)/Delta_i(0) = {r1:.3} at B = 0.1 (closed form {:.3}) and {r01:.4} at B = 0.01, a first-order \
+         slope d ln Delta_i / dB = {:.2} against the closed form's 4/3. So the B-correction of tau^[K,Delta,B] \
+         (main text eq. modulation_k_delta_b), from which Delta_i^[B,K] follows, is not borne out by the discrete \
+         model; at B = 0 the form holds and converges as K^(2/3).",
+        1.0 / (1.0 - 4.0 * 0.1 / 3.0),
+        (r01 - 1.0) / 0.01
+    ))
+}

@@ -1,0 +1,606 @@
+//! A panel declared as data (`figures/panels/ID.toml`): its chart, its series
+//! (model points from a shipped sweep, theory curves from a named closed form),
+//! its comparisons with their error models or tolerances, its regions, notes and
+//! drawings. [`super::engine`] runs it.
+//!
+//! ```toml
+//! title = "Fig 4A: thickness modulation vs B"
+//! x = { label = "B" }
+//! y = { label = "tau" }
+//! phase_regions = true
+//!
+//! [[series]]
+//! label = "vertex model"
+//! sweep = "4a"                # figures/4a.toml
+//! x = "bm_rigidity"           # an input or an output column
+//! y = "tau"                   # an output column (a list: the first not null)
+//!
+//! [[series]]
+//! label = "theory tau^[B]"
+//! form = "tau_b"              # a closed form (figures/forms.rs)
+//! vary = "bm_rigidity"        # the parameter the curve's x sets
+//! range = [0.0, 1.0]
+//! length = 20.0               # L of the forms that take it
+//!
+//! [[compare]]
+//! what = "tau vs tau^[B]"
+//! regime = "K = Delta = 0, buckling, L = 20"
+//! series = "vertex model"
+//! theory = "tau_b"
+//! path = "longer"             # the error model's path (tolerance from it)
+//! neglected = "buckling"
+//! ```
+
+use super::forms;
+use crate::error::{Error, Result};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// A panel.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PanelSpec {
+    pub title: String,
+    pub x: AxisSpec,
+    pub y: AxisSpec,
+    /// Shade tau > 0 and tau < 0.
+    #[serde(default)]
+    pub phase_regions: bool,
+    #[serde(default)]
+    pub series: Vec<SeriesSpec>,
+    #[serde(default)]
+    pub compare: Vec<CompareSpec>,
+    #[serde(default)]
+    pub region: Vec<RegionSpec>,
+    #[serde(default)]
+    pub note: Vec<NoteSpec>,
+    #[serde(default)]
+    pub drawing: Vec<DrawingSpec>,
+    /// The drawings' tau as a series on a category axis (Fig 3C).
+    #[serde(default)]
+    pub shapes: Option<ShapesSpec>,
+    /// Computed explanations under the panel, by name (figures/notes.rs).
+    #[serde(default)]
+    pub explain: Vec<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AxisSpec {
+    pub label: String,
+    #[serde(default)]
+    pub log: bool,
+}
+
+/// A column of a sweep's output, or an input, as a plotted value.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum Column {
+    /// The first of these columns that is not null.
+    Names(Vec<String>),
+    Name(String),
+    /// times * column^power.
+    Scaled {
+        column: String,
+        #[serde(default = "one")]
+        times: f64,
+        #[serde(default = "one")]
+        power: f64,
+    },
+    /// A closed form at the point's parameters.
+    Form {
+        form: String,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn three() -> usize {
+    3
+}
+
+/// One series: model points when `sweep` is given, a theory curve when `form` is.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SeriesSpec {
+    pub label: String,
+    /// Palette index.
+    #[serde(default)]
+    pub color: usize,
+    /// Kept out of the legend (a second branch of a curve).
+    #[serde(default = "yes")]
+    pub legend: bool,
+    // model points
+    pub sweep: Option<Spanned<String>>,
+    pub x: Option<Column>,
+    pub y: Option<Column>,
+    /// Only the points whose inputs have these values.
+    #[serde(default)]
+    pub select: BTreeMap<String, f64>,
+    /// y divided by the same quantity at the point with these parameters.
+    #[serde(default)]
+    pub relative_to: BTreeMap<String, f64>,
+    /// The value where the column is null (tau of a flat mode).
+    pub missing: Option<f64>,
+    /// The grid's N as the points' box, not the optimum's N_opt.
+    #[serde(default)]
+    pub grid_box: bool,
+    /// Quick runs: every n-th value of the first axis (and the last)...
+    #[serde(default = "three")]
+    pub quick_every: usize,
+    /// ... or of every axis ...
+    #[serde(default)]
+    pub quick_all: bool,
+    /// ... or these values of the first axis.
+    pub quick_values: Option<Vec<f64>>,
+    // theory curves
+    pub form: Option<Spanned<String>>,
+    /// The parameter set by the curve's x (none: the form does not depend on x).
+    pub vary: Option<Vary>,
+    pub range: Option<[f64; 2]>,
+    #[serde(default = "fifty")]
+    pub samples: usize,
+    /// Log-spaced samples.
+    #[serde(default)]
+    pub log: bool,
+    /// The curve's parameters (the CLI's defaults, N = 20, otherwise).
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// L of the forms that take one (else the parameters' own).
+    pub length: Option<f64>,
+    /// y multiplied by times * x^power.
+    pub scale: Option<[f64; 2]>,
+    #[serde(default)]
+    pub dashed: bool,
+    /// The line y = x over the model points (a scatter of model vs theory).
+    #[serde(default)]
+    pub diagonal: bool,
+    /// |y|, for model points and curves alike.
+    #[serde(default)]
+    pub abs: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn fifty() -> usize {
+    50
+}
+
+/// The parameter a curve's x sets: `name` = x^power.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum Vary {
+    Name(String),
+    Power {
+        param: String,
+        #[serde(default = "one")]
+        power: f64,
+    },
+}
+
+/// A comparison of a model series with a closed form.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CompareSpec {
+    pub what: String,
+    pub regime: String,
+    /// The label of a model series.
+    pub series: Spanned<String>,
+    /// A closed form, at each point's parameters.
+    pub theory: Spanned<String>,
+    /// Which coordinate of the series is the model's value.
+    #[serde(default = "y_axis")]
+    pub value: String,
+    /// Only the points with x (|x| when `abs_x`) in this range.
+    pub x_range: Option<[f64; 2]>,
+    #[serde(default)]
+    pub abs_x: bool,
+    /// Compare |model| with |theory|.
+    #[serde(default)]
+    pub abs: bool,
+    /// Floor of the relative deviation, relative to the largest |theory|.
+    #[serde(default)]
+    pub floor: f64,
+    /// The error model: a path toward the theory's regime ...
+    pub path: Option<Spanned<String>>,
+    pub order: Option<f64>,
+    #[serde(default)]
+    pub neglected: String,
+    /// ... or a stated tolerance with its reason.
+    pub tolerance: Option<f64>,
+    /// The theory at the CLI's defaults with these values instead of the point's.
+    pub theory_at: Option<BTreeMap<String, f64>>,
+    pub length: Option<f64>,
+    pub error_model: Option<String>,
+    pub known_disagreement: Option<String>,
+}
+
+fn y_axis() -> String {
+    "y".into()
+}
+
+/// A shaded side of a model series.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RegionSpec {
+    pub label: String,
+    pub series: Spanned<String>,
+    /// left | right | above | below
+    pub side: String,
+    /// in_phase | anti_phase
+    pub color: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct NoteSpec {
+    pub x: f64,
+    pub y: f64,
+    pub text: String,
+}
+
+/// A relaxed shape above its threshold eps_c: at `over` x eps_c, or at
+/// eps_c + above * max(|eps_c|, floor).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DrawingSpec {
+    /// Named in the title; without one the title lists the parameters.
+    pub label: Option<String>,
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    pub over: Option<f64>,
+    pub above: Option<f64>,
+    #[serde(default = "floor_default")]
+    pub floor: f64,
+    /// In the box of N_opt where the theory predicts wrinkles.
+    #[serde(default)]
+    pub wrinkle_box: bool,
+    /// Drawn in quick runs too.
+    #[serde(default = "yes")]
+    pub quick: bool,
+}
+
+fn floor_default() -> f64 {
+    0.003
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ShapesSpec {
+    pub label: String,
+    #[serde(default)]
+    pub color: usize,
+}
+
+/// A config error at a span of the panel's file.
+fn at(source: &str, text: &str, offset: usize, key: &str, msg: String) -> Error {
+    crate::sweep::config::error_at(source, text, offset, key, msg)
+}
+
+impl PanelSpec {
+    /// Parses and checks a panel config (`source` names it in messages).
+    pub(crate) fn parse(text: &str, source: &str) -> Result<PanelSpec> {
+        let spec: PanelSpec = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            at(
+                source,
+                text,
+                offset,
+                &key_of(&e, text, offset),
+                e.message().to_string(),
+            )
+        })?;
+        spec.check(text, source)?;
+        Ok(spec)
+    }
+
+    fn check(&self, text: &str, source: &str) -> Result<()> {
+        let err = |s: &Spanned<String>, key: &str, msg: String| {
+            at(source, text, s.span().start, key, msg)
+        };
+        let mut labels = Vec::new();
+        for s in &self.series {
+            match (&s.sweep, &s.form, s.diagonal) {
+                (Some(sw), None, false) => {
+                    let c = super::configs::config(sw.get_ref()).map_err(|_| {
+                        err(
+                            sw,
+                            "sweep",
+                            format!(
+                                "no shipped sweep {}: expected one of {}",
+                                sw.get_ref(),
+                                super::configs::SHIPPED.join(", ")
+                            ),
+                        )
+                    })?;
+                    let columns = crate::sweep::header(&c)?;
+                    for (key, col) in [("x", &s.x), ("y", &s.y)] {
+                        let Some(col) = col else { continue };
+                        for name in col.names() {
+                            if !columns.iter().any(|c| c == name) {
+                                return Err(err(
+                                    sw,
+                                    key,
+                                    format!("{name} is not a column of sweep {}", sw.get_ref()),
+                                ));
+                            }
+                        }
+                        if let Column::Form { form } = col {
+                            forms::form(form)
+                                .ok_or_else(|| err(sw, "form", format!("no closed form {form}")))?;
+                        }
+                    }
+                    if s.x.is_none() || s.y.is_none() {
+                        return Err(err(sw, "x/y", format!("series {}: give x and y", s.label)));
+                    }
+                    labels.push(s.label.clone());
+                }
+                (None, Some(f), false) => {
+                    if forms::form(f.get_ref()).is_none() {
+                        return Err(err(
+                            f,
+                            "form",
+                            format!(
+                                "no closed form {}: expected one of {}",
+                                f.get_ref(),
+                                forms::form_names()
+                            ),
+                        ));
+                    }
+                    if s.range.is_none() {
+                        return Err(err(f, "range", format!("curve {}: give range", s.label)));
+                    }
+                }
+                (None, None, true) => {}
+                _ => {
+                    return Err(at(
+                        source,
+                        text,
+                        0,
+                        "series",
+                        format!(
+                            "series {}: give one of sweep (model points), form (a curve) or diagonal",
+                            s.label
+                        ),
+                    ));
+                }
+            }
+        }
+        let known = |s: &Spanned<String>, key: &str| {
+            if labels.contains(s.get_ref()) {
+                Ok(())
+            } else {
+                Err(err(
+                    s,
+                    key,
+                    format!("no model series labelled {}", s.get_ref()),
+                ))
+            }
+        };
+        for c in &self.compare {
+            known(&c.series, "series")?;
+            if forms::form(c.theory.get_ref()).is_none() {
+                return Err(err(
+                    &c.theory,
+                    "theory",
+                    format!(
+                        "no closed form {}: expected one of {}",
+                        c.theory.get_ref(),
+                        forms::form_names()
+                    ),
+                ));
+            }
+            match (&c.path, c.tolerance) {
+                (Some(p), None) if forms::path(p.get_ref(), "", None).is_some() => {}
+                (Some(p), None) => {
+                    return Err(err(
+                        p,
+                        "path",
+                        format!(
+                            "no path {}: expected one of {}",
+                            p.get_ref(),
+                            forms::PATHS.join(", ")
+                        ),
+                    ));
+                }
+                (None, Some(_)) => {}
+                _ => {
+                    return Err(err(
+                        &c.series,
+                        "path",
+                        format!(
+                            "comparison {}: give path (an error model) or tolerance, one of them",
+                            c.what
+                        ),
+                    ));
+                }
+            }
+            if c.value != "x" && c.value != "y" {
+                return Err(err(
+                    &c.series,
+                    "value",
+                    format!("value = {}: expected x or y", c.value),
+                ));
+            }
+        }
+        for r in &self.region {
+            known(&r.series, "series")?;
+            if !["left", "right", "above", "below"].contains(&r.side.as_str())
+                || !["in_phase", "anti_phase"].contains(&r.color.as_str())
+            {
+                return Err(err(
+                    &r.series,
+                    "side",
+                    "side: left, right, above or below; color: in_phase or anti_phase".into(),
+                ));
+            }
+        }
+        for e in &self.explain {
+            if super::notes::note(e.get_ref()).is_none() {
+                return Err(err(
+                    e,
+                    "explain",
+                    format!(
+                        "no explanation {}: expected one of {}",
+                        e.get_ref(),
+                        super::notes::names()
+                    ),
+                ));
+            }
+        }
+        for d in &self.drawing {
+            if d.over.is_some() == d.above.is_some() {
+                return Err(at(
+                    source,
+                    text,
+                    0,
+                    "drawing",
+                    "a drawing takes over or above, one of them".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The key a parse error is about: the unknown field it names, else the key
+/// of the line it points into.
+fn key_of(e: &toml::de::Error, text: &str, offset: usize) -> String {
+    let m = e.message();
+    if let Some(rest) = m.strip_prefix("unknown field `") {
+        return rest.split('`').next().unwrap_or("").to_string();
+    }
+    let start = text[..offset.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
+    let line = text[start..].lines().next().unwrap_or("");
+    match line.split_once('=') {
+        Some((k, _)) => k.trim().trim_start_matches('[').to_string(),
+        None => line
+            .trim()
+            .trim_matches(|c| c == '[' || c == ']')
+            .to_string(),
+    }
+}
+
+impl Column {
+    /// The sweep columns it reads.
+    pub(crate) fn names(&self) -> Vec<&str> {
+        match self {
+            Column::Names(v) => v.iter().map(String::as_str).collect(),
+            Column::Name(n) => vec![n.as_str()],
+            Column::Scaled { column, .. } => vec![column.as_str()],
+            Column::Form { .. } => Vec::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"title = "t"
+x = { label = "B" }
+y = { label = "tau" }
+
+[[series]]
+label = "model"
+sweep = "4a"
+x = "bm_rigidity"
+y = "tau"
+
+[[compare]]
+what = "tau vs tau^[B]"
+regime = "r"
+series = "model"
+theory = "tau_b"
+path = "longer"
+"#;
+
+    fn error(text: &str) -> String {
+        PanelSpec::parse(text, "p.toml").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_good_panel_parses() {
+        let s = PanelSpec::parse(GOOD, "p.toml").unwrap();
+        assert_eq!(s.series.len(), 1);
+        assert_eq!(s.compare[0].theory.get_ref(), "tau_b");
+    }
+
+    #[test]
+    fn each_error_names_the_line_and_the_key() {
+        let cases = [
+            // (replace, with, line, key, words the message has)
+            (
+                "y = \"tau\"",
+                "y = \"tau\"\ncolour = 2",
+                10,
+                "colour",
+                "unknown field",
+            ),
+            (
+                "theory = \"tau_b\"",
+                "theory = \"tau_bb\"",
+                15,
+                "theory",
+                "no closed form tau_bb",
+            ),
+            (
+                "series = \"model\"",
+                "series = \"modl\"",
+                14,
+                "series",
+                "no model series labelled modl",
+            ),
+            (
+                "sweep = \"4a\"",
+                "sweep = \"4z\"",
+                7,
+                "sweep",
+                "no shipped sweep 4z",
+            ),
+            (
+                "y = \"tau\"",
+                "y = \"tau_c\"",
+                7,
+                "y",
+                "tau_c is not a column of sweep 4a",
+            ),
+            (
+                "path = \"longer\"",
+                "path = \"long\"",
+                16,
+                "path",
+                "no path long",
+            ),
+            (
+                "path = \"longer\"",
+                "floor = 0.1",
+                14,
+                "path",
+                "give path (an error model) or tolerance",
+            ),
+            ("title = \"t\"", "title = 3", 1, "title", "invalid type"),
+            (
+                "y = { label = \"tau\" }",
+                "y = { label = \"tau\", log = 1 }",
+                3,
+                "y",
+                "invalid type",
+            ),
+        ];
+        for (from, to, line, key, words) in cases {
+            assert!(GOOD.contains(from));
+            let e = error(&GOOD.replacen(from, to, 1));
+            assert!(e.contains(&format!("p.toml:{line}:")), "{e}");
+            assert!(e.contains(&format!("key '{key}'")), "{e}");
+            assert!(e.contains(words), "{e}");
+        }
+    }
+}
