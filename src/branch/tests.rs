@@ -96,11 +96,15 @@ fn a_fold_into_contact_ends_the_branch_where_relax_finds_it() {
         "{}",
         b.stop
     );
-    assert!(
-        b.stop.contains("apical edge 3 and apical edge 16"),
-        "{}",
-        b.stop
-    );
+    // two apical edges 13 apart (which two depends on the phase the pattern
+    // takes along the periodic box: any translate is the same fold)
+    let edges: Vec<usize> = b
+        .stop
+        .split("apical edge ")
+        .skip(1)
+        .filter_map(|s| s.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok())
+        .collect();
+    assert!(edges.len() >= 2 && edges[1] == edges[0] + 13, "{}", b.stop);
 }
 
 /// Least-squares slope and intercept of y against x.

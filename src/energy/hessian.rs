@@ -191,40 +191,51 @@ impl Model {
         fr: Frame<f64>,
         mut f: F,
     ) {
-        let c = self.coef;
         for i in 0..x.len() / 4 {
-            let v = gather(x, fr, i, &CELL_VARS);
-            let (value, grad, hess) = analytic::cell(&c, v.as_slice());
+            self.for_site_fast(x, fr, i, &mut f);
+        }
+    }
+
+    /// Like [`Model::for_site`], by the hand-written second derivatives.
+    pub fn for_site_fast<F: FnMut(&LocalHessian)>(
+        &self,
+        x: &[f64],
+        fr: Frame<f64>,
+        i: usize,
+        f: &mut F,
+    ) {
+        let c = self.coef;
+        let v = gather(x, fr, i, &CELL_VARS);
+        let (value, grad, hess) = analytic::cell(&c, v.as_slice());
+        f(&LocalHessian {
+            site: i,
+            kind: TermKind::Cell,
+            vars: &CELL_VARS,
+            value,
+            grad: &grad,
+            hess: hess.as_flattened(),
+        });
+        let v = gather(x, fr, i, &LATERAL_VARS);
+        let (value, grad, hess) = analytic::lateral(v.as_slice());
+        f(&LocalHessian {
+            site: i,
+            kind: TermKind::Lateral,
+            vars: &LATERAL_VARS,
+            value,
+            grad: &grad,
+            hess: hess.as_flattened(),
+        });
+        if c.bm_rigidity != 0.0 {
+            let v = gather(x, fr, i, &BENDING_VARS);
+            let (value, grad, hess) = analytic::bending(c.bm_rigidity, v.as_slice());
             f(&LocalHessian {
                 site: i,
-                kind: TermKind::Cell,
-                vars: &CELL_VARS,
+                kind: TermKind::Bending,
+                vars: &BENDING_VARS,
                 value,
                 grad: &grad,
                 hess: hess.as_flattened(),
             });
-            let v = gather(x, fr, i, &LATERAL_VARS);
-            let (value, grad, hess) = analytic::lateral(v.as_slice());
-            f(&LocalHessian {
-                site: i,
-                kind: TermKind::Lateral,
-                vars: &LATERAL_VARS,
-                value,
-                grad: &grad,
-                hess: hess.as_flattened(),
-            });
-            if c.bm_rigidity != 0.0 {
-                let v = gather(x, fr, i, &BENDING_VARS);
-                let (value, grad, hess) = analytic::bending(c.bm_rigidity, v.as_slice());
-                f(&LocalHessian {
-                    site: i,
-                    kind: TermKind::Bending,
-                    vars: &BENDING_VARS,
-                    value,
-                    grad: &grad,
-                    hess: hess.as_flattened(),
-                });
-            }
         }
     }
 

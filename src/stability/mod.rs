@@ -24,15 +24,14 @@ use std::f64::consts::PI;
 /// Complex numbers of the Bloch blocks.
 pub type C64 = Complex<f64>;
 
-/// One local piece: its (lateral-edge offset, component) variables and row-major Hessian.
-type Piece = (Vec<(isize, usize)>, Vec<f64>);
-
 /// The local Hessian pieces of one site of the flat state: everything the
 /// Bloch blocks need.
 #[derive(Debug, Clone)]
 pub struct FlatPieces {
     n_cells: usize,
-    pieces: Vec<Piece>,
+    /// The site Hessian by offset: H(theta) = sum_d A_d e^(i theta d), d = -2..2
+    /// (the pieces couple sites at most two apart).
+    by_offset: [Matrix4<f64>; 5],
     /// The parameters (the non-local stroma's stiffness per mode comes from them).
     params: Params,
     /// Width of a flat cell.
@@ -46,18 +45,23 @@ impl FlatPieces {
         // Three lateral edges suffice: site 0 reaches edges -1, 0 and 1 only.
         let w = p.flat_width();
         let stencil = Tissue::flat_in_box(&Params { n_cells: 3, ..*p }, 3.0 * w);
-        let mut pieces = Vec::with_capacity(3);
-        model.for_site(
+        let mut by_offset = [Matrix4::<f64>::zeros(); 5];
+        model.for_site_fast(
             &stencil.dofs,
             crate::energy::Frame::absolute(stencil.box_length),
             0,
             &mut |lh| {
-                pieces.push((lh.vars.to_vec(), lh.hess.to_vec()));
+                let k = lh.vars.len();
+                for (r, &(or, cr)) in lh.vars.iter().enumerate() {
+                    for (s, &(os, cs)) in lh.vars.iter().enumerate() {
+                        by_offset[(os - or + 2) as usize][(cr, cs)] += lh.hess[r * k + s];
+                    }
+                }
             },
         );
         Ok(FlatPieces {
             n_cells: p.n_cells,
-            pieces,
+            by_offset,
             params: *p,
             width: w,
         })
@@ -86,16 +90,9 @@ impl FlatPieces {
     /// The 4x4 block of a continuous Bloch phase theta (theta = 2 pi m / N for mode m).
     pub fn block_theta(&self, theta: f64) -> Matrix4<C64> {
         let mut h = Matrix4::<C64>::zeros();
-        for (vars, hess) in &self.pieces {
-            let k = vars.len();
-            for (r, &(or, cr)) in vars.iter().enumerate() {
-                for (s, &(os, cs)) in vars.iter().enumerate() {
-                    let v = hess[r * k + s];
-                    if v != 0.0 {
-                        h[(cr, cs)] += C64::from_polar(v, theta * (os - or) as f64);
-                    }
-                }
-            }
+        for (k, a) in self.by_offset.iter().enumerate() {
+            let e = C64::from_polar(1.0, theta * (k as f64 - 2.0));
+            h += a.map(|v| e * v);
         }
         h
     }
@@ -113,6 +110,37 @@ impl FlatPieces {
         let eig = self.block(m).symmetric_eigen();
         let k = eig.eigenvalues.imin();
         (eig.eigenvalues[k], eig.eigenvectors.column(k).into_owned())
+    }
+}
+
+/// The lowest eigenvalue of a Bloch block. The flat state is mirror symmetric,
+/// so the x-x and y-y couplings are even in the site offset and the x-y ones odd:
+/// H_xx, H_yy real, H_xy imaginary. Multiplying the y dofs by i (a unitary
+/// similarity) makes the block real symmetric, whose eigenvalues are several
+/// times cheaper than the complex ones; where round-off leaves more than 1e-12
+/// of the block in the parts that vanish by symmetry, the complex block is used.
+pub fn lowest_of_block(h: &Matrix4<C64>) -> f64 {
+    let is_y = |k: usize| k == BY || k == AY;
+    let mut r = nalgebra::Matrix4::<f64>::zeros();
+    let (mut size, mut off) = (0.0f64, 0.0f64);
+    for i in 0..4 {
+        for j in 0..4 {
+            let v = h[(i, j)];
+            size = size.max(v.norm());
+            // conj(d_i) h_ij d_j with d = i on y dofs
+            let (re, im) = match (is_y(i), is_y(j)) {
+                (false, true) => (-v.im, v.re),
+                (true, false) => (v.im, -v.re),
+                _ => (v.re, v.im),
+            };
+            r[(i, j)] = re;
+            off = off.max(im.abs());
+        }
+    }
+    if off <= 1e-12 * size {
+        r.symmetric_eigenvalues().min()
+    } else {
+        h.symmetric_eigenvalues().min()
     }
 }
 
@@ -195,12 +223,7 @@ fn root_at_q(p: &Params, q: f64, guess: Option<f64>) -> Result<f64> {
 /// Lowest eigenvalue of the Bloch block at continuous wavenumber q and strain eps.
 fn lowest_at_q(p: &Params, q: f64, eps: f64) -> f64 {
     match pieces_at_q(&p.with_strain(eps), q) {
-        Ok(f) => f
-            .block_q(q)
-            .symmetric_eigenvalues()
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min),
+        Ok(f) => lowest_of_block(&f.block_q(q)),
         Err(_) => f64::NAN,
     }
 }
@@ -267,7 +290,8 @@ pub fn minimum_wavenumber(p: &Params, q_lo: f64, q_hi: f64) -> Result<AtWavenumb
 /// Lowest eigenvalue of H(m) at strain eps (NaN where the flat state does not exist).
 pub fn lowest_eigenvalue(p: &Params, m: usize, eps: f64) -> f64 {
     match FlatPieces::new(&p.with_strain(eps)) {
-        Ok(f) => f.lowest(m).0,
+        // eigenvalues only: the root needs no eigenvector
+        Ok(f) => lowest_of_block(&f.block(m)),
         Err(_) => f64::NAN,
     }
 }

@@ -14,6 +14,28 @@ fn rel(a: f64, b: f64) -> f64 {
     (a / b - 1.0).abs()
 }
 
+proptest::proptest! {
+    /// The real form of a mirror-symmetric block (y dofs times i) has the complex
+    /// block's lowest eigenvalue; a block without the symmetry takes the complex path.
+    #[test]
+    fn the_real_form_of_a_block_keeps_its_lowest_eigenvalue(
+        delta in -1.5f64..1.5, bm in 0.0f64..0.5, k in 0.0f64..0.3,
+        eps in -0.05f64..0.05, theta in 0.0f64..std::f64::consts::PI,
+    ) {
+        let p = Params { delta, bm_rigidity: bm, stroma_modulus: k, strain: eps, ..Params::new(20) };
+        let h = FlatPieces::new(&p).unwrap().block_theta(theta);
+        let want = h.symmetric_eigenvalues().min();
+        let scale = h.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        proptest::prop_assert!((lowest_of_block(&h) - want).abs() < 1e-12 * scale);
+        // break the symmetry: a real x-y coupling (still Hermitian)
+        let mut g = h;
+        g[(BX, BY)] += C64::new(0.3 * scale, 0.0);
+        g[(BY, BX)] += C64::new(0.3 * scale, 0.0);
+        let want = g.symmetric_eigenvalues().min();
+        proptest::prop_assert!((lowest_of_block(&g) - want).abs() < 1e-12 * scale);
+    }
+}
+
 #[test]
 fn bloch_blocks_together_hold_the_dense_spectrum() {
     for n in [6usize, 9] {
