@@ -67,6 +67,7 @@ pub(crate) fn config(name: &str) -> Result<Config> {
         "table1_buck_l" => include_str!("../../figures/table1_buck_l.toml"),
         "table1_stroma_k" => include_str!("../../figures/table1_stroma_k.toml"),
         "table1_stroma_h" => include_str!("../../figures/table1_stroma_h.toml"),
+        "table1_wrinkling" => include_str!("../../figures/table1_wrinkling.toml"),
         other => return Err(Error::Numerical(format!("no shipped config {other}"))),
     };
     Config::parse(text, &format!("figures/{name}.toml"))
@@ -103,6 +104,7 @@ pub const SHIPPED: &[&str] = &[
     "table1_buck_l",
     "table1_stroma_k",
     "table1_stroma_h",
+    "table1_wrinkling",
 ];
 
 /// The panels declared as data, `figures/panels/{id}.toml` (run by
@@ -123,6 +125,7 @@ pub(crate) const PANEL_SPECS: &[(&str, &str)] = &[
     ("4d", include_str!("../../figures/panels/4d.toml")),
     ("4e", include_str!("../../figures/panels/4e.toml")),
     ("4f", include_str!("../../figures/panels/4f.toml")),
+    ("table1", include_str!("../../figures/panels/table1.toml")),
 ];
 
 /// The declared panel `id`, parsed and checked.
@@ -189,6 +192,13 @@ fn point(e: crate::sweep::Evaluated) -> Result<Point> {
     let (mut params, value) = e.result?;
     if let Some(n) = value.get("n_opt").and_then(Value::as_u64) {
         params.n_cells = n as usize;
+    }
+    // a Delta swept as an offset above the model's threshold: the Delta used
+    if let (Some(_), Some(d)) = (
+        value.get("delta_c"),
+        value.get("delta_used").and_then(Value::as_f64),
+    ) {
+        params.delta = d;
     }
     Ok(Point {
         params,

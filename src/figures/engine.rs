@@ -36,14 +36,14 @@ impl Quantity<'_> {
             TaskSpec::Threshold(o, None) if !o.all_modes && !o.by_relaxation => Ok(
                 t::threshold_json(&crate::stability::threshold(p, o.mode, None)?),
             ),
-            TaskSpec::Optimum(o) => Ok(t::optimum(
+            TaskSpec::Optimum(o, above) => crate::sweep::tasks::optimum_json(
                 p,
                 &t::OptimumOptions {
                     box_cells: None,
                     ..*o
                 },
-            )?
-            .to_json()),
+                *above,
+            ),
             task => task.run(p),
         }
     }
@@ -102,7 +102,7 @@ fn with(p: &Params, set: &BTreeMap<String, f64>) -> Result<Params> {
 
 /// A column's value: an input, else an output (the first not null of a list);
 /// NaN where there is none.
-fn value(c: &Column, out: &Value, inputs: &[(String, Scalar)], p: &Params) -> f64 {
+pub(crate) fn value(c: &Column, out: &Value, inputs: &[(String, Scalar)], p: &Params) -> f64 {
     let get = |name: &str| {
         inputs
             .iter()
@@ -144,6 +144,9 @@ struct Model<'a> {
 
 /// Runs a declared panel.
 pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<PanelOutput> {
+    if spec.table.is_some() {
+        return super::table1::run(id, spec, o);
+    }
     let mut plot = Chart::new(&spec.title, &spec.x.label, &spec.y.label);
     if spec.x.log {
         plot.x.scale = Scale::Log;

@@ -357,7 +357,6 @@ pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
         return engine::run(id, &spec?, o);
     }
     match id {
-        "table1" => table1::table1(o),
         "branch_amplitude" => beyond::branch_amplitude(o),
         "branch_load" => beyond::branch_load(o),
         "bifurcation" => beyond::bifurcation(o),

@@ -63,6 +63,35 @@ pub(crate) struct PanelSpec {
     /// Computed explanations under the panel, by name (figures/notes.rs).
     #[serde(default)]
     pub explain: Vec<Spanned<String>>,
+    /// A table of fitted exponents instead of series (Table 1).
+    pub table: Option<TableSpec>,
+}
+
+/// Exponents fitted to sweeps: one row each, fitted at `fit_at` and again at
+/// `compliance_at` (the shift between them is the area compliance's share).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TableSpec {
+    pub fit_at: BTreeMap<String, f64>,
+    pub compliance_at: BTreeMap<String, f64>,
+    pub row: Vec<RowSpec>,
+}
+
+/// A row: log |y| against log x of a sweep's points, beside the exponents of the
+/// paper and of solid plates.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RowSpec {
+    pub quantity: String,
+    pub against: String,
+    pub regime: String,
+    pub sweep: Spanned<String>,
+    pub x: Column,
+    pub y: Column,
+    /// The paper's exponent ("1/3", "-2").
+    pub paper: String,
+    pub plate: String,
+    pub supported_plate: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -451,6 +480,42 @@ impl PanelSpec {
                         super::notes::names()
                     ),
                 ));
+            }
+        }
+        if let Some(t) = &self.table {
+            for r in &t.row {
+                let c = super::configs::config(r.sweep.get_ref()).map_err(|_| {
+                    err(
+                        &r.sweep,
+                        "sweep",
+                        format!("no shipped sweep {}", r.sweep.get_ref()),
+                    )
+                })?;
+                let columns = crate::sweep::header(&c)?;
+                for (key, col) in [("x", &r.x), ("y", &r.y)] {
+                    for name in col.names() {
+                        if !columns.iter().any(|c| c == name) {
+                            return Err(err(
+                                &r.sweep,
+                                key,
+                                format!("{name} is not a column of sweep {}", r.sweep.get_ref()),
+                            ));
+                        }
+                    }
+                }
+                let num = |t: &str| match t.split_once('/') {
+                    Some((a, b)) => {
+                        a.trim().parse::<f64>().is_ok() && b.trim().parse::<f64>().is_ok()
+                    }
+                    None => t.trim().parse::<f64>().is_ok(),
+                };
+                if !num(&r.paper) {
+                    return Err(err(
+                        &r.sweep,
+                        "paper",
+                        format!("paper = {}: an exponent, e.g. 1/3 or -2", r.paper),
+                    ));
+                }
             }
         }
         for d in &self.drawing {

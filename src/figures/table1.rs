@@ -1,27 +1,29 @@
 //! Table 1: scaling exponents measured by log-log fits on the vertex model,
-//! beside the paper's exponents for epithelia and those of solid plates.
+//! beside the paper's exponents for epithelia and those of solid plates. The
+//! rows are declared in `figures/panels/table1.toml` (each a sweep of
+//! `figures/table1_*.toml`, the columns fitted and the reference exponents).
 
-use super::configs::{self, Point, points};
-use super::par_map;
+use super::configs::{self, Point};
+use super::spec::{PanelSpec, TableSpec};
 use super::{Builder, Check, Options, PanelOutput};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plot::{Chart, Mark, PALETTE as COLORS, Scale, Style};
-use crate::stability::optimum;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// One row: the quantity, what it is varied against, the regime, the measured
 /// exponent and the reference exponents (the paper's claim and the plates').
-struct Row {
-    quantity: &'static str,
-    against: &'static str,
-    regime: &'static str,
+struct Row<'a> {
+    quantity: &'a str,
+    against: &'a str,
+    regime: &'a str,
     /// The (x, y) points the exponent is fitted to.
     data: Vec<(f64, f64)>,
     paper: f64,
-    paper_text: &'static str,
-    plate: &'static str,
-    supported_plate: &'static str,
+    paper_text: &'a str,
+    plate: &'a str,
+    supported_plate: &'a str,
 }
 
 /// Slope of log |y| against log x (least squares).
@@ -30,7 +32,7 @@ fn loglog_slope(pts: &[(f64, f64)]) -> f64 {
     crate::numeric::line_fit(&lp).0
 }
 
-impl Row {
+impl Row<'_> {
     fn measured(&self) -> f64 {
         loglog_slope(&self.data)
     }
@@ -46,265 +48,79 @@ impl Row {
     }
 }
 
-/// (q0, mu_c, eps_c) of the optimum (wrinkling): at the continuous optimum, or at
-/// N_opt where there is none.
-fn opt3(p: &Params) -> Result<(f64, f64, f64)> {
-    let o = optimum(p, None)?;
-    let e = o.eps_c_continuous.unwrap_or(o.eps_c);
-    Ok((
-        o.q0_continuous.unwrap_or(f64::NAN),
-        p.with_strain(e).flat_load(),
-        e,
-    ))
-}
-
-/// The table's sweeps, shipped as `figures/table1_*.toml` (with their [[fit]]s),
-/// for both area moduli.
-pub(crate) struct Sweeps {
-    buck_h: Vec<Point>,
-    buck_l: Vec<Point>,
-    st_k: Vec<Point>,
-    st_h: Vec<Point>,
-}
-
-impl Sweeps {
-    pub(crate) fn run() -> Result<Self> {
-        let get = |name: &str| points(&configs::config(name)?);
-        Ok(Sweeps {
-            buck_h: get("table1_buck_h")?,
-            buck_l: get("table1_buck_l")?,
-            st_k: get("table1_stroma_k")?,
-            st_h: get("table1_stroma_h")?,
-        })
+/// An exponent as the table writes it: "1/3", "-2", "0.5".
+fn exponent(text: &str) -> Option<f64> {
+    match text.split_once('/') {
+        Some((a, b)) => Some(a.trim().parse::<f64>().ok()? / b.trim().parse::<f64>().ok()?),
+        None => text.trim().parse().ok(),
     }
 }
 
-/// (x(p), mu_c, eps_c) of the threshold points at area modulus `ka`.
-fn buckling(pts: &[Point], ka: f64, x: impl Fn(&Point) -> f64) -> Vec<(f64, f64, f64)> {
-    pts.iter()
-        .filter(|p| p.input("area_modulus") == Some(ka))
-        .map(|p| {
-            let n = |k: &str| p.num(k).unwrap_or(f64::NAN);
-            (x(p), n("mu_c"), n("eps_c"))
+/// The rows of the table at the parameters `at` (e.g. the area modulus), from
+/// the sweeps' points.
+fn fitted_rows<'a>(
+    t: &'a TableSpec,
+    sweeps: &BTreeMap<String, Vec<Point>>,
+    at: &BTreeMap<String, f64>,
+) -> Result<Vec<Row<'a>>> {
+    t.row
+        .iter()
+        .map(|r| {
+            let data = sweeps[r.sweep.get_ref()]
+                .iter()
+                .filter(|p| at.iter().all(|(k, v)| p.input(k) == Some(*v)))
+                .map(|p| {
+                    (
+                        super::engine::value(&r.x, &p.value, &p.inputs, &p.params),
+                        super::engine::value(&r.y, &p.value, &p.inputs, &p.params),
+                    )
+                })
+                .collect();
+            Ok(Row {
+                quantity: &r.quantity,
+                against: &r.against,
+                regime: &r.regime,
+                data,
+                paper: exponent(&r.paper).ok_or_else(|| {
+                    Error::Numerical(format!(
+                        "Table 1: paper exponent {} is not a number",
+                        r.paper
+                    ))
+                })?,
+                paper_text: &r.paper,
+                plate: &r.plate,
+                supported_plate: &r.supported_plate,
+            })
         })
         .collect()
 }
 
-/// (x(p), q0, mu_c, eps_c) of the optimum points at area modulus `ka`, at the
-/// continuous optimum.
-fn wrinkled(pts: &[Point], ka: f64, x: impl Fn(&Point) -> f64) -> Vec<(f64, f64, f64, f64)> {
-    pts.iter()
-        .filter(|p| p.input("area_modulus") == Some(ka))
-        .map(|p| {
-            let n = |k: &str| p.num(k).unwrap_or(f64::NAN);
-            (
-                x(p),
-                n("q0_continuous"),
-                n("mu_c_continuous"),
-                n("eps_c_continuous"),
-            )
-        })
-        .collect()
-}
-
-/// The rows of Table 1 with cells of area modulus `ka`, and the model's Delta_c.
-fn table_rows(ka: f64, sw: &Sweeps) -> Result<(Vec<Row>, f64)> {
-    let h = |p: &Point| p.input("gamma").unwrap_or(f64::NAN).sqrt();
-    // buckling, K = B = Delta = 0: vs h at L = 10 (N = 10 h), vs L = N w0 at h = 2
-    let buck_h = buckling(&sw.buck_h, ka, h);
-    let buck_l = buckling(&sw.buck_l, ka, |p| {
-        p.input("n_cells").unwrap_or(f64::NAN) / 2.0
-    });
-    // stroma, Delta = B = 0: vs K at Gamma = 4, vs h at K = 0.01
-    let st_k = wrinkled(&sw.st_k, ka, |p| {
-        p.input("stroma_modulus").unwrap_or(f64::NAN)
-    });
-    let st_h = wrinkled(&sw.st_h, ka, h);
-    // wrinkling by Delta (K = B = 0) against Delta - Delta_c of the model itself
-    let dc = delta_c_of(&Params {
-        area_modulus: ka,
-        ..Params::new(200)
-    })?;
-    let dd: Vec<f64> = vec![0.03, 0.05, 0.08, 0.12, 0.2];
-    let wr = par_map(&dd, |&x| {
-        let (q, mu, e) = opt3(&Params {
-            delta: dc + x,
-            ..Params {
-                area_modulus: ka,
-                ..Params::new(20)
-            }
-        })?;
-        Ok((x, q, mu, e))
-    })?;
-    let col = |v: &[(f64, f64, f64)], k: usize| -> Vec<(f64, f64)> {
-        v.iter()
-            .map(|r| (r.0, if k == 1 { r.1 } else { r.2 }))
-            .collect()
-    };
-    let col4 = |v: &[(f64, f64, f64, f64)], k: usize| -> Vec<(f64, f64)> {
-        v.iter().map(|r| (r.0, [r.1, r.2, r.3][k - 1])).collect()
-    };
-    let rows = vec![
-        Row {
-            quantity: "wavenumber q0",
-            against: "K",
-            regime: "K > 0 (Delta = B = 0)",
-            data: (col4(&st_k, 1)).to_vec(),
-            paper: 1.0 / 3.0,
-            paper_text: "1/3",
-            plate: "- (q = 2 pi/L)",
-            supported_plate: "1/3",
-        },
-        Row {
-            quantity: "wavenumber q0",
-            against: "h",
-            regime: "K = 0.01",
-            data: (col4(&st_h, 1)).to_vec(),
-            paper: 0.0,
-            paper_text: "0",
-            plate: "- (q = 2 pi/L)",
-            supported_plate: "-1",
-        },
-        Row {
-            quantity: "wavenumber q0",
-            against: "Delta - Delta_c",
-            regime: "K = 0; wrinkling",
-            data: (col4(&wr, 1)).to_vec(),
-            paper: 0.5,
-            paper_text: "1/2",
-            plate: "-",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical force mu_c",
-            against: "h",
-            regime: "K = 0; buckling (L = 10)",
-            data: (col(&buck_h, 1)).to_vec(),
-            paper: 0.0,
-            paper_text: "0",
-            plate: "3",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical force mu_c",
-            against: "L",
-            regime: "K = 0; buckling (h = 2)",
-            data: (col(&buck_l, 1)).to_vec(),
-            paper: -2.0,
-            paper_text: "-2",
-            plate: "-2",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical force |mu_c|",
-            against: "Delta - Delta_c",
-            regime: "K = 0; wrinkling",
-            data: (col4(&wr, 2)).to_vec(),
-            paper: 2.0,
-            paper_text: "2",
-            plate: "-",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical force mu_c",
-            against: "K",
-            regime: "K > 0",
-            data: (col4(&st_k, 2)).to_vec(),
-            paper: 2.0 / 3.0,
-            paper_text: "2/3",
-            plate: "-",
-            supported_plate: "2/3",
-        },
-        Row {
-            quantity: "critical force mu_c",
-            against: "h",
-            regime: "K = 0.01",
-            data: (col4(&st_h, 2)).to_vec(),
-            paper: 0.0,
-            paper_text: "0",
-            plate: "-",
-            supported_plate: "1",
-        },
-        Row {
-            quantity: "critical strain eps_c",
-            against: "h",
-            regime: "K = 0; buckling (L = 10)",
-            data: (col(&buck_h, 2)).to_vec(),
-            paper: -2.0,
-            paper_text: "-2",
-            plate: "2",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical strain eps_c",
-            against: "L",
-            regime: "K = 0; buckling (h = 2)",
-            data: (col(&buck_l, 2)).to_vec(),
-            paper: -2.0,
-            paper_text: "-2",
-            plate: "-2",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical strain |eps_c|",
-            against: "Delta - Delta_c",
-            regime: "K = 0; wrinkling",
-            data: (col4(&wr, 3)).to_vec(),
-            paper: 2.0,
-            paper_text: "2",
-            plate: "-",
-            supported_plate: "-",
-        },
-        Row {
-            quantity: "critical strain eps_c",
-            against: "K",
-            regime: "K > 0",
-            data: (col4(&st_k, 3)).to_vec(),
-            paper: 2.0 / 3.0,
-            paper_text: "2/3",
-            plate: "-",
-            supported_plate: "2/3",
-        },
-        Row {
-            quantity: "critical strain eps_c",
-            against: "h",
-            regime: "K = 0.01",
-            data: (col4(&st_h, 3)).to_vec(),
-            paper: -2.0,
-            paper_text: "-2",
-            plate: "-",
-            supported_plate: "0",
-        },
-    ];
-    Ok((rows, dc))
-}
-
-/// Delta > 0 where eps_c of the box of `p` changes sign (bisection to 1e-9).
-fn delta_c_of(p: &Params) -> Result<f64> {
-    let f = |d: f64| -> Result<f64> {
-        Ok(crate::stability::threshold(&Params { delta: d, ..*p }, 1, None)?.eps_c)
-    };
-    let dc = crate::theory::delta_c(p.bm_rigidity);
-    let (mut lo, mut hi) = (dc - 0.3, (dc + 0.3).min(0.999 * p.gamma));
-    for _ in 0..30 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid)? > 0.0 { lo = mid } else { hi = mid }
+/// Table 1 from its declaration. Always on the full grids, also with `--quick`: the
+/// curvature of a fit (its error model) needs more than three points, and the
+/// whole table takes 0.2 s.
+pub(crate) fn run(id: &'static str, spec: &PanelSpec, _o: Options) -> Result<PanelOutput> {
+    let t = spec.table.as_ref().expect("a table");
+    let mut sweeps: BTreeMap<String, Vec<Point>> = BTreeMap::new();
+    for r in &t.row {
+        let name = r.sweep.get_ref();
+        if !sweeps.contains_key(name) {
+            sweeps.insert(name.clone(), configs::points(&configs::config(name)?)?);
+        }
     }
-    Ok(0.5 * (lo + hi))
-}
-
-/// Table 1. Always on the full grids, also with `--quick`: the curvature of a fit (its
-/// error model) needs more than three points, and the whole table takes 0.2 s.
-pub fn table1(_o: Options) -> Result<PanelOutput> {
-    let sw = Sweeps::run()?;
-    let (rows, dc) = table_rows(100.0, &sw)?;
+    let rows = fitted_rows(t, &sweeps, &t.fit_at)?;
     // the same fits with nearly incompressible cells: the compliance's share of each exponent
-    let (stiff, _) = table_rows(1e4, &sw)?;
-    let mut plot = Chart::new(
-        format!("Table 1: scaling exponents, vertex model vs the paper (model Delta_c = {dc:.4})"),
-        "exponent x",
-        "",
-    );
+    let stiff = fitted_rows(t, &sweeps, &t.compliance_at)?;
+    // the model's own Delta_c where a sweep measured from it
+    let dc = sweeps
+        .values()
+        .flatten()
+        .filter(|p| t.fit_at.iter().all(|(k, v)| p.input(k) == Some(*v)))
+        .find_map(|p| p.num("delta_c"));
+    let title = match dc {
+        Some(dc) => spec.title.replace("{delta_c}", &format!("{dc:.4}")),
+        None => spec.title.clone(),
+    };
+    let mut plot = Chart::new(title, &spec.x.label, &spec.y.label);
     // one row per exponent, top to bottom in the table's order
     let names: Vec<String> = rows
         .iter()
@@ -313,7 +129,7 @@ pub fn table1(_o: Options) -> Result<PanelOutput> {
         .collect();
     plot.y.scale = Scale::Category(names);
     plot.size = (1000.0, 640.0);
-    let mut b = Builder::new("table1", plot);
+    let mut b = Builder::new(id, plot);
     let at = |k: usize| (rows.len() - 1 - k) as f64;
     let fit: Vec<(f64, f64, Params)> = rows
         .iter()

@@ -51,11 +51,14 @@ impl BoundarySpec {
         let inner = match of.as_str() {
             "threshold" => TaskSpec::Threshold(Default::default(), None),
             "theory" => TaskSpec::Theory(None),
-            _ => TaskSpec::Optimum(crate::tasks::OptimumOptions {
-                n_min: o.opt_usize("n_min", 3)?,
-                n_max: o.opt_usize("n_max", 5)?,
-                box_cells: None,
-            }),
+            _ => TaskSpec::Optimum(
+                crate::tasks::OptimumOptions {
+                    n_min: o.opt_usize("n_min", 3)?,
+                    n_max: o.opt_usize("n_max", 5)?,
+                    box_cells: None,
+                },
+                false,
+            ),
         };
         let columns = inner.columns();
         let column = o.string(

@@ -16,7 +16,9 @@ pub enum TaskSpec {
     /// The options, and the box as the optimum's N_opt, at least this many cells
     /// (`at_optimum`, `min_cells`), where given.
     Threshold(t::ThresholdOptions, Option<usize>),
-    Optimum(t::OptimumOptions),
+    /// The options, and whether the swept Delta is an offset above the model's
+    /// own wrinkling threshold Delta_c (`delta_above_threshold`).
+    Optimum(t::OptimumOptions, bool),
     Relax(t::RelaxOptions),
     /// The settings, and the end as a span past the threshold (strain_max =
     /// eps_c + span |eps_c| at each point) where given.
@@ -277,12 +279,15 @@ impl TaskSpec {
                 )
             }
             "optimum" => {
-                let o = Opts::new(c, &["n_min", "n_max", "box_cells"])?;
-                TaskSpec::Optimum(t::OptimumOptions {
-                    n_min: o.opt_usize("n_min", 3)?,
-                    n_max: o.opt_usize("n_max", 5)?,
-                    box_cells: o.opt_usize("box_cells", 3)?,
-                })
+                let o = Opts::new(c, &["n_min", "n_max", "box_cells", "delta_above_threshold"])?;
+                TaskSpec::Optimum(
+                    t::OptimumOptions {
+                        n_min: o.opt_usize("n_min", 3)?,
+                        n_max: o.opt_usize("n_max", 5)?,
+                        box_cells: o.opt_usize("box_cells", 3)?,
+                    },
+                    o.flag("delta_above_threshold")?,
+                )
             }
             "relax" => {
                 let o = Opts::new(
@@ -396,7 +401,12 @@ impl TaskSpec {
     pub fn columns(&self) -> Vec<String> {
         let v: &[&str] = match self {
             TaskSpec::Threshold(..) => THRESHOLD,
-            TaskSpec::Optimum(_) => OPTIMUM,
+            TaskSpec::Optimum(_, false) => OPTIMUM,
+            TaskSpec::Optimum(_, true) => {
+                let mut v: Vec<String> = OPTIMUM.iter().map(|s| s.to_string()).collect();
+                v.extend(["delta_c".to_string(), "delta_used".to_string()]);
+                return v;
+            }
             TaskSpec::Relax(_) => RELAX,
             TaskSpec::Branch(..) => BRANCH,
             TaskSpec::Theory(_) => THEORY,
@@ -418,7 +428,7 @@ impl TaskSpec {
                 v["n_opt"] = serde_json::json!(n);
                 Ok(v)
             }
-            TaskSpec::Optimum(o) => Ok(t::optimum(p, o)?.to_json()),
+            TaskSpec::Optimum(o, above) => optimum_json(p, o, *above),
             TaskSpec::Relax(o) => {
                 let r = t::relax(p, o)?;
                 Ok(t::relax_json(p, &r))
@@ -442,6 +452,49 @@ impl TaskSpec {
             TaskSpec::Inversion(from, to, xtol) => inversion(p, *from, *to, *xtol),
         }
     }
+}
+
+/// The `optimum` task's JSON; with `above`, p's Delta is an offset above the
+/// model's own Delta_c ([`model_delta_c`]) and the JSON adds `delta_c` and the
+/// Delta used, `delta_used`.
+pub(crate) fn optimum_json(p: &Params, o: &t::OptimumOptions, above: bool) -> Result<Value> {
+    if !above {
+        return Ok(t::optimum(p, o)?.to_json());
+    }
+    let dc = model_delta_c(p)?;
+    let q = Params {
+        delta: dc + p.delta,
+        ..*p
+    };
+    q.validate()?;
+    let mut v = t::optimum(&q, o)?.to_json();
+    v["delta_c"] = serde_json::json!(dc);
+    v["delta_used"] = serde_json::json!(q.delta);
+    Ok(v)
+}
+
+/// The model's wrinkling threshold Delta_c > 0 at the parameters of `p` (Delta
+/// apart): where eps_c of a long box (200 cells, q = 2 pi / (200 w0)) changes
+/// sign, by bisection within 0.3 of the theory's sqrt(2 (1 + 4B)), to 1e-9.
+pub(crate) fn model_delta_c(p: &Params) -> Result<f64> {
+    if p.stroma_modulus > 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "stroma_modulus",
+            value: p.stroma_modulus.to_string(),
+            range: "0 with delta_above_threshold (on a stroma every Delta wrinkles)".into(),
+        });
+    }
+    let long = Params { n_cells: 200, ..*p };
+    let f = |d: f64| -> Result<f64> {
+        Ok(crate::stability::threshold(&Params { delta: d, ..long }, 1, None)?.eps_c)
+    };
+    let dc = crate::theory::delta_c(p.bm_rigidity);
+    let (mut lo, mut hi) = (dc - 0.3, (dc + 0.3).min(0.999 * p.gamma));
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid)? > 0.0 { lo = mid } else { hi = mid }
+    }
+    Ok(0.5 * (lo + hi))
 }
 
 /// The phase inversion of Fig 3B: the Delta in [from, to] where tau of the

@@ -333,3 +333,66 @@ fn the_inversion_task_finds_where_tau_changes_sign_and_approaches_delta_i() {
     let e = err("task = \"inversion\"\n[options]\nfrom = 0.5\nto = 0.1\n");
     assert!(e.contains("test.toml:4:") && e.contains("'to'"), "{e}");
 }
+
+#[test]
+fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
+    let c = parse(
+        "task = \"optimum\"\n[params]\narea_modulus = 10000.0\n[sweep]\ndelta = [0.05, 0.1]\n\
+         stroma_modulus = [0.0, 0.01]\n[options]\ndelta_above_threshold = true\n",
+    )
+    .unwrap();
+    let h = header(&c).unwrap();
+    assert!(h.contains(&"delta_c".to_string()) && h.contains(&"delta_used".to_string()));
+    let all = evaluate(&c).unwrap();
+    for e in &all {
+        let off = e
+            .inputs
+            .iter()
+            .find(|(k, _)| k == "delta")
+            .unwrap()
+            .1
+            .as_f64()
+            .unwrap();
+        let k = e
+            .inputs
+            .iter()
+            .find(|(k, _)| k == "stroma_modulus")
+            .unwrap()
+            .1
+            .as_f64()
+            .unwrap();
+        match &e.result {
+            Ok((_, v)) => {
+                let (dc, used) = (
+                    v["delta_c"].as_f64().unwrap(),
+                    v["delta_used"].as_f64().unwrap(),
+                );
+                // nearly incompressible cells: Delta_c = sqrt 2 up to O(q^2) and O(1/kappa_A)
+                assert!((dc - 2f64.sqrt()).abs() < 2e-3, "{dc}");
+                assert_eq!(used, dc + off);
+                assert_eq!(v["regime"], "wrinkling");
+                // eps_c of the box of 200 cells changes sign at delta_c
+                let eps = |d: f64| {
+                    crate::stability::threshold(
+                        &crate::Params {
+                            delta: d,
+                            n_cells: 200,
+                            ..params_of(&e.inputs).unwrap()
+                        },
+                        1,
+                        None,
+                    )
+                    .unwrap()
+                    .eps_c
+                };
+                assert!(eps(dc - 1e-6) > 0.0 && eps(dc + 1e-6) < 0.0);
+            }
+            // on a stroma every Delta wrinkles: no threshold to measure from
+            Err(err) => {
+                assert!(k > 0.0);
+                assert!(err.to_string().contains("stroma_modulus"), "{err}");
+            }
+        }
+    }
+    assert_eq!(all.iter().filter(|e| e.result.is_ok()).count(), 2);
+}
