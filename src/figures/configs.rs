@@ -126,6 +126,18 @@ pub(crate) const PANEL_SPECS: &[(&str, &str)] = &[
     ("4e", include_str!("../../figures/panels/4e.toml")),
     ("4f", include_str!("../../figures/panels/4f.toml")),
     ("table1", include_str!("../../figures/panels/table1.toml")),
+    (
+        "branch_amplitude",
+        include_str!("../../figures/panels/branch_amplitude.toml"),
+    ),
+    (
+        "branch_load",
+        include_str!("../../figures/panels/branch_load.toml"),
+    ),
+    (
+        "bifurcation",
+        include_str!("../../figures/panels/bifurcation.toml"),
+    ),
 ];
 
 /// The declared panel `id`, parsed and checked.
@@ -207,13 +219,6 @@ fn point(e: crate::sweep::Evaluated) -> Result<Point> {
     })
 }
 
-/// The panel's grid: the whole config, or in quick mode every `every`-th value
-/// of its first axis (and the last).
-pub(crate) fn grid(name: &str, quick: bool, every: usize) -> Result<Config> {
-    let c = config(name)?;
-    Ok(if quick { c.thinned(every) } else { c })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -265,7 +270,7 @@ mod tests {
 
     #[test]
     fn quick_grids_keep_every_third_value_and_the_last() {
-        let c = grid("4a", true, 3).unwrap();
+        let c = config("4a").unwrap().thinned(3);
         let b: Vec<f64> = c.axes[0]
             .values
             .iter()

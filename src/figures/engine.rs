@@ -174,7 +174,12 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<Pane
             if !sweeps.contains_key(&key) {
                 let c = grid(s, name.get_ref(), o.quick)?;
                 let task = TaskSpec::new(&c)?;
-                sweeps.insert(key.clone(), (task, configs::points(&c)?));
+                let pts = if s.skip_failed {
+                    configs::points_ok(&c)?
+                } else {
+                    configs::points(&c)?
+                };
+                sweeps.insert(key.clone(), (task, pts));
             }
             let (task, all) = &sweeps[&key];
             let pts = model_points(s, task, all)?;
@@ -202,19 +207,43 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<Pane
             }
         }
     }
+    for br in &spec.branches {
+        super::beyond::draw(&mut b, br, o)?;
+    }
     let find = |label: &str| models.iter().find(|m| m.label == label).expect("checked");
+    for c in &spec.compare {
+        compare(&mut b, c, find(c.series.get_ref()))?;
+    }
+    for c in &spec.checks {
+        let f = super::notes::check(c.get_ref()).expect("checked");
+        b.push_check(f()?);
+    }
     for r in &spec.region {
-        let m = find(r.series.get_ref());
-        let edge: Vec<(f64, f64)> = m.pts.iter().map(|p| (p.0, p.1)).collect();
         let color = if r.color == "in_phase" {
             render::IN_PHASE
         } else {
             render::ANTI_PHASE
         };
-        b.region(&r.label, side(&edge, &r.side), color);
-    }
-    for c in &spec.compare {
-        compare(&mut b, c, find(c.series.get_ref()))?;
+        let polygon = match (&r.series, r.y) {
+            (Some(s), _) => {
+                let edge: Vec<(f64, f64)> =
+                    find(s.get_ref()).pts.iter().map(|p| (p.0, p.1)).collect();
+                side(&edge, &r.side)
+            }
+            (None, Some(y)) => {
+                let (inf, far) = (
+                    f64::INFINITY,
+                    if r.side == "y_below" {
+                        f64::NEG_INFINITY
+                    } else {
+                        f64::INFINITY
+                    },
+                );
+                vec![(-inf, y), (inf, y), (inf, far), (-inf, far)]
+            }
+            (None, None) => unreachable!("checked"),
+        };
+        b.region(&r.label, polygon, color);
     }
     for n in &spec.note {
         b.note(n.x, n.y, &n.text);
@@ -246,6 +275,9 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<Pane
             .map(|s| format!("{:+.2e}", s.2.tau.unwrap_or(0.0)))
             .collect();
         b.set_x_categories(shapes.iter().map(|s| shape_name(&s.1)).collect());
+    }
+    for t in &spec.text {
+        b.explain(t);
     }
     let built: Vec<(&str, &Points)> = models.iter().map(|m| (m.label, &m.pts)).collect();
     for e in &spec.explain {

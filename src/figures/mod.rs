@@ -356,16 +356,11 @@ pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
             .expect("every declared panel is listed");
         return engine::run(id, &spec?, o);
     }
-    match id {
-        "branch_amplitude" => beyond::branch_amplitude(o),
-        "branch_load" => beyond::branch_load(o),
-        "bifurcation" => beyond::bifurcation(o),
-        _ => Err(Error::InvalidParameter {
-            name: "only",
-            value: id.into(),
-            range: format!("a comma-separated list of {}", PANELS.join(",")),
-        }),
-    }
+    Err(Error::InvalidParameter {
+        name: "only",
+        value: id.into(),
+        range: format!("a comma-separated list of {}", PANELS.join(",")),
+    })
 }
 
 /// What a run wrote for one panel.

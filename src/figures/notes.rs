@@ -24,6 +24,21 @@ pub(crate) fn names() -> String {
     NOTES.iter().map(|n| n.0).collect::<Vec<_>>().join(", ")
 }
 
+/// A check that is a computation of its own (not a series against a form).
+type CheckFn = fn() -> Result<super::Check>;
+
+const CHECKS: &[(&str, CheckFn)] = &[("subcritical_fold", super::beyond::subcritical_fold)];
+
+/// The check called `name`.
+pub(crate) fn check(name: &str) -> Option<CheckFn> {
+    CHECKS.iter().find(|n| n.0 == name).map(|n| n.1)
+}
+
+/// Their names.
+pub(crate) fn check_names() -> String {
+    CHECKS.iter().map(|n| n.0).collect::<Vec<_>>().join(", ")
+}
+
 /// Fig 2D: why the SI's printed q0_D_B departs from the model away from Delta_c.
 fn printed_q0_delta_b(series: &[(&str, &Points)]) -> Result<String> {
     let t = Theory::new(&Params {

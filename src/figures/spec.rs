@@ -65,6 +65,31 @@ pub(crate) struct PanelSpec {
     pub explain: Vec<Spanned<String>>,
     /// A table of fitted exponents instead of series (Table 1).
     pub table: Option<TableSpec>,
+    /// Series of the branches of a `branch` sweep, one per point.
+    #[serde(default)]
+    pub branches: Vec<BranchesSpec>,
+    /// Computed checks by name (figures/notes.rs).
+    #[serde(default)]
+    pub checks: Vec<Spanned<String>>,
+    /// Explanations under the panel, as they are.
+    #[serde(default)]
+    pub text: Vec<String>,
+}
+
+/// The branches of a `branch` sweep: their amplitude or their load against
+/// (eps - eps_c) / |eps_c|, with the check at each branch's start.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct BranchesSpec {
+    pub sweep: Spanned<String>,
+    /// amplitude | load
+    pub show: String,
+    /// The sweep's options in quick runs.
+    #[serde(default)]
+    pub quick_options: BTreeMap<String, f64>,
+    pub tolerance: f64,
+    pub regime: String,
+    pub error_model: String,
 }
 
 /// Exponents fitted to sweeps: one row each, fitted at `fit_at` and again at
@@ -157,6 +182,9 @@ pub(crate) struct SeriesSpec {
     /// The grid's N as the points' box, not the optimum's N_opt.
     #[serde(default)]
     pub grid_box: bool,
+    /// Points that fail are left out (the panel shows where its quantity exists).
+    #[serde(default)]
+    pub skip_failed: bool,
     /// Quick runs: every n-th value of the first axis (and the last)...
     #[serde(default = "three")]
     pub quick_every: usize,
@@ -253,14 +281,15 @@ fn y_axis() -> String {
     "y".into()
 }
 
-/// A shaded side of a model series.
+/// A shaded side of a model series, or of a level y.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RegionSpec {
     pub label: String,
-    pub series: Spanned<String>,
-    /// left | right | above | below
+    /// left | right | above | below of the series; y_below | y_above of the level y
     pub side: String,
+    pub series: Option<Spanned<String>>,
+    pub y: Option<f64>,
     /// in_phase | anti_phase
     pub color: String,
 }
@@ -332,38 +361,44 @@ impl PanelSpec {
         let err = |s: &Spanned<String>, key: &str, msg: String| {
             at(source, text, s.span().start, key, msg)
         };
+        // a shipped sweep, and the columns read from it
+        let sweep_columns =
+            |sw: &Spanned<String>, cols: [(&str, Option<&Column>); 2]| -> Result<()> {
+                let c = super::configs::config(sw.get_ref()).map_err(|_| {
+                    err(
+                        sw,
+                        "sweep",
+                        format!(
+                            "no shipped sweep {}: expected one of {}",
+                            sw.get_ref(),
+                            super::configs::SHIPPED.join(", ")
+                        ),
+                    )
+                })?;
+                let columns = crate::sweep::header(&c)?;
+                for (key, col) in cols {
+                    let Some(col) = col else { continue };
+                    for name in col.names() {
+                        if !columns.iter().any(|c| c == name) {
+                            return Err(err(
+                                sw,
+                                key,
+                                format!("{name} is not a column of sweep {}", sw.get_ref()),
+                            ));
+                        }
+                    }
+                    if let Column::Form { form } = col {
+                        forms::form(form)
+                            .ok_or_else(|| err(sw, "form", format!("no closed form {form}")))?;
+                    }
+                }
+                Ok(())
+            };
         let mut labels = Vec::new();
         for s in &self.series {
             match (&s.sweep, &s.form, s.diagonal) {
                 (Some(sw), None, false) => {
-                    let c = super::configs::config(sw.get_ref()).map_err(|_| {
-                        err(
-                            sw,
-                            "sweep",
-                            format!(
-                                "no shipped sweep {}: expected one of {}",
-                                sw.get_ref(),
-                                super::configs::SHIPPED.join(", ")
-                            ),
-                        )
-                    })?;
-                    let columns = crate::sweep::header(&c)?;
-                    for (key, col) in [("x", &s.x), ("y", &s.y)] {
-                        let Some(col) = col else { continue };
-                        for name in col.names() {
-                            if !columns.iter().any(|c| c == name) {
-                                return Err(err(
-                                    sw,
-                                    key,
-                                    format!("{name} is not a column of sweep {}", sw.get_ref()),
-                                ));
-                            }
-                        }
-                        if let Column::Form { form } = col {
-                            forms::form(form)
-                                .ok_or_else(|| err(sw, "form", format!("no closed form {form}")))?;
-                        }
-                    }
+                    sweep_columns(sw, [("x", s.x.as_ref()), ("y", s.y.as_ref())])?;
                     if s.x.is_none() || s.y.is_none() {
                         return Err(err(sw, "x/y", format!("series {}: give x and y", s.label)));
                     }
@@ -458,51 +493,65 @@ impl PanelSpec {
             }
         }
         for r in &self.region {
-            known(&r.series, "series")?;
-            if !["left", "right", "above", "below"].contains(&r.side.as_str())
-                || !["in_phase", "anti_phase"].contains(&r.color.as_str())
-            {
-                return Err(err(
-                    &r.series,
-                    "side",
-                    "side: left, right, above or below; color: in_phase or anti_phase".into(),
-                ));
-            }
-        }
-        for e in &self.explain {
-            if super::notes::note(e.get_ref()).is_none() {
-                return Err(err(
-                    e,
-                    "explain",
+            let ok = match (&r.series, r.y) {
+                (Some(s), None) => {
+                    known(s, "series")?;
+                    ["left", "right", "above", "below"].contains(&r.side.as_str())
+                }
+                (None, Some(_)) => ["y_below", "y_above"].contains(&r.side.as_str()),
+                _ => false,
+            };
+            if !ok || !["in_phase", "anti_phase"].contains(&r.color.as_str()) {
+                return Err(at(
+                    source,
+                    text,
+                    0,
+                    "region",
                     format!(
-                        "no explanation {}: expected one of {}",
-                        e.get_ref(),
-                        super::notes::names()
+                        "region {}: side left, right, above or below with a series, or y_below or \
+                         y_above with a level y; color in_phase or anti_phase",
+                        r.label
                     ),
                 ));
             }
         }
+        for b in &self.branches {
+            sweep_columns(&b.sweep, [("x", None), ("y", None)])?;
+            if b.show != "amplitude" && b.show != "load" {
+                return Err(err(
+                    &b.sweep,
+                    "show",
+                    format!("show = {}: expected amplitude or load", b.show),
+                ));
+            }
+        }
+        // names of computations in figures/notes.rs
+        for (items, key, what, names) in [
+            (
+                &self.explain,
+                "explain",
+                "explanation",
+                super::notes::names(),
+            ),
+            (&self.checks, "checks", "check", super::notes::check_names()),
+        ] {
+            for e in items {
+                let known = match key {
+                    "explain" => super::notes::note(e.get_ref()).is_some(),
+                    _ => super::notes::check(e.get_ref()).is_some(),
+                };
+                if !known {
+                    return Err(err(
+                        e,
+                        key,
+                        format!("no {what} {}: expected one of {names}", e.get_ref()),
+                    ));
+                }
+            }
+        }
         if let Some(t) = &self.table {
             for r in &t.row {
-                let c = super::configs::config(r.sweep.get_ref()).map_err(|_| {
-                    err(
-                        &r.sweep,
-                        "sweep",
-                        format!("no shipped sweep {}", r.sweep.get_ref()),
-                    )
-                })?;
-                let columns = crate::sweep::header(&c)?;
-                for (key, col) in [("x", &r.x), ("y", &r.y)] {
-                    for name in col.names() {
-                        if !columns.iter().any(|c| c == name) {
-                            return Err(err(
-                                &r.sweep,
-                                key,
-                                format!("{name} is not a column of sweep {}", r.sweep.get_ref()),
-                            ));
-                        }
-                    }
-                }
+                sweep_columns(&r.sweep, [("x", Some(&r.x)), ("y", Some(&r.y))])?;
                 let num = |t: &str| match t.split_once('/') {
                     Some((a, b)) => {
                         a.trim().parse::<f64>().is_ok() && b.trim().parse::<f64>().is_ok()
