@@ -26,6 +26,7 @@ pub mod energy;
 pub mod error;
 pub mod figures;
 pub mod io;
+pub mod measure;
 pub mod minimize;
 pub mod numeric;
 pub mod params;

@@ -284,6 +284,7 @@ fn every_subcommand_has_help() {
         &["relax", "--help"],
         &["energy", "--help"],
         &["branch", "--help"],
+        &["measure", "--help"],
     ] {
         let o = epiflex(sub);
         assert!(o.status.success());
@@ -843,4 +844,91 @@ fn relax_starts_from_several_wavelengths_and_reports_the_dominant_one() {
     let o = epiflex(&["relax", "--harmonic", "50"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("harmonic = 50"), "{}", stderr(&o));
+}
+
+/// Contours of a wrinkled tissue in microns (sqrt(A0) = 6.5 um, wavelength 8,
+/// thickness 2, anti-phase), `waves` wavelengths.
+fn contours_csv(waves: f64) -> String {
+    let q = 2.0 * std::f64::consts::PI / 52.0;
+    let n = (waves * 100.0) as usize;
+    let mut s = String::from("surface,x,y\n");
+    for i in 0..n {
+        let x = i as f64 * 52.0 * waves / n as f64;
+        let (y, dy) = (2.6 * (q * x).cos(), -2.6 * q * (q * x).sin());
+        let norm = (1.0 + dy * dy).sqrt();
+        let t = 13.0 * (1.0 - 0.05 * (q * x).cos());
+        s += &format!(
+            "basal,{x},{y}\napical,{},{}\n",
+            x - t * dy / norm,
+            y + t / norm
+        );
+    }
+    s
+}
+
+#[test]
+fn measure_finds_the_observables_writes_them_for_infer_and_refuses_bad_contours() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write(dir.path(), "c.csv", &contours_csv(2.0));
+    let out = dir.path().join("m.toml");
+    let o = epiflex(&[
+        "measure",
+        &good,
+        "--cell-area",
+        "42.25",
+        "--units",
+        "um",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m: toml::Table = std::fs::read_to_string(&out).unwrap().parse().unwrap();
+    let value = |k: &str| m["measured"][k]["value"].as_float().unwrap();
+    assert!((value("wavelength") - 8.0).abs() < 1e-6);
+    assert!((value("thickness") - 2.0).abs() < 0.01);
+    assert!((value("amplitude") - 0.2).abs() < 1e-3);
+    assert!(value("tau") < 0.0 && m["image"]["phase"].as_str() == Some("anti"));
+    assert!(m["measured"]["tau"]["sigma"].as_float().unwrap() > 0.0);
+    let j = json(&epiflex(&["measure", &good, "--n-cells", "13", "--json"]));
+    assert!(
+        (j["wavelength"]["value"].as_f64().unwrap() * j["unit_length"].as_f64().unwrap() - 52.0)
+            .abs()
+            < 1e-4
+    );
+    // each kind of bad contour, exit 2 with the file and the reason
+    let text = contours_csv(2.0);
+    let lines: Vec<&str> = text.lines().collect();
+    let basal_only: String = lines
+        .iter()
+        .filter(|l| !l.starts_with("apical"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let mut swapped = lines.clone();
+    swapped.swap(41, 101); // two basal points far apart: out of order
+    let crossing = text.replace(
+        &lines[120].to_string(),
+        &format!("apical,{},-30", lines[120].split(',').nth(1).unwrap()),
+    );
+    let cases = [
+        (lines[..20].join("\n"), "points; at least"),
+        (basal_only, "no apical surface"),
+        (swapped.join("\n"), "basal"),
+        (crossing, "the surfaces cross"),
+        (contours_csv(0.6), "fewer than one wavelength"),
+        ("x,y\n1,2\n".into(), "header"),
+        ("surface,x,y\nbasal,1,abc\n".into(), "line 2"),
+    ];
+    for (k, (text, words)) in cases.iter().enumerate() {
+        let f = write(dir.path(), &format!("bad{k}.csv"), text);
+        let o = epiflex(&["measure", &f, "--cell-area", "42.25"]);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(words) && stderr(&o).contains(&f),
+            "case {k}: {}",
+            stderr(&o)
+        );
+    }
+    let o = epiflex(&["measure", &good]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--n-cells") && stderr(&o).contains("--cell-area"));
 }

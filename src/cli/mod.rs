@@ -4,6 +4,7 @@
 
 mod args;
 mod branch_cmd;
+mod measure_cmd;
 mod progress;
 mod relax_cmd;
 mod reproduce_cmd;
@@ -73,6 +74,14 @@ enum Command {
     Merge(sweep_cmd::MergeArgs),
     /// Plot a sweep's CSV: lines, points, or a phase diagram (SVG and PNG).
     Plot(sweep_cmd::PlotArgs),
+    /// Measure an image's contours: wavelength, thickness, amplitude |Y_1| and tau,
+    /// each with its uncertainty, in units of sqrt(A0) (MODEL.md, "Observables").
+    ///
+    /// The wavelength is a least-squares fit of a sinusoid and its harmonics to the
+    /// basal surface; the thickness the normal distance from the basal points to
+    /// the apical surface; |Y_1| and tau = Lambda / Y the fundamental components of
+    /// the basal height and of the thickness. --out writes the file `infer` reads.
+    Measure(measure_cmd::MeasureArgs),
 }
 
 /// Runs the CLI; exit code 0 on success, 2 on bad input, 1 on a failed computation.
@@ -91,6 +100,7 @@ pub fn run() -> ExitCode {
         Command::Sweep(a) => sweep_cmd::sweep(a),
         Command::Merge(a) => sweep_cmd::merge(a),
         Command::Plot(a) => sweep_cmd::plot(a),
+        Command::Measure(a) => measure_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
