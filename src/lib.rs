@@ -25,6 +25,7 @@ pub mod contact;
 pub mod energy;
 pub mod error;
 pub mod figures;
+pub mod infer;
 pub mod io;
 pub mod measure;
 pub mod minimize;

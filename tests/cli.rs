@@ -285,6 +285,7 @@ fn every_subcommand_has_help() {
         &["energy", "--help"],
         &["branch", "--help"],
         &["measure", "--help"],
+        &["infer", "--help"],
     ] {
         let o = epiflex(sub);
         assert!(o.status.success());
@@ -931,4 +932,46 @@ fn measure_finds_the_observables_writes_them_for_infer_and_refuses_bad_contours(
     let o = epiflex(&["measure", &good]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--n-cells") && stderr(&o).contains("--cell-area"));
+}
+
+#[test]
+fn infer_fits_the_linear_model_and_refuses_what_it_cannot_do() {
+    let dir = tempfile::tempdir().unwrap();
+    // the linear model's own observables at Gamma = 4.5, Delta = 1.7 (rounded)
+    let good = "[measured]\nwavelength = { value = 9.81, sigma = 0.1 }\nthickness = { value = 2.105, sigma = 0.02 }\n\
+                tau = { value = -0.133, sigma = 0.005 }\n[fit]\ndelta = [1.45, 2.5]\ngamma = [2.0, 8.0]\n";
+    let f = write(dir.path(), "m.toml", good);
+    let j = json(&epiflex(&["infer", &f, "--json"]));
+    let est = |k: &str| j["estimates"][k]["value"].as_f64().unwrap();
+    let se = |k: &str| j["estimates"][k]["std_error"].as_f64().unwrap();
+    assert!((est("gamma") - 4.5).abs() < 2.0 * se("gamma"), "{j}");
+    assert!((est("delta") - 1.7).abs() < 2.0 * se("delta"), "{j}");
+    assert_eq!(j["rank"], 2);
+    assert_eq!(j["model"], "linear");
+    assert!(j["correlation"][0][1].as_f64().unwrap().abs() < 1.0);
+    assert!(j["closed_form"]["gamma"]["value"].as_f64().is_some());
+    let text = String::from_utf8(epiflex(&["infer", &f]).stdout).unwrap();
+    assert!(text.contains("rank of the Jacobian: 2 of 2"), "{text}");
+    // a wavelength the model cannot make within the bounds: exit 1, said so
+    let f = write(dir.path(), "far.toml", &good.replace("9.81", "5.6"));
+    let o = epiflex(&["infer", &f]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("cannot produce the measured wavelength"),
+        "{}",
+        stderr(&o)
+    );
+    // bad files: exit 2 naming the key
+    for (text, key) in [
+        (
+            good.replace("gamma = [2.0, 8.0]", "gama = [2.0, 8.0]"),
+            "gama",
+        ),
+        (format!("{good}[options]\nmodel = \"nonlinear\"\n"), "model"),
+    ] {
+        let f = write(dir.path(), "bad.toml", &text);
+        let o = epiflex(&["infer", &f]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("'{key}'")), "{}", stderr(&o));
+    }
 }

@@ -4,6 +4,7 @@
 
 mod args;
 mod branch_cmd;
+mod infer_cmd;
 mod measure_cmd;
 mod progress;
 mod relax_cmd;
@@ -82,6 +83,17 @@ enum Command {
     /// the apical surface; |Y_1| and tau = Lambda / Y the fundamental components of
     /// the basal height and of the thickness. --out writes the file `infer` reads.
     Measure(measure_cmd::MeasureArgs),
+    /// Estimate parameters from measured observables: weighted least squares of the
+    /// linear model (the flat state's instability) with standard errors,
+    /// correlations, the rank of the Jacobian and what the data do not determine.
+    ///
+    /// The wavelength is the continuous optimum's where the model wrinkles, the
+    /// measured length's where it buckles; tau and eps_c of that mode; the
+    /// thickness of the flat state at threshold. The paper's closed forms are
+    /// inverted beside the fit where their observables were measured. A fit that
+    /// does not converge, or a measurement the model cannot produce within the
+    /// bounds (5 sigma), exits 1 and says so.
+    Infer(infer_cmd::InferArgs),
 }
 
 /// Runs the CLI; exit code 0 on success, 2 on bad input, 1 on a failed computation.
@@ -101,6 +113,7 @@ pub fn run() -> ExitCode {
         Command::Merge(a) => sweep_cmd::merge(a),
         Command::Plot(a) => sweep_cmd::plot(a),
         Command::Measure(a) => measure_cmd::run(a),
+        Command::Infer(a) => infer_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

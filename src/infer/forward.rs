@@ -1,0 +1,150 @@
+//! The linear model's observables (the flat state's instability) and their
+//! derivatives with respect to the parameters.
+//!
+//! At a wavenumber q (theory frame) the Bloch root gives eps_c(q, p) and tau(q, p)
+//! to ~1e-13: smooth functions whose partial derivatives central differences
+//! give accurately. The wavenumber itself is then set implicitly, and is
+//! differentiated implicitly, never by differencing a minimiser:
+//!
+//! - wrinkling: q0 minimises eps_c(q, p), so d eps_c/dq = 0 and
+//!   dq0/dp = -eps_qp / eps_qq;
+//! - buckling: the wavelength is the tissue's measured length L, actual length
+//!   (MODEL.md, "Observables"): g(q, p) = q L w_c(q, p) / w0(p) - 2 pi = 0,
+//!   w_c = w*(1 - eps_c), so dq/dp = -g_p / g_q.
+//!
+//! Observables: the wavelength as an image shows it, (2 pi / q) w_c / w0; eps_c;
+//! tau of the critical mode; the thickness H = a / w_c - 1 / (2 kappa_A w_c^2) of
+//! the flat state at threshold.
+
+use crate::error::{Error, Result};
+use crate::params::Params;
+use crate::stability::{Regime, at_wavenumber, optimum};
+use std::f64::consts::PI;
+
+/// The observables the linear model predicts, in the order of [`OBSERVABLES`].
+pub const OBSERVABLES: [&str; 4] = ["wavelength", "eps_c", "tau", "thickness"];
+
+/// The linear model at one parameter set.
+#[derive(Debug, Clone)]
+pub struct Prediction {
+    pub regime: Regime,
+    /// Theory-frame wavenumber of the critical mode.
+    pub q: f64,
+    /// wavelength, eps_c, tau, thickness.
+    pub values: [f64; 4],
+}
+
+/// The observables at a fixed wavenumber q.
+fn at_q(p: &Params, q: f64) -> Result<[f64; 4]> {
+    let t = at_wavenumber(p, q)?;
+    let w = p.with_strain(t.eps_c).flat_width();
+    Ok([
+        2.0 * PI / q * w / p.w0(),
+        t.eps_c,
+        t.tau.unwrap_or(0.0),
+        p.flat_height(w),
+    ])
+}
+
+/// The critical wavenumber: the continuous optimum where the tissue wrinkles,
+/// else the one whose actual wavelength is the measured length.
+fn wavenumber(p: &Params, length: Option<f64>) -> Result<(Regime, f64)> {
+    let o = optimum(p, None)?;
+    match (o.regime, o.q0_continuous, length) {
+        (Regime::Wrinkling, Some(q), _) => Ok((Regime::Wrinkling, q)),
+        (_, _, Some(l)) => {
+            // fixed point of q = 2 pi w0 / (L w_c(q)): w_c changes by eps_c only
+            let mut q = 2.0 * PI * p.w0() / (l * p.stress_free_width());
+            for _ in 0..30 {
+                let e = at_wavenumber(p, q)?.eps_c;
+                let next = 2.0 * PI * p.w0() / (l * p.with_strain(e).flat_width());
+                if (next - q).abs() <= 1e-15 * q {
+                    return Ok((Regime::Buckling, next));
+                }
+                q = next;
+            }
+            Ok((Regime::Buckling, q))
+        }
+        _ => Err(Error::Numerical(format!(
+            "the model buckles at {}: its wavelength is the tissue's length, so the measurements need \
+             length (the end-to-end length of the tissue)",
+            describe(p)
+        ))),
+    }
+}
+
+/// The parameters in a few words.
+pub fn describe(p: &Params) -> String {
+    format!(
+        "Gamma = {}, Delta = {}, B = {}, K = {}",
+        p.gamma, p.delta, p.bm_rigidity, p.stroma_modulus
+    )
+}
+
+/// The linear model's prediction at `p` (`length`: the measured tissue length,
+/// which sets the wavelength where the model buckles).
+pub fn predict(p: &Params, length: Option<f64>) -> Result<Prediction> {
+    let (regime, q) = wavenumber(p, length)?;
+    Ok(Prediction {
+        regime,
+        q,
+        values: at_q(p, q)?,
+    })
+}
+
+/// A parameter that the fit varies.
+pub type Setter = fn(&mut Params, f64);
+
+/// d values / d p_i for each parameter (setters with their current values and
+/// steps), at a prediction.
+pub fn jacobian(
+    p: &Params,
+    at: &Prediction,
+    length: Option<f64>,
+    params: &[(Setter, f64, f64)],
+) -> Result<Vec<[f64; 4]>> {
+    let q = at.q;
+    let hq = 1e-4 * q;
+    let set = |s: Setter, v: f64| {
+        let mut r = *p;
+        s(&mut r, v);
+        r
+    };
+    // partials in q at fixed p
+    let (qp, qm) = (at_q(p, q + hq)?, at_q(p, q - hq)?);
+    let d_q: Vec<f64> = (0..4).map(|k| (qp[k] - qm[k]) / (2.0 * hq)).collect();
+    // what sets q: the minimum of eps_c(q) or the measured length
+    let g = |r: &Params, q: f64, v: &[f64; 4]| -> f64 {
+        match length {
+            Some(l) => q * l * r.with_strain(v[1]).flat_width() / r.w0() - 2.0 * PI,
+            None => 0.0,
+        }
+    };
+    let mut out = Vec::with_capacity(params.len());
+    for &(s, v, h) in params {
+        let (pp, pm) = (set(s, v + h), set(s, v - h));
+        let (vp, vm) = (at_q(&pp, q)?, at_q(&pm, q)?);
+        let d_p: Vec<f64> = (0..4).map(|k| (vp[k] - vm[k]) / (2.0 * h)).collect();
+        let dq = match at.regime {
+            Regime::Wrinkling => {
+                let e = |r: &Params, q: f64| -> Result<f64> { Ok(at_wavenumber(r, q)?.eps_c) };
+                let eps_qq = (qp[1] - 2.0 * at.values[1] + qm[1]) / (hq * hq);
+                let eps_qp = (e(&pp, q + hq)? - e(&pm, q + hq)? - e(&pp, q - hq)?
+                    + e(&pm, q - hq)?)
+                    / (4.0 * hq * h);
+                -eps_qp / eps_qq
+            }
+            Regime::Buckling => {
+                let g_q = (g(p, q + hq, &qp) - g(p, q - hq, &qm)) / (2.0 * hq);
+                let g_p = (g(&pp, q, &vp) - g(&pm, q, &vm)) / (2.0 * h);
+                -g_p / g_q
+            }
+        };
+        let mut row = [0.0; 4];
+        for k in 0..4 {
+            row[k] = d_p[k] + d_q[k] * dq;
+        }
+        out.push(row);
+    }
+    Ok(out)
+}

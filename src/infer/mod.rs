@@ -1,0 +1,593 @@
+//! Parameters from an image's observables (`epiflex infer`): weighted least
+//! squares of the linear model's predictions ([`forward`]) against the
+//! measurements of `epiflex measure` (or any subset given by hand), with the
+//! standard errors and correlations from the Jacobian at the estimate, the rank
+//! of the Jacobian and, in words, the combinations the data do not determine,
+//! and the paper's closed-form estimates beside the fitted ones.
+//!
+//! ```toml
+//! [measured]                    # value and standard deviation, lengths in sqrt(A0)
+//! wavelength = { value = 12.3, sigma = 0.3 }
+//! thickness  = { value = 2.0,  sigma = 0.05 }
+//! tau        = { value = -0.04, sigma = 0.005 }
+//! [fit]                         # the parameters estimated, with bounds
+//! delta = [-3.0, 3.0]
+//! gamma = [1.0, 9.0]
+//! [fixed]                       # the rest (the CLI's defaults otherwise)
+//! bm_rigidity = 0.0
+//! [options]
+//! model = "linear"
+//! ```
+
+pub mod forward;
+
+use crate::error::{Error, Result};
+use crate::params::Params;
+use crate::sweep::config::error_at;
+use forward::{OBSERVABLES, Prediction, Setter, jacobian, predict};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// A measured value.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Measured {
+    pub value: f64,
+    pub sigma: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Measurements {
+    wavelength: Option<Measured>,
+    q: Option<Measured>,
+    thickness: Option<Measured>,
+    tau: Option<Measured>,
+    amplitude: Option<Measured>,
+    eps_c: Option<Measured>,
+    length: Option<Measured>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    measured: Spanned<Measurements>,
+    fit: Spanned<BTreeMap<String, [f64; 2]>>,
+    #[serde(default)]
+    fixed: BTreeMap<String, f64>,
+    #[serde(default)]
+    options: Options,
+    /// What `measure` writes about the image, kept as it is.
+    #[serde(default)]
+    image: Option<toml::Table>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct Options {
+    model: Option<String>,
+    stroma_model: Option<String>,
+}
+
+/// The parameters `infer` can estimate, and how each is set.
+const PARAMETERS: &[(&str, Setter)] = &[
+    ("gamma", |p, v| p.gamma = v),
+    ("delta", |p, v| p.delta = v),
+    ("bm_rigidity", |p, v| p.bm_rigidity = v),
+    ("stroma_modulus", |p, v| p.stroma_modulus = v),
+    ("area_modulus", |p, v| p.area_modulus = v),
+];
+
+/// A checked inference problem.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The fixed parameters and the starting point of the fitted ones.
+    pub base: Params,
+    /// (name, lower, upper).
+    pub fit: Vec<(&'static str, f64, f64)>,
+    /// (observable index in [`OBSERVABLES`], value, sigma).
+    pub data: Vec<(usize, f64, f64)>,
+    /// The measured tissue length (sets the wavelength where the model buckles).
+    pub length: Option<f64>,
+}
+
+fn setter(name: &str) -> Option<(&'static str, Setter)> {
+    PARAMETERS.iter().find(|p| p.0 == name).copied()
+}
+
+impl Problem {
+    /// Parses and checks a measurements file (`source` names it in messages).
+    pub fn parse(text: &str, source: &str) -> Result<Problem> {
+        let err = |offset: usize, key: &str, msg: String| error_at(source, text, offset, key, msg);
+        let f: File = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            err(offset, "", e.message().to_string())
+        })?;
+        match f.options.model.as_deref() {
+            None | Some("linear") => {}
+            Some("nonlinear") => {
+                return Err(err(
+                    0,
+                    "model",
+                    "model = \"nonlinear\" (the relaxed shape measured as the image is) is not implemented yet; \
+                     use model = \"linear\""
+                        .into(),
+                ));
+            }
+            Some(other) => {
+                return Err(err(
+                    0,
+                    "model",
+                    format!("model = {other}: expected linear or nonlinear"),
+                ));
+            }
+        }
+        let mut base = Params::new(20);
+        for (k, v) in &f.fixed {
+            let (_, s) = setter(k).ok_or_else(|| {
+                err(
+                    0,
+                    k,
+                    format!("{k} is not a parameter: expected one of {}", names()),
+                )
+            })?;
+            s(&mut base, *v);
+        }
+        base.stroma = crate::params::Stroma::from_parts(
+            f.options.stroma_model.as_deref().unwrap_or("winkler"),
+            None,
+            None,
+        )?;
+        let fit_at = f.fit.span().start;
+        let mut fit = Vec::new();
+        for (k, [lo, hi]) in f.fit.get_ref() {
+            let (name, s) = setter(k).ok_or_else(|| {
+                err(
+                    fit_at,
+                    k,
+                    format!("{k} is not a parameter: expected one of {}", names()),
+                )
+            })?;
+            if lo >= hi || !lo.is_finite() || !hi.is_finite() {
+                return Err(err(
+                    fit_at,
+                    k,
+                    format!("bounds [{lo}, {hi}]: expected lower < upper"),
+                ));
+            }
+            if f.fixed.contains_key(k) {
+                return Err(err(fit_at, k, format!("{k} is both fitted and fixed")));
+            }
+            // start in the middle of the bounds, or at the default where it is inside
+            let mut start = base;
+            let current = [
+                base.gamma,
+                base.delta,
+                base.bm_rigidity,
+                base.stroma_modulus,
+                base.area_modulus,
+            ][PARAMETERS.iter().position(|p| p.0 == name).expect("known")];
+            s(
+                &mut start,
+                if current > *lo && current < *hi {
+                    current
+                } else {
+                    0.5 * (lo + hi)
+                },
+            );
+            base = start;
+            fit.push((name, *lo, *hi));
+        }
+        if fit.is_empty() {
+            return Err(err(fit_at, "fit", "no parameter to fit".into()));
+        }
+        let m = f.measured.get_ref();
+        let at = f.measured.span().start;
+        let mut data = Vec::new();
+        let mut push = |k: usize, v: &Option<Measured>, name: &str| -> Result<()> {
+            if let Some(x) = v {
+                if !(x.sigma > 0.0 && x.sigma.is_finite() && x.value.is_finite()) {
+                    return Err(err(
+                        at,
+                        name,
+                        format!("{name}: sigma = {} must be positive and finite", x.sigma),
+                    ));
+                }
+                data.push((k, x.value, x.sigma));
+            }
+            Ok(())
+        };
+        if m.q.is_some() && m.wavelength.is_some() {
+            return Err(err(at, "q", "give wavelength or q, not both".into()));
+        }
+        let from_q = m.q.map(|q| Measured {
+            value: 2.0 * std::f64::consts::PI / q.value,
+            sigma: 2.0 * std::f64::consts::PI * q.sigma / (q.value * q.value),
+        });
+        push(0, &m.wavelength.or(from_q), "wavelength")?;
+        push(1, &m.eps_c, "eps_c")?;
+        push(2, &m.tau, "tau")?;
+        push(3, &m.thickness, "thickness")?;
+        if m.amplitude.is_some() {
+            return Err(err(
+                at,
+                "amplitude",
+                "the amplitude is an observable of the relaxed shape (model = \"nonlinear\"), not of the linear model"
+                    .into(),
+            ));
+        }
+        if data.is_empty() {
+            return Err(err(at, "measured", "no measurement".into()));
+        }
+        base.validate()?;
+        let _ = f.image;
+        Ok(Problem {
+            base,
+            fit,
+            data,
+            length: m.length.map(|l| l.value),
+        })
+    }
+
+    /// Reads a measurements file.
+    pub fn from_file(path: &std::path::Path) -> Result<Problem> {
+        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
+            action: "read",
+            path: path.to_path_buf(),
+            cause,
+        })?;
+        Problem::parse(&text, &path.display().to_string())
+    }
+}
+
+fn names() -> String {
+    PARAMETERS
+        .iter()
+        .map(|p| p.0)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// An estimate.
+#[derive(Debug, Clone, Serialize)]
+pub struct Estimate {
+    pub value: f64,
+    /// None where the data do not determine the parameter.
+    pub std_error: Option<f64>,
+    /// The estimate sits at a bound of the fit.
+    pub at_bound: bool,
+}
+
+/// A residual: (prediction - measurement) / sigma.
+#[derive(Debug, Clone, Serialize)]
+pub struct Residual {
+    pub measured: f64,
+    pub predicted: f64,
+    pub normalized: f64,
+}
+
+/// What `infer` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct Inference {
+    pub estimates: BTreeMap<String, Estimate>,
+    /// In the order of `estimates` (by name); None where a parameter is not determined.
+    pub correlation: Vec<Vec<Option<f64>>>,
+    pub residuals: BTreeMap<String, Residual>,
+    pub chi2: f64,
+    pub rank: usize,
+    pub not_identified: Vec<String>,
+    pub closed_form: BTreeMap<String, serde_json::Value>,
+    pub model: &'static str,
+    pub regime: String,
+    pub iterations: usize,
+    /// How the standard errors were found.
+    pub errors_from: &'static str,
+    pub params: Params,
+}
+
+impl Problem {
+    fn params_at(&self, x: &[f64]) -> Params {
+        let mut p = self.base;
+        for (k, (name, _, _)) in self.fit.iter().enumerate() {
+            (setter(name).expect("known").1)(&mut p, x[k]);
+        }
+        p
+    }
+
+    fn residuals(&self, pr: &Prediction) -> DVector<f64> {
+        DVector::from_iterator(
+            self.data.len(),
+            self.data.iter().map(|&(k, v, s)| (pr.values[k] - v) / s),
+        )
+    }
+
+    fn weighted_jacobian(&self, p: &Params, pr: &Prediction, x: &[f64]) -> Result<DMatrix<f64>> {
+        let steps: Vec<(Setter, f64, f64)> = self
+            .fit
+            .iter()
+            .zip(x)
+            .map(|(&(name, lo, hi), &v)| (setter(name).expect("known").1, v, 1e-5 * (hi - lo)))
+            .collect();
+        let d = jacobian(p, pr, self.length, &steps)?;
+        Ok(DMatrix::from_fn(self.data.len(), self.fit.len(), |r, c| {
+            let (k, _, s) = self.data[r];
+            d[c][k] / s
+        }))
+    }
+
+    /// Levenberg-Marquardt within the bounds, from the problem's start.
+    pub fn solve(&self) -> Result<Inference> {
+        let n = self.fit.len();
+        let mut x: Vec<f64> = self
+            .fit
+            .iter()
+            .map(|&(name, _, _)| {
+                let p = self.base;
+                [
+                    p.gamma,
+                    p.delta,
+                    p.bm_rigidity,
+                    p.stroma_modulus,
+                    p.area_modulus,
+                ][PARAMETERS.iter().position(|q| q.0 == name).expect("known")]
+            })
+            .collect();
+        let clamp = |x: &mut Vec<f64>| {
+            for (v, &(_, lo, hi)) in x.iter_mut().zip(&self.fit) {
+                *v = v.clamp(lo, hi);
+            }
+        };
+        let eval = |x: &[f64]| -> Result<(Params, Prediction, f64)> {
+            let p = self.params_at(x);
+            let pr = predict(&p, self.length)?;
+            let chi2 = self.residuals(&pr).norm_squared();
+            Ok((p, pr, chi2))
+        };
+        let (mut p, mut pr, mut chi2) = eval(&x)?;
+        let mut lambda = 1e-3;
+        let mut iterations = 0;
+        let mut converged = false;
+        for it in 0..100 {
+            iterations = it + 1;
+            let j = self.weighted_jacobian(&p, &pr, &x)?;
+            let r = self.residuals(&pr);
+            let jtj = j.transpose() * &j;
+            let g = j.transpose() * &r;
+            let mut improved = false;
+            for _ in 0..30 {
+                let mut a = jtj.clone();
+                for i in 0..n {
+                    a[(i, i)] += lambda * jtj[(i, i)].max(1e-12);
+                }
+                let Some(step) = a.svd(true, true).solve(&(-&g), 1e-14).ok() else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let mut next: Vec<f64> = x.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+                clamp(&mut next);
+                match eval(&next) {
+                    Ok((np, npr, nchi)) if nchi <= chi2 => {
+                        let small = next
+                            .iter()
+                            .zip(&x)
+                            .zip(&self.fit)
+                            .all(|((a, b), &(_, lo, hi))| (a - b).abs() <= 1e-9 * (hi - lo));
+                        let flat = chi2 - nchi <= 1e-12 * chi2.max(1e-300) + 1e-14;
+                        (x, p, pr, chi2) = (next, np, npr, nchi);
+                        lambda = (lambda * 0.3).max(1e-12);
+                        improved = true;
+                        converged = small || flat;
+                        break;
+                    }
+                    _ => lambda *= 10.0,
+                }
+            }
+            if !improved {
+                // no step lowers chi^2: a minimum within the bounds (or a stall, below)
+                converged = g.norm() <= 1e-6 * (1.0 + chi2.sqrt()) || lambda > 1e10;
+                break;
+            }
+            if converged {
+                break;
+            }
+        }
+        if !converged {
+            return Err(Error::Numerical(format!(
+                "infer: the fit did not converge in {iterations} iterations (chi^2 = {chi2:.4e} at {})",
+                forward::describe(&p)
+            )));
+        }
+        self.report(&x, &p, &pr, chi2, iterations)
+    }
+
+    fn report(
+        &self,
+        x: &[f64],
+        p: &Params,
+        pr: &Prediction,
+        chi2: f64,
+        iterations: usize,
+    ) -> Result<Inference> {
+        let r = self.residuals(pr);
+        if let Some(w) = (0..r.len()).find(|&i| r[i].abs() > 5.0) {
+            let (k, v, s) = self.data[w];
+            return Err(Error::Numerical(format!(
+                "infer: the model cannot produce the measured {} = {v} +- {s}: at its best fit within the bounds ({}) \
+                 it predicts {:.6e}, {:.1} sigma away",
+                OBSERVABLES[k],
+                forward::describe(p),
+                pr.values[k],
+                r[w]
+            )));
+        }
+        let j = self.weighted_jacobian(p, pr, x)?;
+        let n = self.fit.len();
+        let svd = j.clone().svd(true, true);
+        let smax = svd.singular_values.iter().fold(0.0f64, |m, &s| m.max(s));
+        let tol = 1e-6 * smax.max(1e-300);
+        let rank = svd.singular_values.iter().filter(|&&s| s > tol).count();
+        // covariance from the pseudo-inverse of J^T J on the determined subspace
+        let v_t = svd.v_t.as_ref().expect("v");
+        let mut cov = DMatrix::<f64>::zeros(n, n);
+        let mut null: Vec<DVector<f64>> = Vec::new();
+        for (i, &s) in svd.singular_values.iter().enumerate() {
+            let v = v_t.row(i).transpose();
+            if s > tol {
+                cov += &v * v.transpose() / (s * s);
+            } else {
+                null.push(v);
+            }
+        }
+        // with fewer data than parameters the SVD has fewer singular values
+        if svd.singular_values.len() < n {
+            let full = j.transpose() * &j;
+            let e = full.symmetric_eigen();
+            for (i, &l) in e.eigenvalues.iter().enumerate() {
+                if l.abs() <= tol * tol
+                    && !null
+                        .iter()
+                        .any(|v| v.dot(&e.eigenvectors.column(i)).abs() > 0.9)
+                {
+                    null.push(e.eigenvectors.column(i).into_owned());
+                }
+            }
+        }
+        let undetermined = |i: usize| null.iter().any(|v| v[i].abs() > 1e-3);
+        let mut estimates = BTreeMap::new();
+        for (i, &(name, lo, hi)) in self.fit.iter().enumerate() {
+            estimates.insert(
+                name.to_string(),
+                Estimate {
+                    value: x[i],
+                    std_error: (!undetermined(i)).then(|| cov[(i, i)].sqrt()),
+                    at_bound: (x[i] - lo).abs() <= 1e-9 * (hi - lo)
+                        || (x[i] - hi).abs() <= 1e-9 * (hi - lo),
+                },
+            );
+        }
+        let correlation = (0..n)
+            .map(|a| {
+                (0..n)
+                    .map(|b| {
+                        (!undetermined(a) && !undetermined(b))
+                            .then(|| cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt())
+                    })
+                    .collect()
+            })
+            .collect();
+        let residuals = self
+            .data
+            .iter()
+            .zip(r.iter())
+            .map(|(&(k, v, _), &z)| {
+                (
+                    OBSERVABLES[k].to_string(),
+                    Residual {
+                        measured: v,
+                        predicted: pr.values[k],
+                        normalized: z,
+                    },
+                )
+            })
+            .collect();
+        let not_identified = null.iter().map(|v| self.combination(v, x)).collect();
+        Ok(Inference {
+            estimates,
+            correlation,
+            residuals,
+            chi2,
+            rank,
+            not_identified,
+            // the inverted forms of the parameters fitted only
+            closed_form: self
+                .closed_forms(pr)
+                .into_iter()
+                .filter(|(k, _)| self.fit.iter().any(|f| f.0 == k))
+                .collect(),
+            model: "linear",
+            regime: format!("{:?}", pr.regime).to_lowercase(),
+            iterations,
+            errors_from: "the Jacobian at the estimate (linearised; the combinations not identified have none)",
+            params: *p,
+        })
+    }
+
+    /// A direction the data do not see, in words: as ratios of the parameters'
+    /// changes, and as a ratio or a product of the parameters where it is one
+    /// (equal changes of their logarithms).
+    fn combination(&self, v: &DVector<f64>, x: &[f64]) -> String {
+        let big: Vec<(f64, f64, &str)> = v
+            .iter()
+            .zip(x)
+            .zip(&self.fit)
+            .map(|((&a, &b), f)| (a, b, f.0))
+            .filter(|(a, _, _)| a.abs() > 0.05 * v.amax())
+            .collect();
+        let lead = big
+            .iter()
+            .fold(0.0f64, |m, t| if t.0.abs() > m.abs() { t.0 } else { m });
+        let ratios = big
+            .iter()
+            .map(|(a, _, n)| format!("d{n} {:+.3}", a / lead))
+            .collect::<Vec<_>>()
+            .join(" : ");
+        // the same direction in logarithms, d ln p = dp / p
+        let logs: Vec<f64> = big
+            .iter()
+            .map(|(a, b, _)| if *b != 0.0 { a / b } else { f64::NAN })
+            .collect();
+        let tail = match (big.as_slice(), logs.as_slice()) {
+            ([_], _) => String::new(),
+            ([(_, _, p), (_, _, q)], [a, b]) if (a - b).abs() < 0.05 * a.abs().max(b.abs()) => {
+                format!(": only {q}/{p} is determined")
+            }
+            ([(_, _, p), (_, _, q)], [a, b]) if (a + b).abs() < 0.05 * a.abs().max(b.abs()) => {
+                format!(": only {p}*{q} is determined")
+            }
+            _ => ": one combination of them is determined, not each".into(),
+        };
+        match big.as_slice() {
+            [(_, _, p)] => format!("{p} is not determined (the data do not depend on it here)"),
+            _ => format!("the data do not change along {ratios}{tail}"),
+        }
+    }
+
+    /// The paper's closed forms inverted where their observables were measured.
+    fn closed_forms(&self, pr: &Prediction) -> BTreeMap<String, serde_json::Value> {
+        use serde_json::json;
+        let get = |k: usize| self.data.iter().find(|d| d.0 == k).map(|d| d.1);
+        let mut out = BTreeMap::new();
+        let pi = std::f64::consts::PI;
+        if let Some(h) = get(3) {
+            out.insert(
+                "gamma".into(),
+                json!({"value": h * h / self.base.cell_area, "form": "h = sqrt(Gamma a) (incompressible flat cells)"}),
+            );
+        }
+        if let (Some(l), Some(tau), crate::stability::Regime::Buckling) =
+            (get(0).or(self.length), get(2), pr.regime)
+        {
+            out.insert(
+                "bm_rigidity".into(),
+                json!({"value": tau * l.powi(4) / (4.0 * pi.powi(4)), "form": "tau^[B] = 4 pi^4 B / L^4 (K = Delta = 0)"}),
+            );
+            out.insert(
+                "delta".into(),
+                json!({"value": -tau * l * l / (pi * pi), "form": "tau = -pi^2 Delta / L^2 (leading order, K = B = 0)"}),
+            );
+        }
+        if let (Some(l), crate::stability::Regime::Wrinkling) = (get(0), pr.regime) {
+            let q = 2.0 * pi / l;
+            out.insert(
+                "stroma_modulus".into(),
+                json!({"value": q.powi(3) / 2.0, "form": "q0^[K] = (2K)^(1/3) (Delta = B = 0, small K)"}),
+            );
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,253 @@
+//! Round trips: observables synthesised from the model with known parameters,
+//! noise of stated size added, the parameters inferred; the two-standard-error
+//! intervals must hold the truth in at least 90 of 100 replicates.
+
+use super::*;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+/// A problem whose data are the model's own predictions at `truth` plus noise
+/// (relative sigma `rel` on each observable given, seed `seed`).
+fn synthetic(
+    truth: &Params,
+    fit: &[(&'static str, f64, f64)],
+    obs: &[usize],
+    rel: f64,
+    length: Option<f64>,
+    seed: u64,
+) -> Problem {
+    let pr = predict(truth, length).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut gauss = || {
+        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    };
+    let data = obs
+        .iter()
+        .map(|&k| {
+            let s = rel * pr.values[k].abs();
+            (
+                k,
+                pr.values[k] + if seed == 0 { 0.0 } else { s * gauss() },
+                s,
+            )
+        })
+        .collect();
+    let mut base = *truth;
+    for &(name, lo, hi) in fit {
+        (setter(name).unwrap().1)(&mut base, 0.5 * (lo + hi));
+    }
+    Problem {
+        base,
+        fit: fit.to_vec(),
+        data,
+        length,
+    }
+}
+
+/// How many of `n` replicates put each fitted parameter within 2 standard errors.
+fn coverage(
+    truth: &Params,
+    fit: &[(&'static str, f64, f64)],
+    obs: &[usize],
+    rel: f64,
+    length: Option<f64>,
+    n: u64,
+) -> Vec<usize> {
+    let hits: Vec<Vec<bool>> = (1..=n)
+        .into_par_iter()
+        .map(|seed| {
+            let r = synthetic(truth, fit, obs, rel, length, seed)
+                .solve()
+                .unwrap();
+            fit.iter()
+                .map(|&(name, _, _)| {
+                    let e = &r.estimates[name];
+                    let t = [
+                        truth.gamma,
+                        truth.delta,
+                        truth.bm_rigidity,
+                        truth.stroma_modulus,
+                        truth.area_modulus,
+                    ][PARAMETERS.iter().position(|p| p.0 == name).unwrap()];
+                    (e.value - t).abs() <= 2.0 * e.std_error.unwrap()
+                })
+                .collect()
+        })
+        .collect();
+    let c: Vec<usize> = (0..fit.len())
+        .map(|i| hits.iter().filter(|h| h[i]).count())
+        .collect();
+    eprintln!("coverage {fit:?}: {c:?}");
+    c
+}
+
+#[test]
+fn noiseless_data_give_back_the_parameters() {
+    let truth = Params {
+        delta: 1.7,
+        gamma: 4.5,
+        ..Params::new(20)
+    };
+    let fit = [("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)];
+    let r = synthetic(&truth, &fit, &[0, 2, 3], 0.01, None, 0)
+        .solve()
+        .unwrap();
+    assert!((r.estimates["gamma"].value - 4.5).abs() < 1e-5, "{r:?}");
+    assert!((r.estimates["delta"].value - 1.7).abs() < 1e-5, "{r:?}");
+    assert_eq!(r.rank, 2);
+    assert_eq!(r.regime, "wrinkling");
+}
+
+#[test]
+fn wrinkling_from_delta_covers_the_truth() {
+    let truth = Params {
+        delta: 1.7,
+        gamma: 4.5,
+        ..Params::new(20)
+    };
+    let c = coverage(
+        &truth,
+        &[("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)],
+        &[0, 2, 3],
+        0.01,
+        None,
+        100,
+    );
+    assert!(c.iter().all(|&k| k >= 90), "{c:?}");
+}
+
+#[test]
+fn wrinkling_on_a_stroma_covers_the_truth_winkler_and_half_space() {
+    for stroma in [
+        crate::params::Stroma::Winkler,
+        crate::params::Stroma::HalfSpace,
+    ] {
+        let truth = Params {
+            stroma_modulus: 0.02,
+            gamma: 4.0,
+            stroma,
+            ..Params::new(20)
+        };
+        let c = coverage(
+            &truth,
+            &[("gamma", 2.0, 8.0), ("stroma_modulus", 0.002, 0.2)],
+            &[0, 2, 3],
+            0.01,
+            None,
+            100,
+        );
+        assert!(c.iter().all(|&k| k >= 90), "{stroma:?}: {c:?}");
+    }
+}
+
+#[test]
+fn buckling_with_a_bm_covers_the_truth() {
+    let truth = Params {
+        bm_rigidity: 0.2,
+        gamma: 4.0,
+        ..Params::new(20)
+    };
+    // the tissue's length sets the wavelength: 20 cells
+    let l = 20.0 * truth.stress_free_width();
+    let c = coverage(
+        &truth,
+        &[("gamma", 2.0, 8.0), ("bm_rigidity", 0.0, 1.0)],
+        &[1, 2, 3],
+        0.01,
+        Some(l),
+        100,
+    );
+    assert!(c.iter().all(|&k| k >= 90), "{c:?}");
+}
+
+#[test]
+fn all_four_parameters_with_eps_c() {
+    let truth = Params {
+        gamma: 4.0,
+        delta: 0.2,
+        bm_rigidity: 0.05,
+        stroma_modulus: 0.02,
+        ..Params::new(20)
+    };
+    let fit = [
+        ("gamma", 2.0, 8.0),
+        ("delta", -0.5, 0.8),
+        ("bm_rigidity", 0.0, 0.3),
+        ("stroma_modulus", 0.002, 0.2),
+    ];
+    let c = coverage(&truth, &fit, &[0, 1, 2, 3], 0.005, None, 100);
+    assert!(c.iter().all(|&k| k >= 90), "{c:?}");
+}
+
+#[test]
+fn what_the_data_do_not_determine_is_said() {
+    // tau and the length of a buckled tissue with both B and Delta free: one
+    // number for two parameters
+    let truth = Params {
+        bm_rigidity: 0.2,
+        delta: 0.1,
+        ..Params::new(20)
+    };
+    let l = 20.0 * truth.stress_free_width();
+    let p = synthetic(
+        &truth,
+        &[("bm_rigidity", 0.0, 1.0), ("delta", -0.5, 0.5)],
+        &[2],
+        0.01,
+        Some(l),
+        0,
+    );
+    let r = p.solve().unwrap();
+    assert_eq!(r.rank, 1, "{r:?}");
+    assert_eq!(r.not_identified.len(), 1, "{r:?}");
+    eprintln!("{:?} {:?}", r.not_identified, r.estimates);
+}
+
+#[test]
+fn bad_files_name_the_key() {
+    let good =
+        "[measured]\nwavelength = { value = 10.0, sigma = 0.1 }\n[fit]\ndelta = [1.45, 2.5]\n";
+    Problem::parse(good, "m.toml").unwrap();
+    for (text, key) in [
+        (
+            good.replace("delta = [1.45, 2.5]", "delt = [1.45, 2.5]"),
+            "delt",
+        ),
+        (good.replace("sigma = 0.1", "sigma = -0.1"), "wavelength"),
+        (good.replace("[1.45, 2.5]", "[2.5, 1.45]"), "delta"),
+        (format!("{good}[options]\nmodel = \"quadratic\"\n"), "model"),
+        (good.replace("wavelength", "amplitude"), "amplitude"),
+    ] {
+        let e = Problem::parse(&text, "m.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("m.toml:") && e.contains(&format!("'{key}'")),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn a_ratio_the_data_fix_is_named_as_one() {
+    // the thickness of the flat state alone, with Gamma and the cell area both
+    // free: h = sqrt(Gamma a) (to O(1/kappa_A)) fixes only their product
+    let truth = Params {
+        delta: 1.7,
+        ..Params::new(20)
+    };
+    let mut p = synthetic(
+        &truth,
+        &[("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)],
+        &[3],
+        0.01,
+        None,
+        0,
+    );
+    p.fit = vec![("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)];
+    let r = p.solve().unwrap();
+    assert_eq!(r.rank, 1, "{r:?}");
+    assert!(
+        r.not_identified[0].contains("the data do not change along"),
+        "{r:?}"
+    );
+}
