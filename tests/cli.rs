@@ -967,7 +967,12 @@ fn infer_fits_the_linear_model_and_refuses_what_it_cannot_do() {
             good.replace("gamma = [2.0, 8.0]", "gama = [2.0, 8.0]"),
             "gama",
         ),
-        (format!("{good}[options]\nmodel = \"nonlinear\"\n"), "model"),
+        // the nonlinear model needs the amplitude (it fixes the strain)
+        (
+            format!("{good}[options]\nmodel = \"nonlinear\"\n"),
+            "measured",
+        ),
+        (format!("{good}[options]\nmodel = \"quadratic\"\n"), "model"),
     ] {
         let f = write(dir.path(), "bad.toml", &text);
         let o = epiflex(&["infer", &f]);

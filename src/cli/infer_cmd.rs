@@ -10,7 +10,7 @@ pub struct InferArgs {
     /// value and sigma of any of wavelength (or q), thickness, tau, eps_c, length;
     /// [fit] the parameters estimated with their bounds (gamma, delta,
     /// bm_rigidity, stroma_modulus, area_modulus); [fixed] the others;
-    /// [options] model = "linear", stroma_model.
+    /// [options] model = "linear" or "nonlinear" (needs the amplitude), stroma_model.
     measurements: PathBuf,
     /// Print the result as JSON.
     #[arg(long)]

@@ -84,12 +84,14 @@ enum Command {
     /// the basal height and of the thickness. --out writes the file `infer` reads.
     Measure(measure_cmd::MeasureArgs),
     /// Estimate parameters from measured observables: weighted least squares of the
-    /// linear model (the flat state's instability) with standard errors,
+    /// linear model (the flat state's instability) or of the nonlinear one (the
+    /// relaxed shape, measured as an image is), with standard errors,
     /// correlations, the rank of the Jacobian and what the data do not determine.
     ///
-    /// The wavelength is the continuous optimum's where the model wrinkles, the
-    /// measured length's where it buckles; tau and eps_c of that mode; the
-    /// thickness of the flat state at threshold. The paper's closed forms are
+    /// Linear: the wavelength is the continuous optimum's where the model wrinkles,
+    /// the measured length's where it buckles; tau and eps_c of that mode; the
+    /// thickness of the flat state at threshold. Nonlinear (model = "nonlinear"):
+    /// the box from the measured wavelength, the strain fitted to the amplitude. The paper's closed forms are
     /// inverted beside the fit where their observables were measured. A fit that
     /// does not converge, or a measurement the model cannot produce within the
     /// bounds (5 sigma), exits 1 and says so.

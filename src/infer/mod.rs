@@ -1,5 +1,6 @@
 //! Parameters from an image's observables (`epiflex infer`): weighted least
-//! squares of the linear model's predictions ([`forward`]) against the
+//! squares of the linear model's predictions ([`forward`]), or of the relaxed
+//! shape measured as an image is ([`nonlinear`]), against the
 //! measurements of `epiflex measure` (or any subset given by hand), with the
 //! standard errors and correlations from the Jacobian at the estimate, the rank
 //! of the Jacobian and, in words, the combinations the data do not determine,
@@ -20,11 +21,32 @@
 //! ```
 
 pub mod forward;
+pub mod nonlinear;
 
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::sweep::config::error_at;
-use forward::{OBSERVABLES, Prediction, Setter, jacobian, predict};
+use forward::{Prediction, Setter, jacobian, predict};
+
+/// The observables `infer` knows, in this order (the data's indices).
+pub const OBSERVABLES: [&str; 5] = ["wavelength", "eps_c", "tau", "thickness", "amplitude"];
+
+/// Which model predicts the observables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// The flat state's instability ([`forward`]).
+    Linear,
+    /// The relaxed shape measured as an image ([`nonlinear`]).
+    Nonlinear,
+}
+
+/// One evaluation of the model.
+struct Eval {
+    values: [f64; 5],
+    regime: String,
+    linear: Option<Prediction>,
+    shape: Option<crate::tissue::Tissue>,
+}
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -78,6 +100,7 @@ const PARAMETERS: &[(&str, Setter)] = &[
     ("bm_rigidity", |p, v| p.bm_rigidity = v),
     ("stroma_modulus", |p, v| p.stroma_modulus = v),
     ("area_modulus", |p, v| p.area_modulus = v),
+    ("strain", |p, v| p.strain = v),
 ];
 
 /// A checked inference problem.
@@ -91,6 +114,7 @@ pub struct Problem {
     pub data: Vec<(usize, f64, f64)>,
     /// The measured tissue length (sets the wavelength where the model buckles).
     pub length: Option<f64>,
+    pub kind: Kind,
 }
 
 fn setter(name: &str) -> Option<(&'static str, Setter)> {
@@ -105,17 +129,9 @@ impl Problem {
             let offset = e.span().map_or(0, |s| s.start);
             err(offset, "", e.message().to_string())
         })?;
-        match f.options.model.as_deref() {
-            None | Some("linear") => {}
-            Some("nonlinear") => {
-                return Err(err(
-                    0,
-                    "model",
-                    "model = \"nonlinear\" (the relaxed shape measured as the image is) is not implemented yet; \
-                     use model = \"linear\""
-                        .into(),
-                ));
-            }
+        let kind = match f.options.model.as_deref() {
+            None | Some("linear") => Kind::Linear,
+            Some("nonlinear") => Kind::Nonlinear,
             Some(other) => {
                 return Err(err(
                     0,
@@ -123,7 +139,7 @@ impl Problem {
                     format!("model = {other}: expected linear or nonlinear"),
                 ));
             }
-        }
+        };
         let mut base = Params::new(20);
         for (k, v) in &f.fixed {
             let (_, s) = setter(k).ok_or_else(|| {
@@ -162,13 +178,15 @@ impl Problem {
             }
             // start in the middle of the bounds, or at the default where it is inside
             let mut start = base;
-            let current = [
-                base.gamma,
-                base.delta,
-                base.bm_rigidity,
-                base.stroma_modulus,
-                base.area_modulus,
-            ][PARAMETERS.iter().position(|p| p.0 == name).expect("known")];
+            if name == "strain" {
+                return Err(err(
+                    fit_at,
+                    k,
+                    "the strain is not fitted by hand: the nonlinear model fits it to the amplitude (or fix it)"
+                        .into(),
+                ));
+            }
+            let current = value_of(&base, name);
             s(
                 &mut start,
                 if current > *lo && current < *hi {
@@ -210,24 +228,73 @@ impl Problem {
         push(1, &m.eps_c, "eps_c")?;
         push(2, &m.tau, "tau")?;
         push(3, &m.thickness, "thickness")?;
-        if m.amplitude.is_some() {
-            return Err(err(
-                at,
-                "amplitude",
-                "the amplitude is an observable of the relaxed shape (model = \"nonlinear\"), not of the linear model"
-                    .into(),
-            ));
+        push(4, &m.amplitude, "amplitude")?;
+        let has = |k: usize| data.iter().any(|d| d.0 == k);
+        match kind {
+            Kind::Linear if has(4) => {
+                return Err(err(
+                    at,
+                    "amplitude",
+                    "the amplitude is an observable of the relaxed shape (model = \"nonlinear\"), not of the linear model"
+                        .into(),
+                ));
+            }
+            Kind::Nonlinear if has(1) => {
+                return Err(err(
+                    at,
+                    "eps_c",
+                    "eps_c is an observable of the flat state's instability (model = \"linear\"), not of a relaxed shape"
+                        .into(),
+                ));
+            }
+            Kind::Nonlinear if !has(0) || !has(4) => {
+                return Err(err(
+                    at,
+                    "measured",
+                    "the nonlinear model needs the wavelength (it sets the box of cells) and the amplitude (it sets the strain)"
+                        .into(),
+                ));
+            }
+            _ => {}
         }
         if data.is_empty() {
             return Err(err(at, "measured", "no measurement".into()));
         }
         base.validate()?;
+        if kind == Kind::Nonlinear {
+            // the box: the cells of one measured wavelength; the strain: from the
+            // amplitude by the weakly nonlinear law |Y|^2 = c (eps - eps_c), unless fixed
+            let wl = data.iter().find(|d| d.0 == 0).expect("checked").1;
+            let amp = data.iter().find(|d| d.0 == 4).expect("checked").1;
+            // (the box is compressed: N w* (1 - eps) is the wavelength, so N and the
+            // strain's estimate are found together)
+            let fixed = f.fixed.contains_key("strain");
+            for _ in 0..4 {
+                base.n_cells = ((wl / (base.stress_free_width() * (1.0 - base.strain))).round()
+                    as usize)
+                    .max(3);
+                if !fixed {
+                    let t = crate::stability::threshold(&base, 1, None)?;
+                    let c = crate::stability::weakly_nonlinear(&base, &t)?.amplitude_slope;
+                    let e = t.eps_c.abs().max(1e-4);
+                    base.strain = if c > 0.0 {
+                        t.eps_c + (amp * amp / c).min(5.0 * e)
+                    } else {
+                        t.eps_c + e
+                    };
+                }
+            }
+            if !fixed {
+                fit.push(("strain", -0.9, 0.9));
+            }
+        }
         let _ = f.image;
         Ok(Problem {
             base,
             fit,
             data,
             length: m.length.map(|l| l.value),
+            kind,
         })
     }
 
@@ -239,6 +306,18 @@ impl Problem {
             cause,
         })?;
         Problem::parse(&text, &path.display().to_string())
+    }
+}
+
+/// The value of a named parameter of `p`.
+fn value_of(p: &Params, name: &str) -> f64 {
+    match name {
+        "gamma" => p.gamma,
+        "delta" => p.delta,
+        "bm_rigidity" => p.bm_rigidity,
+        "stroma_modulus" => p.stroma_modulus,
+        "area_modulus" => p.area_modulus,
+        _ => p.strain,
     }
 }
 
@@ -296,21 +375,66 @@ impl Problem {
         p
     }
 
-    fn residuals(&self, pr: &Prediction) -> DVector<f64> {
+    fn residuals(&self, e: &Eval) -> DVector<f64> {
         DVector::from_iterator(
             self.data.len(),
-            self.data.iter().map(|&(k, v, s)| (pr.values[k] - v) / s),
+            self.data.iter().map(|&(k, v, s)| (e.values[k] - v) / s),
         )
     }
 
-    fn weighted_jacobian(&self, p: &Params, pr: &Prediction, x: &[f64]) -> Result<DMatrix<f64>> {
+    /// The model's observables at `p`.
+    fn evaluate(&self, p: &Params) -> Result<Eval> {
+        match self.kind {
+            Kind::Linear => {
+                let pr = predict(p, self.length)?;
+                let v = pr.values;
+                Ok(Eval {
+                    values: [v[0], v[1], v[2], v[3], f64::NAN],
+                    regime: format!("{:?}", pr.regime).to_lowercase(),
+                    linear: Some(pr),
+                    shape: None,
+                })
+            }
+            Kind::Nonlinear => {
+                let t = nonlinear::relaxed(p)?;
+                let [wl, th, amp, tau] = nonlinear::observe(&t)?;
+                Ok(Eval {
+                    values: [wl, f64::NAN, tau, th, amp],
+                    regime: "relaxed shape".into(),
+                    linear: None,
+                    shape: Some(t),
+                })
+            }
+        }
+    }
+
+    fn weighted_jacobian(&self, p: &Params, e: &Eval, x: &[f64]) -> Result<DMatrix<f64>> {
         let steps: Vec<(Setter, f64, f64)> = self
             .fit
             .iter()
             .zip(x)
-            .map(|(&(name, lo, hi), &v)| (setter(name).expect("known").1, v, 1e-5 * (hi - lo)))
+            .map(|(&(name, lo, hi), &v)| {
+                let h = if name == "strain" {
+                    1e-3 * v.abs().max(1e-5)
+                } else {
+                    1e-5 * (hi - lo)
+                };
+                // central differences inside the bounds (a parameter at its bound is
+                // differenced a step inside)
+                (setter(name).expect("known").1, v.clamp(lo + h, hi - h), h)
+            })
             .collect();
-        let d = jacobian(p, pr, self.length, &steps)?;
+        let d: Vec<[f64; 5]> = match (&e.linear, &e.shape) {
+            (Some(pr), _) => jacobian(p, pr, self.length, &steps)?
+                .into_iter()
+                .map(|r| [r[0], r[1], r[2], r[3], 0.0])
+                .collect(),
+            (None, Some(t)) => nonlinear::jacobian(p, t, &steps)?
+                .into_iter()
+                .map(|[wl, th, amp, tau]| [wl, 0.0, tau, th, amp])
+                .collect(),
+            _ => unreachable!("an evaluation has a prediction or a shape"),
+        };
         Ok(DMatrix::from_fn(self.data.len(), self.fit.len(), |r, c| {
             let (k, _, s) = self.data[r];
             d[c][k] / s
@@ -323,27 +447,18 @@ impl Problem {
         let mut x: Vec<f64> = self
             .fit
             .iter()
-            .map(|&(name, _, _)| {
-                let p = self.base;
-                [
-                    p.gamma,
-                    p.delta,
-                    p.bm_rigidity,
-                    p.stroma_modulus,
-                    p.area_modulus,
-                ][PARAMETERS.iter().position(|q| q.0 == name).expect("known")]
-            })
+            .map(|&(name, _, _)| value_of(&self.base, name))
             .collect();
         let clamp = |x: &mut Vec<f64>| {
             for (v, &(_, lo, hi)) in x.iter_mut().zip(&self.fit) {
                 *v = v.clamp(lo, hi);
             }
         };
-        let eval = |x: &[f64]| -> Result<(Params, Prediction, f64)> {
+        let eval = |x: &[f64]| -> Result<(Params, Eval, f64)> {
             let p = self.params_at(x);
-            let pr = predict(&p, self.length)?;
-            let chi2 = self.residuals(&pr).norm_squared();
-            Ok((p, pr, chi2))
+            let e = self.evaluate(&p)?;
+            let chi2 = self.residuals(&e).norm_squared();
+            Ok((p, e, chi2))
         };
         let (mut p, mut pr, mut chi2) = eval(&x)?;
         let mut lambda = 1e-3;
@@ -353,8 +468,24 @@ impl Problem {
             iterations = it + 1;
             let j = self.weighted_jacobian(&p, &pr, &x)?;
             let r = self.residuals(&pr);
-            let jtj = j.transpose() * &j;
-            let g = j.transpose() * &r;
+            if std::env::var("EPIFLEX_DEBUG").is_ok() {
+                eprintln!("it {it} x {x:?} chi2 {chi2} r {r:?} lambda {lambda}");
+            }
+            let mut jtj = j.transpose() * &j;
+            let mut g = j.transpose() * &r;
+            // a parameter at a bound that chi^2 pushes outward stays there (projected step)
+            for (i, &(_, lo, hi)) in self.fit.iter().enumerate() {
+                let at_lo = x[i] <= lo + 1e-12 * (hi - lo) && g[i] > 0.0;
+                let at_hi = x[i] >= hi - 1e-12 * (hi - lo) && g[i] < 0.0;
+                if at_lo || at_hi {
+                    g[i] = 0.0;
+                    for k in 0..n {
+                        jtj[(i, k)] = 0.0;
+                        jtj[(k, i)] = 0.0;
+                    }
+                    jtj[(i, i)] = 1.0;
+                }
+            }
             let mut improved = false;
             for _ in 0..30 {
                 let mut a = jtj.clone();
@@ -374,7 +505,7 @@ impl Problem {
                             .zip(&x)
                             .zip(&self.fit)
                             .all(|((a, b), &(_, lo, hi))| (a - b).abs() <= 1e-9 * (hi - lo));
-                        let flat = chi2 - nchi <= 1e-12 * chi2.max(1e-300) + 1e-14;
+                        let flat = chi2 - nchi <= 1e-10 * chi2 + 1e-14;
                         (x, p, pr, chi2) = (next, np, npr, nchi);
                         lambda = (lambda * 0.3).max(1e-12);
                         improved = true;
@@ -406,7 +537,7 @@ impl Problem {
         &self,
         x: &[f64],
         p: &Params,
-        pr: &Prediction,
+        pr: &Eval,
         chi2: f64,
         iterations: usize,
     ) -> Result<Inference> {
@@ -506,8 +637,11 @@ impl Problem {
                 .into_iter()
                 .filter(|(k, _)| self.fit.iter().any(|f| f.0 == k))
                 .collect(),
-            model: "linear",
-            regime: format!("{:?}", pr.regime).to_lowercase(),
+            model: match self.kind {
+                Kind::Linear => "linear",
+                Kind::Nonlinear => "nonlinear",
+            },
+            regime: pr.regime.clone(),
             iterations,
             errors_from: "the Jacobian at the estimate (linearised; the combinations not identified have none)",
             params: *p,
@@ -555,7 +689,15 @@ impl Problem {
     }
 
     /// The paper's closed forms inverted where their observables were measured.
-    fn closed_forms(&self, pr: &Prediction) -> BTreeMap<String, serde_json::Value> {
+    fn closed_forms(&self, e: &Eval) -> BTreeMap<String, serde_json::Value> {
+        let regime = match &e.linear {
+            Some(pr) => pr.regime,
+            // a relaxed shape: the regime its flat state has
+            None => match predict(&self.base, self.length) {
+                Ok(pr) => pr.regime,
+                Err(_) => return BTreeMap::new(),
+            },
+        };
         use serde_json::json;
         let get = |k: usize| self.data.iter().find(|d| d.0 == k).map(|d| d.1);
         let mut out = BTreeMap::new();
@@ -567,7 +709,7 @@ impl Problem {
             );
         }
         if let (Some(l), Some(tau), crate::stability::Regime::Buckling) =
-            (get(0).or(self.length), get(2), pr.regime)
+            (get(0).or(self.length), get(2), regime)
         {
             out.insert(
                 "bm_rigidity".into(),
@@ -578,7 +720,7 @@ impl Problem {
                 json!({"value": -tau * l * l / (pi * pi), "form": "tau = -pi^2 Delta / L^2 (leading order, K = B = 0)"}),
             );
         }
-        if let (Some(l), crate::stability::Regime::Wrinkling) = (get(0), pr.regime) {
+        if let (Some(l), crate::stability::Regime::Wrinkling) = (get(0), regime) {
             let q = 2.0 * pi / l;
             out.insert(
                 "stroma_modulus".into(),

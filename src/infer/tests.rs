@@ -42,6 +42,7 @@ fn synthetic(
         fit: fit.to_vec(),
         data,
         length,
+        kind: Kind::Linear,
     }
 }
 
@@ -250,4 +251,130 @@ fn a_ratio_the_data_fix_is_named_as_one() {
         r.not_identified[0].contains("the data do not change along"),
         "{r:?}"
     );
+}
+
+/// Contours of a relaxed model tissue in microns (sqrt(A0) = 6.5 um, two
+/// wavelengths) with noise of `noise` um on every vertex, as an image's CSV.
+fn image_of(t: &crate::tissue::Tissue, noise: f64, seed: u64) -> String {
+    let c = nonlinear::contours(t).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut gauss = || {
+        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    };
+    let mut s = String::from("surface,x,y\n");
+    for (name, pts) in [("apical", &c.apical), ("basal", &c.basal)] {
+        for &(x, y) in pts.iter() {
+            s += &format!("{name},{},{}\n", 6.5 * x, 6.5 * y + noise * gauss());
+        }
+    }
+    s
+}
+
+/// A relaxed tissue well past threshold (Gamma = 4, Delta = 0.5, N = 20 at three
+/// times eps_c): its parameters, eps_c and state.
+fn well_past_threshold() -> (Params, f64, crate::tissue::Tissue) {
+    let base = Params {
+        gamma: 4.0,
+        delta: 0.5,
+        ..Params::new(20)
+    };
+    let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
+    let truth = Params {
+        strain: 3.0 * ec,
+        ..base
+    };
+    (truth, ec, nonlinear::relaxed(&truth).unwrap())
+}
+
+#[test]
+fn nonlinear_round_trip_from_an_image_in_microns_and_the_linear_bias() {
+    let (truth, ec, t) = well_past_threshold();
+    let csv = image_of(&t, 0.01, 7);
+    let c = crate::measure::Contours::parse(&csv, "image.csv".as_ref()).unwrap();
+    let m = crate::measure::measure(&c, crate::measure::Unit::Cells(40)).unwrap();
+    let file = m.to_toml("image.csv", "um");
+    let fit = "[fit]\ngamma = [2.5, 6.0]\ndelta = [0.0, 1.2]\n";
+    let r = Problem::parse(
+        &format!("{file}\n{fit}[options]\nmodel = \"nonlinear\"\n"),
+        "m.toml",
+    )
+    .unwrap()
+    .solve()
+    .unwrap();
+    eprintln!("nonlinear: {:?} residuals {:?}", r.estimates, r.residuals);
+    for (name, v) in [("gamma", 4.0), ("delta", 0.5)] {
+        let e = &r.estimates[name];
+        assert!(
+            (e.value - v).abs() <= 2.0 * e.std_error.unwrap(),
+            "{name}: {e:?}"
+        );
+    }
+    let strain = r.estimates["strain"].value;
+    assert!(
+        (strain / (3.0 * ec) - 1.0).abs() < 0.05,
+        "strain {strain} vs {}",
+        3.0 * ec
+    );
+    // the linear model on the same image (its amplitude dropped, the length one
+    // wavelength): the mode of the flat state is not the relaxed shape
+    let lin = file
+        .lines()
+        .filter(|l| !l.starts_with("amplitude"))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .replace(
+            "[image]",
+            &format!(
+                "length = {{ value = {}, sigma = 0.01 }}\n[image]",
+                m.wavelength.value
+            ),
+        );
+    let linear = Problem::parse(&format!("{lin}\n{fit}"), "m.toml")
+        .unwrap()
+        .solve();
+    eprintln!("linear: {linear:?}");
+    match linear {
+        Ok(l) => {
+            let off = ["gamma", "delta"].iter().any(|&name| {
+                let e = &l.estimates[name];
+                let v = value_of(&truth, name);
+                e.std_error.is_none_or(|s| (e.value - v).abs() > 2.0 * s)
+            });
+            assert!(off, "the linear model shows no bias: {l:?}");
+        }
+        // or it cannot produce the relaxed shape's observables at all
+        Err(e) => assert!(e.to_string().contains("cannot produce"), "{e}"),
+    }
+}
+
+#[test]
+fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
+    let (truth, _, t) = well_past_threshold();
+    // the implicit derivatives with the fit's steps, the check with ten times larger
+    let steps: Vec<(Setter, f64, f64)> = vec![
+        (|p, v| p.gamma = v, 4.0, 1e-5),
+        (|p, v| p.delta = v, 0.5, 1e-5),
+        (|p, v| p.strain = v, 3.0 * ec, 3e-8),
+    ];
+    let j = nonlinear::jacobian(&truth, &t, &steps).unwrap();
+    for (k, &(s, v, h)) in steps.iter().enumerate() {
+        // (the relaxations' own noise, ~1e-7 on an observable, sets the step)
+        let h = 100.0 * h;
+        // the check: two more certified relaxations, a central difference
+        let (mut a, mut b) = (truth, truth);
+        s(&mut a, v + h);
+        s(&mut b, v - h);
+        let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
+        let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
+        for i in 0..4 {
+            let fd = (oa[i] - ob[i]) / (2.0 * h);
+            assert!(
+                (j[k][i] - fd).abs() <= 2e-3 * fd.abs() + 1e-4,
+                "parameter {k}, {}: implicit {} vs relaxations {fd}",
+                nonlinear::OBSERVABLES[i],
+                j[k][i]
+            );
+        }
+    }
 }

@@ -173,21 +173,37 @@ fn q_sigma(xs: &[f64], ys: &[f64], xm: f64, q: f64, f: &Fit) -> f64 {
     }
 }
 
-/// The distance from p to the graph s (its nearest point). Points farther in x
-/// than the vertical gap at p cannot be nearer, so only those within it are seen.
-fn distance(s: &[(f64, f64)], p: (f64, f64)) -> f64 {
-    let gap = contours::interpolate(s, p.0).map_or(f64::INFINITY, |y| (y - p.1).abs());
-    let lo = s.partition_point(|a| a.0 < p.0 - gap).saturating_sub(1);
-    let hi = (s.partition_point(|a| a.0 <= p.0 + gap) + 1).min(s.len());
-    s[lo..hi]
-        .windows(2)
-        .map(|w| {
-            let (a, b) = (w[0], w[1]);
-            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-            let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-            ((a.0 + t * dx - p.0).powi(2) + (a.1 + t * dy - p.1).powi(2)).sqrt()
-        })
-        .fold(f64::INFINITY, f64::min)
+/// The fitted curve y(x) of coefficients `c` and its first two derivatives.
+fn curve(c: &DVector<f64>, xm: f64, q: f64, x: f64) -> (f64, f64, f64) {
+    let (mut y, mut d1, mut d2) = (c[0] + c[1] * (x - xm), c[1], 0.0);
+    for k in 1..=HARMONICS {
+        let (a, b) = (c[2 * k], c[2 * k + 1]);
+        let kq = k as f64 * q;
+        let (s, co) = (kq * x).sin_cos();
+        y += a * co + b * s;
+        d1 += kq * (-a * s + b * co);
+        d2 -= kq * kq * (a * co + b * s);
+    }
+    (y, d1, d2)
+}
+
+/// The distance from p to the fitted curve (its nearest point, by Newton's method
+/// on the squared distance from the point straight above or below): a smooth
+/// function of p and of the curve, as a derivative of the observables needs.
+fn distance(c: &DVector<f64>, xm: f64, q: f64, p: (f64, f64)) -> f64 {
+    let mut x = p.0;
+    for _ in 0..50 {
+        let (y, d1, d2) = curve(c, xm, q, x);
+        let g = (x - p.0) + (y - p.1) * d1;
+        let h = 1.0 + d1 * d1 + (y - p.1) * d2;
+        let step = if h > 0.0 { g / h } else { g };
+        x -= step;
+        if step.abs() <= 1e-15 * (1.0 + x.abs()) {
+            break;
+        }
+    }
+    let y = curve(c, xm, q, x).0;
+    ((x - p.0).powi(2) + (y - p.1).powi(2)).sqrt()
 }
 
 /// The area between the surfaces over the x range both cover (trapezoids on the
@@ -267,22 +283,18 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
     let (alo, ahi) = (apical[0].0, apical[apical.len() - 1].0);
     let (axs, ays): (Vec<f64>, Vec<f64>) = apical.iter().copied().unzip();
     let fa = fit(&axs, &ays, xm, q, HARMONICS).ok_or_else(none)?;
-    let dense = 8 * apical.len();
-    let grid: Vec<f64> = (0..dense)
-        .map(|i| alo + (ahi - alo) * i as f64 / (dense - 1) as f64)
-        .collect();
-    let smooth: Vec<(f64, f64)> = grid
-        .iter()
-        .zip((design(&grid, xm, q, HARMONICS) * &fa.coef).iter())
-        .map(|(&x, &y)| (x, y))
-        .collect();
+    // basal points up to half a wavelength past the apical data (the fit's
+    // extrapolation there is mild); beyond, the images do not match
     let inside: Vec<(f64, f64)> = basal
         .iter()
         .copied()
-        .filter(|p| p.0 >= alo && p.0 <= ahi)
+        .filter(|p| p.0 >= alo - 0.5 * lambda && p.0 <= ahi + 0.5 * lambda)
         .collect();
     let tx: Vec<f64> = inside.iter().map(|p| p.0).collect();
-    let ty: Vec<f64> = inside.iter().map(|&p| distance(&smooth, p)).collect();
+    let ty: Vec<f64> = inside
+        .iter()
+        .map(|&p| distance(&fa.coef, xm, q, p))
+        .collect();
     if tx.len() < contours::MIN_POINTS {
         return Err(Error::BadFile {
             path: "contours".into(),
