@@ -350,7 +350,7 @@ fn nonlinear_round_trip_from_an_image_in_microns_and_the_linear_bias() {
 
 #[test]
 fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
-    let (truth, _, t) = well_past_threshold();
+    let (truth, ec, t) = well_past_threshold();
     // the implicit derivatives with the fit's steps, the check with ten times larger
     let steps: Vec<(Setter, f64, f64)> = vec![
         (|p, v| p.gamma = v, 4.0, 1e-5),
