@@ -980,3 +980,84 @@ fn infer_fits_the_linear_model_and_refuses_what_it_cannot_do() {
         assert!(stderr(&o).contains(&format!("'{key}'")), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn a_relaxed_tissue_imaged_in_microns_is_measured_and_inferred_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    // Gamma = 4, Delta = 0.5 at three times its threshold, N = 20
+    let ec = json(&epiflex(&["threshold", "--delta", "0.5", "--json"]))["eps_c"]
+        .as_f64()
+        .unwrap();
+    let o = epiflex(&[
+        "relax",
+        "--delta",
+        "0.5",
+        "--strain",
+        &(3.0 * ec).to_string(),
+        "--out",
+        &d("run"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // its surfaces over two periods in microns (sqrt(A0) = 6.5 um), as an image's contours
+    let st: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("run/state.json")).unwrap())
+            .unwrap();
+    let l = st["box_length"].as_f64().unwrap();
+    let mut csv = String::from("surface,x,y\n");
+    for name in ["apical", "basal"] {
+        let pts = st[name].as_array().unwrap();
+        for k in 0..=2 {
+            for (i, p) in pts.iter().enumerate() {
+                if k == 2 && i > 0 {
+                    break;
+                }
+                let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+                csv += &format!("{name},{},{}\n", 6.5 * (x + k as f64 * l), 6.5 * y);
+            }
+        }
+    }
+    let img = write(dir.path(), "img.csv", &csv);
+    let o = epiflex(&[
+        "measure",
+        &img,
+        "--n-cells",
+        "40",
+        "--units",
+        "um",
+        "--out",
+        &d("m.toml"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut m = std::fs::read_to_string(dir.path().join("m.toml")).unwrap();
+    // the noiseless image's sigmas are the harmonic fits' residuals; a measured image
+    // has more: 1e-3 relative on each observable
+    for key in ["wavelength", "thickness", "amplitude", "tau"] {
+        let t: toml::Table = m.parse().unwrap();
+        let v = t["measured"][key]["value"].as_float().unwrap();
+        let line = m
+            .lines()
+            .find(|x| x.starts_with(&format!("{key} =")))
+            .unwrap()
+            .to_string();
+        m = m.replace(
+            &line,
+            &format!("{key} = {{ value = {v:e}, sigma = {:e} }}", 1e-3 * v.abs()),
+        );
+    }
+    m += "[fit]\ngamma = [2.5, 6.0]\ndelta = [0.0, 1.2]\n[options]\nmodel = \"nonlinear\"\n";
+    let mf = write(dir.path(), "m.toml", &m);
+    let j = json(&epiflex(&["infer", &mf, "--json", "--out", &d("pics")]));
+    for (k, v) in [("gamma", 4.0), ("delta", 0.5), ("strain", 3.0 * ec)] {
+        let e = &j["estimates"][k];
+        let (x, s) = (
+            e["value"].as_f64().unwrap(),
+            e["std_error"].as_f64().unwrap(),
+        );
+        assert!((x - v).abs() <= 2.0 * s, "{k}: {x} +- {s}, truth {v}: {j}");
+    }
+    assert_eq!(j["model"], "nonlinear");
+    for stem in ["shape", "residuals", "confidence"] {
+        check_pictures(&dir.path().join("pics").join(stem));
+    }
+}

@@ -15,6 +15,12 @@ pub struct InferArgs {
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
+    /// Write pictures into this folder: residuals; the image's contours over the
+    /// model at the estimate (where the measurements file names its contours, as
+    /// `measure --out` does); for two fitted parameters their confidence region
+    /// (chi^2 profile at 1 and 2 sigma beside the linearised ellipses).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 fn print(r: &Inference) {
@@ -55,12 +61,45 @@ fn print(r: &Inference) {
 }
 
 pub fn run(a: InferArgs) -> Result<()> {
+    if let Some(dir) = &a.out {
+        super::out_dir("--out", dir)?;
+    }
     let problem = Problem::from_file(&a.measurements)?;
     let r = problem.solve()?;
     if a.json {
         super::print_json(&serde_json::to_value(&r)?);
     } else {
         print(&r);
+    }
+    if let Some(dir) = &a.out {
+        // the image's contours: as named, or beside the measurements file
+        let contours = problem.image.as_ref().and_then(|(src, unit)| {
+            let here = std::path::Path::new(src);
+            let beside = a
+                .measurements
+                .parent()
+                .map(|d| d.join(here.file_name().unwrap_or_default()));
+            [Some(here.to_path_buf()), beside]
+                .into_iter()
+                .flatten()
+                .find_map(|p| epiflex::measure::Contours::from_file(&p).ok())
+                .map(|c| (c, *unit))
+        });
+        if contours.is_none() && !a.json {
+            println!(
+                "(no contours named in the measurements file, or not found: no shape picture)"
+            );
+        }
+        let files = epiflex::infer::pictures::write(
+            dir,
+            &problem,
+            &r,
+            contours.as_ref().map(|c| &c.0),
+            contours.as_ref().map_or(1.0, |c| c.1),
+        )?;
+        if !a.json {
+            super::print_written(&files);
+        }
     }
     Ok(())
 }

@@ -9,7 +9,7 @@
 //! - wrinkling: q0 minimises eps_c(q, p), so d eps_c/dq = 0 and
 //!   dq0/dp = -eps_qp / eps_qq;
 //! - buckling: the wavelength is the tissue's measured length L, actual length
-//!   (MODEL.md, "Observables"): g(q, p) = q L w_c(q, p) / w0(p) - 2 pi = 0,
+//!   (MODEL.md, "Observables"): g(q, p) = q L w0(p) / w_c(q, p) - 2 pi = 0,
 //!   w_c = w*(1 - eps_c), so dq/dp = -g_p / g_q.
 //!
 //! Observables: the wavelength as an image shows it, (2 pi / q) w_c / w0; eps_c;
@@ -53,11 +53,11 @@ fn wavenumber(p: &Params, length: Option<f64>) -> Result<(Regime, f64)> {
     match (o.regime, o.q0_continuous, length) {
         (Regime::Wrinkling, Some(q), _) => Ok((Regime::Wrinkling, q)),
         (_, _, Some(l)) => {
-            // fixed point of q = 2 pi w0 / (L w_c(q)): w_c changes by eps_c only
-            let mut q = 2.0 * PI * p.w0() / (l * p.stress_free_width());
+            // fixed point of q = 2 pi w_c(q) / (w0 L): w_c changes by eps_c only
+            let mut q = 2.0 * PI * p.stress_free_width() / (p.w0() * l);
             for _ in 0..30 {
                 let e = at_wavenumber(p, q)?.eps_c;
-                let next = 2.0 * PI * p.w0() / (l * p.with_strain(e).flat_width());
+                let next = 2.0 * PI * p.with_strain(e).flat_width() / (p.w0() * l);
                 if (next - q).abs() <= 1e-15 * q {
                     return Ok((Regime::Buckling, next));
                 }
@@ -75,9 +75,13 @@ fn wavenumber(p: &Params, length: Option<f64>) -> Result<(Regime, f64)> {
 
 /// The parameters in a few words.
 pub fn describe(p: &Params) -> String {
+    let g = |v: f64| format!("{}", (v * 1e4).round() / 1e4);
     format!(
         "Gamma = {}, Delta = {}, B = {}, K = {}",
-        p.gamma, p.delta, p.bm_rigidity, p.stroma_modulus
+        g(p.gamma),
+        g(p.delta),
+        g(p.bm_rigidity),
+        g(p.stroma_modulus)
     )
 }
 
@@ -116,7 +120,7 @@ pub fn jacobian(
     // what sets q: the minimum of eps_c(q) or the measured length
     let g = |r: &Params, q: f64, v: &[f64; 4]| -> f64 {
         match length {
-            Some(l) => q * l * r.with_strain(v[1]).flat_width() / r.w0() - 2.0 * PI,
+            Some(l) => q * l * r.w0() / r.with_strain(v[1]).flat_width() - 2.0 * PI,
             None => 0.0,
         }
     };

@@ -22,6 +22,7 @@
 
 pub mod forward;
 pub mod nonlinear;
+pub mod pictures;
 
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -115,6 +116,9 @@ pub struct Problem {
     /// The measured tissue length (sets the wavelength where the model buckles).
     pub length: Option<f64>,
     pub kind: Kind,
+    /// The contours the measurements came from and sqrt(A0) in their units
+    /// (`measure`'s [image] source and unit_length), for the pictures.
+    pub image: Option<(String, f64)>,
 }
 
 fn setter(name: &str) -> Option<(&'static str, Setter)> {
@@ -288,13 +292,19 @@ impl Problem {
                 fit.push(("strain", -0.9, 0.9));
             }
         }
-        let _ = f.image;
+        let image = f.image.as_ref().and_then(|t| {
+            Some((
+                t.get("source")?.as_str()?.to_string(),
+                t.get("unit_length")?.as_float()?,
+            ))
+        });
         Ok(Problem {
             base,
             fit,
             data,
             length: m.length.map(|l| l.value),
             kind,
+            image,
         })
     }
 
@@ -441,8 +451,21 @@ impl Problem {
         }))
     }
 
-    /// Levenberg-Marquardt within the bounds, from the problem's start.
+    /// Levenberg-Marquardt within the bounds, from the problem's start, and the report.
     pub fn solve(&self) -> Result<Inference> {
+        let (x, p, e, chi2, iterations) = self.minimise()?;
+        self.report(&x, &p, &e, chi2, iterations)
+    }
+
+    /// The least chi^2 with the parameters in `fit` free (the rest as in `base`).
+    pub fn solve_chi2(&self) -> Result<f64> {
+        if self.fit.is_empty() {
+            return Ok(self.residuals(&self.evaluate(&self.base)?).norm_squared());
+        }
+        Ok(self.minimise()?.3)
+    }
+
+    fn minimise(&self) -> Result<(Vec<f64>, Params, Eval, f64, usize)> {
         let n = self.fit.len();
         let mut x: Vec<f64> = self
             .fit
@@ -530,7 +553,7 @@ impl Problem {
                 forward::describe(&p)
             )));
         }
-        self.report(&x, &p, &pr, chi2, iterations)
+        Ok((x, p, pr, chi2, iterations))
     }
 
     fn report(

@@ -43,6 +43,7 @@ fn synthetic(
         data,
         length,
         kind: Kind::Linear,
+        image: None,
     }
 }
 
@@ -289,7 +290,7 @@ fn well_past_threshold() -> (Params, f64, crate::tissue::Tissue) {
 
 #[test]
 fn nonlinear_round_trip_from_an_image_in_microns_and_the_linear_bias() {
-    let (truth, ec, t) = well_past_threshold();
+    let (_, ec, t) = well_past_threshold();
     let csv = image_of(&t, 0.01, 7);
     let c = crate::measure::Contours::parse(&csv, "image.csv".as_ref()).unwrap();
     let m = crate::measure::measure(&c, crate::measure::Unit::Cells(40)).unwrap();
@@ -330,22 +331,17 @@ fn nonlinear_round_trip_from_an_image_in_microns_and_the_linear_bias() {
                 m.wavelength.value
             ),
         );
-    let linear = Problem::parse(&format!("{lin}\n{fit}"), "m.toml")
+    let l = Problem::parse(&format!("{lin}\n{fit}"), "m.toml")
         .unwrap()
-        .solve();
-    eprintln!("linear: {linear:?}");
-    match linear {
-        Ok(l) => {
-            let off = ["gamma", "delta"].iter().any(|&name| {
-                let e = &l.estimates[name];
-                let v = value_of(&truth, name);
-                e.std_error.is_none_or(|s| (e.value - v).abs() > 2.0 * s)
-            });
-            assert!(off, "the linear model shows no bias: {l:?}");
-        }
-        // or it cannot produce the relaxed shape's observables at all
-        Err(e) => assert!(e.to_string().contains("cannot produce"), "{e}"),
-    }
+        .solve()
+        .unwrap();
+    eprintln!("linear: {:?}", l.estimates);
+    // its thickness and tau are the flat mode's: Gamma comes out many standard errors off
+    let g = &l.estimates["gamma"];
+    assert!(
+        (g.value - 4.0).abs() > 5.0 * g.std_error.unwrap(),
+        "the linear model shows no bias: {l:?}"
+    );
 }
 
 #[test]
@@ -377,4 +373,15 @@ fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
             );
         }
     }
+}
+#[test]
+fn a_buckled_tissues_wavelength_is_its_length() {
+    let p = Params {
+        gamma: 4.08,
+        delta: 1.0,
+        ..Params::new(20)
+    };
+    let pr = predict(&p, Some(9.67032)).unwrap();
+    assert_eq!(pr.regime, crate::stability::Regime::Buckling);
+    assert!((pr.values[0] - 9.67032).abs() < 1e-12, "{:?}", pr.values);
 }
