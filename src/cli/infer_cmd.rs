@@ -54,6 +54,9 @@ fn print(r: &Inference) {
             x.measured, x.predicted, x.normalized
         );
     }
+    for u in &r.unused {
+        println!("not used: {u}");
+    }
     println!("rank of the Jacobian: {} of {}", r.rank, r.estimates.len());
     for s in &r.not_identified {
         println!("  {s}");

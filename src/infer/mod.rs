@@ -119,6 +119,8 @@ pub struct Problem {
     /// The contours the measurements came from and sqrt(A0) in their units
     /// (`measure`'s [image] source and unit_length), for the pictures.
     pub image: Option<(String, f64)>,
+    /// Measurements the model does not use, with the reason.
+    pub unused: Vec<String>,
 }
 
 fn setter(name: &str) -> Option<(&'static str, Setter)> {
@@ -131,7 +133,15 @@ impl Problem {
         let err = |offset: usize, key: &str, msg: String| error_at(source, text, offset, key, msg);
         let f: File = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
-            err(offset, "", e.message().to_string())
+            let m = e.message();
+            // the key a message names between backquotes (unknown or missing field)
+            let key = m.split('`').nth(1).unwrap_or("").to_string();
+            let hint = if m.starts_with("missing field `fit`") {
+                ": add [fit] with the parameters to estimate and their bounds, e.g. delta = [-3.0, 3.0]"
+            } else {
+                ""
+            };
+            err(offset, &key, format!("{m}{hint}"))
         })?;
         let kind = match f.options.model.as_deref() {
             None | Some("linear") => Kind::Linear,
@@ -234,14 +244,16 @@ impl Problem {
         push(3, &m.thickness, "thickness")?;
         push(4, &m.amplitude, "amplitude")?;
         let has = |k: usize| data.iter().any(|d| d.0 == k);
+        let mut unused = Vec::new();
         match kind {
+            // the linear model has no amplitude: a measurements file of `measure`
+            // has one, which it leaves aside (and says so)
             Kind::Linear if has(4) => {
-                return Err(err(
-                    at,
-                    "amplitude",
-                    "the amplitude is an observable of the relaxed shape (model = \"nonlinear\"), not of the linear model"
-                        .into(),
-                ));
+                data.retain(|d| d.0 != 4);
+                unused.push(
+                    "amplitude: an observable of the relaxed shape (model = \"nonlinear\"), not of the linear model"
+                        .to_string(),
+                );
             }
             Kind::Nonlinear if has(1) => {
                 return Err(err(
@@ -305,6 +317,7 @@ impl Problem {
             length: m.length.map(|l| l.value),
             kind,
             image,
+            unused,
         })
     }
 
@@ -373,6 +386,8 @@ pub struct Inference {
     pub iterations: usize,
     /// How the standard errors were found.
     pub errors_from: &'static str,
+    /// Measurements left aside, with the reason.
+    pub unused: Vec<String>,
     pub params: Params,
 }
 
@@ -667,6 +682,7 @@ impl Problem {
             regime: pr.regime.clone(),
             iterations,
             errors_from: "the Jacobian at the estimate (linearised; the combinations not identified have none)",
+            unused: self.unused.clone(),
             params: *p,
         })
     }

@@ -44,6 +44,7 @@ fn synthetic(
         length,
         kind: Kind::Linear,
         image: None,
+        unused: Vec::new(),
     }
 }
 
@@ -217,9 +218,12 @@ fn bad_files_name_the_key() {
             "delt",
         ),
         (good.replace("sigma = 0.1", "sigma = -0.1"), "wavelength"),
+        (good.replace("[fit]\ndelta = [1.45, 2.5]\n", ""), "fit"),
+        (good.replace("sigma = 0.1", "sigma = 0.1, sd = 1"), "sd"),
         (good.replace("[1.45, 2.5]", "[2.5, 1.45]"), "delta"),
         (format!("{good}[options]\nmodel = \"quadratic\"\n"), "model"),
-        (good.replace("wavelength", "amplitude"), "amplitude"),
+        // the linear model leaves an amplitude aside: nothing else measured here
+        (good.replace("wavelength", "amplitude"), "measured"),
     ] {
         let e = Problem::parse(&text, "m.toml").unwrap_err().to_string();
         assert!(
@@ -384,4 +388,15 @@ fn a_buckled_tissues_wavelength_is_its_length() {
     let pr = predict(&p, Some(9.67032)).unwrap();
     assert_eq!(pr.regime, crate::stability::Regime::Buckling);
     assert!((pr.values[0] - 9.67032).abs() < 1e-12, "{:?}", pr.values);
+}
+
+#[test]
+fn the_linear_model_leaves_a_measured_amplitude_aside_and_says_so() {
+    let text = "[measured]\nwavelength = { value = 9.81, sigma = 0.1 }\nthickness = { value = 2.105, sigma = 0.02 }\n\
+                tau = { value = -0.133, sigma = 0.005 }\namplitude = { value = 0.2, sigma = 0.01 }\n\
+                [fit]\ndelta = [1.45, 2.5]\ngamma = [2.0, 8.0]\n";
+    let r = Problem::parse(text, "m.toml").unwrap().solve().unwrap();
+    assert_eq!(r.unused.len(), 1);
+    assert!(r.unused[0].starts_with("amplitude"));
+    assert!(!r.residuals.contains_key("amplitude"));
 }
