@@ -135,7 +135,11 @@ impl Problem {
             let offset = e.span().map_or(0, |s| s.start);
             let m = e.message();
             // the key a message names between backquotes (unknown or missing field)
-            let key = m.split('`').nth(1).unwrap_or("").to_string();
+            let key = if m.starts_with("unknown field") || m.starts_with("missing field") {
+                m.split('`').nth(1).unwrap_or("").to_string()
+            } else {
+                String::new()
+            };
             let hint = if m.starts_with("missing field `fit`") {
                 ": add [fit] with the parameters to estimate and their bounds, e.g. delta = [-3.0, 3.0]"
             } else {
