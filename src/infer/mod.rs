@@ -117,7 +117,7 @@ pub struct Problem {
     pub length: Option<f64>,
     pub kind: Kind,
     /// The contours the measurements came from and sqrt(A0) in their units
-    /// (`measure`'s [image] source and unit_length), for the pictures.
+    /// (`measure`'s `[image]` source and unit_length), for the pictures.
     pub image: Option<(String, f64)>,
     /// Measurements the model does not use, with the reason.
     pub unused: Vec<String>,

@@ -60,7 +60,7 @@ struct RawFit {
     by: Option<Spanned<String>>,
 }
 
-/// A fit after the sweep ([[fit]]): y against x over the points with status ok,
+/// A fit after the sweep (`[[fit]]`): y against x over the points with status ok,
 /// a straight line (`linear`) or a power law (`loglog`: the slope of log |y|
 /// against log x is the exponent), one per value of the input `by` if given.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
