@@ -949,6 +949,7 @@ fn infer_fits_the_linear_model_and_refuses_what_it_cannot_do() {
     assert_eq!(j["rank"], 2);
     assert_eq!(j["model"], "linear");
     assert!(j["correlation"][0][1].as_f64().unwrap().abs() < 1.0);
+    assert_eq!(j["parameters"], serde_json::json!(["delta", "gamma"]));
     assert!(j["closed_form"]["gamma"]["value"].as_f64().is_some());
     let text = String::from_utf8(epiflex(&["infer", &f]).stdout).unwrap();
     assert!(text.contains("rank of the Jacobian: 2 of 2"), "{text}");

@@ -54,6 +54,16 @@ fn print(r: &Inference) {
             x.measured, x.predicted, x.normalized
         );
     }
+    if r.parameters.len() > 1 {
+        println!("correlation ({}):", r.parameters.join(", "));
+        for row in &r.correlation {
+            let cells: Vec<String> = row
+                .iter()
+                .map(|c| c.map_or("    -".into(), |v| format!("{v:+.3}")))
+                .collect();
+            println!("  {}", cells.join("  "));
+        }
+    }
     for u in &r.unused {
         println!("not used: {u}");
     }

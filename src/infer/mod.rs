@@ -378,8 +378,11 @@ pub struct Residual {
 #[derive(Debug, Clone, Serialize)]
 pub struct Inference {
     pub estimates: BTreeMap<String, Estimate>,
-    /// In the order of `estimates` (by name); None where a parameter is not determined.
+    /// The correlation matrix in the order of `parameters`; None where a parameter
+    /// is not determined.
     pub correlation: Vec<Vec<Option<f64>>>,
+    /// The parameters in the order of the rows and columns of `correlation`.
+    pub parameters: Vec<String>,
     pub residuals: BTreeMap<String, Residual>,
     pub chi2: f64,
     pub rank: usize,
@@ -669,6 +672,7 @@ impl Problem {
         Ok(Inference {
             estimates,
             correlation,
+            parameters: self.fit.iter().map(|f| f.0.to_string()).collect(),
             residuals,
             chi2,
             rank,
