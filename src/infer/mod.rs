@@ -286,23 +286,29 @@ impl Problem {
             // amplitude by the weakly nonlinear law |Y|^2 = c (eps - eps_c), unless fixed
             let wl = data.iter().find(|d| d.0 == 0).expect("checked").1;
             let amp = data.iter().find(|d| d.0 == 4).expect("checked").1;
-            // (the box is compressed: N w* (1 - eps) is the wavelength, so N and the
-            // strain's estimate are found together)
+            // The box: the cells of one wavelength of the sheet's contour. Cells
+            // barely shorten, so N w* is about the contour length of one wavelength,
+            // lambda (1 + (2 pi |Y| / lambda)^2) for a sinusoid of peak 2 |Y|, and the
+            // strain about 1 - lambda / (N w*); near threshold the weakly nonlinear
+            // law |Y|^2 = c (eps - eps_c) is the better start. Unless the strain is fixed.
             let fixed = f.fixed.contains_key("strain");
-            for _ in 0..4 {
-                base.n_cells = ((wl / (base.stress_free_width() * (1.0 - base.strain))).round()
-                    as usize)
-                    .max(3);
-                if !fixed {
-                    let t = crate::stability::threshold(&base, 1, None)?;
-                    let c = crate::stability::weakly_nonlinear(&base, &t)?.amplitude_slope;
-                    let e = t.eps_c.abs().max(1e-4);
-                    base.strain = if c > 0.0 {
-                        t.eps_c + (amp * amp / c).min(5.0 * e)
-                    } else {
-                        t.eps_c + e
-                    };
-                }
+            let contour = wl * (1.0 + (2.0 * std::f64::consts::PI * amp / wl).powi(2));
+            base.n_cells = ((contour / base.stress_free_width()).round() as usize).max(3);
+            if !fixed {
+                let geometric = 1.0 - wl / (base.n_cells as f64 * base.stress_free_width());
+                let t = crate::stability::threshold(&base, 1, None)?;
+                let c = crate::stability::weakly_nonlinear(&base, &t)?.amplitude_slope;
+                let e = t.eps_c.abs().max(1e-4);
+                let weak = if c > 0.0 {
+                    t.eps_c + amp * amp / c
+                } else {
+                    t.eps_c + e
+                };
+                base.strain = if (weak - t.eps_c).abs() < 3.0 * e {
+                    weak
+                } else {
+                    geometric.max(t.eps_c + e)
+                };
             }
             if !fixed {
                 fit.push(("strain", -0.9, 0.9));

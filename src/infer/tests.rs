@@ -400,3 +400,39 @@ fn the_linear_model_leaves_a_measured_amplitude_aside_and_says_so() {
     assert!(r.unused[0].starts_with("amplitude"));
     assert!(!r.residuals.contains_key("amplitude"));
 }
+
+#[test]
+fn nonlinear_round_trips_far_past_threshold_and_in_a_long_box() {
+    // (Delta, N, strain in units of |eps_c| past eps_c, Delta's bounds)
+    for (delta, n, past, lo, hi) in [
+        (0.5, 20, 9.0, 0.0, 1.2),
+        (1.6, 12, 2.0, 1.0, 2.5),
+        (0.0, 40, 4.0, -0.5, 0.5),
+    ] {
+        let base = Params {
+            delta,
+            ..Params::new(n)
+        };
+        let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
+        let truth = Params {
+            strain: ec + past * ec.abs(),
+            ..base
+        };
+        let t = nonlinear::relaxed(&truth).unwrap();
+        let c =
+            crate::measure::Contours::parse(&image_of(&t, 0.01, 3), "image.csv".as_ref()).unwrap();
+        let m = crate::measure::measure(&c, crate::measure::Unit::Cells(2 * n)).unwrap();
+        let text = format!(
+            "{}\n[fit]\ngamma = [2.5, 6.0]\ndelta = [{lo}, {hi}]\n[options]\nmodel = \"nonlinear\"\n",
+            m.to_toml("image.csv", "um")
+        );
+        let r = Problem::parse(&text, "m.toml").unwrap().solve().unwrap();
+        for (name, v) in [("gamma", 4.0), ("delta", delta), ("strain", truth.strain)] {
+            let e = &r.estimates[name];
+            assert!(
+                (e.value - v).abs() <= 2.0 * e.std_error.unwrap(),
+                "Delta {delta}, N {n}: {name} {e:?}, truth {v}"
+            );
+        }
+    }
+}
