@@ -519,9 +519,6 @@ impl Problem {
             iterations = it + 1;
             let j = self.weighted_jacobian(&p, &pr, &x)?;
             let r = self.residuals(&pr);
-            if std::env::var("EPIFLEX_DEBUG").is_ok() {
-                eprintln!("it {it} x {x:?} chi2 {chi2} r {r:?} lambda {lambda}");
-            }
             let mut jtj = j.transpose() * &j;
             let mut g = j.transpose() * &r;
             // a parameter at a bound that chi^2 pushes outward stays there (projected step)
@@ -611,7 +608,7 @@ impl Problem {
         let tol = 1e-6 * smax.max(1e-300);
         let rank = svd.singular_values.iter().filter(|&&s| s > tol).count();
         // covariance from the pseudo-inverse of J^T J on the determined subspace
-        let v_t = svd.v_t.as_ref().expect("v");
+        let v_t = svd.v_t.as_ref().expect("computed with v");
         let mut cov = DMatrix::<f64>::zeros(n, n);
         let mut null: Vec<DVector<f64>> = Vec::new();
         for (i, &s) in svd.singular_values.iter().enumerate() {

@@ -160,18 +160,17 @@ fn shape(pb: &Problem, r: &Inference, c: &Contours, unit: f64) -> Result<Chart> 
         Style::Points(Mark::Circle),
         PALETTE[2],
     ));
-    chart.series.push(Series::new(
-        "model, apical",
-        tile(&mc.apical),
-        Style::Line,
-        PALETTE[0],
-    ));
-    chart.series.push(Series::new(
-        "model, basal",
-        tile(&mc.basal),
-        Style::Line,
-        PALETTE[0],
-    ));
+    let what = match pb.kind {
+        Kind::Nonlinear => "model: its relaxed shape",
+        Kind::Linear => "model: its critical mode at the image's amplitude",
+    };
+    chart
+        .series
+        .push(Series::new(what, tile(&mc.apical), Style::Line, PALETTE[0]));
+    // the same line for the basal surface: one legend entry
+    let mut basal = Series::new(what, tile(&mc.basal), Style::Line, PALETTE[0]);
+    basal.label = None;
+    chart.series.push(basal);
     Ok(chart)
 }
 
