@@ -1,4 +1,4 @@
-//! Small numerical helpers: Brent's root finder, a parabola vertex, a dot product.
+//! Small numerical helpers: Brent's root finder, bisection, a parabola vertex, a dot product.
 //!
 //! Brent is written here because the `roots` crate's version returns an
 //! iterate that may lie outside its final bracket on convergence and
@@ -6,6 +6,37 @@
 //! bracket, evaluates once per step and reaches 1e-13 in a handful of steps.
 
 use crate::error::{Error, Result};
+
+/// Where `f` turns from positive (toward `lo`) to not positive (toward `hi`), by
+/// bisection: halving [lo, hi] until it is at most `xtol` wide or after
+/// `max_steps` halvings. For functions known only by their sign near the root
+/// (a root of a noisy eigenvalue, a regime's sign); returns the midpoint and the
+/// halvings made.
+///
+/// ```
+/// let (x, n) = epiflex::numeric::bisect(|x| Ok(1.0 - x), 0.0, 4.0, 1e-9, 100).unwrap();
+/// assert!((x - 1.0).abs() < 1e-9 && n == 32);
+/// ```
+pub fn bisect(
+    mut f: impl FnMut(f64) -> Result<f64>,
+    lo: f64,
+    hi: f64,
+    xtol: f64,
+    max_steps: usize,
+) -> Result<(f64, usize)> {
+    let (mut lo, mut hi) = (lo, hi);
+    let mut n = 0;
+    while hi - lo > xtol && n < max_steps {
+        let mid = 0.5 * (lo + hi);
+        if f(mid)? > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        n += 1;
+    }
+    Ok((0.5 * (lo + hi), n))
+}
 
 /// Root of `f` in [a, b] (f(a) f(b) <= 0) to absolute tolerance `xtol` in x (Brent 1973).
 ///

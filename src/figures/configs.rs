@@ -32,49 +32,16 @@ pub fn read_from(dir: &std::path::Path) -> Result<()> {
     }
 }
 
-/// The shipped config `figures/{name}.toml` (or the one in the folder of [`read_from`]).
-pub(crate) fn config(name: &str) -> Result<Config> {
-    if let Some(dir) = FOLDER.get() {
-        return Config::from_file(&dir.join(format!("{name}.toml")));
-    }
-    let text = match name {
-        "1d_gamma" => include_str!("../../figures/1d_gamma.toml"),
-        "1d_area" => include_str!("../../figures/1d_area.toml"),
-        "1d_area_n20" => include_str!("../../figures/1d_area_n20.toml"),
-        "2b_bm" => include_str!("../../figures/2b_bm.toml"),
-        "2b_delta" => include_str!("../../figures/2b_delta.toml"),
-        "2c" => include_str!("../../figures/2c.toml"),
-        "2d" => include_str!("../../figures/2d.toml"),
-        "2e" => include_str!("../../figures/2e.toml"),
-        "2f_bm" => include_str!("../../figures/2f_bm.toml"),
-        "2f_delta" => include_str!("../../figures/2f_delta.toml"),
-        "3b" => include_str!("../../figures/3b.toml"),
-        "4a" => include_str!("../../figures/4a.toml"),
-        "4c" => include_str!("../../figures/4c.toml"),
-        "4d" => include_str!("../../figures/4d.toml"),
-        "4e" => include_str!("../../figures/4e.toml"),
-        "bifurcation_g225" => include_str!("../../figures/bifurcation_g225.toml"),
-        "bifurcation_g4" => include_str!("../../figures/bifurcation_g4.toml"),
-        "branch_limits" => include_str!("../../figures/branch_limits.toml"),
-        "h_buckling" => include_str!("../../figures/h_buckling.toml"),
-        "h_bm" => include_str!("../../figures/h_bm.toml"),
-        "h_stroma_001" => include_str!("../../figures/h_stroma_001.toml"),
-        "h_stroma_01" => include_str!("../../figures/h_stroma_01.toml"),
-        "h_delta_05" => include_str!("../../figures/h_delta_05.toml"),
-        "h_delta_06" => include_str!("../../figures/h_delta_06.toml"),
-        "h_delta_16" => include_str!("../../figures/h_delta_16.toml"),
-        "table1_buck_h" => include_str!("../../figures/table1_buck_h.toml"),
-        "table1_buck_l" => include_str!("../../figures/table1_buck_l.toml"),
-        "table1_stroma_k" => include_str!("../../figures/table1_stroma_k.toml"),
-        "table1_stroma_h" => include_str!("../../figures/table1_stroma_h.toml"),
-        "table1_wrinkling" => include_str!("../../figures/table1_wrinkling.toml"),
-        other => return Err(Error::Numerical(format!("no shipped config {other}"))),
+/// (name, text) of files built into the binary, each `DIR/name.toml`: the
+/// name written once (`include_str!` needs a literal path).
+macro_rules! built_in {
+    ($dir:literal: $($name:literal),* $(,)?) => {
+        &[$(($name, include_str!(concat!("../../figures/", $dir, $name, ".toml")))),*]
     };
-    Config::parse(text, &format!("figures/{name}.toml"))
 }
 
-/// The names of the shipped configs.
-pub const SHIPPED: &[&str] = &[
+/// The shipped sweeps, `figures/{name}.toml`.
+const SWEEPS: &[(&str, &str)] = built_in!("":
     "1d_gamma",
     "1d_area",
     "1d_area_n20",
@@ -105,62 +72,68 @@ pub const SHIPPED: &[&str] = &[
     "table1_stroma_k",
     "table1_stroma_h",
     "table1_wrinkling",
-];
+);
 
 /// The panels declared as data, `figures/panels/{id}.toml` (run by
 /// [`super::engine`]), by id.
-pub(crate) const PANEL_SPECS: &[(&str, &str)] = &[
-    ("1d", include_str!("../../figures/panels/1d.toml")),
-    ("2a", include_str!("../../figures/panels/2a.toml")),
-    ("2b", include_str!("../../figures/panels/2b.toml")),
-    ("2c", include_str!("../../figures/panels/2c.toml")),
-    ("2d", include_str!("../../figures/panels/2d.toml")),
-    ("2e", include_str!("../../figures/panels/2e.toml")),
-    ("2f", include_str!("../../figures/panels/2f.toml")),
-    ("3b", include_str!("../../figures/panels/3b.toml")),
-    ("3c", include_str!("../../figures/panels/3c.toml")),
-    ("4a", include_str!("../../figures/panels/4a.toml")),
-    ("4b", include_str!("../../figures/panels/4b.toml")),
-    ("4c", include_str!("../../figures/panels/4c.toml")),
-    ("4d", include_str!("../../figures/panels/4d.toml")),
-    ("4e", include_str!("../../figures/panels/4e.toml")),
-    ("4f", include_str!("../../figures/panels/4f.toml")),
-    ("table1", include_str!("../../figures/panels/table1.toml")),
-    (
-        "branch_amplitude",
-        include_str!("../../figures/panels/branch_amplitude.toml"),
-    ),
-    (
-        "branch_load",
-        include_str!("../../figures/panels/branch_load.toml"),
-    ),
-    (
-        "bifurcation",
-        include_str!("../../figures/panels/bifurcation.toml"),
-    ),
-];
+pub(crate) const PANEL_SPECS: &[(&str, &str)] = built_in!("panels/":
+    "1d",
+    "2a",
+    "2b",
+    "2c",
+    "2d",
+    "2e",
+    "2f",
+    "3b",
+    "3c",
+    "4a",
+    "4b",
+    "4c",
+    "4d",
+    "4e",
+    "4f",
+    "table1",
+    "branch_amplitude",
+    "branch_load",
+    "bifurcation",
+);
 
-/// The declared panel `id`, parsed and checked.
-pub(crate) fn panel(id: &str) -> Option<Result<super::spec::PanelSpec>> {
+/// The names of the shipped sweeps.
+pub fn shipped() -> Vec<&'static str> {
+    SWEEPS.iter().map(|s| s.0).collect()
+}
+
+/// The shipped config `figures/{name}.toml` (or the one in the folder of [`read_from`]).
+pub(crate) fn config(name: &str) -> Result<Config> {
     if let Some(dir) = FOLDER.get() {
-        let path = dir.join("panels").join(format!("{id}.toml"));
-        if !PANEL_SPECS.iter().any(|p| p.0 == id) {
-            return None;
-        }
-        return Some(
+        return Config::from_file(&dir.join(format!("{name}.toml")));
+    }
+    let text = SWEEPS
+        .iter()
+        .find(|s| s.0 == name)
+        .ok_or_else(|| Error::Numerical(format!("no shipped config {name}")))?
+        .1;
+    Config::parse(text, &format!("figures/{name}.toml"))
+}
+
+/// The declared panel `id` (its id as the built-in list holds it), parsed and
+/// checked; from the folder of [`read_from`] where one is set.
+pub(crate) fn panel(id: &str) -> Option<(&'static str, Result<super::spec::PanelSpec>)> {
+    let &(id, text) = PANEL_SPECS.iter().find(|p| p.0 == id)?;
+    let spec = match FOLDER.get() {
+        Some(dir) => {
+            let path = dir.join("panels").join(format!("{id}.toml"));
             std::fs::read_to_string(&path)
                 .map_err(|cause| Error::Io {
                     action: "read",
                     path: path.clone(),
                     cause,
                 })
-                .and_then(|text| super::spec::PanelSpec::parse(&text, &path.display().to_string())),
-        );
-    }
-    PANEL_SPECS
-        .iter()
-        .find(|p| p.0 == id)
-        .map(|p| super::spec::PanelSpec::parse(p.1, &format!("figures/panels/{id}.toml")))
+                .and_then(|text| super::spec::PanelSpec::parse(&text, &path.display().to_string()))
+        }
+        None => super::spec::PanelSpec::parse(text, &format!("figures/panels/{id}.toml")),
+    };
+    Some((id, spec))
 }
 
 /// A point of a panel's sweep: its parameters (at N_opt for an optimum), the
@@ -225,7 +198,7 @@ mod tests {
 
     #[test]
     fn every_shipped_config_parses_and_every_file_is_shipped() {
-        for name in SHIPPED {
+        for name in shipped() {
             let c = config(name).unwrap();
             assert!(!c.is_empty(), "{name}");
         }
@@ -237,7 +210,7 @@ mod tests {
             }
             let stem = f.file_stem().unwrap().to_string_lossy().to_string();
             assert!(
-                SHIPPED.contains(&stem.as_str()),
+                shipped().contains(&stem.as_str()),
                 "{} is not built in",
                 f.display()
             );
@@ -262,7 +235,7 @@ mod tests {
                 Some(std::fs::read_to_string(&f).unwrap().as_str()),
                 "{id}"
             );
-            panel(&id).unwrap().unwrap();
+            panel(&id).unwrap().1.unwrap();
             files += 1;
         }
         assert_eq!(files, PANEL_SPECS.len());

@@ -349,11 +349,7 @@ pub const PANELS: [&str; 19] = [
 
 /// Computes one panel.
 pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
-    if let Some(spec) = configs::panel(id) {
-        let id = PANELS
-            .iter()
-            .find(|&&p| p == id)
-            .expect("every declared panel is listed");
+    if let Some((id, spec)) = configs::panel(id) {
         return engine::run(id, &spec?, o);
     }
     Err(Error::InvalidParameter {

@@ -343,16 +343,8 @@ fn at(source: &str, text: &str, offset: usize, key: &str, msg: String) -> Error 
 impl PanelSpec {
     /// Parses and checks a panel config (`source` names it in messages).
     pub(crate) fn parse(text: &str, source: &str) -> Result<PanelSpec> {
-        let spec: PanelSpec = toml::from_str(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
-            at(
-                source,
-                text,
-                offset,
-                &key_of(&e, text, offset),
-                e.message().to_string(),
-            )
-        })?;
+        let spec: PanelSpec =
+            toml::from_str(text).map_err(|e| crate::sweep::config::toml_error(&e, source, text))?;
         spec.check(text, source)?;
         Ok(spec)
     }
@@ -371,7 +363,7 @@ impl PanelSpec {
                         format!(
                             "no shipped sweep {}: expected one of {}",
                             sw.get_ref(),
-                            super::configs::SHIPPED.join(", ")
+                            super::configs::shipped().join(", ")
                         ),
                     )
                 })?;
@@ -579,26 +571,6 @@ impl PanelSpec {
             }
         }
         Ok(())
-    }
-}
-
-/// The key a parse error is about: the unknown field it names, else the key
-/// of the line it points into.
-fn key_of(e: &toml::de::Error, text: &str, offset: usize) -> String {
-    let m = e.message();
-    if let Some(rest) = m.strip_prefix("unknown field `") {
-        return rest.split('`').next().unwrap_or("").to_string();
-    }
-    let start = text[..offset.min(text.len())]
-        .rfind('\n')
-        .map_or(0, |i| i + 1);
-    let line = text[start..].lines().next().unwrap_or("");
-    match line.split_once('=') {
-        Some((k, _)) => k.trim().trim_start_matches('[').to_string(),
-        None => line
-            .trim()
-            .trim_matches(|c| c == '[' || c == ']')
-            .to_string(),
     }
 }
 

@@ -132,20 +132,17 @@ impl Problem {
     pub fn parse(text: &str, source: &str) -> Result<Problem> {
         let err = |offset: usize, key: &str, msg: String| error_at(source, text, offset, key, msg);
         let f: File = toml::from_str(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
             let m = e.message();
-            // the key a message names between backquotes (unknown or missing field)
-            let key = if m.starts_with("unknown field") || m.starts_with("missing field") {
-                m.split('`').nth(1).unwrap_or("").to_string()
-            } else {
-                String::new()
-            };
-            let hint = if m.starts_with("missing field `fit`") {
-                ": add [fit] with the parameters to estimate and their bounds, e.g. delta = [-3.0, 3.0]"
-            } else {
-                ""
-            };
-            err(offset, &key, format!("{m}{hint}"))
+            match crate::sweep::config::toml_error(&e, source, text) {
+                Error::Config { location, key, message } if m.starts_with("missing field `fit`") => Error::Config {
+                    location,
+                    key,
+                    message: format!(
+                        "{message}: add [fit] with the parameters to estimate and their bounds, e.g. delta = [-3.0, 3.0]"
+                    ),
+                },
+                other => other,
+            }
         })?;
         let kind = match f.options.model.as_deref() {
             None | Some("linear") => Kind::Linear,

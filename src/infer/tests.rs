@@ -3,7 +3,6 @@
 //! intervals must hold the truth in at least 90 of 100 replicates.
 
 use super::*;
-use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 
 /// A problem whose data are the model's own predictions at `truth` plus noise
@@ -17,11 +16,7 @@ fn synthetic(
     seed: u64,
 ) -> Problem {
     let pr = predict(truth, length).unwrap();
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let mut gauss = || {
-        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    };
+    let mut gauss = crate::measure::normal_draws(seed);
     let data = obs
         .iter()
         .map(|&k| {
@@ -262,11 +257,7 @@ fn a_ratio_the_data_fix_is_named_as_one() {
 /// wavelengths) with noise of `noise` um on every vertex, as an image's CSV.
 fn image_of(t: &crate::tissue::Tissue, noise: f64, seed: u64) -> String {
     let c = nonlinear::contours(t).unwrap();
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let mut gauss = || {
-        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    };
+    let mut gauss = crate::measure::normal_draws(seed);
     let mut s = String::from("surface,x,y\n");
     for (name, pts) in [("apical", &c.apical), ("basal", &c.basal)] {
         for &(x, y) in pts.iter() {

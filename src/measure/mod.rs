@@ -404,5 +404,17 @@ impl Measurement {
     }
 }
 
+/// Standard normal draws from a seeded generator (Box-Muller), the noise of the
+/// tests' synthetic images.
+#[cfg(test)]
+pub(crate) fn normal_draws(seed: u64) -> impl FnMut() -> f64 {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    move || {
+        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
+        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -3,7 +3,6 @@
 //! the unit of length follows the cells counted, and too short an image is refused.
 
 use super::*;
-use rand::{Rng, SeedableRng};
 
 /// A tissue of thickness t0 (1 + m cos(q x)) along the basal normal, basal surface
 /// A cos(q x), over `waves` wavelengths, with Gaussian noise of size `noise` on y.
@@ -23,11 +22,7 @@ fn synthetic2(
     na: f64,
     seed: u64,
 ) -> Contours {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let mut gauss = || {
-        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random::<f64>());
-        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
-    };
+    let mut gauss = crate::measure::normal_draws(seed);
     let n = (waves * 60.0) as usize;
     let span = waves * 2.0 * PI / q;
     let (mut basal, mut apical) = (Vec::new(), Vec::new());

@@ -173,6 +173,30 @@ pub(crate) fn error_at(source: &str, text: &str, offset: usize, key: &str, msg: 
     }
 }
 
+/// A config error from toml's parser or serde, at its span and about its key:
+/// the field an "unknown field" or "missing field" message names, else the key
+/// of the line the span points into (sweeps, panels and measurements alike).
+pub(crate) fn toml_error(e: &toml::de::Error, source: &str, text: &str) -> Error {
+    let offset = e.span().map_or(0, |s| s.start);
+    let m = e.message().trim();
+    let key = if m.starts_with("unknown field `") || m.starts_with("missing field `") {
+        m.split('`').nth(1).unwrap_or("").to_string()
+    } else {
+        let start = text[..offset.min(text.len())]
+            .rfind('\n')
+            .map_or(0, |i| i + 1);
+        let line = text[start..].lines().next().unwrap_or("");
+        match line.split_once('=') {
+            Some((k, _)) => k.trim().trim_start_matches('[').to_string(),
+            None => line
+                .trim()
+                .trim_matches(|c| c == '[' || c == ']')
+                .to_string(),
+        }
+    };
+    error_at(source, text, offset, &key, m.to_string())
+}
+
 fn scalar(v: &Value) -> Option<Scalar> {
     match v {
         Value::Integer(i) => Some(Scalar::Int(*i)),
@@ -266,11 +290,7 @@ impl Config {
     /// assert!(e.unwrap_err().to_string().contains("inline:3:1"));
     /// ```
     pub fn parse(text: &str, source: &str) -> Result<Config> {
-        let raw: Raw = toml::from_str(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
-            let key = e.message().split('`').nth(1).unwrap_or("").to_string();
-            error_at(source, text, offset, &key, e.message().trim().to_string())
-        })?;
+        let raw: Raw = toml::from_str(text).map_err(|e| toml_error(&e, source, text))?;
         let err = |s: &Spanned<String>, msg: String| {
             error_at(source, text, s.span().start, s.get_ref(), msg)
         };

@@ -489,12 +489,8 @@ pub(crate) fn model_delta_c(p: &Params) -> Result<f64> {
         Ok(crate::stability::threshold(&Params { delta: d, ..long }, 1, None)?.eps_c)
     };
     let dc = crate::theory::delta_c(p.bm_rigidity);
-    let (mut lo, mut hi) = (dc - 0.3, (dc + 0.3).min(0.999 * p.gamma));
-    for _ in 0..30 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid)? > 0.0 { lo = mid } else { hi = mid }
-    }
-    Ok(0.5 * (lo + hi))
+    let (lo, hi) = (dc - 0.3, (dc + 0.3).min(0.999 * p.gamma));
+    Ok(crate::numeric::bisect(f, lo, hi, 0.0, 30)?.0)
 }
 
 /// The phase inversion of Fig 3B: the Delta in [from, to] where tau of the
@@ -512,18 +508,8 @@ pub(crate) fn inversion(p: &Params, from: f64, to: f64, xtol: f64) -> Result<Val
                 .unwrap_or(0.0),
         )
     };
-    let (mut lo, mut hi) = (from, to);
-    let mut n = 0;
-    while hi - lo > xtol && n < 200 {
-        let mid = 0.5 * (lo + hi);
-        if tau(mid)? > 0.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
-        n += 1;
-    }
-    Ok(serde_json::json!({"delta_i": 0.5 * (lo + hi), "q0": q0, "evaluations": n}))
+    let (delta_i, n) = crate::numeric::bisect(tau, from, to, xtol, 200)?;
+    Ok(serde_json::json!({"delta_i": delta_i, "q0": q0, "evaluations": n}))
 }
 
 /// The value at a dotted path of `v`, as a CSV cell: numbers in their shortest
