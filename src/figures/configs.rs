@@ -75,7 +75,8 @@ const SWEEPS: &[(&str, &str)] = built_in!("":
 );
 
 /// The panels declared as data, `figures/panels/{id}.toml` (run by
-/// [`super::engine`]), by id.
+/// [`super::engine`]), by id, in the paper's order and then those beyond it (the
+/// order of [`super::PANELS`] and of the report).
 pub(crate) const PANEL_SPECS: &[(&str, &str)] = built_in!("panels/":
     "1d",
     "2a",

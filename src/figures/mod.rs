@@ -324,28 +324,17 @@ pub(crate) fn curve(
         .collect()
 }
 
-/// The panels, in the paper's order, then those beyond the paper.
-pub const PANELS: [&str; 19] = [
-    "1d",
-    "2a",
-    "2b",
-    "2c",
-    "2d",
-    "2e",
-    "2f",
-    "3b",
-    "3c",
-    "4a",
-    "4b",
-    "4c",
-    "4d",
-    "4e",
-    "4f",
-    "table1",
-    "branch_amplitude",
-    "branch_load",
-    "bifurcation",
-];
+/// The panels, in the paper's order, then those beyond the paper: the ids of
+/// the declared panels (`figures/panels/*.toml`), in their built-in order.
+pub const PANELS: [&str; configs::PANEL_SPECS.len()] = {
+    let mut ids = [""; configs::PANEL_SPECS.len()];
+    let mut i = 0;
+    while i < ids.len() {
+        ids[i] = configs::PANEL_SPECS[i].0;
+        i += 1;
+    }
+    ids
+};
 
 /// Computes one panel.
 pub fn compute(id: &str, o: Options) -> Result<PanelOutput> {
