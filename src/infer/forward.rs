@@ -96,22 +96,19 @@ pub fn predict(p: &Params, length: Option<f64>) -> Result<Prediction> {
     })
 }
 
-/// A parameter that the fit varies.
-pub type Setter = fn(&mut Params, f64);
-
-/// d values / d p_i for each parameter (setters with their current values and
-/// steps), at a prediction.
+/// d values / d p_i for each parameter (its name, its current value and the
+/// difference step), at a prediction.
 pub fn jacobian(
     p: &Params,
     at: &Prediction,
     length: Option<f64>,
-    params: &[(Setter, f64, f64)],
+    params: &[(&str, f64, f64)],
 ) -> Result<Vec<[f64; 4]>> {
     let q = at.q;
     let hq = 1e-4 * q;
-    let set = |s: Setter, v: f64| {
+    let set = |name: &str, v: f64| {
         let mut r = *p;
-        s(&mut r, v);
+        crate::sweep::config::set_real(&mut r, name, v);
         r
     };
     // partials in q at fixed p
@@ -125,8 +122,8 @@ pub fn jacobian(
         }
     };
     let mut out = Vec::with_capacity(params.len());
-    for &(s, v, h) in params {
-        let (pp, pm) = (set(s, v + h), set(s, v - h));
+    for &(name, v, h) in params {
+        let (pp, pm) = (set(name, v + h), set(name, v - h));
         let (vp, vm) = (at_q(&pp, q)?, at_q(&pm, q)?);
         let d_p: Vec<f64> = (0..4).map(|k| (vp[k] - vm[k]) / (2.0 * h)).collect();
         let dq = match at.regime {

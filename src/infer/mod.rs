@@ -27,7 +27,8 @@ pub mod pictures;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::sweep::config::error_at;
-use forward::{Prediction, Setter, jacobian, predict};
+use crate::sweep::config::{get_real, set_real};
+use forward::{Prediction, jacobian, predict};
 
 /// The observables `infer` knows, in this order (the data's indices).
 pub const OBSERVABLES: [&str; 5] = ["wavelength", "eps_c", "tau", "thickness", "amplitude"];
@@ -94,14 +95,14 @@ struct Options {
     stroma_model: Option<String>,
 }
 
-/// The parameters `infer` can estimate, and how each is set.
-const PARAMETERS: &[(&str, Setter)] = &[
-    ("gamma", |p, v| p.gamma = v),
-    ("delta", |p, v| p.delta = v),
-    ("bm_rigidity", |p, v| p.bm_rigidity = v),
-    ("stroma_modulus", |p, v| p.stroma_modulus = v),
-    ("area_modulus", |p, v| p.area_modulus = v),
-    ("strain", |p, v| p.strain = v),
+/// The parameters `infer` can estimate (set and read by name as a sweep's are).
+const PARAMETERS: &[&str] = &[
+    "gamma",
+    "delta",
+    "bm_rigidity",
+    "stroma_modulus",
+    "area_modulus",
+    "strain",
 ];
 
 /// A checked inference problem.
@@ -123,8 +124,9 @@ pub struct Problem {
     pub unused: Vec<String>,
 }
 
-fn setter(name: &str) -> Option<(&'static str, Setter)> {
-    PARAMETERS.iter().find(|p| p.0 == name).copied()
+/// The parameter called `name`, as the list holds it.
+fn known(name: &str) -> Option<&'static str> {
+    PARAMETERS.iter().find(|&&p| p == name).copied()
 }
 
 impl Problem {
@@ -157,14 +159,14 @@ impl Problem {
         };
         let mut base = Params::new(20);
         for (k, v) in &f.fixed {
-            let (_, s) = setter(k).ok_or_else(|| {
+            let name = known(k).ok_or_else(|| {
                 err(
                     0,
                     k,
                     format!("{k} is not a parameter: expected one of {}", names()),
                 )
             })?;
-            s(&mut base, *v);
+            set_real(&mut base, name, *v);
         }
         base.stroma = crate::params::Stroma::from_parts(
             f.options.stroma_model.as_deref().unwrap_or("winkler"),
@@ -174,7 +176,7 @@ impl Problem {
         let fit_at = f.fit.span().start;
         let mut fit = Vec::new();
         for (k, [lo, hi]) in f.fit.get_ref() {
-            let (name, s) = setter(k).ok_or_else(|| {
+            let name = known(k).ok_or_else(|| {
                 err(
                     fit_at,
                     k,
@@ -191,8 +193,6 @@ impl Problem {
             if f.fixed.contains_key(k) {
                 return Err(err(fit_at, k, format!("{k} is both fitted and fixed")));
             }
-            // start in the middle of the bounds, or at the default where it is inside
-            let mut start = base;
             if name == "strain" {
                 return Err(err(
                     fit_at,
@@ -201,16 +201,11 @@ impl Problem {
                         .into(),
                 ));
             }
-            let current = value_of(&base, name);
-            s(
-                &mut start,
-                if current > *lo && current < *hi {
-                    current
-                } else {
-                    0.5 * (lo + hi)
-                },
-            );
-            base = start;
+            // start at the default where it is inside the bounds, else in their middle
+            let current = get_real(&base, name);
+            if !(current > *lo && current < *hi) {
+                set_real(&mut base, name, 0.5 * (lo + hi));
+            }
             fit.push((name, *lo, *hi));
         }
         if fit.is_empty() {
@@ -339,24 +334,8 @@ impl Problem {
     }
 }
 
-/// The value of a named parameter of `p`.
-fn value_of(p: &Params, name: &str) -> f64 {
-    match name {
-        "gamma" => p.gamma,
-        "delta" => p.delta,
-        "bm_rigidity" => p.bm_rigidity,
-        "stroma_modulus" => p.stroma_modulus,
-        "area_modulus" => p.area_modulus,
-        _ => p.strain,
-    }
-}
-
 fn names() -> String {
-    PARAMETERS
-        .iter()
-        .map(|p| p.0)
-        .collect::<Vec<_>>()
-        .join(", ")
+    PARAMETERS.join(", ")
 }
 
 /// An estimate.
@@ -405,7 +384,7 @@ impl Problem {
     fn params_at(&self, x: &[f64]) -> Params {
         let mut p = self.base;
         for (k, (name, _, _)) in self.fit.iter().enumerate() {
-            (setter(name).expect("known").1)(&mut p, x[k]);
+            set_real(&mut p, name, x[k]);
         }
         p
     }
@@ -444,7 +423,7 @@ impl Problem {
     }
 
     fn weighted_jacobian(&self, p: &Params, e: &Eval, x: &[f64]) -> Result<DMatrix<f64>> {
-        let steps: Vec<(Setter, f64, f64)> = self
+        let steps: Vec<(&str, f64, f64)> = self
             .fit
             .iter()
             .zip(x)
@@ -456,7 +435,7 @@ impl Problem {
                 };
                 // central differences inside the bounds (a parameter at its bound is
                 // differenced a step inside)
-                (setter(name).expect("known").1, v.clamp(lo + h, hi - h), h)
+                (name, v.clamp(lo + h, hi - h), h)
             })
             .collect();
         let d: Vec<[f64; 5]> = match (&e.linear, &e.shape) {
@@ -495,7 +474,7 @@ impl Problem {
         let mut x: Vec<f64> = self
             .fit
             .iter()
-            .map(|&(name, _, _)| value_of(&self.base, name))
+            .map(|&(name, _, _)| get_real(&self.base, name))
             .collect();
         let clamp = |x: &mut Vec<f64>| {
             for (v, &(_, lo, hi)) in x.iter_mut().zip(&self.fit) {

@@ -58,11 +58,8 @@ pub fn relaxed(p: &Params) -> Result<Tissue> {
     Ok(r.tissue)
 }
 
-/// A parameter of the nonlinear model: a material parameter or the strain.
-pub type Setter = fn(&mut Params, f64);
-
 /// d obs / d theta_i at the relaxed state `t` of `p`, for each (setter, value, step).
-pub fn jacobian(p: &Params, t: &Tissue, params: &[(Setter, f64, f64)]) -> Result<Vec<[f64; 4]>> {
+pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<Vec<[f64; 4]>> {
     let model = crate::Model::new(p)?;
     let (x, lx) = (&t.dofs, t.box_length);
     let n = x.len();
@@ -75,10 +72,10 @@ pub fn jacobian(p: &Params, t: &Tissue, params: &[(Setter, f64, f64)]) -> Result
         g
     };
     let mut out = Vec::with_capacity(params.len());
-    for &(set, v, step) in params {
+    for &(name, v, step) in params {
         let at = |v: f64| -> Result<(crate::Model, f64)> {
             let mut q = *p;
-            set(&mut q, v);
+            crate::sweep::config::set_real(&mut q, name, v);
             q.validate()?;
             // the box follows the parameter: Lx = (1 - eps) N w*(p)
             Ok((crate::Model::new(&q)?, q.box_length()))

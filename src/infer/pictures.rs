@@ -208,8 +208,8 @@ fn confidence(pb: &Problem, r: &Inference) -> Result<Chart> {
                 let mut sub = pb.clone();
                 sub.base = r.params;
                 sub.fit.retain(|f| f.0 != na && f.0 != nb);
-                (super::setter(na).expect("known").1)(&mut sub.base, x);
-                (super::setter(nb).expect("known").1)(&mut sub.base, y);
+                crate::sweep::config::set_real(&mut sub.base, na, x);
+                crate::sweep::config::set_real(&mut sub.base, nb, y);
                 let chi2 = sub.solve_chi2().ok();
                 (x, y, chi2)
             })

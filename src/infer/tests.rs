@@ -30,7 +30,7 @@ fn synthetic(
         .collect();
     let mut base = *truth;
     for &(name, lo, hi) in fit {
-        (setter(name).unwrap().1)(&mut base, 0.5 * (lo + hi));
+        set_real(&mut base, name, 0.5 * (lo + hi));
     }
     Problem {
         base,
@@ -61,13 +61,7 @@ fn coverage(
             fit.iter()
                 .map(|&(name, _, _)| {
                     let e = &r.estimates[name];
-                    let t = [
-                        truth.gamma,
-                        truth.delta,
-                        truth.bm_rigidity,
-                        truth.stroma_modulus,
-                        truth.area_modulus,
-                    ][PARAMETERS.iter().position(|p| p.0 == name).unwrap()];
+                    let t = get_real(truth, name);
                     (e.value - t).abs() <= 2.0 * e.std_error.unwrap()
                 })
                 .collect()
@@ -343,19 +337,19 @@ fn nonlinear_round_trip_from_an_image_in_microns_and_the_linear_bias() {
 fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
     let (truth, ec, t) = well_past_threshold();
     // the implicit derivatives with the fit's steps, the check with ten times larger
-    let steps: Vec<(Setter, f64, f64)> = vec![
-        (|p, v| p.gamma = v, 4.0, 1e-5),
-        (|p, v| p.delta = v, 0.5, 1e-5),
-        (|p, v| p.strain = v, 3.0 * ec, 3e-8),
+    let steps: Vec<(&str, f64, f64)> = vec![
+        ("gamma", 4.0, 1e-5),
+        ("delta", 0.5, 1e-5),
+        ("strain", 3.0 * ec, 3e-8),
     ];
     let j = nonlinear::jacobian(&truth, &t, &steps).unwrap();
-    for (k, &(s, v, h)) in steps.iter().enumerate() {
+    for (k, &(name, v, h)) in steps.iter().enumerate() {
         // (the relaxations' own noise, ~1e-7 on an observable, sets the step)
         let h = 100.0 * h;
         // the check: two more certified relaxations, a central difference
         let (mut a, mut b) = (truth, truth);
-        s(&mut a, v + h);
-        s(&mut b, v - h);
+        set_real(&mut a, name, v + h);
+        set_real(&mut b, name, v - h);
         let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
         let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
         for i in 0..4 {

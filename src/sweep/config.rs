@@ -559,6 +559,20 @@ pub(crate) fn set_real(p: &mut Params, name: &str, v: f64) {
     }
 }
 
+/// The real parameter `name` (one of [`REAL_PARAMETERS`]) of `p`.
+pub(crate) fn get_real(p: &Params, name: &str) -> f64 {
+    match name {
+        "gamma" => p.gamma,
+        "delta" => p.delta,
+        "bm_rigidity" => p.bm_rigidity,
+        "stroma_modulus" => p.stroma_modulus,
+        "cell_area" => p.cell_area,
+        "area_modulus" => p.area_modulus,
+        "strain" => p.strain,
+        other => unreachable!("{other} is not a real parameter"),
+    }
+}
+
 /// The parameters of one point: the CLI's defaults (N = 20), the inputs set and
 /// the result validated.
 pub fn params_of(inputs: &[(String, Scalar)]) -> Result<Params> {
