@@ -72,6 +72,17 @@ fn stability(c: &mut Criterion) {
     g.bench_function("threshold_bloch_n40", |b| {
         b.iter(|| threshold(black_box(&p), 1, None).unwrap())
     });
+    // the `threshold` command's computation and JSON text: what one Python call
+    // `epiflex.threshold` runs in Rust (scripts/bench-python.sh times it beside)
+    g.bench_function("threshold_task_json_n40", |b| {
+        let o = epiflex::tasks::ThresholdOptions::default();
+        b.iter(|| {
+            epiflex::tasks::threshold(black_box(&p), &o)
+                .unwrap()
+                .to_json()
+                .to_string()
+        })
+    });
     g.bench_function("threshold_relax_protocol_n40", |b| {
         b.iter(|| threshold_by_relaxation(black_box(&p), None).unwrap())
     });

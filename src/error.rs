@@ -118,6 +118,9 @@ pub enum Error {
     /// A quantity double precision cannot resolve (a result would be noise).
     #[error("{0}")]
     Unresolvable(String),
+    /// The caller cancelled the computation ([`crate::cancel`]).
+    #[error("cancelled")]
+    Cancelled,
     /// Rendering a picture failed.
     #[error("cannot draw {}: {message}", path.display())]
     Render { path: PathBuf, message: String },

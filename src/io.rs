@@ -56,21 +56,28 @@ pub struct StateFile {
     pub apical: Vec<[f64; 2]>,
 }
 
+impl StateParams {
+    /// The material of `p` (its N; the strain is the box's).
+    pub fn of(p: &Params) -> Self {
+        StateParams {
+            gamma: p.gamma,
+            delta: p.delta,
+            bm_rigidity: p.bm_rigidity,
+            stroma_modulus: p.stroma_modulus,
+            area_modulus: p.area_modulus,
+            cell_area: p.cell_area,
+            n_cells: p.n_cells as i64,
+            stroma: p.stroma,
+        }
+    }
+}
+
 impl StateFile {
     /// The state file of a tissue with its parameters.
     pub fn new(p: &Params, t: &Tissue) -> Self {
         let n = t.n_cells() as isize;
         StateFile {
-            params: StateParams {
-                gamma: p.gamma,
-                delta: p.delta,
-                bm_rigidity: p.bm_rigidity,
-                stroma_modulus: p.stroma_modulus,
-                area_modulus: p.area_modulus,
-                cell_area: p.cell_area,
-                n_cells: p.n_cells as i64,
-                stroma: p.stroma,
-            },
+            params: StateParams::of(p),
             box_length: t.box_length,
             basal: (0..n).map(|i| t.basal(i)).collect(),
             apical: (0..n).map(|i| t.apical(i)).collect(),
@@ -153,14 +160,31 @@ pub fn read_state(path: &Path, reference: StrainReference) -> Result<(Params, Ti
         message,
     };
     let file: StateFile = serde_json::from_str(&text).map_err(|e| invalid(e.to_string()))?;
-    let (p, t) = file.into_state(reference).map_err(invalid)?;
-    crate::energy::Model::new(&p)?
-        .check_state(&t)
-        .map_err(|e| match e {
-            Error::InvalidState { message, .. } => invalid(message),
-            other => other,
-        })?;
-    Ok((p, t))
+    file.checked(reference, Some(path))
+}
+
+impl StateFile {
+    /// [`StateFile::into_state`] and the tissue's own checks (no crossed or
+    /// inverted cells): what a state read from `location` (a file, or None for
+    /// one given in memory) must pass.
+    pub fn checked(
+        self,
+        reference: StrainReference,
+        location: Option<&Path>,
+    ) -> Result<(Params, Tissue)> {
+        let invalid = |message: String| Error::InvalidState {
+            location: location.map(Path::to_path_buf),
+            message,
+        };
+        let (p, t) = self.into_state(reference).map_err(invalid)?;
+        crate::energy::Model::new(&p)?
+            .check_state(&t)
+            .map_err(|e| match e {
+                Error::InvalidState { message, .. } => invalid(message),
+                other => other,
+            })?;
+        Ok((p, t))
+    }
 }
 
 /// Writes a state file atomically.

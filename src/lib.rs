@@ -21,6 +21,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod branch;
+pub mod cancel;
 pub mod contact;
 pub mod energy;
 pub mod error;

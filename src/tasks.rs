@@ -271,6 +271,25 @@ pub fn relax_json(params: &Params, r: &Relaxed) -> Value {
     })
 }
 
+/// `energy --json` of a state: the energy, its terms, the gradient (basal and
+/// apical, per vertex), the largest force, the load mu = -dE/dLx, the strain.
+pub fn energy_json(p: &Params, t: &crate::Tissue) -> Result<Value> {
+    let model = crate::Model::new(p)?;
+    model.check_state(t)?;
+    let mut g = vec![0.0; t.dofs.len()];
+    let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+    let basal: Vec<[f64; 2]> = g.chunks_exact(4).map(|c| [c[0], c[1]]).collect();
+    let apical: Vec<[f64; 2]> = g.chunks_exact(4).map(|c| [c[2], c[3]]).collect();
+    Ok(json!({
+        "energy": e,
+        "terms": model.terms(t),
+        "gradient": {"basal": basal, "apical": apical},
+        "max_force": crate::energy::max_force(&g),
+        "load": model.load(t),
+        "strain": p.strain,
+    }))
+}
+
 /// `branch --json` (without the files written).
 pub fn branch_json(p: &Params, b: &Branch) -> Value {
     json!({

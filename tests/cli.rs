@@ -401,7 +401,16 @@ fn threshold_optimum_mode_and_theory_print_their_fields() {
 fn stability_commands_reject_bad_input() {
     for (args, what) in [
         (&["threshold", "--strain", "0.1"][..], "--strain"),
-        (&["threshold", "--n-cells", "10", "--mode", "10"], "mode"),
+        // the range of the mode itself (it had been reported as the relaxation
+        // protocol's "fundamental mode only", which this substring once matched)
+        (
+            &["threshold", "--n-cells", "10", "--mode", "10"],
+            "mode = 10 is out of range",
+        ),
+        (
+            &["threshold", "--mode", "2", "--method", "relax"],
+            "fundamental mode only",
+        ),
         (&["optimum", "--n-cells", "10"], "--n-cells"),
         (&["optimum", "--n-min", "30", "--n-max", "20"], "n_range"),
         (&["theory", "--mu-curve", "--q-min", "-1"], "q_min"),

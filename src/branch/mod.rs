@@ -118,7 +118,43 @@ impl Branch {
         let q = |k: usize| (self.points[k].strain, self.points[k].amplitudes[0]);
         start_slope(self.threshold.eps_c, [q(0), q(1)])
     }
+
+    /// The branch's table (`branch --out`'s branch.csv, Python's `branch().table`):
+    /// one row per point, [`CSV_HEADER`]'s columns, `events` quoted.
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::from(CSV_HEADER);
+        s.push('\n');
+        for q in &self.points {
+            let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.12e}"));
+            let lam = |k: usize| opt(q.lowest_eigenvalues.get(k).copied());
+            let _ = writeln!(
+                s,
+                "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{},{},{},{},{},{},{},\"{}\"",
+                q.strain,
+                q.load,
+                q.energy,
+                q.energy_gain,
+                q.amplitudes[0],
+                q.amplitudes[1],
+                q.amplitudes[2],
+                opt(q.tau),
+                q.phase.as_str(),
+                lam(0),
+                lam(1),
+                lam(2),
+                q.negative_eigenvalues,
+                q.triangular_cells,
+                q.corrector,
+                q.events.join("; ").replace('"', "'")
+            );
+        }
+        s
+    }
 }
+
+/// The columns of [`Branch::to_csv`].
+pub const CSV_HEADER: &str = "strain,load,energy,energy_gain,y1,y2,y3,tau,phase,lambda_1,lambda_2,lambda_3,negative_eigenvalues,triangular_cells,corrector,events";
 
 /// d|Y_1|^2/d eps at eps_c+ from two points (strain, |Y_1|) past the threshold
 /// eps_c: |Y|^2 / (eps - eps_c) extrapolated linearly to eps_c.
@@ -203,6 +239,7 @@ pub fn branch(
     let stop;
     let mut complete = false;
     loop {
+        crate::cancel::check()?;
         if points.len() >= s.max_points {
             stop = format!("{} points (max_points) before strain_max", s.max_points);
             break;

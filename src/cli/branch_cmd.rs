@@ -11,7 +11,6 @@ use epiflex::render::{Coloring, Stack, TissuePicture};
 use epiflex::{Params, plot};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
-use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -46,42 +45,6 @@ pub struct BranchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-}
-
-const HEADER: &str = "strain,load,energy,energy_gain,y1,y2,y3,tau,phase,lambda_1,lambda_2,lambda_3,negative_eigenvalues,triangular_cells,corrector,events";
-
-/// One CSV row; `events` quoted (they contain commas).
-fn csv_row(q: &BranchPoint) -> String {
-    let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.12e}"));
-    let lam = |k: usize| opt(q.lowest_eigenvalues.get(k).copied());
-    format!(
-        "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{},{},{},{},{},{},{},\"{}\"",
-        q.strain,
-        q.load,
-        q.energy,
-        q.energy_gain,
-        q.amplitudes[0],
-        q.amplitudes[1],
-        q.amplitudes[2],
-        opt(q.tau),
-        q.phase.as_str(),
-        lam(0),
-        lam(1),
-        lam(2),
-        q.negative_eigenvalues,
-        q.triangular_cells,
-        q.corrector,
-        q.events.join("; ").replace('"', "'")
-    )
-}
-
-fn csv(b: &Branch) -> String {
-    let mut s = String::from(HEADER);
-    s.push('\n');
-    for q in &b.points {
-        let _ = writeln!(s, "{}", csv_row(q));
-    }
-    s
 }
 
 fn title(p: &Params) -> String {
@@ -224,7 +187,7 @@ fn write_outputs(dir: &Path, p: &Params, b: &Branch, shapes: usize) -> Result<Ve
     std::fs::create_dir_all(dir)?;
     let mut written = Vec::new();
     let table = dir.join("branch.csv");
-    write_atomic(&table, csv(b).as_bytes())?;
+    write_atomic(&table, b.to_csv().as_bytes())?;
     written.push(table);
     let summary = dir.join("branch.json");
     write_atomic(

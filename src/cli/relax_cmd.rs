@@ -7,7 +7,6 @@ use epiflex::io::{read_state, write_atomic, write_state};
 use epiflex::minimize::{Method, Settings};
 use epiflex::render::{Coloring, TissuePicture};
 use epiflex::{Model, plot, tasks};
-use serde_json::json;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -73,23 +72,13 @@ pub struct RelaxArgs {
 
 pub fn energy(a: EnergyArgs) -> Result<()> {
     let (p, t) = read_state(&a.state, a.strain_reference.into())?;
-    let model = Model::new(&p)?;
-    let mut g = vec![0.0; t.dofs.len()];
-    let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
-    let terms = model.terms(&t);
-    let basal: Vec<[f64; 2]> = g.chunks_exact(4).map(|c| [c[0], c[1]]).collect();
-    let apical: Vec<[f64; 2]> = g.chunks_exact(4).map(|c| [c[2], c[3]]).collect();
-    let load = model.load(&t);
-    let mf = epiflex::energy::max_force(&g);
+    let v = tasks::energy_json(&p, &t)?;
+    // the table prints the same numbers as the JSON
+    let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    let (e, mf, load) = (num("energy"), num("max_force"), num("load"));
+    let terms = Model::new(&p)?.terms(&t);
     if a.json {
-        print_json(&json!({
-            "energy": e,
-            "terms": terms,
-            "gradient": {"basal": basal, "apical": apical},
-            "max_force": mf,
-            "load": load,
-            "strain": p.strain,
-        }));
+        print_json(&v);
     } else {
         println!("energy      {e:.12}");
         for (name, v) in [

@@ -101,7 +101,7 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
         by_relaxation: matches!(a.method, ThresholdMethod::Relax),
     };
     let r = tasks::threshold(&p, &o).map_err(|e| match e {
-        epiflex::Error::InvalidParameter { name: "mode", .. } => {
+        epiflex::Error::InvalidParameter { name: "mode", .. } if o.by_relaxation => {
             Usage::new("--method relax finds the fundamental mode only (m = 1)").into()
         }
         e => anyhow::Error::from(e),

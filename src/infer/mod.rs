@@ -493,6 +493,7 @@ impl Problem {
         let mut converged = false;
         for it in 0..100 {
             iterations = it + 1;
+            crate::cancel::check()?;
             let j = self.weighted_jacobian(&p, &pr, &x)?;
             let r = self.residuals(&pr);
             let mut jtj = j.transpose() * &j;

@@ -464,6 +464,7 @@ pub(crate) fn checkpoint(
             context: format!("{name}, iteration {it}"),
         });
     }
+    crate::cancel::check()?;
     let mf = f.max_force(g);
     obs.observe(&Iterate {
         iteration: it,

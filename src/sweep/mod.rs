@@ -147,6 +147,43 @@ fn compute(c: &Config, spec: &TaskSpec, columns: &[String], index: usize) -> Vec
     row
 }
 
+/// The CSV rows (as cells) of the points `which` of `c` (all where None), in
+/// parallel, in the order given: what a sweep writes, for callers that keep
+/// the rows in memory (Python, a Dask worker's chunk).
+pub fn rows(c: &Config, which: Option<&[usize]>) -> Result<(Vec<String>, Vec<Vec<String>>)> {
+    use rayon::prelude::*;
+    let spec = TaskSpec::new(c)?;
+    let head = header(c)?;
+    let columns = spec.columns();
+    let all: Vec<usize> = match which {
+        Some(w) => {
+            if let Some(&bad) = w.iter().find(|&&i| i >= c.len()) {
+                return Err(Error::InvalidParameter {
+                    name: "points",
+                    value: bad.to_string(),
+                    range: format!("0 <= point < {}", c.len()),
+                });
+            }
+            w.to_vec()
+        }
+        None => (0..c.len()).collect(),
+    };
+    // the caller's cancellation reaches the workers; a point cancelled midway
+    // would be recorded as failed, so the rows are dropped then
+    let token = crate::cancel::current();
+    let rows = all
+        .par_iter()
+        .map(|&i| {
+            crate::cancel::scoped(&token, || {
+                crate::cancel::check()?;
+                Ok(compute(c, &spec, &columns, i))
+            })
+        })
+        .collect::<Result<_>>()?;
+    crate::cancel::check()?;
+    Ok((head, rows))
+}
+
 /// One evaluated point of [`evaluate`].
 #[derive(Debug)]
 pub struct Evaluated {

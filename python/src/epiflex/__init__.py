@@ -1,0 +1,528 @@
+"""epiflex: the vertex model of epithelial cross-sections, its stability and
+continuum theory, from Python.
+
+Every function mirrors an ``epiflex`` command and returns the same numbers as
+its ``--json`` (the Rust core computes them; nothing of the physics is in
+Python). Lengths are in units of sqrt(A0), energies in Gamma_l sqrt(A0)
+(MODEL.md).
+
+>>> import epiflex
+>>> p = epiflex.Params(gamma=4.0, delta=0.5)
+>>> t = epiflex.threshold(p, n_cells=20)
+>>> round(t.eps_c, 6), t.phase, t.bifurcation
+(0.011046, 'anti', 'supercritical')
+>>> r = epiflex.relax(p, strain=1.5 * t.eps_c)
+>>> r.state.basal.shape, r.summary["certified"]
+((20, 2), True)
+
+Errors raise :class:`ParameterError` (a ``ValueError``) naming the parameter,
+its value and the allowed range, or :class:`ConvergenceError` (a
+``RuntimeError``). Long calls (relax, branch, sweep, infer) release the GIL and
+stop at Ctrl-C with ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+import json
+import os
+from typing import Any, Mapping, Optional, Sequence, Union
+
+from ._epiflex import (
+    ConvergenceError,
+    ParameterError,
+    Params,
+    State,
+    __version__,
+)
+from . import _epiflex
+
+__all__ = [
+    "Params",
+    "State",
+    "ParameterError",
+    "ConvergenceError",
+    "threshold",
+    "optimum",
+    "theory",
+    "energy",
+    "relax",
+    "branch",
+    "sweep",
+    "measure",
+    "infer",
+    "ThresholdResult",
+    "OptimumResult",
+    "TheoryResult",
+    "EnergyResult",
+    "RelaxResult",
+    "BranchResult",
+    "MeasureResult",
+    "InferResult",
+    "__version__",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+class _Result:
+    """A command's result: its JSON as attributes (``r.eps_c``), items
+    (``r["eps_c"]``) and :meth:`to_dict` (exactly the CLI's ``--json``)."""
+
+    __slots__ = ("_data",)
+    _shown: Sequence[str] = ()
+
+    def __init__(self, data: Mapping[str, Any]):
+        self._data = dict(data)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            return self._data[name]
+        except KeyError:
+            raise AttributeError(
+                f"{type(self).__name__} has no field {name!r}; fields: {', '.join(self._data)}"
+            ) from None
+
+    def __getitem__(self, key: str) -> Any:
+        return self._data[key]
+
+    def __dir__(self):
+        return sorted(set(self._data) | set(dir(type(self))))
+
+    def keys(self):
+        return self._data.keys()
+
+    def to_dict(self) -> dict:
+        """The CLI's ``--json`` as a dict (a deep copy)."""
+        return copy.deepcopy(self._data)
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other._data == self._data  # type: ignore[attr-defined]
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        shown = [k for k in self._shown if k in self._data]
+        inner = ", ".join(f"{k}={self._data[k]!r}" for k in shown)
+        return f"{type(self).__name__}({inner})"
+
+    def __getstate__(self):
+        return self._data
+
+    def __setstate__(self, data):
+        self._data = data
+
+
+class ThresholdResult(_Result):
+    """The critical strain, load, wavenumber and thickness modulation of one box
+    (``epiflex threshold --json``): ``eps_c``, ``mu_c``, ``q``, ``tau``,
+    ``phase`` ("in": thicker at the crests, "anti": in the grooves, "none"), ``mode``,
+    ``n_cells``, ``amplitude_slope``, ``bifurcation``, ..."""
+
+    __slots__ = ()
+    _shown = ("eps_c", "mu_c", "q", "tau", "phase", "mode", "n_cells", "bifurcation")
+
+
+class OptimumResult(_Result):
+    """The optimal wavelength (``epiflex optimum --json``): ``regime``
+    ("buckling" or "wrinkling"), ``n_opt``, ``q0``, ``eps_c``, ``tau``, the
+    continuous optimum ``q0_continuous``, ..., and the scan ``scan``."""
+
+    __slots__ = ()
+    _shown = ("regime", "n_opt", "q0", "q0_continuous", "eps_c", "tau", "phase")
+
+
+class TheoryResult(_Result):
+    """The continuum theory's closed forms (``epiflex theory --json``)."""
+
+    __slots__ = ()
+    _shown = ("regime",)
+
+
+class EnergyResult(_Result):
+    """The energy of a state (``epiflex energy --json``): ``energy``, ``terms``
+    (area, apical, basal, lateral, bending, stroma), ``gradient`` (basal and
+    apical, per vertex), ``max_force``, ``load`` (mu = -dE/dLx), ``strain``."""
+
+    __slots__ = ()
+    _shown = ("energy", "max_force", "load", "strain")
+
+
+class RelaxResult(_Result):
+    """A certified relaxed state (``epiflex relax --json`` as :meth:`to_dict`):
+    ``energy``, ``summary`` (that JSON as a dict), ``state`` (a :class:`State`
+    with ``basal`` and ``apical`` as (N, 2) float64 arrays), and every field of
+    the summary as an attribute (``amplitude``, ``tau``, ``certified``, ...)."""
+
+    __slots__ = ("state",)
+    _shown = ("energy", "amplitude", "tau", "phase", "strain", "certified")
+
+    def __init__(self, data: Mapping[str, Any], state: State):
+        super().__init__(data)
+        self.state = state
+
+    @property
+    def summary(self) -> dict:
+        """The summary, as ``epiflex relax --json`` prints it."""
+        return self.to_dict()
+
+    def __getstate__(self):
+        return (self._data, self.state)
+
+    def __setstate__(self, s):
+        self._data, self.state = s
+
+
+class BranchResult(_Result):
+    """The post-buckling branch (``epiflex branch --json`` as :meth:`to_dict`):
+    ``table`` (branch.csv: one row per point, a pandas DataFrame when pandas is
+    installed, else a dict of numpy arrays), ``states`` (the :class:`State` of
+    every point), ``eps_c``, ``amplitude_slope``, ``bifurcation``, ``complete``,
+    ``stop``, ``points``."""
+
+    __slots__ = ("table", "states")
+    _shown = ("eps_c", "bifurcation", "complete", "stop")
+
+    def __init__(self, data: Mapping[str, Any], table: Any, states: list):
+        super().__init__(data)
+        self.table = table
+        self.states = states
+
+    def __getstate__(self):
+        return (self._data, self.table, self.states)
+
+    def __setstate__(self, s):
+        self._data, self.table, self.states = s
+
+
+class MeasureResult(_Result):
+    """The observables of an image's two contours (``epiflex measure --json``):
+    ``wavelength``, ``thickness``, ``amplitude``, ``tau`` (each a dict of
+    ``value`` and ``sigma``, lengths in sqrt(A0)), ``unit_length``, ``phase``,
+    ... :meth:`to_toml` is the measurements file ``infer`` reads."""
+
+    __slots__ = ("_toml",)
+    _shown = ("wavelength", "thickness", "amplitude", "tau", "phase")
+
+    def __init__(self, data: Mapping[str, Any], toml: str):
+        super().__init__(data)
+        self._toml = toml
+
+    def to_toml(self) -> str:
+        """The measurements file (``epiflex measure --out``), without [fit]."""
+        return self._toml
+
+    def save(self, path: PathLike) -> None:
+        """Writes :meth:`to_toml` to ``path`` (atomically)."""
+        _write_atomic(path, self._toml)
+
+    def __getstate__(self):
+        return (self._data, self._toml)
+
+    def __setstate__(self, s):
+        self._data, self._toml = s
+
+
+class InferResult(_Result):
+    """Parameters from measurements (``epiflex infer --json``): ``estimates``
+    (value, std_error, at_bound per parameter), ``correlation`` (in the order of
+    ``parameters``), ``residuals``, ``chi2``, ``rank``, ``not_identified``,
+    ``closed_form``, ``model``, ``regime``, ``unused``."""
+
+    __slots__ = ()
+    _shown = ("model", "regime", "estimates", "chi2", "rank")
+
+
+def _write_atomic(path: PathLike, text: str) -> None:
+    path = os.fspath(path)
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def _state_from_json(text: str, strain_reference: str = "stress-free") -> State:
+    """A :class:`State` from the state file's JSON text (unpickling uses it)."""
+    return _epiflex.state_from_json(text, strain_reference)
+
+
+def threshold(
+    params: Params,
+    n_cells: Optional[int] = None,
+    mode: int = 1,
+    all_modes: bool = False,
+    method: str = "bloch",
+) -> ThresholdResult:
+    """The critical strain and mode of one periodic box of ``n_cells`` cells
+    (default ``params.n_cells``), by the exact Bloch analysis of the flat state,
+    as ``epiflex threshold --json``.
+
+    ``mode`` is the Fourier mode m (wavelength N/m cells); ``all_modes`` finds
+    the first mode to go unstable instead; ``method`` is "bloch" (exact linear
+    stability) or "relax" (the paper's protocol: nonlinear relaxations, slow).
+
+    >>> t = threshold(Params(), n_cells=40)
+    >>> t.mode, t.phase, round(t.eps_c, 5)
+    (1, 'none', 0.0031)
+    >>> t.to_dict()["n_cells"]
+    40
+    """
+    return ThresholdResult(
+        json.loads(_epiflex.threshold_json(params, n_cells, mode, all_modes, method))
+    )
+
+
+def optimum(
+    params: Params,
+    n_min: Optional[int] = None,
+    n_max: Optional[int] = None,
+    box_cells: Optional[int] = None,
+) -> OptimumResult:
+    """The optimal wavelength: eps_c(N) over a range of N (default: chosen from
+    the parameters), its minimum and the regime, as ``epiflex optimum --json``.
+    ``box_cells`` also gives the first unstable mode of one box that long.
+
+    >>> o = optimum(Params(stroma_modulus=0.01))
+    >>> o.regime, o.n_opt > 3
+    ('wrinkling', True)
+    """
+    return OptimumResult(json.loads(_epiflex.optimum_json(params, n_min, n_max, box_cells)))
+
+
+def theory(params: Params, length: Optional[float] = None) -> TheoryResult:
+    """The continuum theory's closed forms at tissue length ``length`` (default
+    N w0), as ``epiflex theory --json``.
+
+    >>> th = theory(Params(delta=0.5))
+    >>> sorted(th.keys())[:3]
+    ['closed_forms', 'h', 'length']
+    """
+    return TheoryResult(json.loads(_epiflex.theory_json(params, length)))
+
+
+def energy(state: State) -> EnergyResult:
+    """The energy, its terms and gradient of a state, as ``epiflex energy --json``.
+
+    >>> r = relax(Params(), strain=0.02)
+    >>> e = energy(r.state)
+    >>> e.energy == r.energy, e.max_force < 1e-10
+    (True, True)
+    """
+    return EnergyResult(json.loads(_epiflex.energy_json(state)))
+
+
+def relax(
+    params: Optional[Params] = None,
+    strain: Optional[float] = None,
+    *,
+    n_cells: Optional[int] = None,
+    from_state: Optional[State] = None,
+    perturb: float = 0.05,
+    harmonic: int = 1,
+    noise: float = 0.0,
+    seed: int = 0,
+    method: str = "newton",
+    tol: float = 1e-10,
+    step_tol: float = 1e-6,
+    max_iter: Optional[int] = None,
+) -> RelaxResult:
+    """Relaxes a tissue to a certified energy minimum at fixed compressive
+    ``strain``, as ``epiflex relax --json``: the flat state of ``params`` (N =
+    ``n_cells`` or ``params.n_cells``) with an undulation of amplitude
+    ``perturb`` in harmonic ``harmonic`` and seeded noise, or ``from_state`` (its
+    N and box length; ``params`` given override its material). ``method`` is
+    "newton" (exact Hessian), "fire" or "gd" (the paper's overdamped descent).
+
+    Raises :class:`ConvergenceError` where there is no certified minimum (the
+    message says why), :class:`ParameterError` for bad input.
+
+    >>> r = relax(Params(delta=0.5), strain=0.05)
+    >>> r.certified, r.phase, r.state.apical.dtype
+    (True, 'anti', dtype('float64'))
+    >>> again = relax(from_state=r.state)
+    >>> abs(again.energy - r.energy) < 1e-12
+    True
+    """
+    s, state = _epiflex.relax(
+        params, strain, n_cells, from_state, perturb, harmonic, noise, seed,
+        method, tol, step_tol, max_iter,
+    )
+    return RelaxResult(json.loads(s), state)
+
+
+def _table(csv_text: str):
+    """A CSV's text as a DataFrame (pandas) or a dict of numpy arrays."""
+    import csv
+
+    rows = list(csv.reader(io.StringIO(csv_text)))
+    return _frame(rows[0], rows[1:])
+
+
+def branch(
+    params: Params,
+    strain_max: float,
+    *,
+    n_cells: Optional[int] = None,
+    first_step: float = 1e-3,
+    max_points: int = 400,
+    tol: float = 1e-10,
+    step_tol: float = 1e-6,
+) -> BranchResult:
+    """Follows the buckled branch from the threshold to ``strain_max``
+    (pseudo-arclength continuation), as ``epiflex branch --json``; ``table`` is
+    its branch.csv (strain, load, energy, |Y_1..3|, tau, the lowest eigenvalues,
+    stability, events), ``states`` every point's state.
+
+    >>> b = branch(Params(), 0.03, n_cells=16)
+    >>> b.complete, list(b.table.columns[:3])
+    (True, ['strain', 'load', 'energy'])
+    """
+    s, csv_text, states = _epiflex.branch(
+        params, strain_max, n_cells, first_step, max_points, tol, step_tol
+    )
+    return BranchResult(json.loads(s), _table(csv_text), states)
+
+
+def measure(
+    contours: Any,
+    *,
+    n_cells: Optional[int] = None,
+    cell_area: Optional[float] = None,
+    units: str = "px",
+) -> MeasureResult:
+    """The observables of an image's two contours, as ``epiflex measure
+    --json``: ``contours`` is a CSV path (columns surface,x,y), a pandas
+    DataFrame with those columns, or a mapping with ``"apical"`` and ``"basal"``
+    (M, 2) arrays of points in order along the tissue. The unit of length
+    sqrt(A0) comes from ``n_cells`` (cells counted) or ``cell_area``.
+
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 40.0, 400)
+    >>> basal = np.c_[x, 0.3 * np.cos(2 * np.pi * x / 20)]
+    >>> apical = np.c_[x, 2.0 + 0.25 * np.cos(2 * np.pi * x / 20)]
+    >>> m = measure({"apical": apical, "basal": basal}, cell_area=1.0)
+    >>> round(m.wavelength["value"], 6), m.phase
+    (20.0, 'anti')
+    """
+    if isinstance(contours, (str, os.PathLike)):
+        s, toml = _epiflex.measure(None, None, os.fspath(contours), cell_area, n_cells, units)
+        return MeasureResult(json.loads(s), toml)
+    if hasattr(contours, "columns"):  # a DataFrame of surface, x, y
+        import numpy as np
+
+        def surface(name):
+            rows = contours[contours["surface"] == name]
+            return np.ascontiguousarray(rows[["x", "y"]].to_numpy(dtype=np.float64))
+
+        apical, basal = surface("apical"), surface("basal")
+    else:
+        import numpy as np
+
+        try:
+            apical, basal = contours["apical"], contours["basal"]
+        except (KeyError, TypeError, IndexError):
+            raise ParameterError(
+                "contours: give a CSV path, a DataFrame of surface,x,y, or a mapping "
+                "of 'apical' and 'basal' (M, 2) arrays"
+            ) from None
+        apical = np.ascontiguousarray(apical, dtype=np.float64)
+        basal = np.ascontiguousarray(basal, dtype=np.float64)
+    s, toml = _epiflex.measure(apical, basal, None, cell_area, n_cells, units)
+    return MeasureResult(json.loads(s), toml)
+
+
+def infer(
+    measurements: Any,
+    *,
+    fit: Optional[Mapping[str, Sequence[float]]] = None,
+    fixed: Optional[Mapping[str, float]] = None,
+    options: Optional[Mapping[str, str]] = None,
+) -> InferResult:
+    """Parameters from measured observables, as ``epiflex infer --json``:
+    ``measurements`` is a measurements file's path or TOML text, a dict with
+    its structure ([measured], [fit], [fixed], [options]), or a
+    :class:`MeasureResult`; ``fit`` (parameter: [lower, upper]), ``fixed`` and
+    ``options`` (model = "linear" or "nonlinear") add or replace its sections.
+
+    >>> r = infer({"measured": {"thickness": {"value": 2.0, "sigma": 0.01}}},
+    ...           fit={"gamma": [1.0, 9.0]}, fixed={"stroma_modulus": 0.01},
+    ...           options={"model": "linear"})
+    >>> r.regime, round(r.estimates["gamma"]["value"], 2)
+    ('wrinkling', 3.99)
+    """
+    source = "measurements"
+    if isinstance(measurements, MeasureResult):
+        text = measurements.to_toml()
+    elif isinstance(measurements, Mapping):
+        text = json.dumps(measurements)
+    elif isinstance(measurements, os.PathLike) or (
+        isinstance(measurements, str) and "\n" not in measurements and os.path.exists(measurements)
+    ):
+        source = os.fspath(measurements)
+        with open(source) as f:
+            text = f.read()
+    else:
+        text = str(measurements)
+    extra = {k: dict(v) for k, v in (("fit", fit), ("fixed", fixed), ("options", options)) if v}
+    return InferResult(json.loads(_epiflex.infer_json(text, json.dumps(extra), source)))
+
+
+def _frame(header: Sequence[str], rows: Sequence[Sequence[str]]):
+    """Rows of cells as columns: float64 where every cell is a number (empty
+    cells NaN), int64 for ``point``, else object arrays; a pandas DataFrame when
+    pandas is installed."""
+    import numpy as np
+
+    cols: dict = {}
+    for k, name in enumerate(header):
+        cells = [r[k] for r in rows]
+        try:
+            cols[name] = np.array(
+                [float(c) if c != "" else np.nan for c in cells], dtype=np.float64
+            )
+        except ValueError:
+            cols[name] = np.array(cells, dtype=object)
+    if "point" in cols:
+        cols["point"] = cols["point"].astype(np.int64)
+    try:
+        import pandas as pd
+    except ImportError:
+        return cols
+    return pd.DataFrame(cols)
+
+
+def _config_text(config: Any):
+    """A path, TOML text, or a dict with the TOML's structure: (text, source)."""
+    if isinstance(config, Mapping):
+        return json.dumps(config), "dict"
+    if isinstance(config, os.PathLike) or (
+        isinstance(config, str) and "\n" not in config and os.path.exists(config)
+    ):
+        path = os.fspath(config)
+        with open(path) as f:
+            return f.read(), path
+    return str(config), "config"
+
+
+def sweep(config: Any, points: Optional[Sequence[int]] = None):
+    """Runs a sweep (as ``epiflex sweep``): ``config`` is a TOML file's path,
+    TOML text, or a dict with the TOML's structure. Returns one row per point
+    (the CSV's columns; failed points have ``status`` "failed" and the
+    ``message``) as a pandas DataFrame when pandas is installed, else a dict of
+    numpy arrays. ``points`` runs only those point indices.
+
+    >>> df = sweep({"task": "threshold", "params": {"n_cells": 20},
+    ...             "sweep": {"delta": [0.0, 0.5]}})
+    >>> list(df["point"]), list(df["phase"])
+    ([0, 1], ['none', 'anti'])
+    """
+    text, source = _config_text(config)
+    header, rows = _epiflex.sweep_rows(text, None if points is None else list(points), source)
+    return _frame(header, rows)
+
+
+from . import dask  # noqa: E402  (epiflex.dask.sweep, after the helpers it uses)
+from . import tyssue  # noqa: E402  (epiflex.tyssue; imports tyssue only when called)

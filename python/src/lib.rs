@@ -1,0 +1,797 @@
+//! The Python extension `epiflex._epiflex`: the library's commands with numpy
+//! arrays in and out. Each function here is the CLI command's computation
+//! (`epiflex::tasks`, the same code as `--json`) returning the JSON as text;
+//! the Python package (`python/src/epiflex/__init__.py`) wraps the text in small
+//! result objects. No physics here.
+
+use epiflex::cancel::Token;
+use epiflex::io::{StateFile, StateParams};
+use epiflex::minimize::{Method, Settings};
+use epiflex::{StrainReference, Stroma, Tissue};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::sync::mpsc;
+use std::time::Duration;
+
+pyo3::create_exception!(
+    epiflex,
+    ParameterError,
+    PyValueError,
+    "A parameter or input out of its range; the message names it, its value and the allowed range."
+);
+pyo3::create_exception!(
+    epiflex,
+    ConvergenceError,
+    PyRuntimeError,
+    "A computation that found no result (no certified minimum, an inverted cell, no convergence), with the reason."
+);
+
+/// The library's error as the Python exception of its class.
+fn err(e: epiflex::Error) -> PyErr {
+    match e {
+        epiflex::Error::Cancelled => PyKeyboardInterrupt::new_err("cancelled"),
+        e if e.is_bad_input() => ParameterError::new_err(e.to_string()),
+        e => ConvergenceError::new_err(e.to_string()),
+    }
+}
+
+fn bad(name: &'static str, value: impl ToString, range: impl Into<String>) -> PyErr {
+    err(epiflex::Error::InvalidParameter {
+        name,
+        value: value.to_string(),
+        range: range.into(),
+    })
+}
+
+/// Runs a long computation without the GIL on a worker thread under a
+/// cancellation token, while this thread checks Python's signals every 50 ms:
+/// Ctrl-C cancels the token, the computation stops at its next check, and the
+/// KeyboardInterrupt is raised. (Signals are only seen from the main thread;
+/// elsewhere the computation runs to its end, as Python's own calls do.)
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> epiflex::Result<T> + Send,
+) -> PyResult<T> {
+    py.detach(|| {
+        let token = Token::new();
+        std::thread::scope(|s| {
+            let (tx, rx) = mpsc::channel();
+            let t = token.clone();
+            // the stack of the CLI's main thread (deep recursion is not expected,
+            // but the default 2 MB of a spawned thread is less than the CLI has)
+            std::thread::Builder::new()
+                .stack_size(8 << 20)
+                .spawn_scoped(s, move || {
+                    let _ = tx.send(t.scope(f));
+                })
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+            loop {
+                match rx.recv_timeout(Duration::from_millis(50)) {
+                    Ok(r) => return r.map_err(err),
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            token.cancel();
+                            let _ = rx.recv();
+                            return Err(e);
+                        }
+                    }
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(PyRuntimeError::new_err("the computation's thread panicked"));
+                    }
+                }
+            }
+        })
+    })
+}
+
+/// A JSON value as text (the Python side turns it into dicts).
+fn text(v: serde_json::Value) -> String {
+    v.to_string()
+}
+
+/// Material parameters, validated by the library (MODEL.md's ranges).
+#[pyclass(eq, frozen, module = "epiflex")]
+#[derive(Clone, PartialEq)]
+struct Params {
+    inner: epiflex::Params,
+}
+
+fn reference_name(r: StrainReference) -> &'static str {
+    match r {
+        StrainReference::StressFree => "stress-free",
+        StrainReference::Paper => "paper",
+    }
+}
+
+/// N checked as the CLI checks --n-cells (a negative count named, not an overflow).
+fn cells_of(n: i64) -> PyResult<usize> {
+    let max = epiflex::params::MAX_CELLS;
+    if n < 3 || n as u64 > max as u64 {
+        return Err(bad("n_cells", n, format!("integer 3 <= n_cells <= {max}")));
+    }
+    Ok(n as usize)
+}
+
+/// The strain reference named as the CLI's --strain-reference.
+fn reference_of(name: &str) -> PyResult<StrainReference> {
+    match name {
+        "stress-free" => Ok(StrainReference::StressFree),
+        "paper" => Ok(StrainReference::Paper),
+        other => Err(bad("strain_reference", other, "stress-free or paper")),
+    }
+}
+
+#[pymethods]
+impl Params {
+    #[new]
+    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        gamma: f64,
+        delta: f64,
+        bm_rigidity: f64,
+        stroma_modulus: f64,
+        area_modulus: f64,
+        cell_area: f64,
+        n_cells: i64,
+        strain_reference: &str,
+        stroma_model: &str,
+        stroma_depth: Option<f64>,
+        stroma_poisson: Option<f64>,
+    ) -> PyResult<Self> {
+        let n_cells = cells_of(n_cells)?;
+        let reference = reference_of(strain_reference)?;
+        let inner = epiflex::Params {
+            gamma,
+            delta,
+            bm_rigidity,
+            stroma_modulus,
+            area_modulus,
+            cell_area,
+            reference,
+            stroma: Stroma::from_parts(stroma_model, stroma_depth, stroma_poisson).map_err(err)?,
+            ..epiflex::Params::new(n_cells)
+        };
+        inner.validate().map_err(err)?;
+        Ok(Params { inner })
+    }
+
+    fn __repr__(&self) -> String {
+        let p = &self.inner;
+        let mut s = format!(
+            "Params(gamma={:?}, delta={:?}, bm_rigidity={:?}, stroma_modulus={:?}, area_modulus={:?}, cell_area={:?}, n_cells={}, strain_reference={:?}, stroma_model={:?}",
+            p.gamma,
+            p.delta,
+            p.bm_rigidity,
+            p.stroma_modulus,
+            p.area_modulus,
+            p.cell_area,
+            p.n_cells,
+            reference_name(p.reference),
+            p.stroma.name()
+        );
+        if let Stroma::Layer { depth, poisson } = p.stroma {
+            s += &format!(", stroma_depth={depth:?}, stroma_poisson={poisson:?}");
+        }
+        s + ")"
+    }
+
+    /// The constructor's arguments, for pickling (Dask sends Params to workers).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let p = &slf.get().inner;
+        let (depth, poisson) = match p.stroma {
+            Stroma::Layer { depth, poisson } => (Some(depth), Some(poisson)),
+            _ => (None, None),
+        };
+        let args = (
+            p.gamma,
+            p.delta,
+            p.bm_rigidity,
+            p.stroma_modulus,
+            p.area_modulus,
+            p.cell_area,
+            p.n_cells,
+            reference_name(p.reference),
+            p.stroma.name(),
+            depth,
+            poisson,
+        )
+            .into_pyobject(slf.py())?;
+        Ok((slf.get_type().into_any(), args.into_any()))
+    }
+
+    #[getter]
+    fn gamma(&self) -> f64 {
+        self.inner.gamma
+    }
+    #[getter]
+    fn delta(&self) -> f64 {
+        self.inner.delta
+    }
+    #[getter]
+    fn bm_rigidity(&self) -> f64 {
+        self.inner.bm_rigidity
+    }
+    #[getter]
+    fn stroma_modulus(&self) -> f64 {
+        self.inner.stroma_modulus
+    }
+    #[getter]
+    fn area_modulus(&self) -> f64 {
+        self.inner.area_modulus
+    }
+    #[getter]
+    fn cell_area(&self) -> f64 {
+        self.inner.cell_area
+    }
+    #[getter]
+    fn n_cells(&self) -> usize {
+        self.inner.n_cells
+    }
+    #[getter]
+    fn strain_reference(&self) -> &'static str {
+        reference_name(self.inner.reference)
+    }
+    #[getter]
+    fn stroma_model(&self) -> &'static str {
+        self.inner.stroma.name()
+    }
+    #[getter]
+    fn stroma_depth(&self) -> Option<f64> {
+        match self.inner.stroma {
+            Stroma::Layer { depth, .. } => Some(depth),
+            _ => None,
+        }
+    }
+    #[getter]
+    fn stroma_poisson(&self) -> Option<f64> {
+        match self.inner.stroma {
+            Stroma::Layer { poisson, .. } => Some(poisson),
+            _ => None,
+        }
+    }
+    /// w0 = sqrt(a / Gamma), the flat cell width of the paper's reference.
+    #[getter]
+    fn h(&self) -> f64 {
+        self.inner.h()
+    }
+}
+
+impl Params {
+    fn of(p: &epiflex::Params) -> Params {
+        Params {
+            inner: epiflex::Params { strain: 0.0, ..*p },
+        }
+    }
+
+    /// The parameters with N replaced where given.
+    fn with_cells(&self, n_cells: Option<i64>) -> PyResult<epiflex::Params> {
+        let mut p = self.inner;
+        if let Some(n) = n_cells {
+            p.n_cells = cells_of(n)?;
+        }
+        Ok(p)
+    }
+}
+
+/// A tissue state: its parameters, the periodic box length and the vertices.
+#[pyclass(frozen, module = "epiflex")]
+#[derive(Clone)]
+struct State {
+    params: epiflex::Params,
+    tissue: Tissue,
+}
+
+fn rows_of(a: &PyReadonlyArray2<'_, f64>, what: &'static str) -> PyResult<Vec<[f64; 2]>> {
+    let a = a.as_array();
+    if a.ncols() != 2 {
+        return Err(bad(
+            what,
+            format!("an array of shape {:?}", a.shape()),
+            "an (N, 2) array of x, y",
+        ));
+    }
+    Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+fn array<'py>(py: Python<'py>, pts: Vec<[f64; 2]>) -> Bound<'py, PyArray2<f64>> {
+    let n = pts.len();
+    let flat: Vec<f64> = pts.into_iter().flatten().collect();
+    Array2::from_shape_vec((n, 2), flat)
+        .expect("n rows of 2")
+        .into_pyarray(py)
+}
+
+#[pymethods]
+impl State {
+    /// A state from its vertices, checked as a state file is (N vertices on each
+    /// surface, finite, a positive box, no crossed or inverted cells); the strain
+    /// follows from the box length.
+    #[new]
+    fn new(
+        params: &Params,
+        basal: PyReadonlyArray2<'_, f64>,
+        apical: PyReadonlyArray2<'_, f64>,
+        box_length: f64,
+    ) -> PyResult<Self> {
+        let p = &params.inner;
+        let (basal, apical) = (rows_of(&basal, "basal")?, rows_of(&apical, "apical")?);
+        let file = StateFile {
+            params: StateParams {
+                n_cells: basal.len() as i64,
+                ..StateParams::of(p)
+            },
+            box_length,
+            basal,
+            apical,
+        };
+        let (params, tissue) = file.checked(p.reference, None).map_err(err)?;
+        Ok(State { params, tissue })
+    }
+
+    /// Reads a state file (`relax --out`'s state.json).
+    #[staticmethod]
+    #[pyo3(signature = (path, strain_reference="stress-free"))]
+    fn load(path: std::path::PathBuf, strain_reference: &str) -> PyResult<Self> {
+        let r = reference_of(strain_reference)?;
+        let (params, tissue) = epiflex::io::read_state(&path, r).map_err(err)?;
+        Ok(State { params, tissue })
+    }
+
+    /// Writes the state file (atomically), which `epiflex energy --state` reads.
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        epiflex::io::write_state(&path, &self.params, &self.tissue).map_err(err)
+    }
+
+    /// The state file's JSON as text.
+    fn to_json(&self) -> String {
+        serde_json::to_string(&StateFile::new(&self.params, &self.tissue))
+            .expect("a state serialises")
+    }
+
+    /// Basal vertices b_i, an (N, 2) float64 array (a copy).
+    #[getter]
+    fn basal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let n = self.tissue.n_cells() as isize;
+        array(py, (0..n).map(|i| self.tissue.basal(i)).collect())
+    }
+    /// Apical vertices a_i, an (N, 2) float64 array (a copy).
+    #[getter]
+    fn apical<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let n = self.tissue.n_cells() as isize;
+        array(py, (0..n).map(|i| self.tissue.apical(i)).collect())
+    }
+    /// The periodic box length Lx.
+    #[getter]
+    fn box_length(&self) -> f64 {
+        self.tissue.box_length
+    }
+    /// The compressive strain of the box (from the parameters' reference length).
+    #[getter]
+    fn strain(&self) -> f64 {
+        self.params.strain
+    }
+    #[getter]
+    fn n_cells(&self) -> usize {
+        self.params.n_cells
+    }
+    /// The material parameters (N from the state).
+    #[getter]
+    fn params(&self) -> Params {
+        Params::of(&self.params)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "State(n_cells={}, box_length={:?}, strain={:?})",
+            self.params.n_cells, self.tissue.box_length, self.params.strain
+        )
+    }
+    /// The same material and vertices in the same box (the strain follows from
+    /// the box, so it is not compared: a state file rounds it in its last digit).
+    fn __eq__(&self, other: &State) -> bool {
+        let material = |p: &epiflex::Params| epiflex::Params { strain: 0.0, ..*p };
+        material(&self.params) == material(&other.params) && self.tissue == other.tissue
+    }
+    /// For pickling: the state file's JSON.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, &'static str))> {
+        let py = slf.py();
+        let from_json = py.import("epiflex")?.getattr("_state_from_json")?;
+        let s = slf.get();
+        Ok((from_json, (s.to_json(), reference_name(s.params.reference))))
+    }
+}
+
+/// A state from the state file's JSON text.
+#[pyfunction]
+#[pyo3(signature = (text, strain_reference="stress-free"))]
+fn state_from_json(text: &str, strain_reference: &str) -> PyResult<State> {
+    let r = reference_of(strain_reference)?;
+    let file: StateFile = serde_json::from_str(text).map_err(|e| {
+        err(epiflex::Error::InvalidState {
+            location: None,
+            message: e.to_string(),
+        })
+    })?;
+    let (params, tissue) = file.checked(r, None).map_err(err)?;
+    Ok(State { params, tissue })
+}
+
+/// `epiflex energy --state ... --json` of a state, as text.
+#[pyfunction]
+fn energy_json(state: &State) -> PyResult<String> {
+    epiflex::tasks::energy_json(&state.params, &state.tissue)
+        .map(text)
+        .map_err(err)
+}
+
+/// `epiflex threshold --json`, as text.
+#[pyfunction]
+#[pyo3(signature = (params, n_cells=None, mode=1, all_modes=false, method="bloch"))]
+fn threshold_json(
+    py: Python<'_>,
+    params: &Params,
+    n_cells: Option<i64>,
+    mode: i64,
+    all_modes: bool,
+    method: &str,
+) -> PyResult<String> {
+    let p = params.with_cells(n_cells)?;
+    let by_relaxation = match method {
+        "bloch" => false,
+        "relax" => true,
+        other => return Err(bad("method", other, "bloch or relax")),
+    };
+    if mode < 1 {
+        return Err(bad("mode", mode, "integer 1 <= mode <= n_cells / 2"));
+    }
+    let o = epiflex::tasks::ThresholdOptions {
+        mode: mode as usize,
+        all_modes,
+        by_relaxation,
+    };
+    let run = move || epiflex::tasks::threshold(&p, &o).map(|r| text(r.to_json()));
+    if by_relaxation {
+        interruptible(py, run)
+    } else {
+        py.detach(run).map_err(err)
+    }
+}
+
+/// `epiflex optimum --json`, as text.
+#[pyfunction]
+#[pyo3(signature = (params, n_min=None, n_max=None, box_cells=None))]
+fn optimum_json(
+    py: Python<'_>,
+    params: &Params,
+    n_min: Option<usize>,
+    n_max: Option<usize>,
+    box_cells: Option<usize>,
+) -> PyResult<String> {
+    let p = params.inner;
+    let o = epiflex::tasks::OptimumOptions {
+        n_min,
+        n_max,
+        box_cells,
+    };
+    interruptible(py, move || {
+        epiflex::tasks::optimum(&p, &o).map(|r| text(r.to_json()))
+    })
+}
+
+/// `epiflex theory --json`, as text.
+#[pyfunction]
+#[pyo3(signature = (params, length=None))]
+fn theory_json(py: Python<'_>, params: &Params, length: Option<f64>) -> PyResult<String> {
+    let p = params.inner;
+    py.detach(|| epiflex::tasks::theory_json(&p, length).map(text))
+        .map_err(err)
+}
+
+fn method_of(name: &str) -> PyResult<Method> {
+    match name {
+        "newton" => Ok(Method::Newton),
+        "fire" => Ok(Method::Fire),
+        "gd" => Ok(Method::Gd),
+        other => Err(bad("method", other, "newton, fire or gd")),
+    }
+}
+
+fn positive(name: &'static str, v: f64) -> PyResult<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(bad(name, v, "a positive number"))
+    }
+}
+
+/// `epiflex relax --json` (as text) and the relaxed state.
+#[pyfunction]
+#[pyo3(signature = (params=None, strain=None, n_cells=None, from_state=None, perturb=0.05, harmonic=1, noise=0.0, seed=0, method="newton", tol=1e-10, step_tol=1e-6, max_iter=None))]
+#[allow(clippy::too_many_arguments)]
+fn relax(
+    py: Python<'_>,
+    params: Option<&Params>,
+    strain: Option<f64>,
+    n_cells: Option<i64>,
+    from_state: Option<&State>,
+    perturb: f64,
+    harmonic: usize,
+    noise: f64,
+    seed: u64,
+    method: &str,
+    tol: f64,
+    step_tol: f64,
+    max_iter: Option<usize>,
+) -> PyResult<(String, State)> {
+    let method = method_of(method)?;
+    let settings = Settings {
+        tol: positive("tol", tol)?,
+        step_tol: positive("step_tol", step_tol)?,
+        max_iter: match max_iter {
+            Some(0) => return Err(bad("max_iter", 0, "an integer >= 1")),
+            Some(m) => m,
+            None => method.default_max_iter(),
+        },
+    };
+    for (name, v) in [
+        ("strain", strain),
+        ("perturb", Some(perturb)),
+        ("noise", Some(noise)),
+    ] {
+        if let Some(v) = v.filter(|v| !v.is_finite()) {
+            return Err(bad(name, v, "a finite number"));
+        }
+    }
+    let (p, start) = match from_state {
+        Some(s) => {
+            if strain.is_some() || n_cells.is_some() {
+                return Err(bad(
+                    if strain.is_some() {
+                        "strain"
+                    } else {
+                        "n_cells"
+                    },
+                    strain.map_or_else(|| format!("{n_cells:?}"), |e| e.to_string()),
+                    "not with from_state (its box length sets the strain, its vertices N)",
+                ));
+            }
+            // the material given overrides the state's (its N and box stay)
+            let mut p = match params {
+                Some(m) => epiflex::Params {
+                    n_cells: s.params.n_cells,
+                    ..m.inner
+                },
+                None => s.params,
+            };
+            p.strain = p.strain_of_box(s.tissue.box_length);
+            p.validate().map_err(err)?;
+            (p, s.tissue.clone())
+        }
+        None => {
+            let base = params.map_or_else(|| epiflex::Params::new(20), |m| m.inner);
+            let p = epiflex::Params {
+                strain: strain.unwrap_or(0.0),
+                ..Params { inner: base }.with_cells(n_cells)?
+            };
+            p.validate().map_err(err)?;
+            let o = epiflex::tasks::RelaxOptions {
+                perturb,
+                harmonic,
+                noise,
+                seed,
+                method,
+                settings,
+            };
+            (p, epiflex::tasks::relax_start(&p, &o).map_err(err)?)
+        }
+    };
+    let r = interruptible(py, move || {
+        let model = epiflex::Model::new(&p)?;
+        epiflex::relax::relax(
+            &model,
+            &start,
+            method,
+            &settings,
+            &mut epiflex::minimize::Silent,
+        )
+    })?;
+    let json = text(epiflex::tasks::relax_json(&p, &r));
+    Ok((
+        json,
+        State {
+            params: p,
+            tissue: r.tissue,
+        },
+    ))
+}
+
+/// `epiflex branch --json` (as text), its table (branch.csv's text) and the
+/// state of every point.
+#[pyfunction]
+#[pyo3(signature = (params, strain_max, n_cells=None, first_step=1e-3, max_points=400, tol=1e-10, step_tol=1e-6))]
+#[allow(clippy::too_many_arguments)]
+fn branch(
+    py: Python<'_>,
+    params: &Params,
+    strain_max: f64,
+    n_cells: Option<i64>,
+    first_step: f64,
+    max_points: usize,
+    tol: f64,
+    step_tol: f64,
+) -> PyResult<(String, String, Vec<State>)> {
+    let p = params.with_cells(n_cells)?;
+    if max_points < 3 {
+        return Err(bad("max_points", max_points, "an integer >= 3"));
+    }
+    let s = epiflex::branch::BranchSettings {
+        first_step,
+        max_points,
+        tol: positive("tol", tol)?,
+        step_tol: positive("step_tol", step_tol)?,
+        ..epiflex::branch::BranchSettings::new(strain_max)
+    };
+    let b = interruptible(py, move || epiflex::branch::branch(&p, &s, &mut |_| {}))?;
+    let states = b
+        .points
+        .iter()
+        .map(|q| State {
+            params: epiflex::Params {
+                strain: q.strain,
+                ..p
+            },
+            tissue: q.tissue.clone(),
+        })
+        .collect();
+    Ok((
+        text(epiflex::tasks::branch_json(&p, &b)),
+        b.to_csv(),
+        states,
+    ))
+}
+
+/// `epiflex measure --json` (as text) and the measurements file (`--out`) of
+/// two contours given as (M, 2) arrays, or of a contours CSV.
+#[pyfunction]
+#[pyo3(signature = (apical=None, basal=None, path=None, cell_area=None, n_cells=None, units="px"))]
+fn measure(
+    py: Python<'_>,
+    apical: Option<PyReadonlyArray2<'_, f64>>,
+    basal: Option<PyReadonlyArray2<'_, f64>>,
+    path: Option<std::path::PathBuf>,
+    cell_area: Option<f64>,
+    n_cells: Option<usize>,
+    units: &str,
+) -> PyResult<(String, String)> {
+    let unit = match (cell_area, n_cells) {
+        (Some(x), None) => epiflex::measure::Unit::CellArea(x),
+        (None, Some(n)) => epiflex::measure::Unit::Cells(n),
+        _ => {
+            return Err(ParameterError::new_err(
+                "give the unit of length: n_cells (cells counted in the image) or cell_area \
+                 (in the image's units squared), one of them",
+            ));
+        }
+    };
+    let (contours, source) = match (path, apical, basal) {
+        (Some(path), None, None) => (
+            epiflex::measure::Contours::from_file(&path).map_err(err)?,
+            path.display().to_string(),
+        ),
+        (None, Some(a), Some(b)) => {
+            let pts = |v: Vec<[f64; 2]>| v.into_iter().map(|[x, y]| (x, y)).collect();
+            let (a, b) = (pts(rows_of(&a, "apical")?), pts(rows_of(&b, "basal")?));
+            (
+                epiflex::measure::Contours::new(a, b).map_err(err)?,
+                "arrays".to_string(),
+            )
+        }
+        _ => {
+            return Err(ParameterError::new_err(
+                "contours: give a CSV path, or apical and basal arrays",
+            ));
+        }
+    };
+    let m = py
+        .detach(|| epiflex::measure::measure(&contours, unit))
+        .map_err(err)?;
+    let json = serde_json::to_string(&m).expect("a measurement serialises");
+    Ok((json, m.to_toml(&source, units)))
+}
+
+/// TOML text, or JSON text of a dict with the TOML's structure, as a table.
+fn table_of(text: &str, source: &str) -> PyResult<toml::Table> {
+    let text = json_as_toml(text, source)?.unwrap_or_else(|| text.to_string());
+    text.parse::<toml::Table>().map_err(|e| {
+        // the library's own message (file:line and key) for a broken file
+        match epiflex::infer::Problem::parse(&text, source) {
+            Err(le) => err(le),
+            Ok(_) => ParameterError::new_err(format!("{source}: {e}")),
+        }
+    })
+}
+
+/// `epiflex infer --json` of a measurements file (TOML text or JSON text of a
+/// dict), its sections replaced by those of `extra` (JSON text of a dict), as text.
+#[pyfunction]
+#[pyo3(signature = (measurements, extra="{}", source="measurements"))]
+fn infer_json(py: Python<'_>, measurements: &str, extra: &str, source: &str) -> PyResult<String> {
+    let mut file = table_of(measurements, source)?;
+    for (k, v) in table_of(extra, source)? {
+        file.insert(k, v);
+    }
+    let text =
+        toml::to_string(&file).map_err(|e| ParameterError::new_err(format!("{source}: {e}")))?;
+    let problem = epiflex::infer::Problem::parse(&text, source).map_err(err)?;
+    interruptible(py, move || {
+        let r = problem.solve()?;
+        Ok(serde_json::to_string(&r).expect("an inference serialises"))
+    })
+}
+
+/// JSON text of a dict (Python's side of a TOML file) as TOML text, the keys in
+/// the dict's order (toml's `preserve_order`: a sweep's columns follow the
+/// order of its keys); None for text that is not JSON (TOML itself).
+fn json_as_toml(text: &str, source: &str) -> PyResult<Option<String>> {
+    if !text.trim_start().starts_with('{') {
+        return Ok(None);
+    }
+    let table: toml::Table = serde_json::from_str(text).map_err(|e| {
+        ParameterError::new_err(format!("{source}: {e} (a dict of TOML values: no None)"))
+    })?;
+    toml::to_string(&table)
+        .map(Some)
+        .map_err(|e| ParameterError::new_err(format!("{source}: {e}")))
+}
+
+/// A sweep config (TOML text, or JSON text of a dict with its structure) as a config.
+fn config_of(config: &str, source: &str) -> PyResult<epiflex::sweep::Config> {
+    let text = json_as_toml(config, source)?.unwrap_or_else(|| config.to_string());
+    epiflex::sweep::Config::parse(&text, source).map_err(err)
+}
+
+/// A sweep's rows: (header, rows of cells) of the points given (all where
+/// None), in that order, exactly as `epiflex sweep` writes them.
+#[pyfunction]
+#[pyo3(signature = (config, points=None, source="config"))]
+fn sweep_rows(
+    py: Python<'_>,
+    config: &str,
+    points: Option<Vec<usize>>,
+    source: &str,
+) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
+    let c = config_of(config, source)?;
+    interruptible(py, move || epiflex::sweep::rows(&c, points.as_deref()))
+}
+
+/// The number of points of a sweep config.
+#[pyfunction]
+#[pyo3(signature = (config, source="config"))]
+fn sweep_len(config: &str, source: &str) -> PyResult<usize> {
+    Ok(config_of(config, source)?.len())
+}
+
+#[pymodule]
+fn _epiflex(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ParameterError", m.py().get_type::<ParameterError>())?;
+    m.add("ConvergenceError", m.py().get_type::<ConvergenceError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<Params>()?;
+    m.add_class::<State>()?;
+    m.add_function(wrap_pyfunction!(state_from_json, m)?)?;
+    m.add_function(wrap_pyfunction!(energy_json, m)?)?;
+    m.add_function(wrap_pyfunction!(threshold_json, m)?)?;
+    m.add_function(wrap_pyfunction!(optimum_json, m)?)?;
+    m.add_function(wrap_pyfunction!(theory_json, m)?)?;
+    m.add_function(wrap_pyfunction!(relax, m)?)?;
+    m.add_function(wrap_pyfunction!(branch, m)?)?;
+    m.add_function(wrap_pyfunction!(measure, m)?)?;
+    m.add_function(wrap_pyfunction!(infer_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_len, m)?)?;
+    Ok(())
+}

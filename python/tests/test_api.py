@@ -1,0 +1,354 @@
+"""The Python API against the CLI's --json on the same input (equal to the
+last printed digit: the same JSON numbers), arrays, errors, threads, Ctrl-C."""
+import _thread
+import re
+import json
+import os
+import pickle
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import epiflex
+from conftest import ROOT, cli, cli_error, run
+
+
+def test_params_behave_as_a_dataclass():
+    p = epiflex.Params(delta=0.5, n_cells=30)
+    assert p == epiflex.Params(gamma=4.0, delta=0.5, n_cells=30)
+    assert p != epiflex.Params(delta=0.4, n_cells=30)
+    assert repr(p).startswith("Params(gamma=4.0, delta=0.5, bm_rigidity=0.0,")
+    assert eval(repr(p), {"Params": epiflex.Params}) == p
+    layer = epiflex.Params(stroma_modulus=0.1, stroma_model="layer", stroma_depth=3.0)
+    assert eval(repr(layer), {"Params": epiflex.Params}) == layer
+    assert layer.stroma_poisson == 0.45
+    assert pickle.loads(pickle.dumps(layer)) == layer
+    with pytest.raises(AttributeError):
+        p.gamma = 3.0  # frozen
+
+
+def test_threshold_optimum_theory_equal_the_cli():
+    p = epiflex.Params(delta=0.3, n_cells=40)
+    t = epiflex.threshold(p)
+    assert t.to_dict() == cli("threshold", "--delta", 0.3, "--n-cells", 40)
+    assert t.eps_c == t["eps_c"] == t.to_dict()["eps_c"]
+    m2 = epiflex.threshold(epiflex.Params(), n_cells=24, mode=2)
+    assert m2.to_dict() == cli("threshold", "--n-cells", 24, "--mode", 2)
+    allm = epiflex.threshold(epiflex.Params(stroma_modulus=0.1, stroma_model="half-space"), n_cells=60, all_modes=True)
+    assert allm.to_dict() == cli(
+        "threshold", "--stroma-modulus", 0.1, "--stroma-model", "half-space", "--n-cells", 60, "--all-modes"
+    )
+    k = epiflex.Params(stroma_modulus=0.01)
+    assert epiflex.optimum(k).to_dict() == cli("optimum", "--stroma-modulus", 0.01)
+    assert epiflex.optimum(k, n_min=10, n_max=40, box_cells=80).to_dict() == cli(
+        "optimum", "--stroma-modulus", 0.01, "--n-min", 10, "--n-max", 40, "--box-cells", 80
+    )
+    b = epiflex.Params(bm_rigidity=0.1, delta=0.5, n_cells=30)
+    assert epiflex.theory(b).to_dict() == cli("theory", "--bm-rigidity", 0.1, "--delta", 0.5, "--n-cells", 30)
+    b20 = epiflex.Params(bm_rigidity=0.1, delta=0.5)
+    assert epiflex.theory(b20, length=50.0).to_dict() == cli(
+        "theory", "--bm-rigidity", 0.1, "--delta", 0.5, "--length", 50
+    )
+    r = repr(t)
+    assert r.startswith("ThresholdResult(eps_c=") and "phase=" in r
+
+
+def test_relax_returns_arrays_and_takes_a_state_back(tmp_path):
+    r = epiflex.relax(epiflex.Params(delta=0.5), 0.05)
+    c = cli("relax", "--delta", 0.5, "--strain", 0.05)
+    assert r.to_dict() == c == r.summary
+    assert r.energy == c["energy"] and r.certified
+    s = r.state
+    for a in (s.basal, s.apical):
+        assert a.shape == (20, 2) and a.dtype == np.float64 and a.flags["C_CONTIGUOUS"]
+    assert s.n_cells == 20 and abs(s.strain - 0.05) < 1e-12
+    # the state file, and the state back in energy and relax
+    path = tmp_path / "state.json"
+    s.save(path)
+    assert epiflex.State.load(path) == s
+    assert pickle.loads(pickle.dumps(s)) == s
+    e = epiflex.energy(epiflex.State.load(path))
+    assert e.to_dict() == cli("energy", "--state", path)
+    assert epiflex.energy(s).energy == e.energy == r.energy and e.max_force < 1e-10
+    again = epiflex.relax(from_state=s)
+    assert again.to_dict() == cli("relax", "--from-state", path)
+    # another material on the same box
+    k = epiflex.relax(epiflex.Params(delta=0.5, stroma_modulus=0.05), from_state=s)
+    assert k.to_dict() == cli("relax", "--from-state", path, "--delta", 0.5, "--stroma-modulus", 0.05)
+    # a state built from arrays is the same state
+    built = epiflex.State(epiflex.Params(delta=0.5), s.basal, s.apical, s.box_length)
+    assert built == s
+    # options as the CLI's flags
+    h = epiflex.relax(epiflex.Params(stroma_modulus=0.1, stroma_model="half-space"), 0.04, n_cells=24,
+                      harmonic=2, noise=1e-3, seed=7, method="newton")
+    assert h.to_dict() == cli("relax", "--stroma-modulus", 0.1, "--stroma-model", "half-space", "--strain", 0.04,
+                              "--n-cells", 24, "--harmonic", 2, "--noise", 1e-3, "--seed", 7)
+
+
+def test_branch_returns_its_table():
+    b = epiflex.branch(epiflex.Params(), 0.03, n_cells=16)
+    c = cli("branch", "--strain-max", 0.03, "--n-cells", 16)
+    assert c.pop("written") == []
+    assert b.to_dict() == c
+    t = b.table
+    assert list(t.columns)[:4] == ["strain", "load", "energy", "energy_gain"]
+    assert len(t) == len(c["points"]) == len(b.states)
+    assert list(t["strain"]) == pytest.approx([q["strain"] for q in c["points"]], rel=1e-12)
+    assert t["strain"].dtype == np.float64
+    last = b.states[-1]
+    assert last.basal.shape == (16, 2) and abs(last.strain - t["strain"].iloc[-1]) < 1e-12
+    assert abs(epiflex.energy(last).energy - t["energy"].iloc[-1]) < 1e-9
+
+
+def _contours(tmp_path):
+    """Noiseless contours of a wrinkled state over two periods, and their CSV."""
+    p = epiflex.Params(delta=1.6, n_cells=12)
+    s = epiflex.relax(p, 1.5 * epiflex.threshold(p).eps_c).state
+    b = np.vstack([s.basal, s.basal + [s.box_length, 0.0], s.basal[:1] + [2 * s.box_length, 0.0]])
+    a = np.vstack([s.apical, s.apical + [s.box_length, 0.0], s.apical[:1] + [2 * s.box_length, 0.0]])
+    path = tmp_path / "contours.csv"
+    with open(path, "w") as f:
+        f.write("surface,x,y\n")
+        for name, pts in (("apical", a), ("basal", b)):
+            for x, y in pts:
+                f.write(f"{name},{float(x)!r},{float(y)!r}\n")
+    return a, b, path
+
+
+def test_measure_equals_the_cli(tmp_path):
+    a, b, path = _contours(tmp_path)
+    m = epiflex.measure(path, n_cells=24, units="um")
+    assert m.to_dict() == cli("measure", path, "--n-cells", 24)
+    assert epiflex.measure({"apical": a, "basal": b}, n_cells=24).to_dict() == m.to_dict()
+    import pandas as pd
+
+    assert epiflex.measure(pd.read_csv(path), n_cells=24).to_dict() == m.to_dict()
+    # the measurements file, as measure --out writes it
+    out = tmp_path / "meas.toml"
+    assert run("measure", path, "--n-cells", 24, "--units", "um", "--out", out)[0] == 0
+    assert m.to_toml() == out.read_text()
+    m.save(tmp_path / "again.toml")
+    assert (tmp_path / "again.toml").read_text() == out.read_text()
+    # with [fit] added: the linear model cannot fit these noiseless shapes (its
+    # optimum is not the box of 12 cells); Python raises the CLI's message
+    fit = {"gamma": [2.0, 8.0], "delta": [1.0, 3.0]}
+    with open(out, "a") as f:
+        f.write('\n[fit]\ngamma = [2.0, 8.0]\ndelta = [1.0, 3.0]\n[options]\nmodel = "linear"\n')
+    code, message = cli_error("infer", out)
+    assert code == 1
+    with pytest.raises(epiflex.ConvergenceError) as e:
+        epiflex.infer(m, fit=fit, options={"model": "linear"})
+    assert str(e.value) == message
+
+
+def test_infer_equals_the_cli(tmp_path):
+    # the linear model's own predictions, with 1 % errors
+    o = epiflex.optimum(epiflex.Params(delta=1.6))
+    lam = 2 * np.pi / o.q0_continuous
+    text = (
+        "[measured]\n"
+        f"wavelength = {{ value = {lam!r}, sigma = {0.01 * lam!r} }}\n"
+        f"tau = {{ value = {o.tau_continuous!r}, sigma = {0.01 * abs(o.tau_continuous)!r} }}\n"
+        "thickness = { value = 2.0, sigma = 0.02 }\n"
+        "[fit]\ngamma = [2.0, 8.0]\ndelta = [1.0, 3.0]\n"
+        '[options]\nmodel = "linear"\n'
+    )
+    path = tmp_path / "m.toml"
+    path.write_text(text)
+    i = epiflex.infer(path)
+    assert i.to_dict() == cli("infer", path)
+    assert abs(i.estimates["delta"]["value"] - 1.6) < 3 * i.estimates["delta"]["std_error"]
+    assert epiflex.infer(text).to_dict() == i.to_dict()
+    as_dict = {
+        "measured": {
+            "wavelength": {"value": lam, "sigma": 0.01 * lam},
+            "tau": {"value": o.tau_continuous, "sigma": 0.01 * abs(o.tau_continuous)},
+            "thickness": {"value": 2.0, "sigma": 0.02},
+        },
+        "fit": {"gamma": [2.0, 8.0], "delta": [1.0, 3.0]},
+        "options": {"model": "linear"},
+    }
+    assert epiflex.infer(as_dict).to_dict() == i.to_dict()
+    # sections replaced by the keywords
+    narrower = epiflex.infer(as_dict, fit={"delta": [1.0, 3.0]}, fixed={"gamma": 4.0})
+    assert list(narrower.estimates) == ["delta"]
+
+
+def test_sweep_equals_the_cli(tmp_path):
+    cfg = tmp_path / "s.toml"
+    cfg.write_text('task = "optimum"\n[params]\ngamma = 4.0\n[sweep]\ndelta = [0.0, 0.5, 5.0]\n'
+                   'stroma_modulus = { logspace = [1e-3, 1e-1, 3] }\n')
+    out = tmp_path / "s.csv"
+    assert run("sweep", cfg, "--out", out)[0] == 0
+    import csv
+
+    rows = list(csv.reader(open(out)))
+    want = epiflex._frame(rows[0], rows[1:])
+    got = epiflex.sweep(cfg)
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(got, want)
+    assert (got["status"] == "failed").sum() == 3  # Delta = 5 > Gamma, recorded
+    assert got.loc[got["status"] == "failed", "message"].str.contains("parameter delta = 5").all()
+    as_dict = {"task": "optimum", "params": {"gamma": 4.0},
+               "sweep": {"delta": [0.0, 0.5, 5.0], "stroma_modulus": {"logspace": [1e-3, 1e-1, 3]}}}
+    pd.testing.assert_frame_equal(epiflex.sweep(as_dict), want)
+    pd.testing.assert_frame_equal(epiflex.sweep(cfg.read_text()), want)
+    part = epiflex.sweep(cfg, points=[4, 1])
+    assert list(part["point"]) == [4, 1]
+
+
+def test_sweep_without_pandas_gives_arrays(monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def no_pandas(name, *a, **k):
+        if name == "pandas":
+            raise ImportError("no pandas")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    d = epiflex.sweep({"task": "threshold", "sweep": {"delta": [0.0, 0.5]}})
+    assert isinstance(d, dict) and d["point"].dtype == np.int64 and d["eps_c"].dtype == np.float64
+
+
+@pytest.mark.parametrize(
+    "call, flags",
+    [
+        (lambda: epiflex.Params(delta=5), ["threshold", "--delta", 5]),
+        (lambda: epiflex.Params(gamma=-1), ["threshold", "--gamma", -1]),
+        (lambda: epiflex.Params(area_modulus=0), ["threshold", "--area-modulus", 0]),
+        (lambda: epiflex.Params(n_cells=2), ["threshold", "--n-cells", 2]),
+        (lambda: epiflex.Params(stroma_model="layer"), ["threshold", "--stroma-model", "layer"]),
+        (lambda: epiflex.threshold(epiflex.Params(), n_cells=20, mode=20), ["threshold", "--mode", 20]),
+        (lambda: epiflex.relax(epiflex.Params(), 1.5), ["relax", "--strain", 1.5]),
+        (lambda: epiflex.relax(epiflex.Params(), 0.02, harmonic=11), ["relax", "--strain", 0.02, "--harmonic", 11]),
+        (lambda: epiflex.branch(epiflex.Params(), 0.001), ["branch", "--strain-max", 0.001]),
+    ],
+)
+def test_bad_input_raises_parameter_error_with_the_librarys_message(call, flags):
+    code, message = cli_error(*flags)
+    assert code == 2
+    # the CLI names its flags (--stroma-depth) where the library names the parameter
+    message = re.sub(r"--([a-z][a-z-]*)", lambda m: m.group(1).replace("-", "_"), message)
+    with pytest.raises(epiflex.ParameterError) as e:
+        call()
+    assert isinstance(e.value, ValueError)
+    assert str(e.value) == message
+
+
+def test_other_bad_input_names_the_parameter(tmp_path):
+    for call, text in [
+        (lambda: epiflex.relax(epiflex.Params(), 0.02, method="lbfgs"), "method = lbfgs"),
+        (lambda: epiflex.theory(epiflex.Params(), length=-1.0), "parameter length = -1 is out of range"),
+        (lambda: epiflex.relax(epiflex.Params(), 0.02, tol=0.0), "tol = 0"),
+        (lambda: epiflex.relax(epiflex.Params(), float("nan")), "strain = NaN"),
+        (lambda: epiflex.threshold(epiflex.Params(), method="guess"), "method = guess"),
+        (lambda: epiflex.Params(strain_reference="box"), "strain_reference = box"),
+        (lambda: epiflex.State(epiflex.Params(), np.zeros((5, 3)), np.zeros((5, 2)), 5.0), "basal"),
+        (lambda: epiflex.State(epiflex.Params(), np.zeros((5, 2)), np.ones((4, 2)), 5.0), "apical"),
+        (lambda: epiflex.measure({"apical": np.zeros((3, 2))}, n_cells=4), "contours"),
+        (lambda: epiflex.measure({"apical": np.zeros((30, 2)), "basal": np.zeros((30, 2))}), "n_cells"),
+        (lambda: epiflex.sweep({"task": "nothing"}), "task"),
+        (lambda: epiflex.infer({"measured": {}}), "fit"),
+    ]:
+        with pytest.raises(epiflex.ParameterError, match=text.replace("(", r"\(")):
+            call()
+    # a broken state file: the CLI's message
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"params": {"gamma": 4}}')
+    code, message = cli_error("energy", "--state", bad)
+    with pytest.raises(epiflex.ParameterError) as e:
+        epiflex.State.load(bad)
+    assert str(e.value) == message
+    # a broken contours file: the CLI's message
+    c = tmp_path / "c.csv"
+    c.write_text("surface,x,y\napical,0,1\n")
+    code, message = cli_error("measure", c, "--n-cells", 3)
+    with pytest.raises(epiflex.ParameterError) as e:
+        epiflex.measure(c, n_cells=3)
+    assert str(e.value) == message
+
+
+def test_failures_raise_convergence_error_with_the_librarys_message():
+    code, message = cli_error("relax", "--strain", 0.05, "--method", "fire", "--max-iter", 3)
+    assert code == 1
+    with pytest.raises(epiflex.ConvergenceError) as e:
+        epiflex.relax(epiflex.Params(), 0.05, method="fire", max_iter=3)
+    assert isinstance(e.value, RuntimeError) and str(e.value) == message
+    # infer that cannot fit (the CLI's test of it: exit 1)
+    with pytest.raises(epiflex.ConvergenceError, match="cannot produce"):
+        epiflex.infer({"measured": {"thickness": {"value": 9.0, "sigma": 0.01}}},
+                      fit={"gamma": [1.0, 9.0]}, fixed={"stroma_modulus": 0.01})
+
+
+def test_two_threads_agree_with_serial_calls():
+    p = epiflex.Params(delta=0.5, n_cells=30)
+    serial = [epiflex.relax(p, e).to_dict() for e in (0.04, 0.05)]
+    out = {}
+
+    def go(k, e):
+        out[k] = epiflex.relax(p, e).to_dict()
+
+    ts = [threading.Thread(target=go, args=(k, e)) for k, e in enumerate((0.04, 0.05))]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert [out[0], out[1]] == serial
+
+
+def test_calls_release_the_gil():
+    # a Python thread keeps counting while a relaxation runs
+    count = [0]
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            count[0] += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=spin)
+    t.start()
+    t0 = time.perf_counter()
+    epiflex.relax(epiflex.Params(), 0.02, n_cells=200)
+    dt = time.perf_counter() - t0
+    stop.set()
+    t.join()
+    assert count[0] > 0.2 * dt / 0.001  # it ran most of the time
+
+
+def _interrupt_after(seconds):
+    threading.Timer(seconds, _thread.interrupt_main).start()
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: epiflex.relax(epiflex.Params(), 0.05, method="gd"),  # ~minutes to converge
+        lambda: epiflex.sweep({"task": "relax", "params": {"n_cells": 40},
+                               "sweep": {"strain": {"linspace": [0.01, 0.1, 400]}}}),
+    ],
+)
+def test_ctrl_c_interrupts_a_long_call(call):
+    _interrupt_after(0.5)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        call()
+    assert time.perf_counter() - t0 < 5.0
+    # and the next call runs normally
+    assert epiflex.relax(epiflex.Params(), 0.02).certified
+
+
+def test_help_explains():
+    for f in (epiflex.threshold, epiflex.relax, epiflex.sweep, epiflex.measure, epiflex.infer,
+              epiflex.branch, epiflex.energy, epiflex.optimum, epiflex.theory, epiflex.dask.sweep,
+              epiflex.tyssue.to_sheet, epiflex.tyssue.from_sheet):
+        assert f.__doc__ and len(f.__doc__) > 80, f
+    assert "validated" in epiflex.Params.__doc__
+    stubs = os.path.join(os.path.dirname(epiflex.__file__), "_epiflex.pyi")
+    assert os.path.exists(stubs) and os.path.exists(os.path.join(os.path.dirname(stubs), "py.typed"))
+    assert run("--version")[1].split()[-1] == epiflex.__version__

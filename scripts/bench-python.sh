@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The overhead of a Python call over the same call in Rust, side by side in one
+# run: criterion's mean of the threshold at N = 40 (the Bloch root alone, and
+# the whole `threshold` task with its JSON text, what the Python call runs in
+# Rust), then timeit in Python of the extension's function (the JSON text) and
+# of epiflex.threshold (JSON parsed into a ThresholdResult), and the CLI as a
+# process. Needs the venv of scripts/test.sh (or EPIFLEX_VENV).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=$(realpath -m "${EPIFLEX_VENV:-target/python-venv}")
+[[ -x "$venv/bin/python" ]] || { echo "no venv at $venv: run scripts/test.sh first" >&2; exit 1; }
+cargo build --release --bin epiflex
+"$venv/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps ./python
+cargo bench --bench relax -- 'stability/threshold_(bloch|task_json)_n40'
+cd target && "$venv/bin/python" - <<'PY'
+import json, statistics, subprocess, timeit
+import epiflex
+from epiflex import _epiflex
+
+def criterion(name):
+    with open(f"criterion/stability/{name}/new/estimates.json") as f:
+        return json.load(f)["mean"]["point_estimate"] * 1e-9
+
+p = epiflex.Params(n_cells=40)
+def mean(stmt, number):
+    runs = timeit.repeat(stmt, number=number, repeat=9)
+    return statistics.median(runs) / number
+
+assert epiflex.threshold(p).to_dict() == json.loads(_epiflex.threshold_json(p))
+rows = [
+    ("Rust: Bloch root (criterion)", criterion("threshold_bloch_n40")),
+    ("Rust: threshold task + JSON text (criterion)", criterion("threshold_task_json_n40")),
+    ("Python: _epiflex.threshold_json(p)", mean(lambda: _epiflex.threshold_json(p), 2000)),
+    ("Python: epiflex.threshold(p)", mean(lambda: epiflex.threshold(p), 2000)),
+    ("CLI process: epiflex threshold --n-cells 40 --json",
+     mean(lambda: subprocess.run(["release/epiflex", "threshold", "--n-cells", "40", "--json"],
+                                 check=True, capture_output=True), 20)),
+]
+base = rows[1][1]
+print("| call, N = 40 | mean | over the Rust task |")
+print("|---|---|---|")
+for name, t in rows:
+    print(f"| {name} | {t * 1e6:.2f} µs | {t / base:.3f} x |")
+PY
