@@ -91,7 +91,19 @@ fn text(v: serde_json::Value) -> String {
     v.to_string()
 }
 
-/// Material parameters, validated by the library (MODEL.md's ranges).
+/// Material parameters, validated by the library (MODEL.md's ranges): gamma > 0,
+/// abs(delta) < gamma, bm_rigidity >= 0, stroma_modulus >= 0, area_modulus > 0,
+/// cell_area > 0, n_cells >= 3; strain_reference "stress-free" (L* = N w*) or
+/// "paper" (N w0); stroma_model "winkler", "half-space" or "layer" (with
+/// stroma_depth > 0 and stroma_poisson, 0 <= nu < 0.5, default 0.45).
+///
+/// >>> p = Params(delta=0.5, n_cells=30)
+/// >>> p.delta, p.n_cells, p == Params(gamma=4.0, delta=0.5, n_cells=30)
+/// (0.5, 30, True)
+/// >>> Params(delta=5.0)
+/// Traceback (most recent call last):
+/// ...
+/// epiflex.ParameterError: parameter delta = 5 is out of range: allowed |delta| < gamma = 4 (both tensions positive)
 #[pyclass(eq, frozen, module = "epiflex")]
 #[derive(Clone, PartialEq)]
 struct Params {
@@ -276,7 +288,17 @@ impl Params {
     }
 }
 
-/// A tissue state: its parameters, the periodic box length and the vertices.
+/// A tissue state: its parameters, the periodic box length and the basal and
+/// apical vertices ((N, 2) float64 arrays), checked as a state file is; the
+/// strain follows from the box. `relax` returns one; `energy` and
+/// `relax(from_state=...)` take one back; `load` and `save` read and write
+/// state files (`relax --out`'s state.json).
+///
+/// >>> s = relax(Params(), 0.02).state
+/// >>> s.basal.shape, round(s.strain, 12)
+/// ((20, 2), 0.02)
+/// >>> State(s.params, s.basal, s.apical, s.box_length) == s
+/// True
 #[pyclass(frozen, module = "epiflex")]
 #[derive(Clone)]
 struct State {
