@@ -117,6 +117,19 @@ fn reference_name(r: StrainReference) -> &'static str {
     }
 }
 
+/// A count from Python (an int of any sign) as usize, >= `min`: a negative count
+/// named as a parameter error, not an OverflowError.
+fn count(name: &'static str, v: i64, min: i64) -> PyResult<usize> {
+    if v < min {
+        return Err(bad(name, v, format!("an integer >= {min}")));
+    }
+    Ok(v as usize)
+}
+
+fn counts(name: &'static str, v: Option<i64>, min: i64) -> PyResult<Option<usize>> {
+    v.map(|v| count(name, v, min)).transpose()
+}
+
 /// N checked as the CLI checks --n-cells (a negative count named, not an overflow).
 fn cells_of(n: i64) -> PyResult<usize> {
     let max = epiflex::params::MAX_CELLS;
@@ -489,15 +502,15 @@ fn threshold_json(
 fn optimum_json(
     py: Python<'_>,
     params: &Params,
-    n_min: Option<usize>,
-    n_max: Option<usize>,
-    box_cells: Option<usize>,
+    n_min: Option<i64>,
+    n_max: Option<i64>,
+    box_cells: Option<i64>,
 ) -> PyResult<String> {
     let p = params.inner;
     let o = epiflex::tasks::OptimumOptions {
-        n_min,
-        n_max,
-        box_cells,
+        n_min: counts("n_min", n_min, 0)?,
+        n_max: counts("n_max", n_max, 0)?,
+        box_cells: counts("box_cells", box_cells, 0)?,
     };
     interruptible(py, move || {
         epiflex::tasks::optimum(&p, &o).map(|r| text(r.to_json()))
@@ -541,23 +554,19 @@ fn relax(
     n_cells: Option<i64>,
     from_state: Option<&State>,
     perturb: f64,
-    harmonic: usize,
+    harmonic: i64,
     noise: f64,
-    seed: u64,
+    seed: i64,
     method: &str,
     tol: f64,
     step_tol: f64,
-    max_iter: Option<usize>,
+    max_iter: Option<i64>,
 ) -> PyResult<(String, State)> {
     let method = method_of(method)?;
     let settings = Settings {
         tol: positive("tol", tol)?,
         step_tol: positive("step_tol", step_tol)?,
-        max_iter: match max_iter {
-            Some(0) => return Err(bad("max_iter", 0, "an integer >= 1")),
-            Some(m) => m,
-            None => method.default_max_iter(),
-        },
+        max_iter: counts("max_iter", max_iter, 1)?.unwrap_or(method.default_max_iter()),
     };
     for (name, v) in [
         ("strain", strain),
@@ -602,9 +611,9 @@ fn relax(
             p.validate().map_err(err)?;
             let o = epiflex::tasks::RelaxOptions {
                 perturb,
-                harmonic,
+                harmonic: count("harmonic", harmonic, 0)?,
                 noise,
-                seed,
+                seed: count("seed", seed, 0)? as u64,
                 method,
                 settings,
             };
@@ -642,14 +651,12 @@ fn branch(
     strain_max: f64,
     n_cells: Option<i64>,
     first_step: f64,
-    max_points: usize,
+    max_points: i64,
     tol: f64,
     step_tol: f64,
 ) -> PyResult<(String, String, Vec<State>)> {
     let p = params.with_cells(n_cells)?;
-    if max_points < 3 {
-        return Err(bad("max_points", max_points, "an integer >= 3"));
-    }
+    let max_points = count("max_points", max_points, 3)?;
     let s = epiflex::branch::BranchSettings {
         first_step,
         max_points,
@@ -686,10 +693,10 @@ fn measure(
     basal: Option<PyReadonlyArray2<'_, f64>>,
     path: Option<std::path::PathBuf>,
     cell_area: Option<f64>,
-    n_cells: Option<usize>,
+    n_cells: Option<i64>,
     units: &str,
 ) -> PyResult<(String, String)> {
-    let unit = match (cell_area, n_cells) {
+    let unit = match (cell_area, counts("n_cells", n_cells, 1)?) {
         (Some(x), None) => epiflex::measure::Unit::CellArea(x),
         (None, Some(n)) => epiflex::measure::Unit::Cells(n),
         _ => {
@@ -783,10 +790,17 @@ fn config_of(config: &str, source: &str) -> PyResult<epiflex::sweep::Config> {
 fn sweep_rows(
     py: Python<'_>,
     config: &str,
-    points: Option<Vec<usize>>,
+    points: Option<Vec<i64>>,
     source: &str,
 ) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
     let c = config_of(config, source)?;
+    let points = points
+        .map(|v| {
+            v.into_iter()
+                .map(|i| count("points", i, 0))
+                .collect::<PyResult<Vec<_>>>()
+        })
+        .transpose()?;
     interruptible(py, move || epiflex::sweep::rows(&c, points.as_deref()))
 }
 
