@@ -293,6 +293,18 @@ def test_failures_raise_convergence_error_with_the_librarys_message():
                       fit={"gamma": [1.0, 9.0]}, fixed={"stroma_modulus": 0.01})
 
 
+def test_results_pickle_as_dask_sends_them():
+    p = epiflex.Params(n_cells=16)
+    for r in (epiflex.relax(p, 0.02), epiflex.threshold(p), epiflex.optimum(epiflex.Params(stroma_modulus=0.01))):
+        q = pickle.loads(pickle.dumps(r))
+        assert type(q) is type(r) and q.to_dict() == r.to_dict()
+    b = epiflex.branch(p, 0.03)
+    q = pickle.loads(pickle.dumps(b))
+    assert q.to_dict() == b.to_dict() and q.states == b.states and q.table.equals(b.table)
+    r = epiflex.relax(p, 0.02)
+    assert pickle.loads(pickle.dumps(r)).state == r.state
+
+
 def test_two_threads_agree_with_serial_calls():
     p = epiflex.Params(delta=0.5, n_cells=30)
     serial = [epiflex.relax(p, e).to_dict() for e in (0.04, 0.05)]

@@ -27,6 +27,11 @@ def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16):
     ``dask.distributed`` client (the default client when None), ``chunk`` points
     per task; returns the rows sorted by ``point``, as :func:`epiflex.sweep`
     (a pandas DataFrame when pandas is installed, else a dict of numpy arrays).
+
+    Each task runs its chunk's points in parallel on the worker's cores (the
+    Rust core's thread pool, RAYON_NUM_THREADS to cap it): one worker process
+    per machine with ``threads_per_worker=1`` uses a cluster best. The numbers
+    do not depend on the chunking nor on the threads.
     """
     from dask.distributed import default_client
 
