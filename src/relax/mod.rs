@@ -452,7 +452,7 @@ impl Objective for TissueObjective<'_> {
         max_force(&h)
     }
     /// Stops at an accepted point where an edge not yet collapsed (nor reopened)
-    /// is shorter than [`COLLAPSE`] of a cell width: the minimum lies at its
+    /// is shorter than `COLLAPSE` of a cell width: the minimum lies at its
     /// collapse, a kink of the energy Newton cannot converge to.
     fn interrupt(&self, x: &[f64]) -> Option<String> {
         let t = self.tissue(x);

@@ -268,22 +268,22 @@ impl Theory {
         PI * PI / (2.0 * self.h().powi(2) * l * l)
     }
 
-    /// eps_c^[B] = eps_0 (1 + 4B) (K = Delta = 0).
+    /// eps_c^\[B\] = eps_0 (1 + 4B) (K = Delta = 0).
     pub fn eps_c_b(&self, l: f64) -> f64 {
         self.eps_0(l) * (1.0 + 4.0 * self.b)
     }
 
-    /// eps_buck^[Delta,B] = eps_0 (1 - Delta^2/2 + 4B) (K = 0, |Delta| < Delta_c^[B]).
+    /// eps_buck^\[Delta,B\] = eps_0 (1 - Delta^2/2 + 4B) (K = 0, |Delta| < Delta_c^\[B\]).
     pub fn eps_buck(&self, l: f64) -> f64 {
         self.eps_0(l) * (1.0 - self.delta * self.delta / 2.0 + 4.0 * self.b)
     }
 
-    /// Delta_c^[B] = sqrt(2 (1 + 4B)) (eq. optimal_vector_delta_b).
+    /// Delta_c^\[B\] = sqrt(2 (1 + 4B)) (eq. optimal_vector_delta_b).
     pub fn delta_c(&self) -> f64 {
         delta_c(self.b)
     }
 
-    /// eps_wrink^[Delta,B] = -(1 + 4B)(|Delta| - Delta_c)^2 / (2 (h^4 - 2)).
+    /// eps_wrink^\[Delta,B\] = -(1 + 4B)(|Delta| - Delta_c)^2 / (2 (h^4 - 2)).
     pub fn eps_wrink(&self) -> f64 {
         let x = self.delta.abs() - self.delta_c();
         -(1.0 + 4.0 * self.b) * x * x / (2.0 * (self.h().powi(4) - 2.0))
@@ -303,7 +303,7 @@ impl Theory {
         -dc * dc * x * x / (4.0 * den)
     }
 
-    /// q0^[Delta,B] = 2^(5/4) (|Delta| - Delta_c)^(1/2) / sqrt(h^2 - 2/h^2) (eq. optimal_wave_vector_db),
+    /// q0^\[Delta,B\] = 2^(5/4) (|Delta| - Delta_c)^(1/2) / sqrt(h^2 - 2/h^2) (eq. optimal_wave_vector_db),
     /// as printed: right to first order at B = 0 only (see [`Theory::q0_delta_b_first_order`]).
     /// NaN (undefined) outside the wrinkling regime |Delta| > Delta_c.
     pub fn q0_delta_b(&self) -> f64 {
@@ -311,13 +311,13 @@ impl Theory {
         2f64.powf(1.25) * self.wrinkling_excess().sqrt() / (h2 - 2.0 / h2).sqrt()
     }
 
-    /// |Delta| - Delta_c^[B] in the wrinkling regime, NaN outside it.
+    /// |Delta| - Delta_c^\[B\] in the wrinkling regime, NaN outside it.
     fn wrinkling_excess(&self) -> f64 {
         let x = self.delta.abs() - self.delta_c();
         if x > 0.0 { x } else { f64::NAN }
     }
 
-    /// q0^[Delta,B] to first order in |Delta| - Delta_c, corrected for B > 0:
+    /// q0^\[Delta,B\] to first order in |Delta| - Delta_c, corrected for B > 0:
     /// q0^2 = 4 h^2 Delta_c (|Delta| - Delta_c) / (h^4 (1 + 4B) + 8 B h^2 Delta_c - 16 B - 2).
     ///
     /// The expansion of both the series' minimiser and the SI's exact q0_D_B. The
@@ -329,7 +329,7 @@ impl Theory {
         (4.0 * h2 * dc * self.wrinkling_excess() / den).sqrt()
     }
 
-    /// q0^[Delta,B], the SI's exact form (SI eq. q0_D_B).
+    /// q0^\[Delta,B\], the SI's exact form (SI eq. q0_D_B).
     pub fn q0_delta_b_exact(&self) -> f64 {
         let (d, b, h) = (self.delta, self.b, self.h());
         let num = -8.0 * b + d * d - 2.0;
@@ -343,22 +343,22 @@ impl Theory {
         2.0 * h * num.sqrt() / den.sqrt()
     }
 
-    /// eps_c^[K] = 3 2^(-7/3) h^-2 K^(2/3) (Delta = B = 0).
+    /// eps_c^\[K\] = 3 2^(-7/3) h^-2 K^(2/3) (Delta = B = 0).
     pub fn eps_c_k(&self) -> f64 {
         3.0 * 2f64.powf(-7.0 / 3.0) * self.k.powf(2.0 / 3.0) / self.h().powi(2)
     }
 
-    /// mu_c^[K] = 3 2^(-4/3) K^(2/3).
+    /// mu_c^\[K\] = 3 2^(-4/3) K^(2/3).
     pub fn mu_c_k(&self) -> f64 {
         3.0 * 2f64.powf(-4.0 / 3.0) * self.k.powf(2.0 / 3.0)
     }
 
-    /// q0^[K] = (2K)^(1/3) (SI eq. q_K).
+    /// q0^\[K\] = (2K)^(1/3) (SI eq. q_K).
     pub fn q0_k(&self) -> f64 {
         (2.0 * self.k).cbrt()
     }
 
-    /// q0^[K], the SI's exact root: the positive root of 4 Gamma q^3 + K (Gamma^2 - 2) q^2 - 8 Gamma K = 0,
+    /// q0^\[K\], the SI's exact root: the positive root of 4 Gamma q^3 + K (Gamma^2 - 2) q^2 - 8 Gamma K = 0,
     /// q0 = [eta + (Gamma^2-2)^2 K^2 / eta - (Gamma^2-2) K] / (12 Gamma).
     pub fn q0_k_exact(&self) -> f64 {
         let (g, k) = (self.gamma, self.k);
@@ -371,22 +371,22 @@ impl Theory {
         (eta + c * c * k * k / eta - c * k) / (12.0 * g)
     }
 
-    /// q0^[K,Delta,B] = q0^[K] (1 + (Delta^2 - 8B)/6) (eq. optimal_wave_vector_k_delta_b).
+    /// q0^\[K,Delta,B\] = q0^\[K\] (1 + (Delta^2 - 8B)/6) (eq. optimal_wave_vector_k_delta_b).
     pub fn q0_k_delta_b(&self) -> f64 {
         self.q0_k() * (1.0 + (self.delta * self.delta - 8.0 * self.b) / 6.0)
     }
 
-    /// tau^[B] = 4 pi^4 B / L^4 (eq. tauB).
+    /// tau^\[B\] = 4 pi^4 B / L^4 (eq. tauB).
     pub fn tau_b(&self, l: f64) -> f64 {
         4.0 * PI.powi(4) * self.b / l.powi(4)
     }
 
-    /// tau^[K] = 2^(-5/3) K^(4/3) (eq. tauK).
+    /// tau^\[K\] = 2^(-5/3) K^(4/3) (eq. tauK).
     pub fn tau_k(&self) -> f64 {
         2f64.powf(-5.0 / 3.0) * self.k.powf(4.0 / 3.0)
     }
 
-    /// tau_buck^[Delta,B] with the SI's L^-4 correction (SI eq. tau_D_B_buck; eq. tauD at B = 0
+    /// tau_buck^\[Delta,B\] with the SI's L^-4 correction (SI eq. tau_D_B_buck; eq. tauD at B = 0
     /// to leading order).
     pub fn tau_buck(&self, l: f64) -> f64 {
         let (d, b, g) = (self.delta, self.b, self.gamma);
@@ -397,7 +397,7 @@ impl Theory {
                 / (2.0 * g.powf(1.5) * l.powi(4))
     }
 
-    /// tau_wrink^[Delta,B] = -Delta sqrt(2 + 8B) (|Delta| - sqrt(2 + 8B)) / (h^2 - 2/h^2)
+    /// tau_wrink^\[Delta,B\] = -Delta sqrt(2 + 8B) (|Delta| - sqrt(2 + 8B)) / (h^2 - 2/h^2)
     /// (eq. tauDw; the SI writes Gamma - 2/Gamma, the same since Gamma = h^2).
     pub fn tau_wrink(&self) -> f64 {
         let dc = self.delta_c();
@@ -405,23 +405,23 @@ impl Theory {
         -self.delta * dc * (self.delta.abs() - dc) / (h2 - 2.0 / h2)
     }
 
-    /// tau^[K,Delta,B] = tau^[K] (1 - 4B/3 - 2^(1/3) Delta K^(-2/3) (1 - 4B/3)^2) (eq. modulation_k_delta_b).
+    /// tau^\[K,Delta,B\] = tau^\[K\] (1 - 4B/3 - 2^(1/3) Delta K^(-2/3) (1 - 4B/3)^2) (eq. modulation_k_delta_b).
     pub fn tau_k_delta_b(&self) -> f64 {
         let r = 1.0 - 4.0 * self.b / 3.0;
         self.tau_k() * (r - 2f64.cbrt() * self.delta * self.k.powf(-2.0 / 3.0) * r * r)
     }
 
-    /// Delta_i^[B,K] = 2^(-1/3) K^(2/3) / (1 - 4B/3), where the phase inverts.
+    /// Delta_i^\[B,K\] = 2^(-1/3) K^(2/3) / (1 - 4B/3), where the phase inverts.
     pub fn delta_i(&self) -> f64 {
         2f64.powf(-1.0 / 3.0) * self.k.powf(2.0 / 3.0) / (1.0 - 4.0 * self.b / 3.0)
     }
 
-    /// SI area variant: Delta_c,a^[B] = sqrt(2 (1 + 4B) Gamma^2) / H^2.
+    /// SI area variant: Delta_c,a^\[B\] = sqrt(2 (1 + 4B) Gamma^2) / H^2.
     pub fn delta_c_area(&self) -> f64 {
         (2.0 * (1.0 + 4.0 * self.b) * self.gamma * self.gamma).sqrt() / self.h().powi(2)
     }
 
-    /// SI area variant: q0,a^[Delta,B] (exact form of the SI).
+    /// SI area variant: q0,a^\[Delta,B\] (exact form of the SI).
     pub fn q0_delta_b_area(&self) -> f64 {
         let (d, b, g, hh) = (self.delta, self.b, self.gamma, self.h().powi(2));
         let num = 2.0 * d * d * hh * hh - 4.0 * (4.0 * b + 1.0) * g * g;
@@ -474,7 +474,7 @@ pub struct Prediction {
 /// mu(q) is reported (5 %).
 pub const RATIONAL_MAX_TRUNCATION: f64 = 0.05;
 
-/// "Small" for the perturbative forms in Delta and B (q0^[K,Delta,B], tau^[K,Delta,B]).
+/// "Small" for the perturbative forms in Delta and B (q0^\[K,Delta,B\], tau^\[K,Delta,B\]).
 pub const SMALL_DELTA: f64 = 0.5;
 /// See [`SMALL_DELTA`].
 pub const SMALL_B: f64 = 0.25;
@@ -687,7 +687,7 @@ impl Theory {
     }
 }
 
-/// Delta_c^[B] = sqrt(2 (1 + 4B)), the buckling-to-wrinkling threshold (it depends on B only).
+/// Delta_c^\[B\] = sqrt(2 (1 + 4B)), the buckling-to-wrinkling threshold (it depends on B only).
 pub fn delta_c(b: f64) -> f64 {
     (2.0 * (1.0 + 4.0 * b)).sqrt()
 }
