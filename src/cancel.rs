@@ -107,7 +107,7 @@ mod tests {
                 "t.toml",
             )
             .unwrap();
-            crate::sweep::rows(&c, None).map(|(_, r)| r.len())
+            crate::sweep::rows(&c, None, None).map(|(_, r)| r.len())
         });
         assert_eq!(n.unwrap(), 3);
         let c = crate::sweep::Config::parse(
@@ -116,7 +116,7 @@ mod tests {
         )
         .unwrap();
         assert!(matches!(
-            t.scope(|| crate::sweep::rows(&c, None)),
+            t.scope(|| crate::sweep::rows(&c, None, None)),
             Err(Error::Cancelled)
         ));
         assert!(current().is_none());

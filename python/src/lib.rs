@@ -54,6 +54,16 @@ fn interruptible<T: Send>(
     py: Python<'_>,
     f: impl FnOnce() -> epiflex::Result<T> + Send,
 ) -> PyResult<T> {
+    interruptible_with(py, f, |_| Ok(()))
+}
+
+/// [`interruptible`], calling `tick` with the GIL at every check (a progress
+/// display); an exception from `tick` stops the computation as Ctrl-C does.
+fn interruptible_with<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> epiflex::Result<T> + Send,
+    mut tick: impl FnMut(Python<'_>) -> PyResult<()> + Send,
+) -> PyResult<T> {
     py.detach(|| {
         let token = Token::new();
         std::thread::scope(|s| {
@@ -71,7 +81,10 @@ fn interruptible<T: Send>(
                 match rx.recv_timeout(Duration::from_millis(50)) {
                     Ok(r) => return r.map_err(err),
                     Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        if let Err(e) = Python::attach(|py| {
+                            py.check_signals()?;
+                            tick(py)
+                        }) {
                             token.cancel();
                             let _ = rx.recv();
                             return Err(e);
@@ -784,14 +797,17 @@ fn config_of(config: &str, source: &str) -> PyResult<epiflex::sweep::Config> {
 }
 
 /// A sweep's rows: (header, rows of cells) of the points given (all where
-/// None), in that order, exactly as `epiflex sweep` writes them.
+/// None), in that order, exactly as `epiflex sweep` writes them. `progress`,
+/// if given, is called as progress(done, total) while the points run (every
+/// 50 ms when the count changed) and once at the end.
 #[pyfunction]
-#[pyo3(signature = (config, points=None, source="config"))]
+#[pyo3(signature = (config, points=None, source="config", progress=None))]
 fn sweep_rows(
     py: Python<'_>,
     config: &str,
     points: Option<Vec<i64>>,
     source: &str,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
     let c = config_of(config, source)?;
     let points = points
@@ -801,7 +817,26 @@ fn sweep_rows(
                 .collect::<PyResult<Vec<_>>>()
         })
         .transpose()?;
-    interruptible(py, move || epiflex::sweep::rows(&c, points.as_deref()))
+    let total = points.as_ref().map_or(c.len(), Vec::len);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let mut shown = usize::MAX;
+    let mut show = |py: Python<'_>| -> PyResult<()> {
+        let d = done.load(std::sync::atomic::Ordering::Relaxed);
+        if let Some(f) = &progress
+            && d != shown
+        {
+            shown = d;
+            f.call1(py, (d, total))?;
+        }
+        Ok(())
+    };
+    let rows = interruptible_with(
+        py,
+        || epiflex::sweep::rows(&c, points.as_deref(), Some(&done)),
+        &mut show,
+    )?;
+    show(py)?;
+    Ok(rows)
 }
 
 /// The number of points of a sweep config.

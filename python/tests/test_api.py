@@ -200,6 +200,23 @@ def test_sweep_equals_the_cli(tmp_path):
     assert list(part["point"]) == [4, 1]
 
 
+def test_sweep_shows_progress(capsys):
+    cfg = {"task": "relax", "params": {"n_cells": 20}, "sweep": {"strain": {"linspace": [0.01, 0.05, 24]}}}
+    seen = []
+    df = epiflex.sweep(cfg, progress=lambda d, t: seen.append((d, t)))
+    assert seen[-1] == (24, 24) and all(t == 24 for _, t in seen)
+    assert [d for d, _ in seen] == sorted(set(d for d, _ in seen))  # increasing, no repeats
+    assert capsys.readouterr().err == ""  # stderr is not a terminal here: no line by default
+    again = epiflex.sweep(cfg, progress=True)
+    err = capsys.readouterr().err
+    assert "sweep 24/24 points" in err and err.endswith("\n")
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(df, again)
+    with pytest.raises(epiflex.ParameterError, match="progress"):
+        epiflex.sweep(cfg, progress="yes")
+
+
 def test_sweep_without_pandas_gives_arrays(monkeypatch):
     import builtins
 

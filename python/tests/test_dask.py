@@ -31,8 +31,10 @@ def cli_rows(cfg, tmp_path):
 
 def test_dask_sweep_equals_the_cli_sweep(client, tmp_path):
     cfg = os.path.join(ROOT, "figures", "2c.toml")
-    got = epiflex.dask.sweep(cfg, client=client, chunk=3)
+    seen = []
+    got = epiflex.dask.sweep(cfg, client=client, chunk=3, progress=lambda d, t: seen.append(d))
     pd.testing.assert_frame_equal(got, cli_rows(cfg, tmp_path))
+    assert seen[0] == 0 and seen[-1] == len(got) and seen == sorted(seen)
 
 
 def test_failed_points_are_recorded_as_in_the_cli(client, tmp_path):

@@ -149,8 +149,13 @@ fn compute(c: &Config, spec: &TaskSpec, columns: &[String], index: usize) -> Vec
 
 /// The CSV rows (as cells) of the points `which` of `c` (all where None), in
 /// parallel, in the order given: what a sweep writes, for callers that keep
-/// the rows in memory (Python, a Dask worker's chunk).
-pub fn rows(c: &Config, which: Option<&[usize]>) -> Result<(Vec<String>, Vec<Vec<String>>)> {
+/// the rows in memory (Python, a Dask worker's chunk). `done` (if any) counts
+/// the points finished, for a progress display on another thread.
+pub fn rows(
+    c: &Config,
+    which: Option<&[usize]>,
+    done: Option<&std::sync::atomic::AtomicUsize>,
+) -> Result<(Vec<String>, Vec<Vec<String>>)> {
     use rayon::prelude::*;
     let spec = TaskSpec::new(c)?;
     let head = header(c)?;
@@ -176,7 +181,11 @@ pub fn rows(c: &Config, which: Option<&[usize]>) -> Result<(Vec<String>, Vec<Vec
         .map(|&i| {
             crate::cancel::scoped(&token, || {
                 crate::cancel::check()?;
-                Ok(compute(c, &spec, &columns, i))
+                let row = compute(c, &spec, &columns, i);
+                if let Some(d) = done {
+                    d.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                }
+                Ok(row)
             })
         })
         .collect::<Result<_>>()?;

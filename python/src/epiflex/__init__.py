@@ -507,12 +507,54 @@ def _config_text(config: Any):
     return str(config), "config"
 
 
-def sweep(config: Any, points: Optional[Sequence[int]] = None):
+class _Progress:
+    """A progress line on stderr, ``sweep 120/400 points [3.1 s]``, redrawn in
+    place (a terminal or a notebook); done with a newline."""
+
+    def __init__(self, what: str):
+        import time
+
+        self.what, self.t0, self.last = what, time.perf_counter(), ""
+
+    def __call__(self, done: int, total: int) -> None:
+        import sys
+        import time
+
+        line = f"{self.what} {done}/{total} points [{time.perf_counter() - self.t0:.1f} s]"
+        if line != self.last:
+            end = "\n" if done == total else ""
+            sys.stderr.write("\r" + line + end)
+            sys.stderr.flush()
+            self.last = line
+
+
+def _progress(progress: Any, what: str):
+    """None: a progress line where stderr is a terminal; True/False; or a
+    callable(done, total)."""
+    import sys
+
+    if progress is None:
+        progress = hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+    if progress is True:
+        return _Progress(what)
+    if progress is False:
+        return None
+    if callable(progress):
+        return progress
+    raise ParameterError(
+        f"parameter progress = {progress!r} is out of range: allowed None, True, False "
+        "or a callable(done, total)"
+    )
+
+
+def sweep(config: Any, points: Optional[Sequence[int]] = None, progress: Any = None):
     """Runs a sweep (as ``epiflex sweep``): ``config`` is a TOML file's path,
     TOML text, or a dict with the TOML's structure. Returns one row per point
     (the CSV's columns; failed points have ``status`` "failed" and the
     ``message``) as a pandas DataFrame when pandas is installed, else a dict of
-    numpy arrays. ``points`` runs only those point indices.
+    numpy arrays. ``points`` runs only those point indices. ``progress``: a
+    progress line on stderr (True; by default where stderr is a terminal), or a
+    callable(done, total) called as points finish.
 
     >>> df = sweep({"task": "threshold", "params": {"n_cells": 20},
     ...             "sweep": {"delta": [0.0, 0.5]}})
@@ -520,7 +562,9 @@ def sweep(config: Any, points: Optional[Sequence[int]] = None):
     ([0, 1], ['none', 'anti'])
     """
     text, source = _config_text(config)
-    header, rows = _epiflex.sweep_rows(text, None if points is None else list(points), source)
+    header, rows = _epiflex.sweep_rows(
+        text, None if points is None else list(points), source, _progress(progress, "sweep")
+    )
     return _frame(header, rows)
 
 

@@ -2,7 +2,7 @@
 package `epiflex`; these functions return the CLI's JSON as text."""
 
 from os import PathLike
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -139,6 +139,9 @@ def measure(
 ) -> Tuple[str, str]: ...
 def infer_json(measurements: str, extra: str = "{}", source: str = "measurements") -> str: ...
 def sweep_rows(
-    config: str, points: Optional[Sequence[int]] = None, source: str = "config"
+    config: str,
+    points: Optional[Sequence[int]] = None,
+    source: str = "config",
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> Tuple[List[str], List[List[str]]]: ...
 def sweep_len(config: str, source: str = "config") -> int: ...

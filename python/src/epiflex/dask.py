@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any, Optional
 
-from . import _config_text, _epiflex, _frame
+from . import _config_text, _epiflex, _frame, _progress
 
 
 def _chunk(text: str, source: str, points: list):
@@ -22,7 +22,7 @@ def _chunk(text: str, source: str, points: list):
     return _epiflex.sweep_rows(text, points, source)[1]
 
 
-def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16):
+def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16, progress: Any = None):
     """Runs a sweep (a TOML path, TOML text or a dict with its structure) on a
     ``dask.distributed`` client (the default client when None), ``chunk`` points
     per task; returns the rows sorted by ``point``, as :func:`epiflex.sweep`
@@ -31,7 +31,8 @@ def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16):
     Each task runs its chunk's points in parallel on the worker's cores (the
     Rust core's thread pool, RAYON_NUM_THREADS to cap it): one worker process
     per machine with ``threads_per_worker=1`` uses a cluster best. The numbers
-    do not depend on the chunking nor on the threads.
+    do not depend on the chunking nor on the threads. ``progress`` as in
+    :func:`epiflex.sweep`, counted by chunks as they come back.
     """
     from dask.distributed import default_client
 
@@ -47,6 +48,18 @@ def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16):
     futures = client.map(
         _chunk, [text] * len(chunks), [source] * len(chunks), chunks, pure=False
     )
-    rows = [r for part in client.gather(futures) for r in part]
+    show = _progress(progress, "dask sweep")
+    if show is None:
+        parts = client.gather(futures)
+    else:
+        from dask.distributed import as_completed
+
+        done = {}
+        show(0, n)
+        for f in as_completed(futures):
+            done[f.key] = f.result()
+            show(sum(len(p) for p in done.values()), n)
+        parts = [done[f.key] for f in futures]
+    rows = [r for part in parts for r in part]
     rows.sort(key=lambda r: int(r[0]))
     return _frame(header, rows)
