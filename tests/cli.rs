@@ -896,7 +896,8 @@ fn measure_finds_the_observables_writes_them_for_infer_and_refuses_bad_contours(
     let value = |k: &str| m["measured"][k]["value"].as_float().unwrap();
     assert!((value("wavelength") - 8.0).abs() < 1e-6);
     assert!((value("thickness") - 2.0).abs() < 0.01);
-    assert!((value("amplitude") - 0.2).abs() < 1e-3);
+    // 2.6 um cos = 0.4 sqrt(A0) cos: |Y| = 0.4, as relax would report it
+    assert!((value("amplitude") - 0.4).abs() < 1e-3);
     assert!(value("tau") < 0.0 && m["image"]["phase"].as_str() == Some("anti"));
     assert!(m["measured"]["tau"]["sigma"].as_float().unwrap() > 0.0);
     let j = json(&epiflex(&["measure", &good, "--n-cells", "13", "--json"]));

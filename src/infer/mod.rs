@@ -105,6 +105,75 @@ const PARAMETERS: &[&str] = &[
     "strain",
 ];
 
+/// The width w of a flat cell of thickness h at the cells' stress-free area:
+/// H = a/w - 1/(2 kappa_A w^2) (MODEL.md's flat state) solved for w, the larger
+/// root. Independent of Gamma: the measured thickness gives the cell width.
+fn width_of_thickness(p: &Params, h: f64) -> f64 {
+    let (a, k) = (p.cell_area, p.area_modulus);
+    let disc = (a * a - 2.0 * h / k).max(0.0);
+    (a + disc.sqrt()) / (2.0 * h)
+}
+
+/// The arc length of one wavelength of y = a cos(2 pi x / lambda): lambda times
+/// the mean of sqrt(1 + (k a sin t)^2) over a period (a complete elliptic
+/// integral), by the trapezoid rule, exact to round-off for this smooth periodic
+/// integrand with 256 points up to k a ~ 10 (the first-order lambda (1 + (k a)^2 / 4)
+/// is 3 % long at k a = 1.1, the basal surface at 20 eps_c).
+fn sinusoid_arc(lambda: f64, a: f64) -> f64 {
+    let ka = 2.0 * std::f64::consts::PI * a / lambda;
+    let n = 256;
+    let mean = (0..n)
+        .map(|i| {
+            let t = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+            (1.0 + (ka * t.sin()).powi(2)).sqrt()
+        })
+        .sum::<f64>()
+        / n as f64;
+    lambda * mean
+}
+
+/// The nonlinear model's box and strain start for the parameters in `base`:
+/// the cells of one wavelength of the sheet's contour (or `n`), and the strain.
+/// Cells barely shorten, so N w* is about the contour length of one wavelength,
+/// that of the sinusoid |Y| cos(2 pi x / lambda) (|Y| is the amplitude of the
+/// basal height's fundamental: half its peak-to-peak), and the strain about
+/// 1 - lambda / (N w*); near threshold the weakly nonlinear law
+/// |Y|^2 = c (eps - eps_c) is the better start. The strain stays where fixed.
+fn nonlinear_start(
+    base: &mut Params,
+    data: &[(usize, f64, f64)],
+    n: Option<usize>,
+    fix_strain: bool,
+) -> Result<()> {
+    let value = |k: usize| data.iter().find(|d| d.0 == k).map(|d| d.1);
+    let wl = value(0).expect("the nonlinear model has a wavelength");
+    let amp = value(4).expect("the nonlinear model has an amplitude");
+    base.n_cells = n.unwrap_or_else(|| {
+        ((sinusoid_arc(wl, amp) / base.stress_free_width()).round() as usize).max(3)
+    });
+    if !fix_strain {
+        let geometric = 1.0 - wl / (base.n_cells as f64 * base.stress_free_width());
+        let t = crate::stability::threshold(base, 1, None)?;
+        let c = crate::stability::weakly_nonlinear(base, &t)?.amplitude_slope;
+        let e = t.eps_c.abs().max(1e-4);
+        let weak = if c > 0.0 {
+            t.eps_c + amp * amp / c
+        } else {
+            t.eps_c + e
+        };
+        base.strain = if (weak - t.eps_c).abs() < 3.0 * e {
+            weak
+        } else {
+            geometric.max(t.eps_c + e)
+        };
+    }
+    Ok(())
+}
+
+/// A fit: the fitted values, the parameters, the model's evaluation there,
+/// chi^2 and the iterations.
+type Fitted = (Vec<f64>, Params, Eval, f64, usize);
+
 /// A checked inference problem.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -274,35 +343,17 @@ impl Problem {
         }
         base.validate()?;
         if kind == Kind::Nonlinear {
-            // the box: the cells of one measured wavelength; the strain: from the
-            // amplitude by the weakly nonlinear law |Y|^2 = c (eps - eps_c), unless fixed
-            let wl = data.iter().find(|d| d.0 == 0).expect("checked").1;
-            let amp = data.iter().find(|d| d.0 == 4).expect("checked").1;
-            // The box: the cells of one wavelength of the sheet's contour. Cells
-            // barely shorten, so N w* is about the contour length of one wavelength,
-            // lambda (1 + (2 pi |Y| / lambda)^2) for a sinusoid of peak 2 |Y|, and the
-            // strain about 1 - lambda / (N w*); near threshold the weakly nonlinear
-            // law |Y|^2 = c (eps - eps_c) is the better start. Unless the strain is fixed.
-            let fixed = f.fixed.contains_key("strain");
-            let contour = wl * (1.0 + (2.0 * std::f64::consts::PI * amp / wl).powi(2));
-            base.n_cells = ((contour / base.stress_free_width()).round() as usize).max(3);
-            if !fixed {
-                let geometric = 1.0 - wl / (base.n_cells as f64 * base.stress_free_width());
-                let t = crate::stability::threshold(&base, 1, None)?;
-                let c = crate::stability::weakly_nonlinear(&base, &t)?.amplitude_slope;
-                let e = t.eps_c.abs().max(1e-4);
-                let weak = if c > 0.0 {
-                    t.eps_c + amp * amp / c
-                } else {
-                    t.eps_c + e
-                };
-                base.strain = if (weak - t.eps_c).abs() < 3.0 * e {
-                    weak
-                } else {
-                    geometric.max(t.eps_c + e)
-                };
+            let fix_strain = f.fixed.contains_key("strain");
+            // a start for Gamma from the thickness (H = Gamma w of the flat cell):
+            // the box below depends on it, and Gamma is what a tissue varies most
+            if let (Some(h), Some(&(_, lo, hi))) = (
+                data.iter().find(|d| d.0 == 3).map(|d| d.1),
+                fit.iter().find(|p| p.0 == "gamma"),
+            ) {
+                base.gamma = (h / width_of_thickness(&base, h)).clamp(lo, hi);
             }
-            if !fixed {
+            nonlinear_start(&mut base, &data, None, fix_strain)?;
+            if !fix_strain {
                 fit.push(("strain", -0.9, 0.9));
             }
         }
@@ -455,10 +506,63 @@ impl Problem {
         }))
     }
 
-    /// Levenberg-Marquardt within the bounds, from the problem's start, and the report.
+    /// Levenberg-Marquardt within the bounds, from the problem's start, and the
+    /// report. The nonlinear model's box (its cells per wavelength, an integer)
+    /// is a parameter too: from the start's box, the neighbouring boxes are fitted
+    /// in turn, each from the best estimate so far, for as long as chi^2 falls
+    /// (at most 6 cells either way); the best fit is the result. The box chosen
+    /// at the start's Gamma is right only near it (a first version failed at
+    /// Gamma = 6 and 8: "cannot produce the measured wavelength", 550 sigma).
     pub fn solve(&self) -> Result<Inference> {
-        let (x, p, e, chi2, iterations) = self.minimise()?;
-        self.report(&x, &p, &e, chi2, iterations)
+        let first = self.minimise();
+        if self.kind != Kind::Nonlinear {
+            let (x, p, e, chi2, iterations) = first?;
+            return self.report(&x, &p, &e, chi2, iterations);
+        }
+        let fix_strain = !self.fit.iter().any(|f| f.0 == "strain");
+        let n0 = self.base.n_cells;
+        let in_box = |n: usize, from: &Params| -> Result<(Problem, Fitted)> {
+            let mut pb = self.clone();
+            pb.base = Params {
+                n_cells: n,
+                ..*from
+            };
+            nonlinear_start(&mut pb.base, &self.data, Some(n), fix_strain)?;
+            let r = pb.minimise()?;
+            Ok((pb, r))
+        };
+        let mut start = self.base;
+        let mut first_err = None;
+        let mut best = match first {
+            Ok(r) => {
+                start = r.1;
+                Some((self.clone(), r))
+            }
+            Err(e) => {
+                first_err = Some(e);
+                None
+            }
+        };
+        for dir in [-1i64, 1] {
+            let mut from = best.as_ref().map_or(start, |b| b.1.1);
+            for k in 1..=6i64 {
+                let n = n0 as i64 + dir * k;
+                if n < 3 {
+                    break;
+                }
+                match in_box(n as usize, &from) {
+                    Ok((pb, r)) if best.as_ref().is_none_or(|b| r.3 < b.1.3) => {
+                        from = r.1;
+                        best = Some((pb, r));
+                    }
+                    _ => break,
+                }
+            }
+        }
+        match best {
+            Some((pb, (x, p, e, chi2, iterations))) => pb.report(&x, &p, &e, chi2, iterations),
+            None => Err(first_err.expect("the first fit failed")),
+        }
     }
 
     /// The least chi^2 with the parameters in `fit` free (the rest as in `base`).
@@ -469,7 +573,7 @@ impl Problem {
         Ok(self.minimise()?.3)
     }
 
-    fn minimise(&self) -> Result<(Vec<f64>, Params, Eval, f64, usize)> {
+    fn minimise(&self) -> Result<Fitted> {
         let n = self.fit.len();
         let mut x: Vec<f64> = self
             .fit

@@ -109,8 +109,8 @@ fn shape(pb: &Problem, r: &Inference, c: &Contours, unit: f64) -> Result<Chart> 
             let t = crate::stability::threshold(&box_p, 1, None)?;
             let amp = crate::measure::measure(c, crate::measure::Unit::CellArea(unit * unit))
                 .map_or(0.2, |m| m.amplitude.value);
-            // mode_state's amplitude is the largest vertex displacement, 2 |Y| for a sinusoid
-            crate::stability::mode_state(&box_p, &t, 2.0 * amp)?
+            // mode_state's amplitude is the largest vertex displacement, |Y| for a sinusoid
+            crate::stability::mode_state(&box_p, &t, amp)?
         }
     };
     let mc = super::nonlinear::contours(&tissue)?;

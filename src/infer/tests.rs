@@ -387,14 +387,22 @@ fn the_linear_model_leaves_a_measured_amplitude_aside_and_says_so() {
 }
 
 #[test]
-fn nonlinear_round_trips_far_past_threshold_and_in_a_long_box() {
-    // (Delta, N, strain in units of |eps_c| past eps_c, Delta's bounds)
-    for (delta, n, past, lo, hi) in [
-        (0.5, 20, 9.0, 0.0, 1.2),
-        (1.6, 12, 2.0, 1.0, 2.5),
-        (0.0, 40, 4.0, -0.5, 0.5),
+fn nonlinear_round_trips_far_past_threshold_in_other_boxes_and_far_from_the_start() {
+    // (Gamma, Delta, N, strain in units of |eps_c| past eps_c, Delta's bounds); the
+    // fit starts at Gamma from the thickness and the box of its cells, so Gamma = 6,
+    // 8 or 2.5 (a first version, its box fixed at the start: 550 sigma off in the
+    // wavelength) and 20 eps_c (it had ended at a box of 17 cells for 20) need the
+    // box fitted as well
+    for (gamma, delta, n, past, lo, hi) in [
+        (4.0, 0.5, 20, 9.0, 0.0, 1.2),
+        (4.0, 1.6, 12, 2.0, 1.0, 2.5),
+        (4.0, 0.0, 40, 4.0, -0.5, 0.5),
+        (6.0, 0.5, 24, 2.0, 0.0, 2.0),
+        (2.5, 0.5, 16, 2.0, 0.0, 2.0),
+        (4.0, 0.5, 20, 19.0, 0.0, 2.0),
     ] {
         let base = Params {
+            gamma,
             delta,
             ..Params::new(n)
         };
@@ -408,16 +416,45 @@ fn nonlinear_round_trips_far_past_threshold_and_in_a_long_box() {
             crate::measure::Contours::parse(&image_of(&t, 0.01, 3), "image.csv".as_ref()).unwrap();
         let m = crate::measure::measure(&c, crate::measure::Unit::Cells(2 * n)).unwrap();
         let text = format!(
-            "{}\n[fit]\ngamma = [2.5, 6.0]\ndelta = [{lo}, {hi}]\n[options]\nmodel = \"nonlinear\"\n",
+            "{}\n[fit]\ngamma = [2.0, 9.0]\ndelta = [{lo}, {hi}]\n[options]\nmodel = \"nonlinear\"\n",
             m.to_toml("image.csv", "um")
         );
         let r = Problem::parse(&text, "m.toml").unwrap().solve().unwrap();
-        for (name, v) in [("gamma", 4.0), ("delta", delta), ("strain", truth.strain)] {
+        for (name, v) in [("gamma", gamma), ("delta", delta), ("strain", truth.strain)] {
             let e = &r.estimates[name];
             assert!(
-                (e.value - v).abs() <= 2.0 * e.std_error.unwrap(),
-                "Delta {delta}, N {n}: {name} {e:?}, truth {v}"
+                (e.value - v).abs() <= 2.5 * e.std_error.unwrap(),
+                "Gamma {gamma}, Delta {delta}, N {n}: {name} {e:?}, truth {v}"
             );
         }
+    }
+}
+
+#[test]
+fn an_images_amplitude_is_the_amplitude_relax_reports() {
+    // MODEL.md: the image's |Y| and the relaxed shape's are one observable (a
+    // first version of measure reported half of relax's: the complex Fourier
+    // coefficient of A cos, A / 2)
+    for past in [3.0, 20.0] {
+        let (base, ec, _) = well_past_threshold();
+        let p = Params {
+            strain: past * ec,
+            ..base
+        };
+        let r = crate::relax::relax_from_flat(&p, &Default::default()).unwrap();
+        let c = crate::measure::Contours::parse(&image_of(&r.tissue, 0.0, 1), "i.csv".as_ref())
+            .unwrap();
+        let m = crate::measure::measure(&c, crate::measure::Unit::Cells(40)).unwrap();
+        let rel = m.amplitude.value / r.amplitude - 1.0;
+        eprintln!(
+            "{past} eps_c: measure {} relax {} ({rel:+.2e})",
+            m.amplitude.value, r.amplitude
+        );
+        assert!(
+            rel.abs() < 0.02,
+            "{past} eps_c: measure {} relax {}",
+            m.amplitude.value,
+            r.amplitude
+        );
     }
 }

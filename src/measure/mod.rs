@@ -9,9 +9,9 @@
 //! - **thickness**: the normal distance from each basal point to the apical
 //!   surface (its own fit at that q, so that its noise does not bias the
 //!   distance low), t(x), fitted the same way: its mean c0;
-//! - **amplitude** |Y| = |a_1 - i b_1| / 2 of the basal fit: the m = 1 Fourier
-//!   component (1/L) int yb e^(-iqx) dx, the same |Y| as `relax` reports
-//!   (for yb = A cos(q x), |Y| = A / 2);
+//! - **amplitude** |Y| = |a_1 - i b_1| of the basal fit: the m = 1 Fourier
+//!   component (2/L) int yb e^(-iqx) dx, the same |Y| as `relax` and `branch`
+//!   report (for yb = A cos(q x), |Y| = A: half the peak-to-peak height);
 //! - **tau** = Re(Lambda / Y), Lambda the fundamental of t(x); the phase is its
 //!   sign (in: thicker where the basal surface is highest);
 //! - the tissue's end-to-end **length** (first to last basal point).
@@ -26,7 +26,7 @@
 //! let apical: Vec<(f64, f64)> = basal.iter().map(|&(x, y)| (x, y + 2.0)).collect();
 //! let m = measure(&Contours::new(apical, basal).unwrap(), Unit::CellArea(1.0)).unwrap();
 //! assert!((m.wavelength.value - 10.0).abs() < 1e-6);
-//! assert!((m.amplitude.value - 0.25).abs() < 1e-6);
+//! assert!((m.amplitude.value - 0.5).abs() < 1e-6);
 //! ```
 
 pub mod contours;
@@ -303,11 +303,12 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
         });
     }
     let ft = fit(&tx, &ty, xm, q, HARMONICS).ok_or_else(none)?;
-    // Y = (a1 - i b1) / 2 of the basal fit, Lambda likewise of the thickness fit
+    // Y = a1 - i b1 of the basal fit (relax's normalisation, tissue::fourier_m1:
+    // A for A cos), Lambda likewise of the thickness fit
     let (a1, b1) = (fb.coef[2], fb.coef[3]);
     let (ta1, tb1) = (ft.coef[2], ft.coef[3]);
-    let y = nalgebra::Complex::new(a1, -b1) * 0.5;
-    let l = nalgebra::Complex::new(ta1, -tb1) * 0.5;
+    let y = nalgebra::Complex::new(a1, -b1);
+    let l = nalgebra::Complex::new(ta1, -tb1);
     let amp = y.norm();
     let tau = l / y;
     // sigmas by the delta method (the two fits' coefficients independent)
@@ -316,7 +317,7 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
     // residuals do not show it): its covariance adds (slopes small)
     let var_t = |i: usize, j: usize| var(&ft, i, j) + var(&fa, i, j);
     let amp_sigma = {
-        let (ga, gb) = (a1 / (4.0 * amp), b1 / (4.0 * amp));
+        let (ga, gb) = (a1 / amp, b1 / amp);
         (ga * ga * var(&fb, 2, 2) + 2.0 * ga * gb * var(&fb, 2, 3) + gb * gb * var(&fb, 3, 3))
             .sqrt()
     };

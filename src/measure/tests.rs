@@ -44,8 +44,8 @@ fn noiseless_contours_give_the_generating_observables() {
         let c = synthetic(q, 0.4, 2.0, m, 3.0, 0.0, 0);
         let r = measure(&c, Unit::CellArea(1.0)).unwrap();
         assert!((r.wavelength.value - 8.0).abs() < 1e-6, "{r:?}");
-        assert!((r.amplitude.value - 0.2).abs() < 1e-3, "{r:?}");
-        // thickness t0 (1 + m cos): Lambda = t0 m / 2, Y = A / 2, tau = t0 m / A
+        assert!((r.amplitude.value - 0.4).abs() < 1e-3, "{r:?}");
+        // thickness t0 (1 + m cos): Lambda = t0 m, Y = A, tau = t0 m / A
         assert!((r.thickness.value - 2.0).abs() < 0.02, "{r:?}");
         assert!(
             (r.tau.value - 2.0 * m / 0.4).abs() < 0.03 * (2.0 * m / 0.4).abs(),
