@@ -335,31 +335,50 @@ fn nonlinear_round_trip_from_an_image_in_microns_and_the_linear_bias() {
 
 #[test]
 fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
+    // three times eps_c, and far past threshold in a thinner tissue (Gamma = 6,
+    // 15 eps_c, strain 0.12), where the thickness's nearest points had jumped
+    // between minima of the distance (derivatives 1e2-1e8 off, infer rank 1)
     let (truth, ec, t) = well_past_threshold();
-    // the implicit derivatives with the fit's steps, the check with ten times larger
-    let steps: Vec<(&str, f64, f64)> = vec![
-        ("gamma", 4.0, 1e-5),
-        ("delta", 0.5, 1e-5),
-        ("strain", 3.0 * ec, 3e-8),
-    ];
-    let j = nonlinear::jacobian(&truth, &t, &steps).unwrap();
-    for (k, &(name, v, h)) in steps.iter().enumerate() {
-        // (the relaxations' own noise, ~1e-7 on an observable, sets the step)
-        let h = 100.0 * h;
-        // the check: two more certified relaxations, a central difference
-        let (mut a, mut b) = (truth, truth);
-        set_real(&mut a, name, v + h);
-        set_real(&mut b, name, v - h);
-        let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
-        let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
-        for i in 0..4 {
-            let fd = (oa[i] - ob[i]) / (2.0 * h);
-            assert!(
-                (j[k][i] - fd).abs() <= 2e-3 * fd.abs() + 1e-4,
-                "parameter {k}, {}: implicit {} vs relaxations {fd}",
-                nonlinear::OBSERVABLES[i],
-                j[k][i]
-            );
+    let far = {
+        let base = Params {
+            gamma: 6.0,
+            delta: 0.5,
+            ..Params::new(24)
+        };
+        let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
+        let p = Params {
+            strain: 15.0 * ec,
+            ..base
+        };
+        (p, nonlinear::relaxed(&p).unwrap())
+    };
+    for (truth, t) in [(truth, t), far] {
+        // the implicit derivatives with the fit's steps, the check with 100 times larger
+        let steps: Vec<(&str, f64, f64)> = vec![
+            ("gamma", truth.gamma, 1e-5),
+            ("delta", truth.delta, 1e-5),
+            ("strain", truth.strain, 1e-8 * (truth.strain / ec)),
+        ];
+        let j = nonlinear::jacobian(&truth, &t, &steps).unwrap();
+        for (k, &(name, v, h)) in steps.iter().enumerate() {
+            // (the relaxations' own noise, ~1e-7 on an observable, sets the step)
+            let h = 100.0 * h;
+            // the check: two more certified relaxations, a central difference
+            let (mut a, mut b) = (truth, truth);
+            set_real(&mut a, name, v + h);
+            set_real(&mut b, name, v - h);
+            let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
+            let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
+            for i in 0..4 {
+                let fd = (oa[i] - ob[i]) / (2.0 * h);
+                assert!(
+                    (j[k][i] - fd).abs() <= 2e-3 * fd.abs() + 1e-4,
+                    "Gamma {}, parameter {k}, {}: implicit {} vs relaxations {fd}",
+                    truth.gamma,
+                    nonlinear::OBSERVABLES[i],
+                    j[k][i]
+                );
+            }
         }
     }
 }

@@ -187,23 +187,44 @@ fn curve(c: &DVector<f64>, xm: f64, q: f64, x: f64) -> (f64, f64, f64) {
     (y, d1, d2)
 }
 
-/// The distance from p to the fitted curve (its nearest point, by Newton's method
-/// on the squared distance from the point straight above or below): a smooth
-/// function of p and of the curve, as a derivative of the observables needs.
+/// The distance from p to the fitted curve: its nearest point, a smooth function
+/// of p and of the curve (as a derivative of the observables needs) except where
+/// two points of the curve are equally near. The squared distance can have
+/// several minima where the curve bends more sharply than p is far (a strongly
+/// buckled surface): the nearest lies within the vertical distance d0 of p, so
+/// a scan of [x - d0, x + d0] finds its basin and Newton, its steps held inside
+/// the scan's spacing, its point. (A first version ran Newton from the point
+/// straight above or below: at 15 eps_c and Gamma = 6 it landed on other minima
+/// under perturbations of 1e-5, the thickness's derivatives 1e2-1e8 off.)
 fn distance(c: &DVector<f64>, xm: f64, q: f64, p: (f64, f64)) -> f64 {
+    let sq = |x: f64| {
+        let y = curve(c, xm, q, x).0;
+        (x - p.0).powi(2) + (y - p.1).powi(2)
+    };
+    let d0 = (curve(c, xm, q, p.0).0 - p.1).abs();
+    const SCAN: i32 = 32;
+    let dx = d0 / SCAN as f64;
     let mut x = p.0;
+    let mut best = sq(x);
+    for k in -SCAN..=SCAN {
+        let t = p.0 + k as f64 * dx;
+        let v = sq(t);
+        if v < best {
+            (x, best) = (t, v);
+        }
+    }
+    let x0 = x;
     for _ in 0..50 {
         let (y, d1, d2) = curve(c, xm, q, x);
         let g = (x - p.0) + (y - p.1) * d1;
         let h = 1.0 + d1 * d1 + (y - p.1) * d2;
-        let step = if h > 0.0 { g / h } else { g };
-        x -= step;
+        let step = if h > 0.0 { g / h } else { g }.clamp(-dx, dx);
+        x = (x - step).clamp(x0 - dx, x0 + dx);
         if step.abs() <= 1e-15 * (1.0 + x.abs()) {
             break;
         }
     }
-    let y = curve(c, xm, q, x).0;
-    ((x - p.0).powi(2) + (y - p.1).powi(2)).sqrt()
+    sq(x).sqrt()
 }
 
 /// The area between the surfaces over the x range both cover (trapezoids on the
