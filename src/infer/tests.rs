@@ -264,14 +264,25 @@ fn image_of(t: &crate::tissue::Tissue, noise: f64, seed: u64) -> String {
 /// A relaxed tissue well past threshold (Gamma = 4, Delta = 0.5, N = 20 at three
 /// times eps_c): its parameters, eps_c and state.
 fn well_past_threshold() -> (Params, f64, crate::tissue::Tissue) {
+    past_threshold(4.0, 0.5, 20, 3.0)
+}
+
+/// The relaxed tissue of (Gamma, Delta, N) at `times` eps_c: its parameters,
+/// eps_c and state.
+fn past_threshold(
+    gamma: f64,
+    delta: f64,
+    n: usize,
+    times: f64,
+) -> (Params, f64, crate::tissue::Tissue) {
     let base = Params {
-        gamma: 4.0,
-        delta: 0.5,
-        ..Params::new(20)
+        gamma,
+        delta,
+        ..Params::new(n)
     };
     let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
     let truth = Params {
-        strain: 3.0 * ec,
+        strain: times * ec,
         ..base
     };
     (truth, ec, nonlinear::relaxed(&truth).unwrap())
@@ -339,20 +350,8 @@ fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
     // 15 eps_c, strain 0.12), where the thickness's nearest points had jumped
     // between minima of the distance (derivatives 1e2-1e8 off, infer rank 1)
     let (truth, ec, t) = well_past_threshold();
-    let far = {
-        let base = Params {
-            gamma: 6.0,
-            delta: 0.5,
-            ..Params::new(24)
-        };
-        let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
-        let p = Params {
-            strain: 15.0 * ec,
-            ..base
-        };
-        (p, nonlinear::relaxed(&p).unwrap())
-    };
-    for (truth, t) in [(truth, t), far] {
+    let (far, _, far_t) = past_threshold(6.0, 0.5, 24, 15.0);
+    for (truth, t) in [(truth, t), (far, far_t)] {
         // the implicit derivatives with the fit's steps, the check with 100 times larger
         let steps: Vec<(&str, f64, f64)> = vec![
             ("gamma", truth.gamma, 1e-5),
