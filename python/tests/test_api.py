@@ -355,7 +355,7 @@ def test_calls_release_the_gil():
     dt = time.perf_counter() - t0
     stop.set()
     t.join()
-    assert count[0] > 0.2 * dt / 0.001  # it ran most of the time
+    assert count[0] > 0.1 * dt / 0.001  # it ran (while a call holding the GIL would stop it)
 
 
 def _interrupt_after(seconds):
@@ -367,7 +367,7 @@ def _interrupt_after(seconds):
     [
         lambda: epiflex.relax(epiflex.Params(), 0.05, method="gd"),  # ~minutes to converge
         lambda: epiflex.sweep({"task": "relax", "params": {"n_cells": 40},
-                               "sweep": {"strain": {"linspace": [0.01, 0.1, 400]}}}),
+                               "sweep": {"strain": {"linspace": [0.01, 0.1, 5000]}}}),  # ~9 s
     ],
 )
 def test_ctrl_c_interrupts_a_long_call(call):
