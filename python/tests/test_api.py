@@ -278,6 +278,9 @@ def test_other_bad_input_names_the_parameter(tmp_path):
         (lambda: epiflex.measure({"apical": np.zeros((3, 2))}, n_cells=4), "contours"),
         (lambda: epiflex.measure({"apical": np.zeros((30, 2)), "basal": np.zeros((30, 2))}), "n_cells"),
         (lambda: epiflex.sweep({"task": "nothing"}), "task"),
+        (lambda: epiflex.sweep(str(tmp_path / "missing.toml")), "cannot read .*missing.toml"),
+        (lambda: epiflex.infer(tmp_path / "missing.toml"), "cannot read .*missing.toml"),
+        (lambda: epiflex.sweep('task = "threshold"\n[sweep\n'), "config:2:.*sweep"),
         (lambda: epiflex.infer({"measured": {}}), "fit"),
     ]:
         with pytest.raises(epiflex.ParameterError, match=text.replace("(", r"\(")):

@@ -458,12 +458,9 @@ def infer(
         text = measurements.to_toml()
     elif isinstance(measurements, Mapping):
         text = json.dumps(measurements)
-    elif isinstance(measurements, os.PathLike) or (
-        isinstance(measurements, str) and "\n" not in measurements and os.path.exists(measurements)
-    ):
+    elif _is_path(measurements):
         source = os.fspath(measurements)
-        with open(source) as f:
-            text = f.read()
+        text = _read(source)
     else:
         text = str(measurements)
     extra = {k: dict(v) for k, v in (("fit", fit), ("fixed", fixed), ("options", options)) if v}
@@ -494,16 +491,31 @@ def _frame(header: Sequence[str], rows: Sequence[Sequence[str]]):
     return pd.DataFrame(cols)
 
 
+def _is_path(x: Any) -> bool:
+    """A path rather than TOML text: a PathLike, or one line without '=' (TOML's
+    one-line texts are assignments or a table header)."""
+    return isinstance(x, os.PathLike) or (
+        isinstance(x, str) and "\n" not in x and "=" not in x and not x.lstrip().startswith("[")
+    )
+
+
+def _read(path: Any) -> str:
+    """A file's text; a file that cannot be read is a ParameterError with the
+    library's words ("cannot read PATH: ...")."""
+    path = os.fspath(path)
+    try:
+        with open(path) as f:
+            return f.read()
+    except OSError as e:
+        raise ParameterError(f"cannot read {path}: {e.strerror}") from None
+
+
 def _config_text(config: Any):
     """A path, TOML text, or a dict with the TOML's structure: (text, source)."""
     if isinstance(config, Mapping):
         return json.dumps(config), "dict"
-    if isinstance(config, os.PathLike) or (
-        isinstance(config, str) and "\n" not in config and os.path.exists(config)
-    ):
-        path = os.fspath(config)
-        with open(path) as f:
-            return f.read(), path
+    if _is_path(config):
+        return _read(config), os.fspath(config)
     return str(config), "config"
 
 
