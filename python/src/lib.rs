@@ -216,6 +216,40 @@ impl Params {
         s + ")"
     }
 
+    /// The constructor's keyword arguments as a dict (`Params(**p.to_dict()) == p`).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let p = &self.inner;
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("gamma", p.gamma)?;
+        d.set_item("delta", p.delta)?;
+        d.set_item("bm_rigidity", p.bm_rigidity)?;
+        d.set_item("stroma_modulus", p.stroma_modulus)?;
+        d.set_item("area_modulus", p.area_modulus)?;
+        d.set_item("cell_area", p.cell_area)?;
+        d.set_item("n_cells", p.n_cells)?;
+        d.set_item("strain_reference", reference_name(p.reference))?;
+        d.set_item("stroma_model", p.stroma.name())?;
+        if let Stroma::Layer { depth, poisson } = p.stroma {
+            d.set_item("stroma_depth", depth)?;
+            d.set_item("stroma_poisson", poisson)?;
+        }
+        Ok(d)
+    }
+
+    /// A copy with the fields given changed, validated again (as
+    /// `dataclasses.replace`): `p.replace(delta=0.8)`.
+    #[pyo3(signature = (**changes))]
+    fn replace<'py>(
+        slf: &Bound<'py, Self>,
+        changes: Option<&Bound<'py, pyo3::types::PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let d = slf.get().to_dict(slf.py())?;
+        if let Some(c) = changes {
+            d.update(c.as_mapping())?;
+        }
+        slf.get_type().call((), Some(&d))
+    }
+
     /// The constructor's arguments, for pickling (Dask sends Params to workers).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let p = &slf.get().inner;
@@ -290,7 +324,7 @@ impl Params {
             _ => None,
         }
     }
-    /// w0 = sqrt(a / Gamma), the flat cell width of the paper's reference.
+    /// h = sqrt(Gamma a), the height of the flat incompressible cell (the paper's h).
     #[getter]
     fn h(&self) -> f64 {
         self.inner.h()

@@ -27,6 +27,13 @@ def test_params_behave_as_a_dataclass():
     assert pickle.loads(pickle.dumps(layer)) == layer
     with pytest.raises(AttributeError):
         p.gamma = 3.0  # frozen
+    assert epiflex.Params(**p.to_dict()) == p and epiflex.Params(**layer.to_dict()) == layer
+    q = p.replace(delta=0.8, stroma_modulus=0.01)
+    assert q == epiflex.Params(delta=0.8, stroma_modulus=0.01, n_cells=30) and p.delta == 0.5
+    with pytest.raises(epiflex.ParameterError, match="delta = 9"):
+        p.replace(delta=9.0)
+    with pytest.raises(TypeError):
+        p.replace(colour=1)
 
 
 def test_threshold_optimum_theory_equal_the_cli():
