@@ -3,7 +3,8 @@
 //! measures an image ([`crate::measure`], the unit of length from the area per
 //! cell as `measure --n-cells`), so that model and image are measured the same
 //! way. The strain is a nuisance parameter, fixed by the measured amplitude; the
-//! box N by the measured wavelength.
+//! box N (the cells of one wavelength) is fitted as an integer beside the
+//! parameters ([`super::Problem::solve`]).
 //!
 //! Derivatives by implicit differentiation of the relaxed state: grad E(x*, p) = 0
 //! gives dx*/dp = -H^+ d(grad E)/dp at fixed x (H the exact Hessian, its
