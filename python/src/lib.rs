@@ -688,9 +688,10 @@ fn relax(
 }
 
 /// `epiflex branch --json` (as text), its table (branch.csv's text) and the
-/// state of every point.
+/// state of every point. `progress`, if given, is called as progress(strain,
+/// strain_max, points) as points are accepted (every 50 ms at most) and at the end.
 #[pyfunction]
-#[pyo3(signature = (params, strain_max, n_cells=None, first_step=1e-3, max_points=400, tol=1e-10, step_tol=1e-6))]
+#[pyo3(signature = (params, strain_max, n_cells=None, first_step=1e-3, max_points=400, tol=1e-10, step_tol=1e-6, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn branch(
     py: Python<'_>,
@@ -701,6 +702,7 @@ fn branch(
     max_points: i64,
     tol: f64,
     step_tol: f64,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<(String, String, Vec<State>)> {
     let p = params.with_cells(n_cells)?;
     let max_points = count("max_points", max_points, 3)?;
@@ -711,7 +713,31 @@ fn branch(
         step_tol: positive("step_tol", step_tol)?,
         ..epiflex::branch::BranchSettings::new(strain_max)
     };
-    let b = interruptible(py, move || epiflex::branch::branch(&p, &s, &mut |_| {}))?;
+    // the last point's strain (as bits) and the points so far, for `progress`
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering::Relaxed};
+    let (strain, points) = (AtomicU64::new(f64::NAN.to_bits()), AtomicUsize::new(0));
+    let mut shown = 0;
+    let mut show = |py: Python<'_>| -> PyResult<()> {
+        let k = points.load(Relaxed);
+        if let Some(f) = &progress
+            && k != shown
+        {
+            shown = k;
+            f.call1(py, (f64::from_bits(strain.load(Relaxed)), strain_max, k))?;
+        }
+        Ok(())
+    };
+    let b = interruptible_with(
+        py,
+        || {
+            epiflex::branch::branch(&p, &s, &mut |q| {
+                strain.store(q.strain.to_bits(), Relaxed);
+                points.fetch_add(1, Relaxed);
+            })
+        },
+        &mut show,
+    )?;
+    show(py)?;
     let states = b
         .points
         .iter()

@@ -94,8 +94,14 @@ def test_relax_returns_arrays_and_takes_a_state_back(tmp_path):
                               "--n-cells", 24, "--harmonic", 2, "--noise", 1e-3, "--seed", 7)
 
 
-def test_branch_returns_its_table():
-    b = epiflex.branch(epiflex.Params(), 0.03, n_cells=16)
+def test_branch_returns_its_table(capsys):
+    seen = []
+    b = epiflex.branch(epiflex.Params(), 0.03, n_cells=16, progress=lambda e, m, k: seen.append((e, m, k)))
+    assert seen[-1][1:] == (0.03, len(b.states)) and seen[-1][0] == b.table["strain"].iloc[-1]
+    assert capsys.readouterr().err == ""
+    epiflex.branch(epiflex.Params(), 0.03, n_cells=16, progress=True)
+    err = capsys.readouterr().err
+    assert f"{len(b.states)} points" in err and err.endswith("\n")
     c = cli("branch", "--strain-max", 0.03, "--n-cells", 16)
     assert c.pop("written") == []
     assert b.to_dict() == c

@@ -370,19 +370,33 @@ def branch(
     max_points: int = 400,
     tol: float = 1e-10,
     step_tol: float = 1e-6,
+    progress: Any = None,
 ) -> BranchResult:
     """Follows the buckled branch from the threshold to ``strain_max``
     (pseudo-arclength continuation), as ``epiflex branch --json``; ``table`` is
     its branch.csv (strain, load, energy, |Y_1..3|, tau, the lowest eigenvalues,
-    stability, events), ``states`` every point's state.
+    stability, events), ``states`` every point's state. ``progress``: a line on
+    stderr (True; by default where stderr is a terminal), or a
+    callable(strain, strain_max, points).
 
     >>> b = branch(Params(), 0.03, n_cells=16)
     >>> b.complete, list(b.table.columns[:3])
     (True, ['strain', 'load', 'energy'])
     """
-    s, csv_text, states = _epiflex.branch(
-        params, strain_max, n_cells, first_step, max_points, tol, step_tol
-    )
+    show = _progress(progress, "branch")
+    bar = show if isinstance(show, _Progress) else None
+    if bar is not None:
+
+        def show(strain, end, points):
+            bar.line(f"branch eps {strain:.5f} -> {end:g}, {points} points")
+
+    try:
+        s, csv_text, states = _epiflex.branch(
+            params, strain_max, n_cells, first_step, max_points, tol, step_tol, show
+        )
+    finally:
+        if bar is not None:
+            bar.finish()
     return BranchResult(json.loads(s), _table(csv_text), states)
 
 
@@ -521,23 +535,36 @@ def _config_text(config: Any):
 
 class _Progress:
     """A progress line on stderr, ``sweep 120/400 points [3.1 s]``, redrawn in
-    place (a terminal or a notebook); done with a newline."""
+    place (a terminal or a notebook); ended with a newline by :meth:`finish`
+    (or when the count is complete)."""
 
     def __init__(self, what: str):
         import time
 
         self.what, self.t0, self.last = what, time.perf_counter(), ""
 
-    def __call__(self, done: int, total: int) -> None:
+    def line(self, text: str) -> None:
         import sys
         import time
 
-        line = f"{self.what} {done}/{total} points [{time.perf_counter() - self.t0:.1f} s]"
+        line = f"{text} [{time.perf_counter() - self.t0:.1f} s]"
         if line != self.last:
-            end = "\n" if done == total else ""
-            sys.stderr.write("\r" + line + end)
+            sys.stderr.write("\r" + line)
             sys.stderr.flush()
             self.last = line
+
+    def finish(self) -> None:
+        import sys
+
+        if self.last:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+            self.last = ""
+
+    def __call__(self, done: int, total: int) -> None:
+        self.line(f"{self.what} {done}/{total} points")
+        if done == total:
+            self.finish()
 
 
 def _progress(progress: Any, what: str):

@@ -130,6 +130,7 @@ def branch(
     max_points: int = 400,
     tol: float = 1e-10,
     step_tol: float = 1e-6,
+    progress: Optional[Callable[[float, float, int], None]] = None,
 ) -> Tuple[str, str, List[State]]: ...
 def measure(
     apical: Optional[npt.NDArray[np.float64]] = None,
