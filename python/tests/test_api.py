@@ -383,15 +383,18 @@ def _interrupt_after(seconds):
     [
         lambda: epiflex.relax(epiflex.Params(), 0.05, method="gd"),  # ~minutes to converge
         lambda: epiflex.sweep({"task": "relax", "params": {"n_cells": 40},
-                               "sweep": {"strain": {"linspace": [0.01, 0.1, 5000]}}}),  # ~9 s
+                               "sweep": {"strain": {"linspace": [0.01, 0.1, 5000]}}},  # ~9 s
+                              progress=True),
     ],
 )
-def test_ctrl_c_interrupts_a_long_call(call):
+def test_ctrl_c_interrupts_a_long_call(call, capsys):
     _interrupt_after(0.5)
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
         call()
     assert time.perf_counter() - t0 < 5.0
+    err = capsys.readouterr().err
+    assert err == "" or (err.startswith("\rsweep ") and err.endswith("\n"))  # the line ended
     # and the next call runs normally
     assert epiflex.relax(epiflex.Params(), 0.02).certified
 

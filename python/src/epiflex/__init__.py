@@ -601,9 +601,14 @@ def sweep(config: Any, points: Optional[Sequence[int]] = None, progress: Any = N
     ([0, 1], ['none', 'anti'])
     """
     text, source = _config_text(config)
-    header, rows = _epiflex.sweep_rows(
-        text, None if points is None else list(points), source, _progress(progress, "sweep")
-    )
+    show = _progress(progress, "sweep")
+    try:
+        header, rows = _epiflex.sweep_rows(
+            text, None if points is None else list(points), source, show
+        )
+    finally:
+        if isinstance(show, _Progress):
+            show.finish()  # a newline after an interrupted line too
     return _frame(header, rows)
 
 

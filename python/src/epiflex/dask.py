@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import Any, Optional
 
-from . import _config_text, _epiflex, _frame, _progress
+from . import _config_text, _epiflex, _frame, _progress, _Progress
 
 
 def _chunk(text: str, source: str, points: list):
@@ -55,10 +55,14 @@ def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16, progress: 
         from dask.distributed import as_completed
 
         done = {}
-        show(0, n)
-        for f in as_completed(futures):
-            done[f.key] = f.result()
-            show(sum(len(p) for p in done.values()), n)
+        try:
+            show(0, n)
+            for f in as_completed(futures):
+                done[f.key] = f.result()
+                show(sum(len(p) for p in done.values()), n)
+        finally:
+            if isinstance(show, _Progress):
+                show.finish()
         parts = [done[f.key] for f in futures]
     rows = [r for part in parts for r in part]
     rows.sort(key=lambda r: int(r[0]))
