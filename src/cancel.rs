@@ -99,6 +99,14 @@ mod tests {
         let t = Token::new();
         t.cancel();
         assert!(matches!(t.scope(relax), Err(Error::Cancelled)));
+        let k = Params {
+            stroma_modulus: 0.01,
+            ..Params::new(20)
+        };
+        assert!(matches!(
+            t.scope(|| crate::stability::optimum(&k, None)),
+            Err(Error::Cancelled)
+        ));
         // a token on another thread, not cancelled, does not stop this one
         let other = Token::new();
         let n = other.scope(|| {

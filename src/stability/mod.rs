@@ -333,6 +333,8 @@ fn bracket(f: &mut impl FnMut(f64) -> f64, guess: f64, scale: f64) -> Result<(f6
 /// Critical strain of mode m: the root in eps of the lowest eigenvalue of H(m),
 /// bracketed from `guess` and refined by Brent to 1e-13.
 pub fn critical_strain(p: &Params, m: usize, guess: f64) -> Result<f64> {
+    // a caller's cancellation ([`crate::cancel`]) stops an optimum's scan over N
+    crate::cancel::check()?;
     p.validate()?;
     if m == 0 || m >= p.n_cells {
         return Err(Error::InvalidParameter {
