@@ -250,28 +250,16 @@ impl Params {
         slf.get_type().call((), Some(&d))
     }
 
-    /// The constructor's arguments, for pickling (Dask sends Params to workers).
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let p = &slf.get().inner;
-        let (depth, poisson) = match p.stroma {
-            Stroma::Layer { depth, poisson } => (Some(depth), Some(poisson)),
-            _ => (None, None),
-        };
-        let args = (
-            p.gamma,
-            p.delta,
-            p.bm_rigidity,
-            p.stroma_modulus,
-            p.area_modulus,
-            p.cell_area,
-            p.n_cells,
-            reference_name(p.reference),
-            p.stroma.name(),
-            depth,
-            poisson,
-        )
-            .into_pyobject(slf.py())?;
-        Ok((slf.get_type().into_any(), args.into_any()))
+    /// For pickling (Dask sends Params to workers): the constructor with
+    /// [`Params::to_dict`]'s keywords, as `functools.partial(Params, **d)()`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, ())> {
+        let py = slf.py();
+        let kw = slf.get().to_dict(py)?;
+        let partial = py
+            .import("functools")?
+            .getattr("partial")?
+            .call((slf.get_type(),), Some(&kw))?;
+        Ok((partial, ()))
     }
 
     #[getter]
@@ -899,11 +887,13 @@ fn sweep_rows(
     Ok(rows)
 }
 
-/// The number of points of a sweep config.
+/// A sweep config's CSV header and number of points (the config checked once).
 #[pyfunction]
 #[pyo3(signature = (config, source="config"))]
-fn sweep_len(config: &str, source: &str) -> PyResult<usize> {
-    Ok(config_of(config, source)?.len())
+fn sweep_plan(config: &str, source: &str) -> PyResult<(Vec<String>, usize)> {
+    let c = config_of(config, source)?;
+    let (header, _) = epiflex::sweep::rows(&c, Some(&[]), None).map_err(err)?;
+    Ok((header, c.len()))
 }
 
 #[pymodule]
@@ -923,6 +913,6 @@ fn _epiflex(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(infer_json, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_rows, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep_len, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_plan, m)?)?;
     Ok(())
 }

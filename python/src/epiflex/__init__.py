@@ -421,11 +421,12 @@ def measure(
     >>> round(m.wavelength["value"], 6), m.phase
     (20.0, 'anti')
     """
+    import numpy as np
+
     if isinstance(contours, (str, os.PathLike)):
         s, toml = _epiflex.measure(None, None, os.fspath(contours), cell_area, n_cells, units)
         return MeasureResult(json.loads(s), toml)
     if hasattr(contours, "columns"):  # a DataFrame of surface, x, y
-        import numpy as np
 
         def surface(name):
             rows = contours[contours["surface"] == name]
@@ -433,8 +434,6 @@ def measure(
 
         apical, basal = surface("apical"), surface("basal")
     else:
-        import numpy as np
-
         try:
             apical, basal = contours["apical"], contours["basal"]
         except (KeyError, TypeError, IndexError):

@@ -42,8 +42,7 @@ def sweep(config: Any, client: Optional[Any] = None, chunk: int = 16, progress: 
         )
     client = client or default_client()
     text, source = _config_text(config)
-    n = _epiflex.sweep_len(text, source)  # the config checked here, before any task
-    header = _epiflex.sweep_rows(text, [], source)[0]
+    header, n = _epiflex.sweep_plan(text, source)  # checked here, before any task
     chunks = [list(range(i, min(i + chunk, n))) for i in range(0, n, chunk)]
     futures = client.map(
         _chunk, [text] * len(chunks), [source] * len(chunks), chunks, pure=False

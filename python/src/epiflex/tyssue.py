@@ -106,7 +106,6 @@ def to_sheet(state: "_epiflex.State", name: str = "epiflex") -> Any:
     sheet = Sheet(name, {"vert": vert, "edge": edge, "face": cells}, coords=["x", "y"])
     sheet.settings["boundaries"] = {"x": [x0, x0 + lx]}
     sheet.settings["epiflex"] = {
-        "params": repr(p),
         "bm_rigidity": p.bm_rigidity,
         "stroma_modulus": p.stroma_modulus,
         "strain_reference": p.strain_reference,
