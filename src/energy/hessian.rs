@@ -8,7 +8,6 @@
 use super::{Coefficients, Frame, Model, Scalar, area, bending, stroma, tension};
 use crate::tissue::{AX, AY, BX, BY};
 use nalgebra::{DMatrix, SVector};
-use nalgebra_sparse::{CooMatrix, CscMatrix};
 use num_dual::{Dual2SVec64, hessian};
 
 /// Which local piece of the energy a [`LocalHessian`] belongs to.
@@ -290,19 +289,6 @@ impl Model {
     pub fn hessian_values_in(&self, x: &[f64], fr: Frame<f64>, out: &mut Vec<f64>) {
         out.clear();
         self.for_each_local_hessian_fast(x, fr, |lh| out.extend_from_slice(lh.hess));
-    }
-
-    /// Exact Hessian as a sparse matrix (duplicates summed), O(N) work and memory.
-    pub fn hessian_sparse(&self, x: &[f64], lx: f64) -> CscMatrix<f64> {
-        self.hessian_sparse_in(x, Frame::absolute(lx))
-    }
-
-    /// [`Model::hessian_sparse`] of stored coordinates in a frame.
-    pub fn hessian_sparse_in(&self, x: &[f64], fr: Frame<f64>) -> CscMatrix<f64> {
-        let n = x.len();
-        let mut coo = CooMatrix::new(n, n);
-        self.hessian_entries_in(x, fr, |r, c, v| coo.push(r, c, v));
-        CscMatrix::from(&coo)
     }
 
     /// Exact Hessian as a dense matrix (for tests and small N only).

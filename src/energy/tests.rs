@@ -85,7 +85,6 @@ proptest! {
             prop_assert!((gd[k] - g[k]).abs() <= 1e-10 * (1.0 + g[k].abs()), "dof {k}");
         }
         let h = model.hessian_dense(&t.dofs, t.box_length);
-        let hs = model.hessian_sparse(&t.dofs, t.box_length);
         // differences of the gradient at two steps, extrapolated (Richardson, error
         // O(h^4)); what the two steps disagree by bounds the differences' own error,
         // large where a random state is nearly degenerate (H ~ 1e5 at an almost
@@ -109,8 +108,6 @@ proptest! {
                 prop_assert!((h[(r, k)] - h[(k, r)]).abs() <= 1e-12 * (1.0 + h[(r, k)].abs()));
             }
         }
-        let dense_from_sparse = nalgebra::DMatrix::from(&hs);
-        prop_assert!((dense_from_sparse - &h).abs().max() <= 1e-12 * (1.0 + h.abs().max()));
     }
 
     #[test]

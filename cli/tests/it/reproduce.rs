@@ -267,7 +267,7 @@ fn known_disagreements_and_progress_read_as_such() {
 
 /// Copies the repository's `figures/` into `to`.
 fn copy_figures(to: &Path) {
-    let from = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures");
+    let from = crate::repo().join("figures");
     std::fs::create_dir_all(to.join("panels")).unwrap();
     for sub in ["", "panels"] {
         for f in std::fs::read_dir(from.join(sub)).unwrap() {

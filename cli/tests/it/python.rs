@@ -8,7 +8,8 @@ use std::process::Command;
 
 #[test]
 fn the_python_package_passes_its_tests() {
-    let root = env!("CARGO_MANIFEST_DIR");
+    let root = crate::repo();
+    let root = root.display();
     let out = Command::new("bash")
         .arg(format!("{root}/scripts/test-python.sh"))
         .env("EPIFLEX_EXE", env!("CARGO_BIN_EXE_epiflex"))

@@ -289,7 +289,7 @@ fn a_panel_s_model_points_are_its_shipped_sweep() {
     let out = dir.path().join("out");
     ok(&run(&["reproduce", "--only", "2e", "--out", s(&out)]));
     let csv = dir.path().join("2e.csv");
-    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/2e.toml");
+    let cfg = crate::repo().join("figures/2e.toml");
     ok(&run(&["sweep", s(&cfg), "--out", s(&csv)]));
     let panel = std::fs::read_to_string(out.join("2e.csv")).unwrap();
     let model: Vec<(f64, f64)> = panel
@@ -336,7 +336,7 @@ fn table_1_s_exponents_are_the_fits_of_its_shipped_sweeps() {
         .find(|l| l.starts_with("wavenumber q0,K,"))
         .unwrap();
     let exponent: f64 = row.split(',').nth(3).unwrap().parse().unwrap();
-    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/table1_stroma_k.toml");
+    let cfg = crate::repo().join("figures/table1_stroma_k.toml");
     let csv = dir.path().join("k.csv");
     let o = run(&["sweep", s(&cfg), "--out", s(&csv)]);
     ok(&o);

@@ -1,6 +1,6 @@
-//! The command-line interface: parses arguments, calls the library, formats output.
-//! Raw flags become a validated [`epiflex::Params`] in one place
-//! ([`args::Material::resolve`]).
+//! The `epiflex` binary, the command-line interface: parses arguments, calls the
+//! library, formats output. Raw flags become a validated [`epiflex::Params`] in
+//! one place ([`args::Material::resolve`]).
 
 mod args;
 mod branch_cmd;
@@ -99,7 +99,7 @@ enum Command {
 }
 
 /// Runs the CLI; exit code 0 on success, 2 on bad input, 1 on a failed computation.
-pub fn run() -> ExitCode {
+fn main() -> ExitCode {
     restore_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {

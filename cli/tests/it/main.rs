@@ -1,0 +1,18 @@
+//! The integration tests, one binary of modules (the library and the binary
+//! link once): the CLI's outputs, exit codes and messages, the figures and the
+//! report of `reproduce`, sweeps, pipes, and the Python package's suite.
+
+mod cli;
+mod figures;
+mod pipe;
+mod python;
+mod reproduce;
+mod sweep;
+
+/// The repository's root (this package is its `cli/` folder).
+pub fn repo() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("cli/ has a parent")
+        .to_path_buf()
+}

@@ -1,7 +1,0 @@
-//! The `epiflex` binary: a thin shell over the library (see `cli`).
-
-mod cli;
-
-fn main() -> std::process::ExitCode {
-    cli::run()
-}
