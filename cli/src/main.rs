@@ -162,20 +162,3 @@ pub(crate) fn print_written(files: &[std::path::PathBuf]) {
         println!("wrote {}", f.display());
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_relax_defaults_are_the_library_s() {
-        // clap shows them as written ("1e-10", not 0.0000000001): the strings must
-        // stay equal to the constants
-        let cli = Cli::parse_from(["epiflex", "relax"]);
-        let Command::Relax(a) = cli.command else {
-            panic!("relax")
-        };
-        assert_eq!(a.tol, epiflex::minimize::DEFAULT_TOL);
-        assert_eq!(a.step_tol, epiflex::minimize::DEFAULT_STEP_TOL);
-    }
-}

@@ -793,20 +793,19 @@ fn measure(
     Ok((json, m.to_toml(&source, units)))
 }
 
-/// TOML text, or JSON text of a dict with the TOML's structure, as a table.
+/// TOML text as a table.
 fn table_of(text: &str, source: &str) -> PyResult<toml::Table> {
-    let text = json_as_toml(text, source)?.unwrap_or_else(|| text.to_string());
     text.parse::<toml::Table>().map_err(|e| {
         // the library's own message (file:line and key) for a broken file
-        match epiflex::infer::Problem::parse(&text, source) {
+        match epiflex::infer::Problem::parse(text, source) {
             Err(le) => err(le),
             Ok(_) => ParameterError::new_err(format!("{source}: {e}")),
         }
     })
 }
 
-/// `epiflex infer --json` of a measurements file (TOML text or JSON text of a
-/// dict), its sections replaced by those of `extra` (JSON text of a dict), as text.
+/// `epiflex infer --json` of a measurements file (TOML text), its sections
+/// replaced by those of `extra` (TOML text), as text.
 #[pyfunction]
 #[pyo3(signature = (measurements, extra="{}", source="measurements"))]
 fn infer_json(py: Python<'_>, measurements: &str, extra: &str, source: &str) -> PyResult<String> {
@@ -823,25 +822,9 @@ fn infer_json(py: Python<'_>, measurements: &str, extra: &str, source: &str) -> 
     })
 }
 
-/// JSON text of a dict (Python's side of a TOML file) as TOML text, the keys in
-/// the dict's order (toml's `preserve_order`: a sweep's columns follow the
-/// order of its keys); None for text that is not JSON (TOML itself).
-fn json_as_toml(text: &str, source: &str) -> PyResult<Option<String>> {
-    if !text.trim_start().starts_with('{') {
-        return Ok(None);
-    }
-    let table: toml::Table = serde_json::from_str(text).map_err(|e| {
-        ParameterError::new_err(format!("{source}: {e} (a dict of TOML values: no None)"))
-    })?;
-    toml::to_string(&table)
-        .map(Some)
-        .map_err(|e| ParameterError::new_err(format!("{source}: {e}")))
-}
-
-/// A sweep config (TOML text, or JSON text of a dict with its structure) as a config.
+/// A sweep config's TOML text (Python writes a dict's as TOML, in its order) as a config.
 fn config_of(config: &str, source: &str) -> PyResult<epiflex::sweep::Config> {
-    let text = json_as_toml(config, source)?.unwrap_or_else(|| config.to_string());
-    epiflex::sweep::Config::parse(&text, source).map_err(err)
+    epiflex::sweep::Config::parse(config, source).map_err(err)
 }
 
 /// A sweep's rows: (header, rows of cells) of the points given (all where

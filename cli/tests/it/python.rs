@@ -1,18 +1,31 @@
 //! The Python package's test suite (python/tests, pytest), run by
-//! scripts/test-python.sh against this build's CLI: `cargo test --release` is
-//! the one command for the Rust and the Python tests (README). It builds the
-//! package into a venv the first time (pip downloads what it needs; a few
-//! minutes), then reuses it.
+//! scripts/test-python.sh against this build's extension and CLI:
+//! `cargo test --release` is the one command for the Rust and the Python tests
+//! (README). The extension is built by this same cargo run (this package
+//! dev-depends on epiflex-python, so `lib_epiflex.so` lies beside this test's
+//! binary); the venv is made the first time (uv downloads what the tests need,
+//! about 15 s), then reused. It runs beside the other integration tests.
 
 use std::process::Command;
 
 #[test]
 fn the_python_package_passes_its_tests() {
+    let deps = std::env::current_exe()
+        .expect("the test binary's path")
+        .parent()
+        .expect("target/<profile>/deps")
+        .to_path_buf();
+    let extension = deps.join("lib_epiflex.so");
+    assert!(
+        extension.exists(),
+        "no {} (the Python extension this build should have made)",
+        extension.display()
+    );
     let root = crate::repo();
-    let root = root.display();
     let out = Command::new("bash")
-        .arg(format!("{root}/scripts/test-python.sh"))
+        .arg(root.join("scripts/test-python.sh"))
         .env("EPIFLEX_EXE", env!("CARGO_BIN_EXE_epiflex"))
+        .env("EPIFLEX_EXTENSION", &extension)
         .output()
         .expect("bash runs");
     let text = format!(

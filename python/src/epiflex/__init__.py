@@ -470,14 +470,14 @@ def infer(
     if isinstance(measurements, MeasureResult):
         text = measurements.to_toml()
     elif isinstance(measurements, Mapping):
-        text = json.dumps(measurements)
+        text = _toml_text(measurements, source)
     elif _is_path(measurements):
         source = os.fspath(measurements)
         text = _read(source)
     else:
         text = str(measurements)
     extra = {k: dict(v) for k, v in (("fit", fit), ("fixed", fixed), ("options", options)) if v}
-    return InferResult(json.loads(_epiflex.infer_json(text, json.dumps(extra), source)))
+    return InferResult(json.loads(_epiflex.infer_json(text, _toml_text(extra, source), source)))
 
 
 def _frame(header: Sequence[str], rows: Sequence[Sequence[str]]):
@@ -523,10 +523,57 @@ def _read(path: Any) -> str:
         raise ParameterError(f"cannot read {path}: {e.strerror}") from None
 
 
+def _toml_key(k: Any) -> str:
+    """A bare key where TOML allows one, else a quoted one."""
+    k = str(k)
+    return k if k and all(c.isascii() and (c.isalnum() or c in "_-") for c in k) else json.dumps(k)
+
+
+def _toml_value(v: Any, where: str) -> str:
+    """One TOML value: a string, number, flag, list or inline table."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if v != v:
+            return "nan"
+        if v in (float("inf"), float("-inf")):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)  # a JSON string is a TOML basic string
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x, where)}" for k, x in v.items()) + " }"
+    if isinstance(v, (list, tuple)) or hasattr(v, "tolist"):
+        items = v.tolist() if hasattr(v, "tolist") else v
+        return "[" + ", ".join(_toml_value(x, where) for x in items) + "]"
+    raise ParameterError(f"{where}: {v!r} is not a TOML value (a dict of TOML values: no None)")
+
+
+def _toml_text(d: Mapping[str, Any], where: str) -> str:
+    """A dict with a TOML file's structure as TOML text, the keys in the dict's
+    order (a sweep's columns follow the order of its keys): top-level values,
+    then tables (a dict of values) and arrays of tables (a list of dicts)."""
+    lines, tables = [], []
+    for k, v in d.items():
+        key = _toml_key(k)
+        if isinstance(v, Mapping):
+            tables.append(f"[{key}]")
+            tables.extend(f"{_toml_key(a)} = {_toml_value(x, where)}" for a, x in v.items())
+        elif isinstance(v, (list, tuple)) and v and all(isinstance(x, Mapping) for x in v):
+            for t in v:
+                tables.append(f"[[{key}]]")
+                tables.extend(f"{_toml_key(a)} = {_toml_value(x, where)}" for a, x in t.items())
+        else:
+            lines.append(f"{key} = {_toml_value(v, where)}")
+    return "\n".join(lines + tables) + "\n"
+
+
 def _config_text(config: Any):
     """A path, TOML text, or a dict with the TOML's structure: (text, source)."""
     if isinstance(config, Mapping):
-        return json.dumps(config), "dict"
+        return _toml_text(config, "dict"), "dict"
     if _is_path(config):
         return _read(config), os.fspath(config)
     return str(config), "config"
