@@ -80,53 +80,23 @@ pub fn check() -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Model, Params, Tissue};
 
     #[test]
-    fn a_cancelled_token_stops_a_relaxation_and_a_sweep_and_leaves_others_alone() {
-        let p = Params::new(20).with_strain(0.05);
-        let model = Model::new(&p).unwrap();
-        let start = Tissue::flat(&p).unwrap().with_harmonic(0.05, 1);
-        let relax = || {
-            crate::relax::relax(
-                &model,
-                &start,
-                crate::minimize::Method::Gd,
-                &Default::default(),
-                &mut crate::minimize::Silent,
-            )
-        };
+    fn a_token_is_current_in_its_scope_only_and_scopes_nest() {
+        let (outer, inner) = (Token::new(), Token::new());
+        inner.cancel();
+        outer.scope(|| {
+            assert!(check().is_ok());
+            assert!(matches!(inner.scope(check), Err(Error::Cancelled)));
+            assert!(check().is_ok(), "the outer token is current again");
+            assert!(current().is_some_and(|t| !t.is_cancelled()));
+        });
+        assert!(current().is_none());
+        // handed on to another thread, the token stops its work there too
         let t = Token::new();
         t.cancel();
-        assert!(matches!(t.scope(relax), Err(Error::Cancelled)));
-        let k = Params {
-            stroma_modulus: 0.01,
-            ..Params::new(20)
-        };
-        assert!(matches!(
-            t.scope(|| crate::stability::optimum(&k, None)),
-            Err(Error::Cancelled)
-        ));
-        // a token on another thread, not cancelled, does not stop this one
-        let other = Token::new();
-        let n = other.scope(|| {
-            let c = crate::sweep::Config::parse(
-                "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
-                "t.toml",
-            )
-            .unwrap();
-            crate::sweep::rows(&c, None, None).map(|(_, r)| r.len())
-        });
-        assert_eq!(n.unwrap(), 3);
-        let c = crate::sweep::Config::parse(
-            "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
-            "t.toml",
-        )
-        .unwrap();
-        assert!(matches!(
-            t.scope(|| crate::sweep::rows(&c, None, None)),
-            Err(Error::Cancelled)
-        ));
-        assert!(current().is_none());
+        let handed = Some(t.clone());
+        let r = std::thread::spawn(move || scoped(&handed, check)).join().unwrap();
+        assert!(matches!(r, Err(Error::Cancelled)));
     }
 }

@@ -1,4 +1,5 @@
-//! Contact and degenerate cells (MODEL.md, "Contact and degenerate cells").
+//! Contact and degenerate cells (docs/model.md, "Contact and degenerate cells"):
+//! what makes a shape no tissue ([`geometry_problem`]).
 //!
 //! A tissue is a valid planar shape when no two of its edges that share no
 //! vertex touch or cross: apical with apical and basal with basal (self-contact
@@ -7,30 +8,10 @@
 //! (cells overlapping). Candidate pairs come from a uniform grid of the edges'
 //! bounding boxes, so the check is O(N).
 
+use crate::edges::{Edge, Merged};
+use crate::geometry::{Point, orient, point_segment_distance_sq};
 use crate::tissue::Tissue;
 use serde::Serialize;
-
-/// Which edges of a cell chain.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Edge {
-    /// Apical edge i: a_i to a_{i+1}.
-    Apical(usize),
-    /// Basal edge i: b_i to b_{i+1}.
-    Basal(usize),
-    /// Lateral edge i: b_i to a_i.
-    Lateral(usize),
-}
-
-impl std::fmt::Display for Edge {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Edge::Apical(i) => write!(f, "apical edge {i}"),
-            Edge::Basal(i) => write!(f, "basal edge {i}"),
-            Edge::Lateral(i) => write!(f, "lateral edge {i}"),
-        }
-    }
-}
 
 /// Two edges that touch or cross.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -53,24 +34,7 @@ impl std::fmt::Display for Contact {
     }
 }
 
-type Seg = ([f64; 2], [f64; 2]);
-
-fn orient(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> f64 {
-    (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-}
-
-fn point_seg_dist2(p: [f64; 2], s: Seg) -> f64 {
-    let (a, b) = s;
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let c = [a[0] + t * d[0] - p[0], a[1] + t * d[1] - p[1]];
-    c[0] * c[0] + c[1] * c[1]
-}
+type Seg = (Point, Point);
 
 /// Whether segments s and t cross or come closer than `touch`.
 fn meet(s: Seg, t: Seg, touch: f64) -> bool {
@@ -89,42 +53,10 @@ fn meet(s: Seg, t: Seg, touch: f64) -> bool {
         return true;
     }
     let t2 = touch * touch;
-    point_seg_dist2(s.0, t) <= t2
-        || point_seg_dist2(s.1, t) <= t2
-        || point_seg_dist2(t.0, s) <= t2
-        || point_seg_dist2(t.1, s) <= t2
-}
-
-/// The vertices of an edge as indices: basal vertex i is 2 i, apical 2 i + 1.
-fn ends(e: Edge, n: usize) -> [usize; 2] {
-    match e {
-        Edge::Apical(i) => [2 * i + 1, 2 * ((i + 1) % n) + 1],
-        Edge::Basal(i) => [2 * i, 2 * ((i + 1) % n)],
-        Edge::Lateral(i) => [2 * i, 2 * i + 1],
-    }
-}
-
-/// Each vertex's representative: vertices joined by edges of zero length (a
-/// triangular cell's vanished edge) are one point, and edges meeting there are
-/// adjacent.
-fn merged_vertices(base: &[(Edge, Seg)], n: usize, touch: f64) -> Vec<usize> {
-    let mut rep: Vec<usize> = (0..2 * n).collect();
-    fn find(rep: &mut [usize], mut v: usize) -> usize {
-        while rep[v] != v {
-            rep[v] = rep[rep[v]];
-            v = rep[v];
-        }
-        v
-    }
-    for (e, s) in base {
-        let d = [s.1[0] - s.0[0], s.1[1] - s.0[1]];
-        if d[0].abs() <= touch && d[1].abs() <= touch {
-            let [a, b] = ends(*e, n);
-            let (ra, rb) = (find(&mut rep, a), find(&mut rep, b));
-            rep[ra.max(rb)] = ra.min(rb);
-        }
-    }
-    (0..2 * n).map(|v| find(&mut rep, v)).collect()
+    point_segment_distance_sq(s.0, t) <= t2
+        || point_segment_distance_sq(s.1, t) <= t2
+        || point_segment_distance_sq(t.0, s) <= t2
+        || point_segment_distance_sq(t.1, s) <= t2
 }
 
 /// Every pair of edges that share no vertex and touch (closer than 1e-9 of the
@@ -149,8 +81,15 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
         base.push((Edge::Lateral(k), (t.basal(i), t.apical(i))));
     }
     let touch = 1e-9 * lx / n as f64;
-    let rep = merged_vertices(&base, n, touch);
-    let vertices = |e: Edge| ends(e, n).map(|v| rep[v]);
+    // vertices joined by edges of zero length (a triangular cell's vanished
+    // edge) are one point, and edges meeting there are adjacent
+    let merged = Merged::new(
+        n,
+        base.iter()
+            .filter(|(_, s)| (s.1[0] - s.0[0]).abs() <= touch && (s.1[1] - s.0[1]).abs() <= touch)
+            .map(|(e, _)| *e),
+    );
+    let vertices = |e: Edge| e.vertices(n).map(|v| merged.of(v));
     let bbox = |s: &Seg| {
         [
             s.0[0].min(s.1[0]) - touch,
@@ -337,6 +276,43 @@ fn joined(s: Seg, t: Seg, touch: f64) -> bool {
     same(s.0, t.0) || same(s.0, t.1) || same(s.1, t.0) || same(s.1, t.1)
 }
 
+/// What makes `t` unusable as a tissue, if anything: inverted cells (area <= 0)
+/// or self-contact (edges that share no vertex and touch or cross,
+/// [`contacts`]). Says which cell or edges. Coincident vertices (an edge of zero
+/// length) are a triangular cell's, a valid shape (docs/model.md); two vanished
+/// edges of one cell leave it no area, an inversion.
+///
+/// ```
+/// use epiflex::{Params, Tissue, contact::geometry_problem};
+/// let t = Tissue::flat(&Params::new(10)).unwrap();
+/// assert_eq!(geometry_problem(&t), None);
+/// let mut swapped = t.clone();
+/// swapped.dofs.chunks_exact_mut(4).for_each(|d| d.swap(1, 3));
+/// assert!(geometry_problem(&swapped).unwrap().contains("every cell is inverted"));
+/// ```
+pub fn geometry_problem(t: &Tissue) -> Option<String> {
+    let n = t.n_cells();
+    let areas = t.areas();
+    let inverted: Vec<usize> = (0..n)
+        .filter(|&i| areas[i].is_nan() || areas[i] <= 0.0)
+        .collect();
+    if inverted.len() == n {
+        return Some(format!(
+            "every cell is inverted (cell 0 has area {:.3e}): are the apical and basal vertices swapped?",
+            areas[0]
+        ));
+    }
+    if let Some(&i) = inverted.first() {
+        return Some(format!(
+            "cell {i} (between lateral edges {i} and {}) has area {:.3e} <= 0: it is inverted ({} inverted cells)",
+            (i + 1) % n,
+            areas[i],
+            inverted.len()
+        ));
+    }
+    contacts(t, 1).first().map(|c| format!("self-contact: {c}"))
+}
+
 /// Cells with an apical, basal or lateral edge shorter than `frac` of the mean cell
 /// width: triangular cells, valid shapes (Haas & Goldstein 2019), reported, not refused.
 pub fn triangular_cells(t: &Tissue, frac: f64) -> Vec<usize> {
@@ -459,6 +435,6 @@ mod tests {
         }
         assert!(contacts(&t, 10).is_empty(), "{:?}", contacts(&t, 10));
         assert_eq!(triangular_cells(&t, 1e-3), vec![3]);
-        assert!(t.geometry_problem().is_none());
+        assert!(geometry_problem(&t).is_none());
     }
 }

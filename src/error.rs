@@ -1,29 +1,39 @@
-//! The library's error type: every failure says what went wrong and where.
+//! The library's error type: every failure says what went wrong and where, one
+//! variant per kind of failure.
 
 use std::path::PathBuf;
 
 /// Everything that can go wrong in epiflex.
 ///
 /// Errors fall in two classes, told apart by [`Error::is_bad_input`]: bad input
-/// (a parameter out of range, a malformed state file), and a computation that
-/// failed (no convergence, an inverted cell, a non-finite energy).
+/// (a parameter out of range, a malformed config, state or data file, a file
+/// that cannot be read), and a computation that failed (no convergence, no
+/// certified minimum, no root where one was sought).
+///
+/// ```
+/// use epiflex::{Error, Params};
+/// let e = Params { gamma: -1.0, ..Params::new(10) }.validate().unwrap_err();
+/// assert!(e.is_bad_input());
+/// assert_eq!(e.to_string(), "parameter gamma = -1 is out of range: allowed gamma > 0");
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A parameter outside its valid range (MODEL.md, "Units and parameters").
+    /// A parameter outside its valid range (docs/model.md, "Units and parameters").
     #[error("parameter {name} = {value} is out of range: allowed {range}")]
     InvalidParameter {
         name: &'static str,
         value: String,
         range: String,
     },
-    /// A sweep config that cannot be run: where (file:line:column), the key, why.
+    /// A config (sweep, panel, measurements) that cannot be run: where
+    /// (file:line:column), the key, why.
     #[error("{location}: key '{key}': {message}")]
     Config {
         location: String,
         key: String,
         message: String,
     },
-    /// A data file (a sweep's CSV) that is not what it should be.
+    /// A data file (a sweep's CSV, an image's contours) that is not what it should be.
     #[error("{}: {message}", path.display())]
     BadFile { path: PathBuf, message: String },
     /// A state file or state that is not a valid tissue.
@@ -32,15 +42,20 @@ pub enum Error {
         location: Option<PathBuf>,
         message: String,
     },
-    /// Reading or writing a file failed. The OS error is part of the message and
-    /// not a separate error source, so that a chain of causes prints it once.
-    #[error("cannot {action} {}: {cause}", path.display())]
-    Io {
-        action: &'static str,
+    /// A file that cannot be read. The OS error is part of the message and not a
+    /// separate error source, so that a chain of causes prints it once.
+    #[error("cannot read {}: {cause}", path.display())]
+    Read {
         path: PathBuf,
         cause: std::io::Error,
     },
-    /// A relaxation stopped before the force criterion was met.
+    /// A file or folder that cannot be written.
+    #[error("cannot write {}: {cause}", path.display())]
+    Write {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
+    /// A minimisation stopped before the force criterion was met.
     #[error(
         "{method} did not converge in {iterations} iterations: max force {max_force:.3e} > tol {tol:.1e} (energy {energy:.12})"
     )]
@@ -77,7 +92,7 @@ pub enum Error {
          the pinned Hessian) {min_eigenvalue:.3e}, sliding stiffness {sliding_stiffness:.1e}; the best \
          state {method} reached has amplitude {amplitude:.6} +- {amplitude_error:.1e}"
     )]
-    Unresolved {
+    SoftModeUnresolved {
         method: &'static str,
         strain: f64,
         reason: String,
@@ -91,33 +106,70 @@ pub enum Error {
         "continuation in strain stopped at strain {strain:.6}{}: {cause}",
         after.map(|a| format!(" (the last certified minimum was at {a:.6})")).unwrap_or_default()
     )]
-    NotCertifiedAt {
+    ContinuationStopped {
         strain: f64,
         after: Option<f64>,
         cause: Box<Error>,
     },
+    /// Neither a direct relaxation nor a continuation in strain found a certified
+    /// minimum (the direct one not tried where the start is too far from it).
+    #[error(
+        "no certified minimum at strain {strain:.6}: {}by continuation in strain, {continuation}",
+        direct.as_ref().map(|d| format!("directly, {d}; ")).unwrap_or_default()
+    )]
+    NoMinimum {
+        strain: f64,
+        direct: Option<Box<Error>>,
+        continuation: Box<Error>,
+    },
+    /// A relaxation whose edges kept collapsing and reopening.
+    #[error("edges kept collapsing and reopening ({collapsed} collapsed, {reopened} reopened)")]
+    CollapseCycle { collapsed: usize, reopened: usize },
     /// A relaxation ended in a state that is not a valid tissue (contact, inversion).
     #[error("{method} ended in an invalid shape: {problem}")]
     InvalidGeometry {
         method: &'static str,
         problem: String,
     },
-    /// A relaxation produced an inverted cell (area <= 0).
-    #[error("{method} produced an inverted cell: cell {cell} has area {area:.3e} <= 0")]
-    InvertedCell {
-        method: &'static str,
-        cell: usize,
-        area: f64,
-    },
     /// The energy or force became NaN or infinite.
     #[error("{what} is not finite ({context})")]
     NonFinite { what: &'static str, context: String },
-    /// A numerical procedure (root bracketing, factorisation) failed.
-    #[error("numerical failure: {0}")]
-    Numerical(String),
-    /// A quantity double precision cannot resolve (a result would be noise).
+    /// A search for a root, a bracket or a minimum that found none.
+    #[error("no root found: {0}")]
+    NoRoot(String),
+    /// The flat state has no instability where one was sought.
+    #[error("no threshold: {0}")]
+    NoThreshold(String),
+    /// A critical strain double precision cannot resolve (a result would be noise).
+    #[error(
+        "the Bloch threshold of {what} is not resolved in double precision: eps_c = {eps_c:.4e} \
+         +- {spread:.1e} (the soft eigenvalue, ~q^4, is below the round-off of the stiff ones); \
+         the continuum theory (`epiflex theory`) holds there"
+    )]
+    ThresholdUnresolved {
+        what: String,
+        eps_c: f64,
+        spread: f64,
+    },
+    /// A linear system that could not be solved (a singular matrix, a
+    /// factorisation that failed).
+    #[error("singular: {0}")]
+    Singular(String),
+    /// The branch's first point, on the weakly nonlinear state, not found.
+    #[error("the branch's first point at strain {strain:.6e}: {reason}")]
+    BranchStart { strain: f64, reason: String },
+    /// An inference that found no estimate: the fit did not converge, or the
+    /// model cannot produce the data within the bounds.
+    #[error("infer: {0}")]
+    Fit(String),
+    /// A question without an answer at these parameters (no wavelength to
+    /// measure on a flat surface, no optimum in the buckling regime, a degenerate
+    /// bifurcation).
     #[error("{0}")]
-    Unresolvable(String),
+    NotApplicable(String),
+    /// The worker threads could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    ThreadPool(String),
     /// The caller cancelled the computation ([`crate::cancel`]).
     #[error("cancelled")]
     Cancelled,
@@ -135,13 +187,30 @@ impl Error {
                 | Error::InvalidState { .. }
                 | Error::Config { .. }
                 | Error::BadFile { .. }
-        ) || matches!(self, Error::Io { action, .. } if *action == "read")
+                | Error::Read { .. }
+        )
     }
 
     pub(crate) fn state(message: impl Into<String>) -> Self {
         Error::InvalidState {
             location: None,
             message: message.into(),
+        }
+    }
+
+    /// A file that cannot be read.
+    pub(crate) fn read(path: impl Into<PathBuf>, cause: std::io::Error) -> Self {
+        Error::Read {
+            path: path.into(),
+            cause,
+        }
+    }
+
+    /// A file that cannot be written.
+    pub(crate) fn write(path: impl Into<PathBuf>, cause: std::io::Error) -> Self {
+        Error::Write {
+            path: path.into(),
+            cause,
         }
     }
 }

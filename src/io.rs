@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::params::{Params, StrainReference, Stroma};
 use crate::tissue::Tissue;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 fn default_cell_area() -> f64 {
     1.0
@@ -150,11 +150,7 @@ impl StateFile {
 
 /// Reads and validates a state file.
 pub fn read_state(path: &Path, reference: StrainReference) -> Result<(Params, Tissue)> {
-    let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-        action: "read",
-        path: path.to_path_buf(),
-        cause,
-    })?;
+    let text = crate::files::read_to_string(path)?;
     let invalid = |message: String| Error::InvalidState {
         location: Some(path.to_path_buf()),
         message,
@@ -190,29 +186,7 @@ impl StateFile {
 /// Writes a state file atomically.
 pub fn write_state(path: &Path, p: &Params, t: &Tissue) -> Result<()> {
     let text = serde_json::to_string_pretty(&StateFile::new(p, t)).expect("state serialises");
-    write_atomic(path, text.as_bytes())
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename,
-/// so a reader never sees a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |cause| Error::Io {
-        action: "write",
-        path: path.to_path_buf(),
-        cause,
-    };
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(io)?;
-    let name = path
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp: PathBuf = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    crate::files::write_atomic(path, text.as_bytes())
 }
 
 #[cfg(test)]

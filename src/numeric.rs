@@ -6,6 +6,20 @@
 //! bracket, evaluates once per step and reaches 1e-13 in a handful of steps.
 
 use crate::error::{Error, Result};
+use num_dual::DualNum;
+
+/// A real number type the energy and the geometry are written over once: `f64`
+/// for values, num-dual's dual numbers for exact derivatives (gradients,
+/// Hessians, the weakly nonlinear analysis's higher derivatives).
+///
+/// ```
+/// use epiflex::numeric::Real;
+/// fn square<D: Real>(x: D) -> D { x * x }
+/// let (f, df) = num_dual::first_derivative(square, 3.0);
+/// assert_eq!((f, df), (9.0, 6.0));
+/// ```
+pub trait Real: DualNum<Primitive = f64> + Copy {}
+impl<T: DualNum<Primitive = f64> + Copy> Real for T {}
 
 /// Where `f` turns from positive (toward `lo`) to not positive (toward `hi`), by
 /// bisection: halving [lo, hi] until it is at most `xtol` wide or after
@@ -54,12 +68,12 @@ pub fn brent(
     let (mut a, mut b) = (a, b);
     let (mut fa, mut fb) = (f(a), f(b));
     if !(fa.is_finite() && fb.is_finite()) {
-        return Err(Error::Numerical(format!(
+        return Err(Error::NoRoot(format!(
             "brent: f is not finite at the bracket [{a}, {b}]"
         )));
     }
     if fa * fb > 0.0 {
-        return Err(Error::Numerical(format!(
+        return Err(Error::NoRoot(format!(
             "brent: [{a}, {b}] does not bracket a root (f = {fa:e}, {fb:e})"
         )));
     }
@@ -119,10 +133,10 @@ pub fn brent(
         b += if d.abs() > tol { d } else { tol.copysign(m) };
         fb = f(b);
         if !fb.is_finite() {
-            return Err(Error::Numerical(format!("brent: f is not finite at {b}")));
+            return Err(Error::NoRoot(format!("brent: f is not finite at {b}")));
         }
     }
-    Err(Error::Numerical(format!(
+    Err(Error::NoRoot(format!(
         "brent: no convergence in {max_iter} iterations"
     )))
 }
@@ -147,7 +161,7 @@ pub fn minimize(
     let (mut w, mut v) = (x, x);
     let mut fx = f(x);
     if !fx.is_finite() {
-        return Err(Error::Numerical(format!(
+        return Err(Error::NoRoot(format!(
             "minimize: f is not finite at {x}"
         )));
     }
@@ -192,7 +206,7 @@ pub fn minimize(
         };
         let fu = f(u);
         if !fu.is_finite() {
-            return Err(Error::Numerical(format!(
+            return Err(Error::NoRoot(format!(
                 "minimize: f is not finite at {u}"
             )));
         }
@@ -216,7 +230,7 @@ pub fn minimize(
             }
         }
     }
-    Err(Error::Numerical(format!(
+    Err(Error::NoRoot(format!(
         "minimize: no convergence in {max_iter} iterations"
     )))
 }

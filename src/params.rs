@@ -1,7 +1,11 @@
-//! Model parameters and their validation (MODEL.md, "Units and parameters").
+//! Model parameters, their names and their validation (docs/model.md, "Units and
+//! parameters").
 //!
-//! Every range of MODEL.md is enforced here and only here: a [`Params`] that
-//! passed [`Params::validate`] is safe to hand to every other module.
+//! Every range of the model document is enforced here and only here: a
+//! [`Params`] that passed [`Params::validate`] is safe to hand to every other
+//! module. The parameters' names (a config's keys, the CLI's flags with
+//! underscores) are listed here once ([`PARAMETERS`]), and the real ones are
+//! read and set by name ([`Params::real`], [`Params::set_real`]).
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -176,6 +180,33 @@ pub struct Params {
     #[serde(default)]
     pub stroma: Stroma,
 }
+
+/// The parameters by name: the real numbers of the material and the strain
+/// (each a field of [`Params`] of the same name), then the others.
+macro_rules! parameters {
+    (real: $($r:ident),* ; other: $($o:literal),*) => {
+        /// The parameters a config may fix or sweep: the CLI's flags with
+        /// underscores, the real numbers first.
+        pub const PARAMETERS: &[&str] = &[$(stringify!($r),)* $($o),*];
+        /// The real parameters of the material and the strain (what a boundary
+        /// search or an inference varies).
+        pub const REAL_PARAMETERS: &[&str] = &[$(stringify!($r)),*];
+
+        impl Params {
+            fn real_field(&mut self, name: &str) -> Option<&mut f64> {
+                match name {
+                    $(stringify!($r) => Some(&mut self.$r),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+parameters!(
+    real: gamma, delta, bm_rigidity, stroma_modulus, cell_area, area_modulus, strain;
+    other: "n_cells", "strain_reference", "stroma_model", "stroma_depth", "stroma_poisson"
+);
 
 /// Largest N accepted: beyond this a state would not fit comfortably in memory.
 pub const MAX_CELLS: usize = 10_000_000;
@@ -436,6 +467,44 @@ impl Params {
     /// Same parameters at another strain.
     pub fn with_strain(&self, strain: f64) -> Self {
         Params { strain, ..*self }
+    }
+
+    /// The real parameter called `name` (one of [`REAL_PARAMETERS`]); None for
+    /// another name.
+    ///
+    /// ```
+    /// use epiflex::Params;
+    /// assert_eq!(Params::new(10).real("gamma"), Some(4.0));
+    /// assert_eq!(Params::new(10).real("n_cells"), None);
+    /// ```
+    pub fn real(&self, name: &str) -> Option<f64> {
+        let mut p = *self;
+        p.real_field(name).map(|v| *v)
+    }
+
+    /// Sets the real parameter called `name` (not validated: call
+    /// [`Params::validate`]); an error naming it when it is not one of
+    /// [`REAL_PARAMETERS`].
+    ///
+    /// ```
+    /// use epiflex::Params;
+    /// let mut p = Params::new(10);
+    /// p.set_real("delta", 0.5).unwrap();
+    /// assert_eq!(p.delta, 0.5);
+    /// assert!(p.set_real("n_cells", 3.0).is_err());
+    /// ```
+    pub fn set_real(&mut self, name: &str, value: f64) -> Result<()> {
+        match self.real_field(name) {
+            Some(v) => {
+                *v = value;
+                Ok(())
+            }
+            None => Err(Error::InvalidParameter {
+                name: "parameter",
+                value: name.to_string(),
+                range: format!("one of {}", REAL_PARAMETERS.join(", ")),
+            }),
+        }
     }
 }
 

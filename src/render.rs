@@ -4,7 +4,8 @@
 
 use crate::plot::svg::{Anchor, Rgb, Stroke, Svg, TextStyle};
 use crate::plot::{ColorBar, Figure, text, ticks};
-use crate::tissue::{Phase, Tissue};
+use crate::modes::Phase;
+use crate::tissue::Tissue;
 
 /// Colour of in-phase cells (the paper's blue).
 pub const IN_PHASE: Rgb = Rgb(88, 143, 214);

@@ -60,7 +60,7 @@ pub fn threshold(p: &Params, o: &ThresholdOptions) -> Result<ThresholdReport> {
         });
     }
     let t = if o.by_relaxation {
-        stability::threshold_by_relaxation(p, None)?
+        crate::continuation::threshold_by_relaxation(p, None)?
     } else if o.all_modes {
         stability::first_unstable_mode(p)?
     } else {
@@ -228,7 +228,7 @@ pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
     }
     let start = relax_start(p, o)?;
     let model = crate::Model::new(p)?;
-    crate::relax::relax(
+    crate::continuation::relax(
         &model,
         &start,
         o.method,

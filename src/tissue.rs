@@ -1,13 +1,16 @@
-//! Tissue state and geometry: vertex arrays in a periodic box, flat and
-//! perturbed states, and the observables of MODEL.md ("Geometry", "Modes").
+//! The tissue's state: vertex arrays in a periodic box, flat and perturbed
+//! states, and what is measured on them (docs/model.md, "Geometry", "Modes and
+//! linear stability"): edge lengths, areas, curvature, thickness, Fourier
+//! observables.
 //!
 //! Degrees of freedom are stored flat, four per lateral edge i:
 //! `[bx_i, by_i, ax_i, ay_i]`. Vertex i + N is vertex i shifted by (Lx, 0).
 
 use crate::error::{Error, Result};
+use crate::geometry;
+use crate::modes::{ModeShape, dominant_mode, fourier_m};
 use crate::params::Params;
 use rand::{Rng, SeedableRng};
-use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Offsets of the components of lateral edge i inside its four dofs.
@@ -34,126 +37,6 @@ pub struct Tissue {
     pub dofs: Vec<f64>,
     /// Periodic box length Lx.
     pub box_length: f64,
-}
-
-/// Phase of the thickness modulation relative to the basal undulation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phase {
-    /// tau > 0: thicker where the basal surface is highest.
-    In,
-    /// tau < 0: thicker in the grooves.
-    Anti,
-    /// No measurable modulation (flat tissue, or |tau| at round-off).
-    None,
-}
-
-impl Phase {
-    /// Phase from a thickness modulation; |tau| <= `PHASE_TOL` counts as none.
-    pub fn of(tau: Option<f64>) -> Phase {
-        match tau {
-            Some(t) if t > PHASE_TOL => Phase::In,
-            Some(t) if t < -PHASE_TOL => Phase::Anti,
-            _ => Phase::None,
-        }
-    }
-
-    /// "in", "anti" or "none".
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Phase::In => "in",
-            Phase::Anti => "anti",
-            Phase::None => "none",
-        }
-    }
-}
-
-/// |tau| below this is reported as phase "none": round-off of l_j / y_j
-/// amplitudes sits around 1e-12 for amplitudes down to 1e-4.
-pub const PHASE_TOL: f64 = 1e-9;
-
-/// Amplitudes below this (in sqrt(A0)) count as a flat tissue: no tau.
-pub const FLAT_AMPLITUDE: f64 = 1e-9;
-
-/// m = 1 Fourier observables of a shape (MODEL.md, "Modes and linear stability").
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ModeShape {
-    /// Buckling amplitude |Y| of the basal height.
-    pub amplitude: f64,
-    /// Complex m = 1 amplitude Y of yb_j, as (re, im).
-    pub y1: [f64; 2],
-    /// Complex m = 1 amplitude Lambda of l_j, as (re, im).
-    pub lambda1: [f64; 2],
-    /// tau = Re(Lambda / Y); None for a flat tissue.
-    pub tau: Option<f64>,
-    /// Im(Lambda / Y), a numerical check (0 for a clean mode).
-    pub tau_imag: Option<f64>,
-    /// sign(tau).
-    pub phase: Phase,
-}
-
-/// Complex amplitude of the m = 1 Fourier mode of a periodic sequence:
-/// f_j = Re(c e^{2 pi i j / N}) + other modes gives c = (2/N) sum_j f_j e^{-2 pi i j / N}.
-pub fn fourier_m1(values: &[f64]) -> [f64; 2] {
-    fourier_m(values, 1)
-}
-
-/// The complex amplitudes of every Fourier mode m = 0..=N/2 of a periodic
-/// sequence, normalised as [`fourier_m`], by one FFT (where many modes are
-/// wanted: N single sums would cost O(N^2)).
-pub fn harmonics(values: &[f64]) -> Vec<[f64; 2]> {
-    use rustfft::num_complex::Complex;
-    let n = values.len();
-    let mut z: Vec<Complex<f64>> = values.iter().map(|&v| Complex::new(v, 0.0)).collect();
-    rustfft::FftPlanner::new()
-        .plan_fft_forward(n)
-        .process(&mut z);
-    let f = 2.0 / n as f64;
-    z[..=n / 2].iter().map(|c| [f * c.re, f * c.im]).collect()
-}
-
-/// The mode m in `from..=N/2` of the largest amplitude of a periodic sequence.
-pub fn dominant_mode(values: &[f64], from: usize) -> usize {
-    let h = harmonics(values);
-    (from..h.len())
-        .max_by(|&a, &b| h[a][0].hypot(h[a][1]).total_cmp(&h[b][0].hypot(h[b][1])))
-        .unwrap_or(from)
-}
-
-/// Complex amplitude of Fourier mode m, normalised as [`fourier_m1`] (the
-/// amplitude of f_j = A cos(2 pi m j / N) is A, for 0 < m < N/2).
-pub fn fourier_m(values: &[f64], m: usize) -> [f64; 2] {
-    let n = values.len() as f64;
-    let (mut re, mut im) = (0.0, 0.0);
-    for (j, v) in values.iter().enumerate() {
-        let (s, c) = (2.0 * PI * ((m * j) % values.len()) as f64 / n).sin_cos();
-        re += v * c;
-        im -= v * s;
-    }
-    [2.0 * re / n, 2.0 * im / n]
-}
-
-impl ModeShape {
-    /// tau = Lambda / Y from the complex m = 1 amplitudes of l_j and yb_j.
-    pub fn from_amplitudes(y1: [f64; 2], lambda1: [f64; 2]) -> Self {
-        let amplitude = y1[0].hypot(y1[1]);
-        let (tau, tau_imag) = if amplitude > FLAT_AMPLITUDE {
-            let d = y1[0] * y1[0] + y1[1] * y1[1];
-            let re = (lambda1[0] * y1[0] + lambda1[1] * y1[1]) / d;
-            let im = (lambda1[1] * y1[0] - lambda1[0] * y1[1]) / d;
-            (Some(re), Some(im))
-        } else {
-            (None, None)
-        };
-        ModeShape {
-            amplitude,
-            y1,
-            lambda1,
-            tau,
-            tau_imag,
-            phase: Phase::of(tau),
-        }
-    }
 }
 
 fn norm(d: [f64; 2]) -> f64 {
@@ -194,6 +77,25 @@ impl Tissue {
             p,
             p.n_cells as f64 * p.stress_free_width(),
         ))
+    }
+
+    /// The same shape stretched affinely in x into a box of length `lx` (the
+    /// start of a relaxation at a nearby strain from a known shape).
+    ///
+    /// ```
+    /// use epiflex::{Params, Tissue};
+    /// let t = Tissue::flat(&Params::new(10)).unwrap();
+    /// let s = t.rescaled(0.9 * t.box_length);
+    /// assert!((s.basal(3)[0] - 0.9 * t.basal(3)[0]).abs() < 1e-15);
+    /// ```
+    pub fn rescaled(&self, lx: f64) -> Tissue {
+        let mut s = self.clone();
+        let f = lx / self.box_length;
+        for k in (0..s.dofs.len()).step_by(2) {
+            s.dofs[k] *= f;
+        }
+        s.box_length = lx;
+        s
     }
 
     /// Adds a fundamental-mode undulation of the tissue as a bent sheet: the
@@ -293,7 +195,7 @@ impl Tissue {
     pub fn areas(&self) -> Vec<f64> {
         (0..self.n_cells() as isize)
             .map(|i| {
-                crate::energy::area::cell_area(
+                geometry::cell_area(
                     self.basal(i),
                     self.basal(i + 1),
                     self.apical(i + 1),
@@ -303,11 +205,11 @@ impl Tissue {
             .collect()
     }
 
-    /// Squared BM curvature rho_i^-2 at every basal vertex (MODEL.md, "Energy").
+    /// Squared BM curvature rho_i^-2 at every basal vertex (docs/model.md, "Energy").
     pub fn bm_curvature_sq(&self) -> Vec<f64> {
         (0..self.n_cells() as isize)
             .map(|i| {
-                crate::energy::bending::curvature_sq(
+                geometry::curvature_sq(
                     self.basal(i - 1),
                     self.basal(i),
                     self.basal(i + 1),
@@ -397,36 +299,6 @@ impl Tissue {
             .find(|&(_, a)| a.is_nan() || a <= 0.0)
     }
 
-    /// What makes this state unusable as a tissue, if anything: inverted cells
-    /// (area <= 0), coincident vertices (a zero-length edge, where the force is
-    /// undefined) or self-contact (edges that touch or cross, see
-    /// [`crate::contact`]). Says which cell, vertices or edges.
-    pub fn geometry_problem(&self) -> Option<String> {
-        let n = self.n_cells();
-        let areas = self.areas();
-        let inverted: Vec<usize> = (0..n)
-            .filter(|&i| areas[i].is_nan() || areas[i] <= 0.0)
-            .collect();
-        if inverted.len() == n {
-            return Some(format!(
-                "every cell is inverted (cell 0 has area {:.3e}): are the apical and basal vertices swapped?",
-                areas[0]
-            ));
-        }
-        if let Some(&i) = inverted.first() {
-            return Some(format!(
-                "cell {i} (between lateral edges {i} and {}) has area {:.3e} <= 0: it is inverted ({} inverted cells)",
-                (i + 1) % n,
-                areas[i],
-                inverted.len()
-            ));
-        }
-        // an edge of zero length is a triangular cell's (valid, MODEL.md); two
-        // vanished edges of one cell leave no area, caught above as an inversion
-        let c = crate::contact::contacts(self, 1);
-        c.first().map(|c| format!("self-contact: {c}"))
-    }
-
     /// Relabel the lateral edges so that edge `k` becomes edge 0 (the same tissue).
     pub fn relabelled(&self, k: usize) -> Tissue {
         let n = self.n_cells();
@@ -470,27 +342,6 @@ impl Tissue {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn fourier_recovers_a_cosine_with_phase() {
-        let n = 16;
-        let v: Vec<f64> = (0..n)
-            .map(|j| 0.3 * (2.0 * PI * j as f64 / n as f64 + 0.7).cos() + 0.1)
-            .collect();
-        let c = fourier_m1(&v);
-        assert!((c[0].hypot(c[1]) - 0.3).abs() < 1e-14);
-        assert!((c[1].atan2(c[0]) - 0.7).abs() < 1e-13);
-    }
-
-    #[test]
-    fn tau_sign_follows_the_phase() {
-        let s = ModeShape::from_amplitudes([0.1, 0.0], [-0.02, 0.0]);
-        assert_eq!(s.phase, Phase::Anti);
-        assert!((s.tau.unwrap() + 0.2).abs() < 1e-15);
-        let flat = ModeShape::from_amplitudes([0.0, 0.0], [0.0, 0.0]);
-        assert_eq!(flat.tau, None);
-        assert_eq!(flat.phase, Phase::None);
-    }
 
     #[test]
     fn relabelling_keeps_lengths() {

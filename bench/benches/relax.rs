@@ -1,9 +1,9 @@
-//! Relaxation and stability: the reference problems, methods side by side.
+//! Relaxation and stability: the reference problems of BENCHMARKS.md, methods side by side.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use epiflex::minimize::{Method, Settings, Silent};
-use epiflex::relax::relax;
-use epiflex::stability::{optimum, optimum_scan, threshold, threshold_by_relaxation};
+use epiflex::continuation::{relax, threshold_by_relaxation};
+use epiflex::stability::{optimum, optimum_scan, threshold};
 use epiflex::{Model, Params, Tissue};
 use std::hint::black_box;
 

@@ -4,7 +4,7 @@ use super::args::{Material, Usage, count};
 use super::{out_dir, print_json, print_written};
 use anyhow::{Result, bail};
 use epiflex::branch::{Branch, BranchPoint, BranchSettings, branch};
-use epiflex::io::write_atomic;
+use epiflex::files::write_atomic;
 use epiflex::plot::svg::Rgb;
 use epiflex::plot::{Chart, Mark, PALETTE, Series, Style};
 use epiflex::render::{Coloring, Stack, TissuePicture};

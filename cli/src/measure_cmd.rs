@@ -67,7 +67,7 @@ pub fn run(a: MeasureArgs) -> Result<()> {
     let m = measure(&c, unit).map_err(at_file)?;
     if let Some(out) = &a.out {
         let text = m.to_toml(&a.contours.display().to_string(), &a.units);
-        epiflex::io::write_atomic(out, text.as_bytes())?;
+        epiflex::files::write_atomic(out, text.as_bytes())?;
     }
     if a.json {
         super::print_json(&serde_json::to_value(&m)?);

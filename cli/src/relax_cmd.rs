@@ -3,7 +3,8 @@
 use super::args::{Material, MethodArg, Reference, Usage, count, finite};
 use super::{out_dir, print_json, progress};
 use anyhow::Result;
-use epiflex::io::{read_state, write_atomic, write_state};
+use epiflex::files::write_atomic;
+use epiflex::io::{read_state, write_state};
 use epiflex::minimize::{Method, Settings};
 use epiflex::render::{Coloring, TissuePicture};
 use epiflex::{Model, plot, tasks};
@@ -139,7 +140,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
     };
     let model = Model::new(&params)?;
     let mut obs = progress::Spinner::new(method.as_str());
-    let r = epiflex::relax::relax(&model, &start, method, &settings, &mut obs);
+    let r = epiflex::continuation::relax(&model, &start, method, &settings, &mut obs);
 
     obs.finish();
     let r = r?;

@@ -3,7 +3,8 @@
 use super::args::{Material, Usage, count, finite};
 use super::{out_dir, print_json, print_written};
 use anyhow::Result;
-use epiflex::io::{write_atomic, write_state};
+use epiflex::files::write_atomic;
+use epiflex::io::write_state;
 use epiflex::plot;
 use epiflex::render::{Coloring, TissuePicture, phase_label};
 use epiflex::stability::{self, Threshold};

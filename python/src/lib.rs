@@ -657,7 +657,7 @@ fn relax(
     };
     let r = interruptible(py, move || {
         let model = epiflex::Model::new(&p)?;
-        epiflex::relax::relax(
+        epiflex::continuation::relax(
             &model,
             &start,
             method,

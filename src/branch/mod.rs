@@ -13,7 +13,7 @@
 //!
 //! Edges that shrink to zero (triangular cells) make the energy non-smooth; from
 //! the first one on, each point is a certified relaxation at the predicted
-//! strain ([`crate::relax::relax`], which merges and reopens edges), a natural
+//! strain ([`crate::relax::relax_directly`], which merges and reopens edges), a natural
 //! continuation in strain.
 
 use crate::energy::Model;
@@ -22,9 +22,12 @@ use crate::minimize::linalg::{Factor, Pattern, lowest_eigenvalues};
 use crate::minimize::{DEFAULT_STEP_TOL, DEFAULT_TOL, HessianCache, Method, Objective, Settings};
 use crate::numeric::dot;
 use crate::params::Params;
-use crate::relax::{COLLAPSE, TissueObjective, edges_with_lengths, relax_directly};
+use crate::edges;
+use crate::minimize::Silent;
+use crate::modes::{Phase, dominant_mode, fourier_m};
+use crate::relax::{COLLAPSE, TissueObjective, relax_directly};
 use crate::stability::{Threshold, WeaklyNonlinear, threshold, weakly_nonlinear};
-use crate::tissue::{Phase, Tissue, fourier_m};
+use crate::tissue::Tissue;
 use serde::Serialize;
 
 /// How far and how finely to follow the branch.
@@ -208,17 +211,20 @@ pub fn branch(
         let eps = th.eps_c + dir * k as f64 * d0;
         let start = w
             .state(&p.with_strain(eps), th.eps_c)?
-            .ok_or_else(|| Error::Numerical("no weakly nonlinear state at the start".into()))?;
+            .ok_or_else(|| {
+                Error::NotApplicable(format!(
+                    "no weakly nonlinear state at strain {eps:.6e}, the branch's start"
+                ))
+            })?;
         let u0 = c.variables(&mirrored(&start), eps);
         // the mode's amplitude held, the strain free: well posed next to the
         // bifurcation, where the Hessian at fixed strain is nearly singular along phi
         let at = State { u: u0.clone(), eps };
         let z = c
             .correct(&u0, eps, Some((&w.phi, 0.0, &at)))
-            .map_err(|why| {
-                Error::Numerical(format!(
-                    "the branch's first point at strain {eps:.6e}: {why}"
-                ))
+            .map_err(|why| Error::BranchStart {
+                strain: eps,
+                reason: why.to_string(),
             })?;
         let pt = c.point(&z, Vec::new(), None)?;
         progress(&pt);
@@ -564,7 +570,7 @@ impl<'a> Continuation<'a> {
             // H^-1: the signed envelope factorisation, or with a non-local stroma
             // conjugate gradients (which need H positive definite: a stable branch)
             let h = self.cache.matrix(&f, &u);
-            let fac = if self.model.spectral.is_none() {
+            let fac = if self.model.spectral().is_none() {
                 Some(
                     h.factor_signed()
                         .ok_or_else(|| Failure::Other("singular Hessian".into()))?,
@@ -641,7 +647,7 @@ impl<'a> Continuation<'a> {
     fn collapsing(&self, f: &TissueObjective, u: &[f64]) -> Option<String> {
         let t = f.tissue(u);
         let w = t.box_length / t.n_cells() as f64;
-        let (e, l) = edges_with_lengths(&t).min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let (e, l) = edges::with_lengths(&t).min_by(|a, b| a.1.total_cmp(&b.1))?;
         (l < COLLAPSE * w).then(|| format!("{e} collapses (a triangular cell)"))
     }
 
@@ -654,7 +660,7 @@ impl<'a> Continuation<'a> {
         let mut start = self.tissue(zp);
         if model.geometry_problem(&start).is_some() {
             // affinely: merged vertices stay merged
-            start = crate::relax::rescaled(&self.tissue(from), p.box_length());
+            start = self.tissue(from).rescaled(p.box_length());
         }
         if let Some(why) = model.geometry_problem(&start) {
             return Err(Failure::Other(why));
@@ -665,7 +671,7 @@ impl<'a> Continuation<'a> {
             max_iter: Method::Newton.default_max_iter(),
         };
         let predicted = start.mode_shape().amplitude;
-        match relax_directly(&model, &start, &s) {
+        match relax_directly(&model, &start, Method::Newton, &s, &mut Silent) {
             // a minimum far from the prediction is another branch: the one
             // followed has ended (lost its stability, or folded)
             Ok(r) if (r.amplitude - predicted).abs() > 0.5 * predicted + 0.05 => {
@@ -810,7 +816,7 @@ impl<'a> Continuation<'a> {
         let (_, v) = self.nearest_zero(&h, &fac);
         let n = v.len() / 4;
         let yb: Vec<f64> = (0..n).map(|j| v[4 * j + 1]).collect();
-        Some(crate::tissue::dominant_mode(&yb, 0))
+        Some(dominant_mode(&yb, 0))
     }
 }
 

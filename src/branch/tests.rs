@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::minimize::Settings;
-use crate::relax::relax_from_flat;
+use crate::continuation::relax_from_flat;
 
 #[test]
 fn near_threshold_the_branch_has_the_weakly_nonlinear_slope() {

@@ -1,19 +1,11 @@
-//! Area term kappa_A (A_i - a)^2 (MODEL.md, "Energy").
+//! Area term kappa_A (A_i - a)^2 (docs/model.md, "Energy"), the area being
+//! [`crate::geometry::cell_area`].
 
-use super::Scalar;
-
-/// Shoelace area of the cell (b_i, b_{i+1}, a_{i+1}, a_i), positive counter-clockwise.
-#[inline]
-pub fn cell_area<D: Scalar>(b0: [D; 2], b1: [D; 2], a1: [D; 2], a0: [D; 2]) -> D {
-    // 2A = (r0 - r2) x (r1 - r3) for a quadrilateral r0..r3 (the diagonals' cross product).
-    let d02 = [b0[0] - a1[0], b0[1] - a1[1]];
-    let d13 = [b1[0] - a0[0], b1[1] - a0[1]];
-    (d02[0] * d13[1] - d02[1] * d13[0]) * 0.5
-}
+use crate::numeric::Real;
 
 /// Area energy kappa_A (A - a)^2.
 #[inline]
-pub fn area_energy<D: Scalar>(kappa_a: f64, a: f64, area: D) -> D {
+pub fn area_energy<D: Real>(kappa_a: f64, a: f64, area: D) -> D {
     let d = area - a;
     d * d * kappa_a
 }
@@ -38,15 +30,7 @@ pub fn cell_area_grad(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rectangle_area_is_width_times_height() {
-        let a: f64 = cell_area([0.0, 0.0], [0.5, 0.0], [0.5, 2.0], [0.0, 2.0]);
-        assert!((a - 1.0).abs() < 1e-15);
-        // clockwise order gives a negative (inverted) area
-        let b: f64 = cell_area([0.0, 0.0], [-0.5, 0.0], [-0.5, 2.0], [0.0, 2.0]);
-        assert!((b + 1.0).abs() < 1e-15);
-    }
+    use crate::geometry::cell_area;
 
     #[test]
     fn area_gradient_matches_finite_differences() {

@@ -5,7 +5,9 @@
 //! vertex i (6 dofs). The same pieces serve the sparse Hessian (Newton), the
 //! dense one (tests) and the Bloch blocks of the stability analysis.
 
-use super::{Coefficients, Frame, Model, Scalar, area, bending, stroma, tension};
+use super::{Coefficients, Coordinates, Model, area, bending, stroma};
+use crate::geometry;
+use crate::numeric::Real;
 use crate::tissue::{AX, AY, BX, BY};
 use nalgebra::{DMatrix, SVector};
 use num_dual::{Dual2SVec64, hessian};
@@ -53,7 +55,7 @@ const BENDING_VARS: [(isize, usize); 6] = [(-1, BX), (-1, BY), (0, BX), (0, BY),
 /// Unwrapped values of `vars` around site i.
 fn gather<const M: usize>(
     x: &[f64],
-    fr: Frame<f64>,
+    fr: Coordinates<f64>,
     i: usize,
     vars: &[(isize, usize); M],
 ) -> SVector<f64, M> {
@@ -64,7 +66,7 @@ fn gather<const M: usize>(
 
 /// Unwrapped values of `vars` (a piece's variables, [`Coefficients::pieces`])
 /// around site i of stored coordinates in a frame, written into `out`.
-pub fn gather_into(x: &[f64], fr: Frame<f64>, i: usize, vars: &[(isize, usize)], out: &mut [f64]) {
+pub fn gather_into(x: &[f64], fr: Coordinates<f64>, i: usize, vars: &[(isize, usize)], out: &mut [f64]) {
     let n = (x.len() / 4) as isize;
     for (o, &(off, comp)) in out.iter_mut().zip(vars) {
         let j = i as isize + off;
@@ -91,22 +93,22 @@ impl Coefficients {
 
     /// One local piece's energy, generic over the number type; `v` holds the
     /// piece's variables ([`Coefficients::pieces`]) unwrapped around its site.
-    pub fn piece_energy<D: Scalar>(&self, kind: TermKind, v: &[D]) -> D {
+    pub fn piece_energy<D: Real>(&self, kind: TermKind, v: &[D]) -> D {
         match kind {
             TermKind::Cell => {
                 let (b, a, bn, an) = ([v[0], v[1]], [v[2], v[3]], [v[4], v[5]], [v[6], v[7]]);
                 let mut e = area::area_energy(
                     self.area_modulus,
                     self.cell_area,
-                    area::cell_area(b, bn, an, a),
-                ) + tension::length(a, an) * self.apical
-                    + tension::length(b, bn) * self.basal;
+                    geometry::cell_area(b, bn, an, a),
+                ) + geometry::length(a, an) * self.apical
+                    + geometry::length(b, bn) * self.basal;
                 if self.k_bar != 0.0 {
                     e += stroma::stroma_energy(self.k_bar, b, bn);
                 }
                 e
             }
-            TermKind::Lateral => tension::length([v[0], v[1]], [v[2], v[3]]),
+            TermKind::Lateral => geometry::length([v[0], v[1]], [v[2], v[3]]),
             TermKind::Bending => {
                 bending::bending_energy(self.bm_rigidity, [v[0], v[1]], [v[2], v[3]], [v[4], v[5]])
             }
@@ -150,7 +152,7 @@ impl Model {
     /// Calls `f` with every local piece of the energy, its exact gradient and Hessian.
     pub fn for_each_local_hessian<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, mut f: F) {
         for i in 0..x.len() / 4 {
-            self.for_site(x, Frame::absolute(lx), i, &mut f);
+            self.for_site(x, Coordinates::absolute(lx), i, &mut f);
         }
     }
 
@@ -158,7 +160,7 @@ impl Model {
     pub fn for_site<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
-        fr: Frame<f64>,
+        fr: Coordinates<f64>,
         i: usize,
         f: &mut F,
     ) {
@@ -187,7 +189,7 @@ impl Model {
     pub fn for_each_local_hessian_fast<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
-        fr: Frame<f64>,
+        fr: Coordinates<f64>,
         mut f: F,
     ) {
         for i in 0..x.len() / 4 {
@@ -199,7 +201,7 @@ impl Model {
     pub fn for_site_fast<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
-        fr: Frame<f64>,
+        fr: Coordinates<f64>,
         i: usize,
         f: &mut F,
     ) {
@@ -244,7 +246,7 @@ impl Model {
     pub fn hessian_entries_in(
         &self,
         x: &[f64],
-        fr: Frame<f64>,
+        fr: Coordinates<f64>,
         mut put: impl FnMut(usize, usize, f64),
     ) {
         let n = (x.len() / 4) as isize;
@@ -286,7 +288,7 @@ impl Model {
 
     /// The values of [`Model::hessian_entries_in`], in its order, into `out` (cleared):
     /// each local piece's Hessian row by row, without the indices.
-    pub fn hessian_values_in(&self, x: &[f64], fr: Frame<f64>, out: &mut Vec<f64>) {
+    pub fn hessian_values_in(&self, x: &[f64], fr: Coordinates<f64>, out: &mut Vec<f64>) {
         out.clear();
         self.for_each_local_hessian_fast(x, fr, |lh| out.extend_from_slice(lh.hess));
     }
@@ -295,7 +297,7 @@ impl Model {
     pub fn hessian_dense(&self, x: &[f64], lx: f64) -> DMatrix<f64> {
         let n = x.len();
         let mut h = DMatrix::zeros(n, n);
-        self.hessian_entries_in(x, Frame::absolute(lx), |r, c, v| h[(r, c)] += v);
+        self.hessian_entries_in(x, Coordinates::absolute(lx), |r, c, v| h[(r, c)] += v);
         h
     }
 }
@@ -314,7 +316,7 @@ mod analytic {
     ) -> (f64, [f64; 2]) {
         let d = [v[iq] - v[ip], v[iq + 1] - v[ip + 1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let inv = super::super::tension::inverse_length(l);
+        let inv = crate::geometry::inverse_length(l);
         let u = [d[0] * inv, d[1] * inv];
         if inv == 0.0 {
             // a collapsed edge: its merged vertices move together, where the

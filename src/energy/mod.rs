@@ -1,10 +1,10 @@
-//! The vertex-model energy (MODEL.md, "Energy"; paper, Materials and Methods):
+//! The vertex-model energy (docs/model.md, "Energy"; paper, Materials and Methods):
 //!
 //! e = sum_i [ kA (A_i - a)^2 + (Gamma+Delta)/2 la_i + (Gamma-Delta)/2 lb_i + l_i
 //!           + B/2 rho_i^-2 (lb_{i-1} + lb_i)/2 + K_bar/2 yb_i^2 lb_i ]
 //!
 //! Each term lives in its own module, written once generic over the number
-//! type ([`Scalar`]): with `f64` it is the energy, with num-dual's dual numbers
+//! type ([`Real`]): with `f64` it is the energy, with num-dual's dual numbers
 //! it gives exact gradients and Hessians. [`Model::energy_gradient`] is the
 //! hand-written analytic gradient, the fast path, tested against both.
 
@@ -17,14 +17,12 @@ pub mod tension;
 pub use hessian::{LocalHessian, TermKind, dof_index, gather_into};
 
 use crate::error::Result;
+use crate::geometry::{self, inverse_length};
+use crate::numeric::Real;
 use crate::params::Params;
 use crate::tissue::Tissue;
-use num_dual::{Dual64, DualNum};
+use num_dual::Dual64;
 use serde::Serialize;
-
-/// Number types the energy is generic over: `f64` and num-dual's duals.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
 
 /// The coefficients of the energy, derived once from validated [`Params`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,31 +79,10 @@ impl Terms {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
-    /// The validated parameters.
-    pub params: Params,
-    /// Energy coefficients derived from them.
-    pub coef: Coefficients,
-    /// The fundamental mode's critical strain, once computed (relax asks for it on
-    /// every call; it does not depend on the strain).
-    pub(crate) fundamental_threshold: Memo<f64>,
+    params: Params,
+    coef: Coefficients,
     /// The non-local stroma (half-space, layer); None for the Winkler one.
-    pub spectral: Option<std::sync::Arc<stroma::Spectral>>,
-}
-
-/// A value computed at most once; equal to every other (a cache is not state).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Memo<T>(std::sync::OnceLock<T>);
-
-impl<T> Memo<T> {
-    pub(crate) fn get_or_init(&self, f: impl FnOnce() -> T) -> &T {
-        self.0.get_or_init(f)
-    }
-}
-
-impl<T> PartialEq for Memo<T> {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
+    spectral: Option<std::sync::Arc<stroma::Spectral>>,
 }
 
 /// The unwrapped stencil of site i: b_{i-1}, b_i, a_i, b_{i+1}, a_{i+1}.
@@ -128,27 +105,27 @@ struct Site<D> {
 ///   not grow with the box (absolute coordinates floor the force at about
 ///   4 kA Lx eps: 4e-10 at N = 1e4).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Frame<D> {
+pub struct Coordinates<D> {
     /// Shift of each neighbour.
     pub step: D,
     /// Extra shift across the seam.
     pub wrap: D,
 }
 
-impl<D: Scalar> Frame<D> {
+impl<D: Real> Coordinates<D> {
     /// Absolute positions in a box of length `lx`.
     pub fn absolute(lx: D) -> Self {
-        Frame {
+        Coordinates {
             step: D::from(0.0),
             wrap: lx,
         }
     }
 }
 
-impl Frame<f64> {
+impl Coordinates<f64> {
     /// Displacements from the lattice of spacing lx / n.
     pub fn lattice(lx: f64, n: usize) -> Self {
-        Frame {
+        Coordinates {
             step: lx / n as f64,
             wrap: 0.0,
         }
@@ -187,7 +164,7 @@ impl Frame<f64> {
 
 /// Reads the stencil of site i from a flat dof slice, with the frame's shifts.
 #[inline]
-fn site<D: Scalar>(x: &[D], fr: Frame<D>, i: usize) -> Site<D> {
+fn site<D: Real>(x: &[D], fr: Coordinates<D>, i: usize) -> Site<D> {
     let n = x.len() / 4;
     let ip = if i == 0 { n - 1 } else { i - 1 };
     let inx = if i + 1 == n { 0 } else { i + 1 };
@@ -232,15 +209,15 @@ impl Coefficients {
     /// The six terms of site i, generic: cell i's area, apical, basal and
     /// stroma terms, lateral edge i, and BM bending at basal vertex i.
     #[inline]
-    fn site_terms<D: Scalar>(&self, s: &Site<D>) -> [D; 6] {
+    fn site_terms<D: Real>(&self, s: &Site<D>) -> [D; 6] {
         let area = area::area_energy(
             self.area_modulus,
             self.cell_area,
-            area::cell_area(s.b, s.bn, s.an, s.a),
+            geometry::cell_area(s.b, s.bn, s.an, s.a),
         );
-        let apical = tension::length(s.a, s.an) * self.apical;
-        let basal = tension::length(s.b, s.bn) * self.basal;
-        let lateral = tension::length(s.b, s.a);
+        let apical = geometry::length(s.a, s.an) * self.apical;
+        let basal = geometry::length(s.b, s.bn) * self.basal;
+        let lateral = geometry::length(s.b, s.a);
         let bending = if self.bm_rigidity != 0.0 {
             bending::bending_energy(self.bm_rigidity, s.bp, s.b, s.bn)
         } else {
@@ -255,12 +232,12 @@ impl Coefficients {
     }
 
     /// Total energy of a dof vector, generic over the number type.
-    pub fn total<D: Scalar>(&self, x: &[D], lx: D) -> D {
-        self.total_in(x, Frame::absolute(lx))
+    pub fn total<D: Real>(&self, x: &[D], lx: D) -> D {
+        self.total_in(x, Coordinates::absolute(lx))
     }
 
     /// Total energy of stored coordinates in a frame.
-    pub fn total_in<D: Scalar>(&self, x: &[D], fr: Frame<D>) -> D {
+    pub fn total_in<D: Real>(&self, x: &[D], fr: Coordinates<D>) -> D {
         let mut e = D::from(0.0);
         for i in 0..x.len() / 4 {
             for t in self.site_terms(&site(x, fr, i)) {
@@ -278,11 +255,27 @@ impl Model {
         Ok(Model {
             params: *p,
             coef: Coefficients::new(p),
-            fundamental_threshold: Memo::default(),
             spectral: p
                 .spectral_stroma()
                 .map(|k| std::sync::Arc::new(stroma::Spectral::new(k))),
         })
+    }
+
+    /// The validated parameters it was made from (fixed: a model at other
+    /// parameters is another [`Model::new`]).
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The energy's coefficients, derived from the parameters.
+    pub fn coefficients(&self) -> &Coefficients {
+        &self.coef
+    }
+
+    /// The non-local stroma term (half-space, layer with K > 0); None for the
+    /// Winkler stroma, a local term of the cells.
+    pub fn spectral(&self) -> Option<&stroma::Spectral> {
+        self.spectral.as_deref()
     }
 
     /// Checks that a tissue belongs to this model (same N, finite coordinates).
@@ -321,10 +314,11 @@ impl Model {
         Ok(())
     }
 
-    /// What makes `t` an invalid shape for this model ([`Tissue::geometry_problem`],
-    /// and a vanished basal edge where the BM bends: its curvature is undefined).
+    /// What makes `t` an invalid shape for this model
+    /// ([`crate::contact::geometry_problem`], and a vanished basal edge where the
+    /// BM bends: its curvature is undefined).
     pub fn geometry_problem(&self, t: &Tissue) -> Option<String> {
-        if let Some(p) = t.geometry_problem() {
+        if let Some(p) = crate::contact::geometry_problem(t) {
             return Some(p);
         }
         if self.coef.bm_rigidity != 0.0 {
@@ -362,7 +356,7 @@ impl Model {
         for i in 0..t.n_cells() {
             for (acc, v) in s.iter_mut().zip(self.coef.site_terms(&site(
                 &t.dofs,
-                Frame::absolute(t.box_length),
+                Coordinates::absolute(t.box_length),
                 i,
             ))) {
                 *acc += v;
@@ -385,11 +379,11 @@ impl Model {
     /// read and write fixed 12-dof windows (one bounds check, no image shifts):
     /// per-element bounds checks and wrap branches cost twice the arithmetic.
     pub fn energy_gradient(&self, x: &[f64], lx: f64, g: &mut [f64]) -> f64 {
-        self.energy_gradient_in(x, Frame::absolute(lx), g)
+        self.energy_gradient_in(x, Coordinates::absolute(lx), g)
     }
 
     /// [`Model::energy_gradient`] of stored coordinates in a frame.
-    pub fn energy_gradient_in(&self, x: &[f64], fr: Frame<f64>, g: &mut [f64]) -> f64 {
+    pub fn energy_gradient_in(&self, x: &[f64], fr: Coordinates<f64>, g: &mut [f64]) -> f64 {
         self.energy_delta_gradient_in(x, fr, g, 0.0)
     }
 
@@ -400,7 +394,7 @@ impl Model {
     pub fn energy_delta_gradient_in(
         &self,
         x: &[f64],
-        fr: Frame<f64>,
+        fr: Coordinates<f64>,
         g: &mut [f64],
         per_site: f64,
     ) -> f64 {
@@ -412,7 +406,7 @@ impl Model {
         let s0 = site(x, fr, 0);
         let u0 = [s0.b[0] - s0.bp[0], s0.b[1] - s0.bp[1]];
         let l0 = (u0[0] * u0[0] + u0[1] * u0[1]).sqrt();
-        let mut prev = (u0, [l0, tension::inverse_length(l0)]);
+        let mut prev = (u0, [l0, inverse_length(l0)]);
         let add = |g: &mut [f64], i: usize, r: &SiteGrad| {
             let ip = if i == 0 { n - 1 } else { i - 1 };
             let inx = if i + 1 == n { 0 } else { i + 1 };
@@ -489,7 +483,7 @@ impl Model {
             1.0,
         ];
         let len = sq.map(f64::sqrt);
-        let inv = len.map(tension::inverse_length);
+        let inv = len.map(inverse_length);
         let (la, lb, ll, inv_lb) = (len[0], len[1], len[2], inv[1]);
         let ua = [va[0] * inv[0], va[1] * inv[0]];
         let ub = [v[0] * inv_lb, v[1] * inv_lb];

@@ -1,12 +1,13 @@
-//! Stroma: K_bar/2 (yb_i)^2 lb_i with K_bar = K q1 (MODEL.md, "Energy"; Winkler
+//! Stroma: K_bar/2 (yb_i)^2 lb_i with K_bar = K q1 (docs/model.md, "Energy"; Winkler
 //! foundation after Brau 2011, evaluated at the basal vertex as the spec says).
 
-use super::Scalar;
-use super::tension::{length, length_grad};
+use super::tension::length_grad;
+use crate::geometry::length;
+use crate::numeric::Real;
 
 /// Stroma energy of basal edge i: K_bar/2 yb_i^2 |b_{i+1} - b_i|.
 #[inline]
-pub fn stroma_energy<D: Scalar>(k_bar: f64, b0: [D; 2], b1: [D; 2]) -> D {
+pub fn stroma_energy<D: Real>(k_bar: f64, b0: [D; 2], b1: [D; 2]) -> D {
     b0[1] * b0[1] * length(b0, b1) * (0.5 * k_bar)
 }
 
@@ -107,7 +108,7 @@ impl Spectral {
     }
 
     /// E_s on any number type, by the O(N^2) sum (tests and dual numbers).
-    pub fn energy_generic<D: Scalar>(&self, lx: D, yb: &[D]) -> D {
+    pub fn energy_generic<D: Real>(&self, lx: D, yb: &[D]) -> D {
         let n = yb.len();
         let mut e = D::from(0.0);
         for (m, &k) in self.kernel.iter().enumerate() {

@@ -1,31 +1,8 @@
 //! Surface tensions: (Gamma + Delta)/2 la_i + (Gamma - Delta)/2 lb_i + l_i
-//! (MODEL.md, "Energy"; paper, Materials and Methods).
+//! (docs/model.md, "Energy"; paper, Materials and Methods): each a coefficient
+//! times [`crate::geometry::length`].
 
-use super::Scalar;
-
-/// Edge length |q - p|, generic over the number type (exact derivatives with duals).
-#[inline]
-pub fn length<D: Scalar>(p: [D; 2], q: [D; 2]) -> D {
-    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-    let l2 = dx * dx + dy * dy;
-    if l2.re() <= MIN_EDGE * MIN_EDGE {
-        // a collapsed edge: zero, with the zero subgradient (sqrt has none at 0)
-        return D::from(0.0);
-    }
-    l2.sqrt()
-}
-
-/// Edges shorter than this (in units of sqrt(A0)) are collapsed: the two vertices
-/// of a triangular cell's vanished edge, merged by the relaxation. The length is
-/// not differentiable there; its gradient is taken as zero, the subgradient that
-/// the merged vertices see (their forces from the edge cancel).
-pub const MIN_EDGE: f64 = 1e-10;
-
-/// 1 / l, or 0 for a collapsed edge (l <= [`MIN_EDGE`]).
-#[inline(always)]
-pub fn inverse_length(l: f64) -> f64 {
-    if l > MIN_EDGE { 1.0 / l } else { 0.0 }
-}
+use crate::geometry::inverse_length;
 
 /// Edge length and its gradient with respect to q (the gradient with respect to p is minus it).
 #[inline]
@@ -48,7 +25,7 @@ mod tests {
         let (l, g) = length_grad(p, q);
         let x = SVector::from([p[0], p[1], q[0], q[1]]);
         let (e, dg, h) = hessian(
-            |v: SVector<Dual2SVec64<4>, 4>| length([v[0], v[1]], [v[2], v[3]]),
+            |v: SVector<Dual2SVec64<4>, 4>| crate::geometry::length([v[0], v[1]], [v[2], v[3]]),
             &x,
         );
         assert!((e - l).abs() < 1e-15);

@@ -119,7 +119,7 @@ proptest! {
         let mut dual = Vec::new();
         model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
         let mut fast = Vec::new();
-        model.for_each_local_hessian_fast(&t.dofs, Frame::absolute(t.box_length), |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
+        model.for_each_local_hessian_fast(&t.dofs, Coordinates::absolute(t.box_length), |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
         prop_assert_eq!(dual.len(), fast.len());
         for ((v1, g1, h1), (v2, g2, h2)) in dual.iter().zip(&fast) {
             prop_assert!((v1 - v2).abs() <= 1e-12 * (1.0 + v1.abs()));
@@ -149,10 +149,10 @@ proptest! {
         };
         // tension
         let (_, u) = tension::length_grad(pt(&x, 0), pt(&x, 1));
-        check(&|y: &[f64]| tension::length(pt(y, 0), pt(y, 1)), &[[-u[0], -u[1]], u], &[0, 1])?;
+        check(&|y: &[f64]| crate::geometry::length(pt(y, 0), pt(y, 1)), &[[-u[0], -u[1]], u], &[0, 1])?;
         // area (b0, b1, a1, a0) = points 0, 1, 3... use 0,1,3,2 order as a cell
         let (_, ga) = area::cell_area_grad(pt(&x, 0), pt(&x, 2), pt(&x, 3), pt(&x, 1));
-        check(&|y: &[f64]| area::cell_area(pt(y, 0), pt(y, 2), pt(y, 3), pt(y, 1)), &ga, &[0, 2, 3, 1])?;
+        check(&|y: &[f64]| crate::geometry::cell_area(pt(y, 0), pt(y, 2), pt(y, 3), pt(y, 1)), &ga, &[0, 2, 3, 1])?;
         // stroma
         let (_, gs) = stroma::stroma_grad(kb, pt(&x, 0), pt(&x, 1));
         check(&|y: &[f64]| stroma::stroma_energy(kb, pt(y, 0), pt(y, 1)), &gs, &[0, 1])?;
@@ -285,7 +285,7 @@ fn the_hand_written_bending_hessian_holds_on_a_straight_chain() {
     let mut dual = Vec::new();
     model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push(lh.hess.to_vec()));
     let mut fast = Vec::new();
-    model.for_each_local_hessian_fast(&t.dofs, Frame::absolute(t.box_length), |lh| {
+    model.for_each_local_hessian_fast(&t.dofs, Coordinates::absolute(t.box_length), |lh| {
         fast.push(lh.hess.to_vec())
     });
     for (a, b) in dual.iter().flatten().zip(fast.iter().flatten()) {
@@ -303,7 +303,7 @@ fn the_hessian_structure_lists_the_entries_in_their_order() {
         let model = Model::new(&p).unwrap();
         let t = random_state(&p, 0.05, 3, 0.0);
         let mut with_values = Vec::new();
-        model.hessian_entries_in(&t.dofs, Frame::absolute(t.box_length), |r, c, _| {
+        model.hessian_entries_in(&t.dofs, Coordinates::absolute(t.box_length), |r, c, _| {
             with_values.push((r, c))
         });
         let mut structure = Vec::new();

@@ -25,10 +25,11 @@ pub fn read_from(dir: &std::path::Path) -> Result<()> {
     let dir = dir.to_path_buf();
     match FOLDER.get_or_init(|| dir.clone()) {
         d if *d == dir => Ok(()),
-        d => Err(Error::Numerical(format!(
-            "the figures are read from {} already",
-            d.display()
-        ))),
+        d => Err(Error::InvalidParameter {
+            name: "figures",
+            value: dir.display().to_string(),
+            range: format!("{} (read already)", d.display()),
+        }),
     }
 }
 
@@ -112,7 +113,11 @@ pub(crate) fn config(name: &str) -> Result<Config> {
     let text = SWEEPS
         .iter()
         .find(|s| s.0 == name)
-        .ok_or_else(|| Error::Numerical(format!("no shipped config {name}")))?
+        .ok_or_else(|| Error::InvalidParameter {
+            name: "sweep",
+            value: name.to_string(),
+            range: format!("a shipped sweep: {}", shipped().join(", ")),
+        })?
         .1;
     Config::parse(text, &format!("figures/{name}.toml"))
 }
@@ -125,9 +130,7 @@ pub(crate) fn panel(id: &str) -> Option<(&'static str, Result<super::spec::Panel
         Some(dir) => {
             let path = dir.join("panels").join(format!("{id}.toml"));
             std::fs::read_to_string(&path)
-                .map_err(|cause| Error::Io {
-                    action: "read",
-                    path: path.clone(),
+                .map_err(|cause| Error::Read { path: path.clone(),
                     cause,
                 })
                 .and_then(|text| super::spec::PanelSpec::parse(&text, &path.display().to_string()))

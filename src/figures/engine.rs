@@ -85,15 +85,14 @@ fn with(p: &Params, set: &BTreeMap<String, f64>) -> Result<Params> {
     for (k, v) in set {
         match k.as_str() {
             "n_cells" => q.n_cells = v.round().max(0.0) as usize,
-            n if crate::sweep::config::REAL_PARAMETERS.contains(&n) => {
-                crate::sweep::config::set_real(&mut q, n, *v)
-            }
-            other => {
-                return Err(Error::Numerical(format!(
-                    "{other} is not a parameter of a panel (expected n_cells or one of {})",
-                    crate::sweep::config::REAL_PARAMETERS.join(", ")
-                )));
-            }
+            other => q.set_real(other, *v).map_err(|_| Error::InvalidParameter {
+                name: "parameter",
+                value: other.to_string(),
+                range: format!(
+                    "n_cells or one of {} (a panel's parameters)",
+                    crate::params::REAL_PARAMETERS.join(", ")
+                ),
+            })?,
         }
     }
     q.validate()?;
@@ -325,14 +324,22 @@ fn theory_curve(s: &SeriesSpec) -> Result<Vec<(f64, f64)>> {
     let base = with(&Params::new(20), &s.params)?;
     let [a, b] = s.range.expect("checked");
     let [times, power] = s.scale.unwrap_or([1.0, 0.0]);
+    let vary = s.vary.as_ref().map(|v| match v {
+        Vary::Name(n) => (n.as_str(), 1.0),
+        Vary::Power { param, power } => (param.as_str(), *power),
+    });
+    if let Some((name, _)) = vary {
+        // the name checked once here: the curve's samples set it without failing
+        base.real(name).ok_or_else(|| Error::InvalidParameter {
+            name: "vary",
+            value: name.to_string(),
+            range: format!("one of {}", crate::params::REAL_PARAMETERS.join(", ")),
+        })?;
+    }
     Ok(curve(a, b, s.samples, s.log, |x| {
         let mut p = base;
-        if let Some(v) = &s.vary {
-            let (name, pw) = match v {
-                Vary::Name(n) => (n.as_str(), 1.0),
-                Vary::Power { param, power } => (param.as_str(), *power),
-            };
-            crate::sweep::config::set_real(&mut p, name, x.powf(pw));
+        if let Some((name, pw)) = vary {
+            p.set_real(name, x.powf(pw)).ok();
         }
         let y = f(&p, s.length.unwrap_or_else(|| p.theory_length())) * times * x.powf(power);
         if s.abs { y.abs() } else { y }
@@ -487,5 +494,5 @@ fn shape_name(p: &Params) -> String {
 /// The relaxed shape of `p` at strain `eps` (Newton from a fundamental-mode start).
 fn relaxed_shape(p: &Params, eps: f64) -> Result<crate::tissue::Tissue> {
     let q = p.with_strain(eps);
-    Ok(crate::relax::relax_from_flat(&q, &crate::minimize::Settings::default())?.tissue)
+    Ok(crate::continuation::relax_from_flat(&q, &crate::minimize::Settings::default())?.tissue)
 }

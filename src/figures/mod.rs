@@ -17,7 +17,7 @@ mod table1;
 pub use report::{md_row_cells, write_reports};
 
 use crate::error::{Error, Result};
-use crate::io::write_atomic;
+use crate::files::write_atomic;
 use crate::params::Params;
 use crate::plot::svg::Rgb;
 use crate::plot::{self, Chart, MARKS, Series, Style};
@@ -461,9 +461,7 @@ pub fn reproduce(
     o: Options,
     progress: &(dyn Fn(&str, bool) + Sync),
 ) -> Result<Run> {
-    std::fs::create_dir_all(dir).map_err(|cause| Error::Io {
-        action: "write",
-        path: dir.to_path_buf(),
+    std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.to_path_buf(),
         cause,
     })?;
     let records: Vec<Result<PanelRecord>> = ids

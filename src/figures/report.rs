@@ -3,7 +3,7 @@
 
 use super::{Check, PanelRecord};
 use crate::error::Result;
-use crate::io::write_atomic;
+use crate::files::write_atomic;
 use base64::Engine;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -131,9 +131,7 @@ pub fn write_reports(dir: &Path, records: &[PanelRecord]) -> Result<()> {
         for name in r.files.iter().filter(|f| f.ends_with(".png")) {
             let _ = writeln!(md, "![{name}]({name})\n");
             let path = dir.join(name);
-            let bytes = std::fs::read(&path).map_err(|cause| crate::Error::Io {
-                action: "read",
-                path: path.clone(),
+            let bytes = std::fs::read(&path).map_err(|cause| crate::Error::Read { path: path.clone(),
                 cause,
             })?;
             let b64 = base64::engine::general_purpose::STANDARD.encode(bytes);

@@ -81,11 +81,10 @@ fn fitted_rows<'a>(
                 against: &r.against,
                 regime: &r.regime,
                 data,
-                paper: exponent(&r.paper).ok_or_else(|| {
-                    Error::Numerical(format!(
-                        "Table 1: paper exponent {} is not a number",
-                        r.paper
-                    ))
+                paper: exponent(&r.paper).ok_or_else(|| Error::InvalidParameter {
+                    name: "paper",
+                    value: r.paper.clone(),
+                    range: "an exponent of Table 1, e.g. 1/3 or -2".into(),
                 })?,
                 paper_text: &r.paper,
                 plate: &r.plate,

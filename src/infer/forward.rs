@@ -65,7 +65,7 @@ fn wavenumber(p: &Params, length: Option<f64>) -> Result<(Regime, f64)> {
             }
             Ok((Regime::Buckling, q))
         }
-        _ => Err(Error::Numerical(format!(
+        _ => Err(Error::NotApplicable(format!(
             "the model buckles at {}: its wavelength is the tissue's length, so the measurements need \
              length (the end-to-end length of the tissue)",
             describe(p)
@@ -106,10 +106,10 @@ pub fn jacobian(
 ) -> Result<Vec<[f64; 4]>> {
     let q = at.q;
     let hq = 1e-4 * q;
-    let set = |name: &str, v: f64| {
+    let set = |name: &str, v: f64| -> Result<Params> {
         let mut r = *p;
-        crate::sweep::config::set_real(&mut r, name, v);
-        r
+        r.set_real(name, v)?;
+        Ok(r)
     };
     // partials in q at fixed p
     let (qp, qm) = (at_q(p, q + hq)?, at_q(p, q - hq)?);
@@ -123,7 +123,7 @@ pub fn jacobian(
     };
     let mut out = Vec::with_capacity(params.len());
     for &(name, v, h) in params {
-        let (pp, pm) = (set(name, v + h), set(name, v - h));
+        let (pp, pm) = (set(name, v + h)?, set(name, v - h)?);
         let (vp, vm) = (at_q(&pp, q)?, at_q(&pm, q)?);
         let d_p: Vec<f64> = (0..4).map(|k| (vp[k] - vm[k]) / (2.0 * h)).collect();
         let dq = match at.regime {

@@ -27,7 +27,6 @@ pub mod pictures;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::sweep::config::error_at;
-use crate::sweep::config::{get_real, set_real};
 use forward::{Prediction, jacobian, predict};
 
 /// The observables `infer` knows, in this order (the data's indices).
@@ -95,15 +94,14 @@ struct Options {
     stroma_model: Option<String>,
 }
 
-/// The parameters `infer` can estimate (set and read by name as a sweep's are).
-const PARAMETERS: &[&str] = &[
-    "gamma",
-    "delta",
-    "bm_rigidity",
-    "stroma_modulus",
-    "area_modulus",
-    "strain",
-];
+/// The parameters `infer` can estimate: the real parameters but the cell area,
+/// which sets the unit of length (sqrt(A0)) the measurements are in.
+fn estimable() -> impl Iterator<Item = &'static str> {
+    crate::params::REAL_PARAMETERS
+        .iter()
+        .copied()
+        .filter(|&p| p != "cell_area")
+}
 
 /// The width w of a flat cell of thickness h at the cells' stress-free area:
 /// H = a/w - 1/(2 kappa_A w^2) (MODEL.md's flat state) solved for w, the larger
@@ -195,7 +193,7 @@ pub struct Problem {
 
 /// The parameter called `name`, as the list holds it.
 fn known(name: &str) -> Option<&'static str> {
-    PARAMETERS.iter().find(|&&p| p == name).copied()
+    estimable().find(|&p| p == name)
 }
 
 impl Problem {
@@ -235,7 +233,7 @@ impl Problem {
                     format!("{k} is not a parameter: expected one of {}", names()),
                 )
             })?;
-            set_real(&mut base, name, *v);
+            base.set_real(name, *v)?;
         }
         base.stroma = crate::params::Stroma::from_parts(
             f.options.stroma_model.as_deref().unwrap_or("winkler"),
@@ -271,9 +269,9 @@ impl Problem {
                 ));
             }
             // start at the default where it is inside the bounds, else in their middle
-            let current = get_real(&base, name);
+            let current = base.real(name).unwrap_or(f64::NAN);
             if !(current > *lo && current < *hi) {
-                set_real(&mut base, name, 0.5 * (lo + hi));
+                base.set_real(name, 0.5 * (lo + hi))?;
             }
             fit.push((name, *lo, *hi));
         }
@@ -376,17 +374,13 @@ impl Problem {
 
     /// Reads a measurements file.
     pub fn from_file(path: &std::path::Path) -> Result<Problem> {
-        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-            action: "read",
-            path: path.to_path_buf(),
-            cause,
-        })?;
+        let text = crate::files::read_to_string(path)?;
         Problem::parse(&text, &path.display().to_string())
     }
 }
 
 fn names() -> String {
-    PARAMETERS.join(", ")
+    estimable().collect::<Vec<_>>().join(", ")
 }
 
 /// An estimate.
@@ -435,7 +429,8 @@ impl Problem {
     fn params_at(&self, x: &[f64]) -> Params {
         let mut p = self.base;
         for (k, (name, _, _)) in self.fit.iter().enumerate() {
-            set_real(&mut p, name, x[k]);
+            // the names were checked when the problem was parsed
+            p.set_real(name, x[k]).ok();
         }
         p
     }
@@ -578,7 +573,7 @@ impl Problem {
         let mut x: Vec<f64> = self
             .fit
             .iter()
-            .map(|&(name, _, _)| get_real(&self.base, name))
+            .map(|&(name, _, _)| self.base.real(name).unwrap_or(f64::NAN))
             .collect();
         let clamp = |x: &mut Vec<f64>| {
             for (v, &(_, lo, hi)) in x.iter_mut().zip(&self.fit) {
@@ -654,8 +649,8 @@ impl Problem {
             }
         }
         if !converged {
-            return Err(Error::Numerical(format!(
-                "infer: the fit did not converge in {iterations} iterations (chi^2 = {chi2:.4e} at {})",
+            return Err(Error::Fit(format!(
+                "the fit did not converge in {iterations} iterations (chi^2 = {chi2:.4e} at {})",
                 forward::describe(&p)
             )));
         }
@@ -673,8 +668,8 @@ impl Problem {
         let r = self.residuals(pr);
         if let Some(w) = (0..r.len()).find(|&i| r[i].abs() > 5.0) {
             let (k, v, s) = self.data[w];
-            return Err(Error::Numerical(format!(
-                "infer: the model cannot produce the measured {} = {v} +- {s}: at its best fit within the bounds ({}) \
+            return Err(Error::Fit(format!(
+                "the model cannot produce the measured {} = {v} +- {s}: at its best fit within the bounds ({}) \
                  it predicts {:.6e}, {:.1} sigma away",
                 OBSERVABLES[k],
                 forward::describe(p),

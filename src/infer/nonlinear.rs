@@ -49,7 +49,7 @@ pub fn observe(t: &Tissue) -> Result<[f64; 4]> {
 pub fn relaxed(p: &Params) -> Result<Tissue> {
     let r = crate::tasks::relax(p, &crate::tasks::RelaxOptions::default())?;
     if r.amplitude < 1e-6 {
-        return Err(Error::Numerical(format!(
+        return Err(Error::NotApplicable(format!(
             "the model is flat at strain {} ({}, N = {}): no wrinkle to measure (below threshold)",
             p.strain,
             super::forward::describe(p),
@@ -76,7 +76,7 @@ pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<V
     for &(name, v, step) in params {
         let at = |v: f64| -> Result<(crate::Model, f64)> {
             let mut q = *p;
-            crate::sweep::config::set_real(&mut q, name, v);
+            q.set_real(name, v)?;
             q.validate()?;
             // the box follows the parameter: Lx = (1 - eps) N w*(p)
             Ok((crate::Model::new(&q)?, q.box_length()))
@@ -89,7 +89,7 @@ pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<V
             nalgebra::DVector::from_iterator(n, (0..n).map(|k| -(gp[k] - gm[k]) / (2.0 * step)));
         let dx = svd
             .solve(&b, 1e-10 * smax)
-            .map_err(|e| Error::Numerical(format!("infer: the Hessian solve failed: {e}")))?;
+            .map_err(|e| Error::Singular(format!("infer: the Hessian solve: {e}")))?;
         // the observables along (dx, dLx), by a central difference of the measurement
         let scale = dx
             .amax()

@@ -30,7 +30,7 @@ fn synthetic(
         .collect();
     let mut base = *truth;
     for &(name, lo, hi) in fit {
-        set_real(&mut base, name, 0.5 * (lo + hi));
+        base.set_real(name, 0.5 * (lo + hi)).unwrap();
     }
     Problem {
         base,
@@ -61,7 +61,7 @@ fn coverage(
             fit.iter()
                 .map(|&(name, _, _)| {
                     let e = &r.estimates[name];
-                    let t = get_real(truth, name);
+                    let t = truth.real(name).unwrap();
                     (e.value - t).abs() <= 2.0 * e.std_error.unwrap()
                 })
                 .collect()
@@ -364,8 +364,8 @@ fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
             let h = 100.0 * h;
             // the check: two more certified relaxations, a central difference
             let (mut a, mut b) = (truth, truth);
-            set_real(&mut a, name, v + h);
-            set_real(&mut b, name, v - h);
+            a.set_real(name, v + h).unwrap();
+            b.set_real(name, v - h).unwrap();
             let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
             let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
             for i in 0..4 {
@@ -459,7 +459,7 @@ fn an_images_amplitude_is_the_amplitude_relax_reports() {
             strain: past * ec,
             ..base
         };
-        let r = crate::relax::relax_from_flat(&p, &Default::default()).unwrap();
+        let r = crate::continuation::relax_from_flat(&p, &Default::default()).unwrap();
         let c = crate::measure::Contours::parse(&image_of(&r.tissue, 0.0, 1), "i.csv".as_ref())
             .unwrap();
         let m = crate::measure::measure(&c, crate::measure::Unit::Cells(40)).unwrap();

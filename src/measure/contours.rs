@@ -83,11 +83,7 @@ impl Contours {
 
     /// Reads and checks a contours file.
     pub fn from_file(path: &Path) -> Result<Contours> {
-        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-            action: "read",
-            path: path.to_path_buf(),
-            cause,
-        })?;
+        let text = crate::files::read_to_string(path)?;
         Contours::parse(&text, path)
     }
 

@@ -295,7 +295,7 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
             ),
         });
     }
-    let none = || Error::Numerical("measure: the fit's normal equations are singular".into());
+    let none = || Error::Singular("measure: the fit's normal equations".into());
     let fb = fit(&xs, &ys, xm, q, HARMONICS).ok_or_else(none)?;
     let sq = q_sigma(&xs, &ys, xm, q, &fb);
     // thickness at the basal points that face the apical curve (not past its
@@ -386,7 +386,7 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
         .iter()
         .all(|v| v.value.is_finite() && v.sigma.is_finite());
     if !finite {
-        return Err(Error::Numerical(
+        return Err(Error::NotApplicable(
             "measure: an observable is not finite (a flat basal surface has no wavelength or tau)"
                 .into(),
         ));

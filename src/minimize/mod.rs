@@ -298,7 +298,7 @@ impl HessianCache {
             &f.ties(),
         );
         let chol = Cholesky::new(&pattern)
-            .ok_or_else(|| Error::Numerical("symbolic Cholesky factorisation failed".into()))?;
+            .ok_or_else(|| Error::Singular("the symbolic Cholesky factorisation failed".into()))?;
         Ok(HessianCache { pattern, chol })
     }
 

@@ -124,7 +124,7 @@ fn preconditioner(h: &Hessian, nl: &dyn NonLocal, pat: &Pattern) -> Result<Facto
         }
         shift *= 10.0;
     }
-    Err(Error::Numerical(
+    Err(Error::Singular(
         "no shift makes the sparse Hessian factor".into(),
     ))
 }

@@ -907,8 +907,8 @@ pub fn save(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>> {
         path: png.clone(),
         message,
     })?;
-    crate::io::write_atomic(&svg, svg_text.as_bytes())?;
-    crate::io::write_atomic(&png, &bytes)?;
+    crate::files::write_atomic(&svg, svg_text.as_bytes())?;
+    crate::files::write_atomic(&png, &bytes)?;
     Ok(vec![svg, png])
 }
 

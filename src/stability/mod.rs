@@ -1,4 +1,4 @@
-//! Exact linear stability of the discrete model (MODEL.md, "Modes and linear stability").
+//! Exact linear stability of the discrete model (docs/model.md, "Modes and linear stability").
 //!
 //! The flat state is invariant under a shift by one cell, so its Hessian is
 //! block-circulant: a displacement u_j = U e^{i theta j}, theta = 2 pi m / N,
@@ -6,16 +6,15 @@
 //! h_{rs} e^{i theta (o_s - o_r)} (o the pieces' lateral-edge offsets). One site's
 //! pieces give every block in O(1) work; no 4N x 4N matrix is ever formed.
 
-mod protocol;
 mod weakly;
-pub use protocol::threshold_by_relaxation;
 pub use weakly::{Bifurcation, WeaklyNonlinear, weakly_nonlinear};
 
 use crate::energy::Model;
 use crate::error::{Error, Result};
 use crate::numeric::brent;
 use crate::params::Params;
-use crate::tissue::{AX, AY, BX, BY, ModeShape, Phase, Tissue};
+use crate::modes::{ModeShape, Phase};
+use crate::tissue::{AX, AY, BX, BY, Tissue};
 use nalgebra::{Complex, Matrix4, Vector4};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -48,7 +47,7 @@ impl FlatPieces {
         let mut by_offset = [Matrix4::<f64>::zeros(); 5];
         model.for_site_fast(
             &stencil.dofs,
-            crate::energy::Frame::absolute(stencil.box_length),
+            crate::energy::Coordinates::absolute(stencil.box_length),
             0,
             &mut |lh| {
                 let k = lh.vars.len();
@@ -300,8 +299,8 @@ pub fn lowest_eigenvalue(p: &Params, m: usize, eps: f64) -> f64 {
 fn bracket(f: &mut impl FnMut(f64) -> f64, guess: f64, scale: f64) -> Result<(f64, f64)> {
     let f0 = f(guess);
     if !f0.is_finite() {
-        return Err(Error::Numerical(format!(
-            "flat state undefined at strain {guess}"
+        return Err(Error::NoThreshold(format!(
+            "the flat state does not exist at strain {guess}"
         )));
     }
     let dir = if f0 > 0.0 { 1.0 } else { -1.0 };
@@ -325,7 +324,7 @@ fn bracket(f: &mut impl FnMut(f64) -> f64, guess: f64, scale: f64) -> Result<(f6
         fa = fb;
         step *= 2.0;
     }
-    Err(Error::Numerical(format!(
+    Err(Error::NoThreshold(format!(
         "no stability threshold found for strains in (-0.99, 0.99) starting from {guess}"
     )))
 }
@@ -366,12 +365,11 @@ fn resolved(
     let spread = resolution(f, eps_c);
     let floor = 1e-3 * q * q / (8.0 * h * h);
     if spread.is_nan() || spread > 1e-2 * eps_c.abs() + floor {
-        return Err(Error::Unresolvable(format!(
-            "the Bloch threshold of {} is not resolved in double precision: \
-             eps_c = {eps_c:.4e} +- {spread:.1e} (the soft eigenvalue, ~q^4, is below the round-off \
-             of the stiff ones); the continuum theory (`epiflex theory`) holds there",
-            what()
-        )));
+        return Err(Error::ThresholdUnresolved {
+            what: what(),
+            eps_c,
+            spread,
+        });
     }
     Ok(eps_c)
 }
@@ -466,7 +464,7 @@ pub fn first_unstable_mode(p: &Params) -> Result<Threshold> {
         .filter(|e| e.is_finite())
         .fold(f64::INFINITY, f64::min);
     let guess = if guess.is_finite() { guess } else { 0.0 };
-    let no = || Error::Numerical("no mode becomes unstable for strains in (-0.99, 0.99)".into());
+    let no = || Error::NoThreshold("no mode becomes unstable for strains in (-0.99, 0.99)".into());
     let (a, b) = bracket(&mut g, guess, 0.25 * guess.abs().max(1e-4)).map_err(|_| no())?;
     let eps = brent(&mut g, a, b, 1e-13, 200)?;
     // the mode that crosses there (the lowest just past the root)
@@ -780,7 +778,7 @@ pub fn mode_state(p: &Params, t: &Threshold, amplitude: f64) -> Result<Tissue> {
 /// the drawn mode keeps every cell valid (no inversion, no coincident vertices),
 /// found by bisection to 0.1 %.
 pub fn max_mode_amplitude(p: &Params, t: &Threshold, limit: f64) -> Result<f64> {
-    let ok = |a: f64| -> Result<bool> { Ok(mode_state(p, t, a)?.geometry_problem().is_none()) };
+    let ok = |a: f64| -> Result<bool> { Ok(crate::contact::geometry_problem(&mode_state(p, t, a)?).is_none()) };
     if ok(limit)? {
         return Ok(limit);
     }

@@ -1,5 +1,5 @@
-//! Weakly nonlinear analysis at the threshold (MODEL.md, "Weakly nonlinear
-//! coefficient").
+//! Weakly nonlinear analysis at the threshold (docs/model.md, "Weakly
+//! nonlinear coefficient").
 //!
 //! Along the critical mode phi (|phi| = 1) with the second-order correction psi,
 //! x = x0(eps) + a phi + a^2 psi, the energy is
@@ -17,7 +17,7 @@
 //! 0 and 2m, so H^+ r is solved in those Bloch blocks; no 4N x 4N matrix is formed.
 
 use super::{C64, FlatPieces, Threshold, lowest_eigenvalue};
-use crate::energy::{Frame, Model, dof_index, gather_into};
+use crate::energy::{Coordinates, Model, dof_index, gather_into};
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::tissue::{BY, Tissue};
@@ -173,8 +173,8 @@ pub fn weakly_nonlinear(p: &Params, t: &Threshold) -> Result<WeaklyNonlinear> {
     // the selection rule, checked: r has no other harmonics
     let total = r.iter().map(|v| v * v).sum::<f64>();
     if (total - captured).abs() > 1e-8 * total.max(1e-300) {
-        return Err(Error::Numerical(format!(
-            "the third derivative along the critical mode has harmonics other than 0 and 2m \
+        return Err(Error::NotApplicable(format!(
+            "the weakly nonlinear analysis: the third derivative along the critical mode has harmonics other than 0 and 2m \
              ({:.1e} of its norm)",
             ((total - captured).abs() / total).sqrt()
         )));
@@ -182,7 +182,7 @@ pub fn weakly_nonlinear(p: &Params, t: &Threshold) -> Result<WeaklyNonlinear> {
     let quartic = e4 - 3.0 * rhr;
     let c = -6.0 * slope * mode_amplitude * mode_amplitude / quartic;
     if !c.is_finite() || quartic == 0.0 {
-        return Err(Error::Numerical(format!(
+        return Err(Error::NotApplicable(format!(
             "the weakly nonlinear coefficient is not defined: quartic coefficient {quartic:e}, \
              eigenvalue slope {slope:e}"
         )));
@@ -223,12 +223,12 @@ fn pinv(h: &Matrix4<C64>) -> Matrix4<C64> {
 /// on dual numbers along phi.
 fn third_and_fourth(model: &Model, t: &Tissue, phi: &[f64]) -> (Vec<f64>, f64) {
     let n = t.n_cells();
-    let fr = Frame::absolute(t.box_length);
-    let plain = Frame {
+    let fr = Coordinates::absolute(t.box_length);
+    let plain = Coordinates {
         step: 0.0,
         wrap: 0.0,
     };
-    let coef = &model.coef;
+    let coef = model.coefficients();
     let mut r = vec![0.0; 4 * n];
     let mut e4 = 0.0;
     let mut x0 = [0.0; 10];
@@ -303,7 +303,7 @@ mod tests {
                     .zip(&w.phi)
                     .map(|(a, b)| a + s * b)
                     .collect();
-                model.coef.total(&x, flat.box_length)
+                model.coefficients().total(&x, flat.box_length)
             };
             let s = 2e-2;
             let fd =
@@ -320,15 +320,19 @@ mod tests {
 
     /// |Y|^2 / (eps - eps_c) of certified relaxations at eps_c + f |eps_c|.
     fn relaxed_slope(p: &Params, eps_c: f64, f: f64) -> f64 {
-        use crate::minimize::Settings;
+        use crate::minimize::{Method, Settings, Silent};
         let d = f * eps_c.abs();
         let s = Settings {
             tol: 1e-12,
             step_tol: 1e-9,
             ..Settings::default()
         };
-        let r = crate::relax::relax_from_flat(&p.with_strain(eps_c + d), &s).unwrap();
-        assert!(r.certified);
+        let q = p.with_strain(eps_c + d);
+        let start = Tissue::flat(&q).unwrap().with_mode(crate::relax::START_AMPLITUDE);
+        let model = Model::new(&q).unwrap();
+        let r = crate::relax::relax_directly(&model, &start, Method::Newton, &s, &mut Silent)
+            .unwrap();
+        assert!(r.max_force <= s.tol && r.newton_step <= s.step_tol);
         assert!(
             r.amplitude_error < 1e-5 * r.amplitude,
             "{}",
@@ -388,7 +392,7 @@ mod tests {
                 "{name}: c = {:.6e}, relax {c:.6e} ({s1:.6e}, {s4:.6e}), dev {dev:.1e}",
                 w.amplitude_slope
             );
-            // the issue asks for 0.5 %; measured 4e-10 .. 2e-8
+            // measured 4e-10 .. 2e-8: the truncation of the weakly nonlinear expansion
             assert!(dev < 1e-6, "{name}: c = {} vs relax {c}", w.amplitude_slope);
             assert_eq!(w.bifurcation, Bifurcation::Supercritical);
         }

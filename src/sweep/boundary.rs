@@ -18,7 +18,8 @@
 
 #[cfg(test)]
 use super::config::params_of;
-use super::config::{Config, REAL_PARAMETERS, error_at, set_real};
+use super::config::{Config, error_at};
+use crate::params::REAL_PARAMETERS;
 use super::tasks::{Opts, TaskSpec, cell};
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -114,7 +115,7 @@ impl BoundarySpec {
     /// The inner task's column at `x` of the searched parameter.
     fn value(&self, p: &Params, x: f64) -> Result<String> {
         let mut q = *p;
-        set_real(&mut q, &self.along, x);
+        q.set_real(&self.along, x)?;
         q.validate()?;
         let v = cell(&self.inner.run(&q)?, &self.column);
         if !self.sign {
@@ -124,7 +125,7 @@ impl BoundarySpec {
             Ok(x) if x > 0.0 => Ok("positive".into()),
             Ok(x) if x < 0.0 => Ok("negative".into()),
             Ok(_) => Ok("zero".into()),
-            Err(_) => Err(Error::Numerical(format!(
+            Err(_) => Err(Error::NoRoot(format!(
                 "{} = '{v}' at {} = {x} is not a number (test = \"sign\")",
                 self.column, self.along
             ))),
@@ -136,7 +137,7 @@ impl BoundarySpec {
         let (mut a, mut b) = (self.from, self.to);
         let (va, mut vb) = (self.value(p, a)?, self.value(p, b)?);
         if va == vb {
-            return Err(Error::Numerical(format!(
+            return Err(Error::NoRoot(format!(
                 "{} is {va} at both {} = {a} and {b}: no boundary in between",
                 self.column, self.along
             )));
@@ -171,7 +172,7 @@ mod tests {
         .unwrap();
         let p = params_of(&c.point(0)).unwrap();
         let mut q = p;
-        set_real(&mut q, "delta", 0.7);
+        q.set_real("delta", 0.7).unwrap();
         assert_eq!(q, Params { delta: 0.7, ..p });
         assert!(matches!(
             q.stroma,

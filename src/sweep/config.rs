@@ -3,30 +3,10 @@
 //! Every error names the file, line, column and key.
 
 use crate::error::{Error, Result};
-use crate::params::{Params, StrainReference, Stroma};
+use crate::params::{PARAMETERS, Params, REAL_PARAMETERS, StrainReference, Stroma};
 use std::collections::BTreeMap;
 use std::path::Path;
 use toml::{Spanned, Value};
-
-/// The parameters a config may fix or sweep: the CLI's flags with underscores
-/// (the real numbers first).
-pub const PARAMETERS: &[&str] = &[
-    "gamma",
-    "delta",
-    "bm_rigidity",
-    "stroma_modulus",
-    "cell_area",
-    "area_modulus",
-    "strain",
-    "n_cells",
-    "strain_reference",
-    "stroma_model",
-    "stroma_depth",
-    "stroma_poisson",
-];
-
-/// The parameters of the material and the strain (what a boundary may search along).
-pub const REAL_PARAMETERS: &[&str] = PARAMETERS.split_at(7).0;
 
 /// The largest grid a config may describe.
 pub const MAX_POINTS: usize = 1_000_000_000;
@@ -272,11 +252,7 @@ fn ordered(t: &Table) -> Vec<(&Spanned<String>, &Spanned<Value>)> {
 impl Config {
     /// Reads and checks a config file.
     pub fn from_file(path: &Path) -> Result<Config> {
-        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-            action: "read",
-            path: path.into(),
-            cause,
-        })?;
+        let text = crate::files::read_to_string(path)?;
         Config::parse(&text, &path.display().to_string())
     }
 
@@ -545,34 +521,6 @@ impl Config {
     }
 }
 
-/// Sets the real parameter `name` (one of [`REAL_PARAMETERS`]) of `p`.
-pub(crate) fn set_real(p: &mut Params, name: &str, v: f64) {
-    match name {
-        "gamma" => p.gamma = v,
-        "delta" => p.delta = v,
-        "bm_rigidity" => p.bm_rigidity = v,
-        "stroma_modulus" => p.stroma_modulus = v,
-        "cell_area" => p.cell_area = v,
-        "area_modulus" => p.area_modulus = v,
-        "strain" => p.strain = v,
-        other => unreachable!("{other} is not a real parameter"),
-    }
-}
-
-/// The real parameter `name` (one of [`REAL_PARAMETERS`]) of `p`.
-pub(crate) fn get_real(p: &Params, name: &str) -> f64 {
-    match name {
-        "gamma" => p.gamma,
-        "delta" => p.delta,
-        "bm_rigidity" => p.bm_rigidity,
-        "stroma_modulus" => p.stroma_modulus,
-        "cell_area" => p.cell_area,
-        "area_modulus" => p.area_modulus,
-        "strain" => p.strain,
-        other => unreachable!("{other} is not a real parameter"),
-    }
-}
-
 /// The parameters of one point: the CLI's defaults (N = 20), the inputs set and
 /// the result validated.
 pub fn params_of(inputs: &[(String, Scalar)]) -> Result<Params> {
@@ -590,9 +538,7 @@ pub fn params_of(inputs: &[(String, Scalar)]) -> Result<Params> {
     for (name, s) in inputs {
         let num = || s.as_f64().ok_or_else(|| bad(name, s, "a number"));
         match name.as_str() {
-            n if REAL_PARAMETERS.contains(&n) => {
-                set_real(&mut p, n, num()?);
-            }
+            n if REAL_PARAMETERS.contains(&n) => p.set_real(n, num()?)?,
             "n_cells" => {
                 let n = s.as_int().filter(|&n| n >= 3).ok_or_else(|| {
                     bad(

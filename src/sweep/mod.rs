@@ -24,7 +24,7 @@ pub(crate) mod tasks;
 #[cfg(test)]
 mod tests;
 
-pub use config::{Axis, Config, FitSpec, PARAMETERS, Scalar, params_of};
+pub use config::{Axis, Config, FitSpec, Scalar, params_of};
 pub use tasks::{TaskSpec, cell, leaves};
 
 use crate::error::{Error, Result};
@@ -117,13 +117,15 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-/// One finished row as CSV text (with its newline).
-fn row_text(fields: &[String]) -> Result<Vec<u8>> {
+/// One finished row as CSV text (with its newline), for the file `out`.
+fn row_text(fields: &[String], out: &Path) -> Result<Vec<u8>> {
+    // into memory: the writer's only failures are its sink's (none here), so
+    // an error is reported as the file's
+    let fail = |e: csv::Error| Error::write(out, std::io::Error::other(e.to_string()));
     let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-    w.write_record(fields)
-        .map_err(|e| Error::Numerical(format!("csv: {e}")))?;
+    w.write_record(fields).map_err(fail)?;
     w.into_inner()
-        .map_err(|e| Error::Numerical(format!("csv: {e}")))
+        .map_err(|e| Error::write(out, std::io::Error::other(e.to_string())))
 }
 
 /// The row of point `index`: the task run, or its failure recorded.
@@ -224,12 +226,7 @@ pub fn evaluate(c: &Config) -> Result<Vec<Evaluated>> {
 /// Reads a sweep CSV: its header and rows by point (the last, partial line of a
 /// killed run dropped; a repeated point is an error naming it).
 pub fn read_csv(path: &Path) -> Result<(Vec<String>, Rows)> {
-    let io = |cause| Error::Io {
-        action: "read",
-        path: path.into(),
-        cause,
-    };
-    let text = std::fs::read_to_string(path).map_err(io)?;
+    let text = crate::files::read_to_string(path)?;
     // a line without its newline is a row the kill interrupted
     let complete = match text.rfind('\n') {
         Some(i) => &text[..=i],
@@ -273,11 +270,11 @@ pub fn read_csv(path: &Path) -> Result<(Vec<String>, Rows)> {
 
 /// Writes header and rows sorted by point, atomically.
 fn write_sorted(path: &Path, header: &[String], rows: &BTreeMap<usize, Vec<String>>) -> Result<()> {
-    let mut out = row_text(header)?;
+    let mut out = row_text(header, path)?;
     for r in rows.values() {
-        out.extend(row_text(r)?);
+        out.extend(row_text(r, path)?);
     }
-    crate::io::write_atomic(path, &out)
+    crate::files::write_atomic(path, &out)
 }
 
 /// Runs the sweep; `progress(done, total)` after each point.
@@ -292,11 +289,7 @@ pub fn run(
     let head = header(c)?;
     let (i, n) = o.shard.unwrap_or((1, 1));
     let mine: Vec<usize> = (0..c.len()).filter(|p| p % n == i - 1).collect();
-    let io = |action, cause| Error::Io {
-        action,
-        path: o.out.clone(),
-        cause,
-    };
+    let io = |cause| Error::write(o.out.clone(), cause);
     let mut done = BTreeMap::new();
     if o.out.exists() {
         if !o.resume {
@@ -327,7 +320,7 @@ pub fn run(
     let file = std::fs::OpenOptions::new()
         .append(true)
         .open(&o.out)
-        .map_err(|e| io("open", e))?;
+        .map_err(|e| io(e))?;
     let sink = Mutex::new((file, skipped, 0usize, None::<Error>));
     let total = mine.len();
     let work = || {
@@ -335,7 +328,7 @@ pub fn run(
         todo.par_iter().for_each(|&p| {
             let row = compute(c, &spec, &columns, p);
             let failed = row[row.len() - 2] == "failed";
-            let text = row_text(&row);
+            let text = row_text(&row, &o.out);
             let mut g = sink.lock().unwrap_or_else(|e| e.into_inner());
             let (file, count, fails, err) = &mut *g;
             if err.is_some() {
@@ -344,7 +337,7 @@ pub fn run(
             let written = text.and_then(|t| {
                 file.write_all(&t)
                     .and_then(|_| file.flush())
-                    .map_err(|e| io("write", e))
+                    .map_err(|e| io(e))
             });
             match written {
                 Ok(()) => {
@@ -360,7 +353,7 @@ pub fn run(
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build()
-            .map_err(|e| Error::Numerical(format!("thread pool: {e}")))?
+            .map_err(|e| Error::ThreadPool(e.to_string()))?
             .install(work),
         None => work(),
     }
@@ -384,7 +377,7 @@ pub fn run(
         "shard": o.shard.map(|(i, n)| format!("{i}/{n}")), "summary": summary,
         "wall_seconds": summary.seconds,
     });
-    crate::io::write_atomic(
+    crate::files::write_atomic(
         &o.out.with_extension("json"),
         serde_json::to_string_pretty(&side)
             .expect("json")

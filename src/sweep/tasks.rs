@@ -500,7 +500,11 @@ pub(crate) fn model_delta_c(p: &Params) -> Result<f64> {
 pub(crate) fn inversion(p: &Params, from: f64, to: f64, xtol: f64) -> Result<Value> {
     let q0 = crate::stability::optimum(&Params { delta: 0.0, ..*p }, None)?
         .q0_continuous
-        .ok_or_else(|| Error::Numerical("no optimal wavenumber at Delta = 0 (buckling)".into()))?;
+        .ok_or_else(|| {
+            Error::NotApplicable(
+                "the phase inversion is sought at the optimal wavenumber of Delta = 0, and there the tissue buckles (no optimum)".into(),
+            )
+        })?;
     let tau = |d: f64| -> Result<f64> {
         Ok(
             crate::stability::at_wavenumber(&Params { delta: d, ..*p }, q0)?

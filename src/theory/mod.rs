@@ -25,7 +25,7 @@ use num_dual::Dual64;
 use serde::Serialize;
 use std::f64::consts::PI;
 
-use crate::energy::Scalar;
+use crate::numeric::Real;
 
 /// Which expression of mu(q) to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -72,7 +72,7 @@ impl Theory {
     }
 
     /// Small-q series of mu(q), generic (main text eq. critical_mu; SI mu^a).
-    pub fn mu_series<D: Scalar>(&self, q: D) -> D {
+    pub fn mu_series<D: Real>(&self, q: D) -> D {
         let (g, d, b, k) = (self.gamma, self.delta, self.b, self.k);
         let hh = self.h() * self.h(); // H^2
         let h4 = hh * hh;
@@ -86,7 +86,7 @@ impl Theory {
     }
 
     /// Coefficients (c0, c1, c2) of SI eq. polinom, c0 + c1 mu + c2 mu^2 = 0 (a = 1).
-    pub fn polynomial<D: Scalar>(&self, q: D) -> [D; 3] {
+    pub fn polynomial<D: Real>(&self, q: D) -> [D; 3] {
         let (g, d, b, k) = (self.gamma, self.delta, self.b, self.k);
         let p = |n: i32| q.powi(n);
         let g_ = |n: i32| g.powi(n);
@@ -155,7 +155,7 @@ impl Theory {
     }
 
     /// mu(q) in the chosen form, generic over the number type.
-    pub fn mu<D: Scalar>(&self, form: MuForm, q: D) -> Result<D> {
+    pub fn mu<D: Real>(&self, form: MuForm, q: D) -> Result<D> {
         match form {
             MuForm::Series => Ok(self.mu_series(q)),
             MuForm::Rational => {
@@ -170,7 +170,7 @@ impl Theory {
                 // series (the other tends to -Gamma).
                 let disc = c1 * c1 - c0 * c2 * 4.0;
                 if disc.re() < 0.0 {
-                    return Err(Error::Numerical(format!(
+                    return Err(Error::NoRoot(format!(
                         "polinom has no real root at q = {}",
                         q.re()
                     )));
@@ -239,12 +239,12 @@ impl Theory {
                 return Ok(None); // increasing from q -> 0: buckling
             }
             if (0..qs.len()).all(ok) && vals.windows(2).all(|w| w[1] <= w[0]) {
-                return Err(Error::Numerical(format!(
+                return Err(Error::NoRoot(format!(
                     "mu(q) keeps decreasing up to q = {} ({form:?} form): no optimum in its range",
                     qs[qs.len() - 1]
                 )));
             }
-            return Err(Error::Numerical(format!(
+            return Err(Error::NoRoot(format!(
                 "mu(q) has no minimum on q in [1e-4, 30] ({form:?} form)"
             )));
         };
@@ -465,7 +465,7 @@ pub struct Prediction {
     /// "buckling" (q0 = 2 pi / L) or "wrinkling" (q0 > 0).
     pub instability: &'static str,
     /// Predicted phase of the thickness modulation.
-    pub phase: crate::tissue::Phase,
+    pub phase: crate::modes::Phase,
     /// The tau the phase is read from.
     pub tau: f64,
 }
@@ -494,7 +494,7 @@ impl Theory {
         };
         Prediction {
             instability: if wrinkles { "wrinkling" } else { "buckling" },
-            phase: crate::tissue::Phase::of(Some(tau)),
+            phase: crate::modes::Phase::of(Some(tau)),
             tau,
         }
     }

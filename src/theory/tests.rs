@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::stability::{optimum, threshold};
-use crate::tissue::Phase;
+use crate::modes::Phase;
 
 fn th(gamma: f64, delta: f64, b: f64, k: f64) -> Theory {
     Theory {

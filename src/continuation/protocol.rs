@@ -2,13 +2,16 @@
 //! nonlinear model at strains above threshold and extrapolate the squared
 //! buckling amplitude to zero (a supercritical pitchfork: |Y|^2 ~ eps - eps_c).
 
-use super::Threshold;
+use super::relax;
 use crate::energy::Model;
 use crate::error::{Error, Result};
 use crate::minimize::{Method, Settings, Silent};
+use crate::modes::Phase;
+use crate::numeric::line_fit;
 use crate::params::Params;
-use crate::relax::{Relaxed, START_AMPLITUDE, relax};
-use crate::tissue::{Phase, Tissue};
+use crate::relax::{Relaxed, START_AMPLITUDE};
+use crate::stability::Threshold;
+use crate::tissue::Tissue;
 use std::f64::consts::PI;
 
 /// Amplitude above which a relaxed state counts as buckled.
@@ -19,15 +22,7 @@ fn relax_at(p: &Params, eps: f64, from: Option<&Tissue>) -> Result<Relaxed> {
     let model = Model::new(&q)?;
     let start = match from {
         // continuation: the previous shape rescaled into the new box
-        Some(t) => {
-            let mut s = t.clone();
-            let f = q.box_length() / t.box_length;
-            for k in (0..s.dofs.len()).step_by(2) {
-                s.dofs[k] *= f;
-            }
-            s.box_length = q.box_length();
-            s
-        }
+        Some(t) => t.rescaled(q.box_length()),
         None => Tissue::flat(&q)?.with_mode(START_AMPLITUDE),
     };
     let s = Settings {
@@ -54,7 +49,7 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
         lo -= s * 2f64.powi(tries);
         tries += 1;
         if tries > 20 || lo <= -0.99 {
-            return Err(Error::Numerical(
+            return Err(Error::NoThreshold(
                 "relax protocol: no flat state found below the estimate".into(),
             ));
         }
@@ -64,7 +59,7 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
         hi += s * 2f64.powi(tries);
         tries += 1;
         if tries > 20 || hi >= 0.99 {
-            return Err(Error::Numerical(
+            return Err(Error::NoThreshold(
                 "relax protocol: no buckled state found above the estimate".into(),
             ));
         }
@@ -86,7 +81,7 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
         let e = hi + 0.03 * s * (j as f64 + 1.0);
         let r = relax_at(p, e, prev.as_ref())?;
         if r.amplitude <= BUCKLED {
-            return Err(Error::Numerical(format!(
+            return Err(Error::NoThreshold(format!(
                 "relax protocol: flat again at eps = {e}"
             )));
         }
@@ -95,9 +90,10 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
         taus.push(r.tau.unwrap_or(0.0));
         prev = Some(r.tissue);
     }
-    let (slope, icpt) = line_fit(&eps, &amp2);
+    let pairs = |x: &[f64], y: &[f64]| -> Vec<(f64, f64)> { x.iter().copied().zip(y.iter().copied()).collect() };
+    let (slope, icpt, _) = line_fit(&pairs(&eps, &amp2));
     let eps_c = -icpt / slope;
-    let (_, tau0) = line_fit(&amp2, &taus);
+    let (_, tau0, _) = line_fit(&pairs(&amp2, &taus));
     let tau = Some(tau0);
     Ok(Threshold {
         eps_c,
@@ -111,16 +107,6 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
         n_cells: p.n_cells,
         method: "relax",
     })
-}
-
-/// Least-squares line y = a x + b, returns (a, b).
-fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-    let a = sxy / sxx;
-    (a, my - a * mx)
 }
 
 #[cfg(test)]

@@ -1,0 +1,282 @@
+//! Relaxations that need the continuation in strain, and the one-box solve near
+//! the threshold and at large N: compression to half the box, the PRL shapes,
+//! triangular cells, folds into contact, the certificate's error bounds.
+
+use super::*;
+use crate::edges;
+use crate::modes::Phase;
+use crate::relax::tests::assert_certified;
+
+/// Settings with a force tolerance and the default step tolerance.
+fn with_tol(tol: f64) -> Settings {
+    Settings {
+        tol,
+        ..Settings::default()
+    }
+}
+
+/// Newton from the default start (fundamental mode 0.05) at eps = eps_c + (f - 1) |eps_c|.
+fn at_multiple(base: &Params, f: f64, s: &Settings) -> crate::error::Result<Relaxed> {
+    let ec = crate::stability::threshold(base, 1, None).unwrap().eps_c;
+    let p = base.with_strain(ec + (f - 1.0) * ec.abs());
+    relax_from_flat(&p, s)
+}
+
+/// Share of the basal height's variance (about its mean) in the m = 1 Fourier mode.
+fn single_mode_share(t: &Tissue) -> f64 {
+    let n = t.n_cells();
+    let y: Vec<f64> = (0..n).map(|i| t.basal(i as isize)[1]).collect();
+    let mean = y.iter().sum::<f64>() / n as f64;
+    let total: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
+    let (mut c, mut s) = (0.0, 0.0);
+    for (j, v) in y.iter().enumerate() {
+        let ph = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+        c += (v - mean) * ph.cos();
+        s += (v - mean) * ph.sin();
+    }
+    // Parseval: the m = +-1 pair carries 2 (c^2 + s^2) / N of the sum of squares
+    2.0 * (c * c + s * s) / n as f64 / total
+}
+
+#[test]
+fn near_threshold_at_n400_the_certificate_holds_the_amplitude_to_3e5() {
+    // at tol 1e-8 a force criterion alone stops 9 % off the amplitude (0.0719):
+    // the Newton step and the certificate's bound hold it
+    let base = Params::new(400);
+    let loose = at_multiple(&base, 1.05, &with_tol(1e-8)).unwrap();
+    let tight = at_multiple(
+        &base,
+        1.05,
+        &Settings {
+            tol: 1e-12,
+            step_tol: 1e-9,
+            ..Settings::default()
+        },
+    )
+    .unwrap();
+    assert_certified(&loose, &with_tol(1e-8));
+    assert!(
+        (loose.amplitude - tight.amplitude).abs() < 3e-5,
+        "{} vs {}",
+        loose.amplitude,
+        tight.amplitude
+    );
+    assert!((loose.amplitude - tight.amplitude).abs() <= loose.amplitude_error + 1e-12);
+    assert!(loose.min_eigenvalue > 0.0 && loose.newton_step <= 1e-6);
+}
+
+#[test]
+fn newton_takes_at_most_40_iterations_over_the_grid() {
+    // the grid of BENCHMARKS.md, reduced to N = 20 and 100 (N = 400 and 1000 there);
+    // the wrinkling and stroma cases at their own N
+    let cases = [
+        (0.0, 0.0, 0.0, None),
+        (0.5, 0.0, 0.0, None),
+        (1.6, 0.0, 0.0, Some(23)),
+        (0.0, 0.1, 0.0, None),
+        (0.0, 0.0, 0.01, Some(47)),
+    ];
+    for (delta, b, k, fixed) in cases {
+        for n in [20, 100] {
+            let n = fixed.unwrap_or(n);
+            let base = Params {
+                delta,
+                bm_rigidity: b,
+                stroma_modulus: k,
+                ..Params::new(n)
+            };
+            for f in [1.01, 1.05, 2.0, 10.0] {
+                let r = at_multiple(&base, f, &Settings::default()).unwrap();
+                assert!(
+                    r.iterations <= 40,
+                    "Delta {delta} B {b} K {k} N {n} at {f} eps_c: {} iterations",
+                    r.iterations
+                );
+            }
+            if fixed.is_some() {
+                break;
+            }
+        }
+    }
+}
+
+#[test]
+fn compression_to_half_is_a_certified_single_mode_minimum() {
+    for eps in [0.3, 0.5] {
+        let p = Params::new(20).with_strain(eps);
+        let model = Model::new(&p).unwrap();
+        let r = relax_from_flat(&p, &Settings::default()).unwrap();
+        assert!(r.continuation.len() > 1, "eps {eps}");
+        assert_eq!(*r.continuation.last().unwrap(), eps);
+        assert!(model.geometry_problem(&r.tissue).is_none());
+        assert!(single_mode_share(&r.tissue) > 0.9, "eps {eps}");
+        assert!(r.amplitude > 1.0);
+    }
+}
+
+#[test]
+fn the_prl_shapes_are_certified_and_single_mode() {
+    // Andrensek, Ziherl & Krajnc, PRL 130, 198401 (2023): Gamma = 3.6, buckled at
+    // Delta = 1 (N = 20), wrinkled at Delta = 1.76 (N = 15, one wavelength of q0)
+    for (delta, n) in [(1.0, 20), (1.76, 15)] {
+        for eps in [0.2, 0.3, 0.4] {
+            let p = Params {
+                gamma: 3.6,
+                delta,
+                ..Params::new(n)
+            }
+            .with_strain(eps);
+            let model = Model::new(&p).unwrap();
+            let r = relax_from_flat(&p, &Settings::default())
+                .unwrap_or_else(|e| panic!("Delta {delta} eps {eps}: {e}"));
+            assert_certified(&r, &Settings::default());
+            assert!(model.geometry_problem(&r.tissue).is_none());
+            assert!(
+                single_mode_share(&r.tissue) > 0.9,
+                "Delta {delta} eps {eps}"
+            );
+            assert_eq!(r.phase, Phase::Anti, "Delta > 0: thicker in the grooves");
+        }
+    }
+}
+
+#[test]
+fn a_triangular_cell_is_a_collapsed_edge_its_tension_holds_closed() {
+    let p = Params {
+        gamma: 3.6,
+        delta: 1.76,
+        ..Params::new(15)
+    }
+    .with_strain(0.2);
+    let model = Model::new(&p).unwrap();
+    let r = relax_from_flat(&p, &Settings::default()).unwrap();
+    assert!(!r.collapsed_edges.is_empty());
+    assert!(!r.triangular_cells.is_empty());
+    let e0 = model.energy(&r.tissue);
+    let n = p.n_cells;
+    for &e in &r.collapsed_edges {
+        // open the edge a little in any direction: the energy rises (a kink minimum)
+        let [_, v2] = e.dofs(n);
+        for k in 0..12 {
+            let a = std::f64::consts::PI * k as f64 / 6.0;
+            let d = 1e-6;
+            let mut t = r.tissue.clone();
+            t.dofs[v2] += d * a.cos();
+            t.dofs[v2 + 1] += d * a.sin();
+            let rise = model.energy(&t) - e0;
+            assert!(
+                rise > 0.0,
+                "{e} opened at angle {a}: energy change {rise:e}"
+            );
+        }
+    }
+    // the merged vertices coincide exactly
+    for &e in &r.collapsed_edges {
+        let l = edges::with_lengths(&r.tissue)
+            .find(|(x, _)| *x == e)
+            .unwrap()
+            .1;
+        assert!(l < 1e-12, "{e} has length {l}");
+    }
+}
+
+#[test]
+fn a_fold_into_contact_is_an_error_that_names_the_edges_and_the_strain() {
+    let p = Params::new(20).with_strain(0.6);
+    let e = relax_from_flat(&p, &Settings::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::ContinuationStopped { .. }), "{msg}");
+    assert!(
+        msg.contains("self-contact") && msg.contains("apical edge"),
+        "{msg}"
+    );
+    assert!(msg.contains("strain 0.58"), "{msg}");
+}
+
+#[test]
+fn below_round_off_the_state_is_unresolved_not_a_result() {
+    // a step tolerance below what the forces' round-off allows
+    let base = Params::new(20);
+    let e = at_multiple(
+        &base,
+        1.05,
+        &Settings {
+            step_tol: 1e-17,
+            ..Settings::default()
+        },
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::SoftModeUnresolved { .. }), "{msg}");
+    assert!(msg.contains("double precision cannot resolve"), "{msg}");
+    assert!(
+        msg.contains("lowest eigenvalue") && msg.contains("+-"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn at_n_1e4_twice_past_threshold_the_buckle_is_resolved() {
+    // a force criterion alone stops after 2 iterations at the 0.05 start. The
+    // Bloch threshold is not resolved at this N; the theory's eps_c = 4.959 / N^2
+    // (within 1e-3 of the discrete model's at N = 1000) sets the strain
+    let base = Params::new(10_000);
+    let p = base.with_strain(2.0 * 4.959e-8);
+    match relax_from_flat(&p, &Settings::default()) {
+        Ok(r) => {
+            assert_certified(&r, &Settings::default());
+            assert!(
+                (r.amplitude - 0.3526).abs() < 1e-3,
+                "amplitude {}",
+                r.amplitude
+            );
+            assert!(r.amplitude_error < 1e-5);
+        }
+        Err(e) => assert!(matches!(e, Error::SoftModeUnresolved { .. }), "{e}"),
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+
+    /// A state certified at tol is within its stated error bounds of the solve at
+    /// tol / 100 (and step tol / 100).
+    #[test]
+    fn certified_states_are_within_their_error_bounds(
+        n in 12usize..40,
+        f in 1.02f64..3.0,
+        delta in 0.0f64..0.8,
+    ) {
+        let base = Params { delta, ..Params::new(n) };
+        let coarse = Settings { tol: 1e-8, step_tol: 1e-5, ..Settings::default() };
+        let fine = Settings { tol: 1e-10, step_tol: 1e-7, ..Settings::default() };
+        let a = at_multiple(&base, f, &coarse).unwrap();
+        let b = at_multiple(&base, f, &fine).unwrap();
+        proptest::prop_assert!(a.max_force <= coarse.tol && b.max_force <= fine.tol);
+        proptest::prop_assert!(
+            (a.amplitude - b.amplitude).abs() <= a.amplitude_error + b.amplitude_error + 1e-13,
+            "amplitude {} +- {:e} vs {} +- {:e}", a.amplitude, a.amplitude_error, b.amplitude, b.amplitude_error
+        );
+        proptest::prop_assert!(
+            (a.energy - b.energy).abs() <= a.energy_error + b.energy_error + 1e-13,
+            "energy {} +- {:e} vs {} +- {:e}", a.energy, a.energy_error, b.energy, b.energy_error
+        );
+    }
+}
+
+#[test]
+fn continuation_steps_from_below_the_threshold_approach_the_target() {
+    // a target just past the threshold (direct Newton failed there): the first
+    // strain lies between the threshold and the target, and growing eps - base
+    // by any ratio > 1 moves toward the target, never to strains below -1
+    for (eps_c, target) in [(0.0068, 0.0082), (0.01, 0.5), (-0.01, 0.2), (0.3, 0.2)] {
+        let (base, first) = strain::start(eps_c, target);
+        assert!(
+            base < first && first < target,
+            "{eps_c} {target}: {base} {first}"
+        );
+        let next = base + (first - base) * 1.75;
+        assert!(next > first, "{eps_c} {target}");
+    }
+}
+

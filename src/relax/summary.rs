@@ -1,0 +1,145 @@
+//! What a physicist wants from a relaxed shape: the certified state, its energy
+//! and load, the observables (amplitude, tau, phase) with their error bounds,
+//! the certificate's numbers, and the triangular cells it has.
+
+use super::solve::Solution;
+use crate::edges::Edge;
+use crate::energy::{Coordinates, Model};
+use crate::minimize::Method;
+use crate::modes::Phase;
+use crate::tissue::Tissue;
+use serde::Serialize;
+
+/// A certified relaxation and the observables of its shape.
+#[derive(Debug, Clone, Serialize)]
+pub struct Relaxed {
+    /// The relaxed tissue.
+    #[serde(skip)]
+    pub tissue: Tissue,
+    /// Its energy.
+    pub energy: f64,
+    /// Energy of the flat state in the same box.
+    pub flat_energy: f64,
+    /// Buckling amplitude |Y|.
+    pub amplitude: f64,
+    /// Thickness modulation tau = Lambda / Y (null when flat).
+    pub tau: Option<f64>,
+    /// sign(tau): "in", "anti" or "none".
+    pub phase: Phase,
+    /// Largest per-vertex force (below tol).
+    pub max_force: f64,
+    /// Largest component of the Newton step at the minimum (below step_tol).
+    pub newton_step: f64,
+    /// Largest component of the displacement the round-off of the forces causes
+    /// (H^-1 applied to a sample of it; below step_tol).
+    pub noise_step: f64,
+    /// Bound on the error of `amplitude`: its change under the Newton step plus
+    /// three times its change under the round-off displacement.
+    pub amplitude_error: f64,
+    /// Bound on the error of `energy`: the Newton decrement plus the energy's round-off.
+    pub energy_error: f64,
+    /// Lowest eigenvalue of the Hessian with translations and the buckle's sliding removed.
+    pub min_eigenvalue: f64,
+    /// The few lowest eigenvalues, ascending.
+    pub lowest_eigenvalues: Vec<f64>,
+    /// Stiffness of the buckle sliding along the chain (Rayleigh quotient of the
+    /// tangential shift): near zero, which is why it is pinned.
+    pub sliding_stiffness: f64,
+    /// Iterations used (summed over the continuation).
+    pub iterations: usize,
+    /// Always true: an uncertified relaxation is an error.
+    pub converged: bool,
+    /// Always true (the certificate's tests passed).
+    pub certified: bool,
+    /// Method used.
+    pub method: Method,
+    /// In-plane load mu = -dE/dLx of the relaxed state.
+    pub load: f64,
+    /// Strain of the box.
+    pub strain: f64,
+    /// Strains of the continuation, the last the target (one entry when relaxed directly).
+    pub continuation: Vec<f64>,
+    /// Cells with an edge shorter than 1e-3 of the cell width (triangular cells: valid).
+    pub triangular_cells: Vec<usize>,
+    /// Edges of zero length at the minimum: their vertices merged (a triangular
+    /// cell's vanished edge), each held closed by its tension.
+    pub collapsed_edges: Vec<Edge>,
+}
+
+/// The summary of a certified solution at strain `target`, reached through the
+/// strains `continuation` (the target alone where relaxed directly).
+pub(crate) fn summarize(
+    model: &Model,
+    sol: Solution,
+    method: Method,
+    target: f64,
+    continuation: Vec<f64>,
+) -> Relaxed {
+    let Solution {
+        tissue,
+        energy,
+        flat_energy,
+        cert,
+        iterations,
+        amplitude_error,
+        energy_error,
+        collapsed,
+    } = sol;
+    let shape = tissue.mode_shape();
+    Relaxed {
+        energy,
+        flat_energy,
+        amplitude: shape.amplitude,
+        tau: shape.tau,
+        phase: shape.phase,
+        max_force: cert.max_force,
+        newton_step: cert.newton_step,
+        noise_step: cert.noise_step,
+        amplitude_error,
+        energy_error,
+        min_eigenvalue: cert.min_eigenvalue,
+        lowest_eigenvalues: cert.lowest_eigenvalues.clone(),
+        sliding_stiffness: sliding_stiffness(model, &tissue),
+        iterations,
+        converged: true,
+        certified: true,
+        method,
+        load: model.load(&tissue),
+        strain: target,
+        continuation,
+        triangular_cells: crate::contact::triangular_cells(&tissue, 1e-3),
+        collapsed_edges: collapsed,
+        tissue,
+    }
+}
+
+/// Rayleigh quotient of the tangential shift of every vertex along its surface:
+/// the stiffness of the buckle sliding along the chain.
+pub fn sliding_stiffness(model: &Model, t: &Tissue) -> f64 {
+    let n = t.n_cells() as isize;
+    let mut s = vec![0.0; 4 * n as usize];
+    for i in 0..n {
+        let k = 4 * i as usize;
+        let (bp, bn) = (t.basal(i - 1), t.basal(i + 1));
+        let (ap, an) = (t.apical(i - 1), t.apical(i + 1));
+        s[k] = 0.5 * (bn[0] - bp[0]);
+        s[k + 1] = 0.5 * (bn[1] - bp[1]);
+        s[k + 2] = 0.5 * (an[0] - ap[0]);
+        s[k + 3] = 0.5 * (an[1] - ap[1]);
+    }
+    // the shift of a flat tissue is the x translation: take out the mean x shift
+    let mean = s.iter().step_by(2).sum::<f64>() / (2 * n) as f64;
+    for k in (0..s.len()).step_by(2) {
+        s[k] -= mean;
+    }
+    let mut hs = vec![0.0; s.len()];
+    model.hessian_entries_in(&t.dofs, Coordinates::absolute(t.box_length), |r, c, v| {
+        hs[r] += v * s[c]
+    });
+    let ss: f64 = s.iter().map(|v| v * v).sum();
+    if ss <= 1e-300 {
+        return 0.0;
+    }
+    s.iter().zip(&hs).map(|(a, b)| a * b).sum::<f64>() / ss
+}
+
