@@ -7,7 +7,7 @@
 
 use epiflex::Params;
 use epiflex::minimize::Settings;
-use epiflex::relax::relax_from_flat;
+use epiflex::continuation::relax_from_flat;
 use epiflex::stability::threshold;
 use std::path::Path;
 use std::process::Command;

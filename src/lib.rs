@@ -22,7 +22,9 @@
 
 pub mod branch;
 pub mod cancel;
+pub mod commands;
 pub mod contact;
+pub mod diagnostics;
 pub mod continuation;
 pub mod edges;
 pub mod energy;
@@ -40,9 +42,9 @@ pub mod params;
 pub mod plot;
 pub mod relax;
 pub mod render;
+pub mod schema;
 pub mod stability;
 pub mod sweep;
-pub mod tasks;
 pub mod theory;
 pub mod tissue;
 

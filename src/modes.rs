@@ -4,11 +4,12 @@
 //! tau = Lambda / Y with its phase. The same definitions serve the Bloch
 //! eigenvectors, relaxed shapes, branches and images.
 
+use crate::schema::Columns;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Phase of the thickness modulation relative to the basal undulation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Columns)]
 #[serde(rename_all = "lowercase")]
 pub enum Phase {
     /// tau > 0: thicker where the basal surface is highest.

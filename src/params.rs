@@ -592,6 +592,28 @@ mod tests {
     }
 
     #[test]
+    fn setting_a_real_parameter_by_name_keeps_the_rest() {
+        let p = Params {
+            stroma: Stroma::Layer {
+                depth: 3.0,
+                poisson: 0.45,
+            },
+            stroma_modulus: 0.1,
+            ..Params::new(200)
+        };
+        for &name in REAL_PARAMETERS {
+            let mut q = p;
+            q.set_real(name, 0.7).unwrap();
+            assert_eq!(q.real(name), Some(0.7));
+            assert_eq!(q.stroma, p.stroma);
+            for &other in REAL_PARAMETERS.iter().filter(|&&o| o != name) {
+                assert_eq!(q.real(other), p.real(other), "{name} moved {other}");
+            }
+        }
+        assert!(PARAMETERS.starts_with(REAL_PARAMETERS));
+    }
+
+    #[test]
     fn flat_state_at_zero_strain_is_stress_free() {
         let p = Params::new(12);
         let w = p.flat_width();

@@ -75,11 +75,10 @@ fn stability(c: &mut Criterion) {
     // the `threshold` command's computation and JSON text: what one Python call
     // `epiflex.threshold` runs in Rust (scripts/bench-python.sh times it beside)
     g.bench_function("threshold_task_json_n40", |b| {
-        let o = epiflex::tasks::ThresholdOptions::default();
+        let o = epiflex::commands::ThresholdOptions::default();
         b.iter(|| {
-            epiflex::tasks::threshold(black_box(&p), &o)
+            serde_json::to_value(epiflex::commands::threshold(black_box(&p), &o).unwrap())
                 .unwrap()
-                .to_json()
                 .to_string()
         })
     });

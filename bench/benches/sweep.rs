@@ -3,12 +3,12 @@
 //! the CSV written to a temporary file as a user's sweep writes it.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use epiflex::sweep::{Config, RunOptions, run};
+use epiflex::sweep::{Plan, RunOptions, run};
 
-fn grid(task: &str, params: &str, sweep: &str, options: &str) -> Config {
+fn grid(task: &str, params: &str, sweep: &str, options: &str) -> Plan {
     let text =
         format!("task = \"{task}\"\n[params]\n{params}\n[sweep]\n{sweep}\n[options]\n{options}\n");
-    Config::parse(&text, "bench").unwrap()
+    Plan::parse(&text, "bench").unwrap()
 }
 
 fn throughput(c: &mut Criterion) {

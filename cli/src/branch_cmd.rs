@@ -101,7 +101,7 @@ fn amplitude_chart(p: &Params, b: &Branch) -> Chart {
     }
     // the weakly nonlinear start, |Y| = sqrt(c (eps - eps_c)), on the side of eps_c
     // where it exists (below it when subcritical), over a tenth of the range
-    let (ec, slope) = (b.threshold.eps_c, b.weakly.amplitude_slope);
+    let (ec, slope) = (b.start.eps_c, b.start.amplitude_slope);
     let last = b.points.last().map_or(ec, |q| q.strain);
     let span = 0.1 * (last - ec).abs() * slope.signum();
     let theory: Vec<(f64, f64)> = (0..=40)
@@ -167,7 +167,7 @@ fn strip(p: &Params, b: &Branch, k: usize) -> Stack {
                     title: format!(
                         "eps = {:.4} ({:.2} x eps_c), |Y_1| = {:.3}{}",
                         q.strain,
-                        q.strain / b.threshold.eps_c,
+                        q.strain / b.start.eps_c,
                         q.amplitudes[0],
                         if q.negative_eigenvalues > 0 {
                             ", unstable"
@@ -192,7 +192,7 @@ fn write_outputs(dir: &Path, p: &Params, b: &Branch, shapes: usize) -> Result<Ve
     let summary = dir.join("branch.json");
     write_atomic(
         &summary,
-        serde_json::to_string_pretty(&epiflex::tasks::branch_json(p, b))?.as_bytes(),
+        serde_json::to_string_pretty(&super::to_json(b))?.as_bytes(),
     )?;
     written.push(summary);
     if !b.points.is_empty() {
@@ -247,15 +247,15 @@ pub fn run(a: BranchArgs) -> Result<()> {
         None => Vec::new(),
     };
     if a.json {
-        let mut v = epiflex::tasks::branch_json(&p, &b);
+        let mut v = super::to_json(&b);
         v["written"] = json!(written);
         print_json(&v);
     } else {
         println!(
             "threshold    eps_c = {:.9e}; d|Y|^2/d eps = {:.6e} ({})",
-            b.threshold.eps_c,
-            b.weakly.amplitude_slope,
-            b.weakly.bifurcation.as_str()
+            b.start.eps_c,
+            b.start.amplitude_slope,
+            b.start.bifurcation.as_str()
         );
         println!(
             "{:>13} {:>13} {:>11} {:>11} {:>11} {:>10} {:>4} {:>4}  corrector",

@@ -140,6 +140,11 @@ fn restore_sigpipe() {
     }
 }
 
+/// A result's JSON (its keys sorted, as every `--json` prints them).
+pub(crate) fn to_json(x: &impl serde::Serialize) -> serde_json::Value {
+    serde_json::to_value(x).expect("a result serialises to JSON")
+}
+
 pub(crate) fn print_json(v: &serde_json::Value) {
     println!("{}", serde_json::to_string_pretty(v).expect("json"));
 }

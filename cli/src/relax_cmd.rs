@@ -1,13 +1,13 @@
 //! The `energy` and `relax` subcommands.
 
 use super::args::{Material, MethodArg, Reference, Usage, count, finite};
-use super::{out_dir, print_json, progress};
+use super::{out_dir, print_json, progress, to_json};
 use anyhow::Result;
 use epiflex::files::write_atomic;
 use epiflex::io::{read_state, write_state};
 use epiflex::minimize::{Method, Settings};
 use epiflex::render::{Coloring, TissuePicture};
-use epiflex::{Model, plot, tasks};
+use epiflex::{Model, commands, plot};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -73,7 +73,7 @@ pub struct RelaxArgs {
 
 pub fn energy(a: EnergyArgs) -> Result<()> {
     let (p, t) = read_state(&a.state, a.strain_reference.into())?;
-    let v = tasks::energy_json(&p, &t)?;
+    let v = to_json(&commands::energy(&p, &t)?);
     // the table prints the same numbers as the JSON
     let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
     let (e, mf, load) = (num("energy"), num("max_force"), num("load"));
@@ -100,8 +100,8 @@ pub fn energy(a: EnergyArgs) -> Result<()> {
 }
 
 /// The start of `relax` from the flags (the minimiser's settings are checked apart).
-fn start_options(a: &RelaxArgs) -> tasks::RelaxOptions {
-    tasks::RelaxOptions {
+fn start_options(a: &RelaxArgs) -> commands::RelaxOptions {
+    commands::RelaxOptions {
         perturb: a.perturb,
         harmonic: a.harmonic,
         noise: a.noise,
@@ -121,7 +121,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         }
         None => {
             let p = a.material.resolve(a.n_cells, a.strain, None)?;
-            let t = tasks::relax_start(&p, &start_options(&a))?;
+            let t = commands::relax_start(&p, &start_options(&a))?;
             (p, t)
         }
     };
@@ -144,9 +144,8 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
 
     obs.finish();
     let r = r?;
-    let summary = || tasks::relax_json(&params, &r);
-    let m = r.tissue.dominant_harmonic();
-    let shape = r.tissue.mode_shape_of(m);
+    let summary = || to_json(&r);
+    let (m, shape) = (r.dominant_mode.m, r.dominant_mode);
     let mut written = Vec::new();
     if let Some(dir) = &a.out {
         let state = dir.join("state.json");
@@ -211,7 +210,7 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         }
         if m != 1 && shape.amplitude > r.amplitude {
             println!(
-                "dominant     m = {m}: |Y_{m}| = {:.6e}, tau_{m} = {}  (the m = 1 values above are MODEL.md's)",
+                "dominant     m = {m}: |Y_{m}| = {:.6e}, tau_{m} = {}  (the m = 1 values above are the model document's)",
                 shape.amplitude,
                 shape.tau.map_or("-".into(), |t| format!(
                     "{t:.6e} (phase {})",

@@ -66,12 +66,13 @@ fn selected(only: &Option<Vec<String>>) -> Result<Vec<String>> {
 }
 
 pub fn reproduce(a: ReproduceArgs) -> Result<()> {
-    use epiflex::figures::{self, Options};
+    use epiflex::figures::{self, Options, Source};
     out_dir("--out", &a.out)?;
     let ids = selected(&a.only)?;
-    if let Some(dir) = &a.figures {
-        figures::configs::read_from(dir)?;
-    }
+    let source = match &a.figures {
+        Some(dir) => Source::folder(dir)?,
+        None => Source::BuiltIn,
+    };
     let threads = a.threads.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -101,9 +102,10 @@ pub fn reproduce(a: ReproduceArgs) -> Result<()> {
         figures::reproduce(
             &a.out,
             &id_refs,
-            Options {
+            &Options {
                 quick: a.quick,
                 resume: a.resume,
+                source,
             },
             &|id, ok| {
                 let state = if ok { "done" } else { "failed" };

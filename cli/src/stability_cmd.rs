@@ -1,14 +1,14 @@
 //! The `threshold`, `optimum` and `mode` subcommands.
 
 use super::args::{Material, Usage, count, finite};
-use super::{out_dir, print_json, print_written};
+use super::{out_dir, print_json, print_written, to_json};
 use anyhow::Result;
 use epiflex::files::write_atomic;
 use epiflex::io::write_state;
 use epiflex::plot;
 use epiflex::render::{Coloring, TissuePicture, phase_label};
 use epiflex::stability::{self, Threshold};
-use epiflex::tasks;
+use epiflex::commands;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -96,29 +96,27 @@ fn print_threshold(t: &Threshold) {
 
 pub fn threshold(a: ThresholdArgs) -> Result<()> {
     let p = a.material.resolve(a.n_cells, None, None)?;
-    let o = tasks::ThresholdOptions {
+    let o = commands::ThresholdOptions {
         mode: a.mode,
         all_modes: a.all_modes,
         by_relaxation: matches!(a.method, ThresholdMethod::Relax),
     };
-    let r = tasks::threshold(&p, &o).map_err(|e| match e {
+    let r = commands::threshold(&p, &o).map_err(|e| match e {
         epiflex::Error::InvalidParameter { name: "mode", .. } if o.by_relaxation => {
             Usage::new("--method relax finds the fundamental mode only (m = 1)").into()
         }
         e => anyhow::Error::from(e),
     })?;
-    let (t, w, first) = (&r.threshold, &r.weakly, &r.first);
-    let v = r.to_json();
     if a.json {
-        print_json(&v);
+        print_json(&to_json(&r));
     } else {
-        print_threshold(t);
+        print_threshold(&r.threshold);
         println!(
             "d|Y|^2/d eps  {:.6e}   ({} bifurcation)",
-            w.amplitude_slope,
-            w.bifurcation.as_str()
+            r.amplitude_slope,
+            r.bifurcation.as_str()
         );
-        if let Some(f) = &first {
+        if let Some(f) = &r.first_unstable_mode {
             println!(
                 "first unstable mode over all m: m = {} at eps_c = {:.9e}",
                 f.mode, f.eps_c
@@ -130,24 +128,20 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
 
 pub fn optimum(a: OptimumArgs) -> Result<()> {
     let p = a.material.resolve(None, None, None)?;
-    let o = tasks::OptimumOptions {
+    let o = commands::OptimumOptions {
         n_min: a.n_min,
         n_max: a.n_max,
         box_cells: a.box_cells,
     };
-    let r = tasks::optimum(&p, &o)?;
+    let r = commands::optimum(&p, &o)?;
     let (o, long) = (&r.optimum, &r.long_box);
     if a.json {
-        let v = r.to_json();
-        print_json(&v);
+        print_json(&to_json(&r));
     } else {
         if let Some(l) = &long {
             println!(
                 "long box       {} cells: first unstable mode m = {} (wavelength {:.2} cells) at eps_c = {:.9e}",
-                l["box_cells"],
-                l["mode"],
-                l["wavelength_cells"].as_f64().unwrap_or(f64::NAN),
-                l["eps_c"].as_f64().unwrap_or(f64::NAN)
+                l.box_cells, l.mode, l.wavelength_cells, l.eps_c
             );
         }
         println!("regime         {:?}", o.regime);
@@ -205,7 +199,7 @@ pub fn mode(a: ModeArgs) -> Result<()> {
     let json_path = a.out.join("mode.json");
     write_atomic(
         &json_path,
-        serde_json::to_string_pretty(&tasks::threshold_json(&t))?.as_bytes(),
+        serde_json::to_string_pretty(&to_json(&t))?.as_bytes(),
     )?;
     let title = format!(
         "critical mode m = {} of N = {}: eps_c = {:.3e}, tau = {} ({})",

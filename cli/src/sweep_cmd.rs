@@ -2,7 +2,7 @@
 
 use super::args::count;
 use anyhow::Result;
-use epiflex::sweep::{self, Config, RunOptions};
+use epiflex::sweep::{self, Plan, RunOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -129,7 +129,7 @@ impl Progress {
 }
 
 pub fn sweep(a: SweepArgs) -> Result<()> {
-    let c = Config::from_file(&a.config).map_err(|e| {
+    let c = Plan::from_file(&a.config).map_err(|e| {
         // a panel file (figures/panels/*.toml) is not a sweep: say what runs it
         let panel = std::fs::read_to_string(&a.config).is_ok_and(|t| t.contains("[[series]]"));
         match e {

@@ -91,12 +91,14 @@ pub fn theory(a: TheoryArgs) -> Result<()> {
     if a.mu_curve {
         return mu_curve(&th, &a);
     }
-    let v = epiflex::tasks::theory_json(&p, a.length).map_err(|e| match e {
-        epiflex::Error::InvalidParameter { value, .. } => {
-            Usage::new(format!("--length = {value} must be a positive number")).into()
-        }
-        e => anyhow::Error::from(e),
-    })?;
+    let v = epiflex::commands::theory(&p, a.length)
+        .map(|r| super::to_json(&r))
+        .map_err(|e| match e {
+            epiflex::Error::InvalidParameter { value, .. } => {
+                Usage::new(format!("--length = {value} must be a positive number")).into()
+            }
+            e => anyhow::Error::from(e),
+        })?;
     if a.json {
         print_json(&v);
         return Ok(());

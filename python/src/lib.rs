@@ -100,8 +100,11 @@ fn interruptible_with<T: Send>(
 }
 
 /// A JSON value as text (the Python side turns it into dicts).
-fn text(v: serde_json::Value) -> String {
-    v.to_string()
+/// A result's JSON text (its keys sorted, as the CLI's `--json`).
+fn text(x: &impl serde::Serialize) -> String {
+    serde_json::to_value(x)
+        .expect("a result serialises to JSON")
+        .to_string()
 }
 
 /// Material parameters, validated by the library (MODEL.md's ranges): gamma > 0,
@@ -493,8 +496,8 @@ fn state_from_json(text: &str, strain_reference: &str) -> PyResult<State> {
 /// `epiflex energy --state ... --json` of a state, as text.
 #[pyfunction]
 fn energy_json(state: &State) -> PyResult<String> {
-    epiflex::tasks::energy_json(&state.params, &state.tissue)
-        .map(text)
+    epiflex::commands::energy(&state.params, &state.tissue)
+        .map(|r| text(&r))
         .map_err(err)
 }
 
@@ -518,12 +521,12 @@ fn threshold_json(
     if mode < 1 {
         return Err(bad("mode", mode, "integer 1 <= mode <= n_cells / 2"));
     }
-    let o = epiflex::tasks::ThresholdOptions {
+    let o = epiflex::commands::ThresholdOptions {
         mode: mode as usize,
         all_modes,
         by_relaxation,
     };
-    let run = move || epiflex::tasks::threshold(&p, &o).map(|r| text(r.to_json()));
+    let run = move || epiflex::commands::threshold(&p, &o).map(|r| text(&r));
     if by_relaxation {
         interruptible(py, run)
     } else {
@@ -542,13 +545,13 @@ fn optimum_json(
     box_cells: Option<i64>,
 ) -> PyResult<String> {
     let p = params.inner;
-    let o = epiflex::tasks::OptimumOptions {
+    let o = epiflex::commands::OptimumOptions {
         n_min: counts("n_min", n_min, 0)?,
         n_max: counts("n_max", n_max, 0)?,
         box_cells: counts("box_cells", box_cells, 0)?,
     };
     interruptible(py, move || {
-        epiflex::tasks::optimum(&p, &o).map(|r| text(r.to_json()))
+        epiflex::commands::optimum(&p, &o).map(|r| text(&r))
     })
 }
 
@@ -557,7 +560,7 @@ fn optimum_json(
 #[pyo3(signature = (params, length=None))]
 fn theory_json(py: Python<'_>, params: &Params, length: Option<f64>) -> PyResult<String> {
     let p = params.inner;
-    py.detach(|| epiflex::tasks::theory_json(&p, length).map(text))
+    py.detach(|| epiflex::commands::theory(&p, length).map(|r| text(&r)))
         .map_err(err)
 }
 
@@ -644,7 +647,7 @@ fn relax(
                 ..Params { inner: base }.with_cells(n_cells)?
             };
             p.validate().map_err(err)?;
-            let o = epiflex::tasks::RelaxOptions {
+            let o = epiflex::commands::RelaxOptions {
                 perturb,
                 harmonic: count("harmonic", harmonic, 0)?,
                 noise,
@@ -652,7 +655,7 @@ fn relax(
                 method,
                 settings,
             };
-            (p, epiflex::tasks::relax_start(&p, &o).map_err(err)?)
+            (p, epiflex::commands::relax_start(&p, &o).map_err(err)?)
         }
     };
     let r = interruptible(py, move || {
@@ -665,7 +668,7 @@ fn relax(
             &mut epiflex::minimize::Silent,
         )
     })?;
-    let json = text(epiflex::tasks::relax_json(&p, &r));
+    let json = text(&r);
     Ok((
         json,
         State {
@@ -738,7 +741,7 @@ fn branch(
         })
         .collect();
     Ok((
-        text(epiflex::tasks::branch_json(&p, &b)),
+        text(&b),
         b.to_csv(),
         states,
     ))
@@ -822,9 +825,9 @@ fn infer_json(py: Python<'_>, measurements: &str, extra: &str, source: &str) -> 
     })
 }
 
-/// A sweep config's TOML text (Python writes a dict's as TOML, in its order) as a config.
-fn config_of(config: &str, source: &str) -> PyResult<epiflex::sweep::Config> {
-    epiflex::sweep::Config::parse(config, source).map_err(err)
+/// A sweep config's TOML text (Python writes a dict's as TOML, in its order) as a checked plan.
+fn config_of(config: &str, source: &str) -> PyResult<epiflex::sweep::Plan> {
+    epiflex::sweep::Plan::parse(config, source).map_err(err)
 }
 
 /// A sweep's rows: (header, rows of cells) of the points given (all where
@@ -875,8 +878,7 @@ fn sweep_rows(
 #[pyo3(signature = (config, source="config"))]
 fn sweep_plan(config: &str, source: &str) -> PyResult<(Vec<String>, usize)> {
     let c = config_of(config, source)?;
-    let (header, _) = epiflex::sweep::rows(&c, Some(&[]), None).map_err(err)?;
-    Ok((header, c.len()))
+    Ok((c.header(), c.len()))
 }
 
 #[pymodule]

@@ -66,7 +66,7 @@ def test_relax_returns_arrays_and_takes_a_state_back(tmp_path):
     r = epiflex.relax(epiflex.Params(delta=0.5), 0.05)
     c = cli("relax", "--delta", 0.5, "--strain", 0.05)
     assert r.to_dict() == c == r.summary
-    assert r.energy == c["energy"] and r.certified
+    assert r.energy == c["energy"] and r.max_force <= 1e-10 and r.min_eigenvalue > 0
     s = r.state
     for a in (s.basal, s.apical):
         assert a.shape == (20, 2) and a.dtype == np.float64 and a.flags["C_CONTIGUOUS"]
@@ -396,7 +396,7 @@ def test_ctrl_c_interrupts_a_long_call(call, capsys):
     err = capsys.readouterr().err
     assert err == "" or (err.startswith("\rsweep ") and err.endswith("\n"))  # the line ended
     # and the next call runs normally
-    assert epiflex.relax(epiflex.Params(), 0.02).certified
+    assert epiflex.relax(epiflex.Params(), 0.02).max_force <= 1e-10
 
 
 def test_help_explains():

@@ -26,7 +26,8 @@ use crate::edges;
 use crate::minimize::Silent;
 use crate::modes::{Phase, dominant_mode, fourier_m};
 use crate::relax::{COLLAPSE, TissueObjective, relax_directly};
-use crate::stability::{Threshold, WeaklyNonlinear, threshold, weakly_nonlinear};
+use crate::schema::Columns;
+use crate::stability::{Bifurcation, threshold, weakly_nonlinear};
 use crate::tissue::Tissue;
 use serde::Serialize;
 
@@ -98,19 +99,34 @@ pub struct BranchPoint {
     pub tissue: Tissue,
 }
 
-/// The branch and why it ended.
-#[derive(Debug, Clone, Serialize)]
+/// The branch and why it ended: `branch --json`, field by field.
+#[derive(Debug, Clone, Serialize, Columns)]
 pub struct Branch {
-    /// The threshold it starts from.
-    pub threshold: Threshold,
-    /// The weakly nonlinear coefficients there.
-    pub weakly: WeaklyNonlinear,
-    /// Accepted points, in order along the branch.
-    pub points: Vec<BranchPoint>,
-    /// Why the continuation stopped.
-    pub stop: String,
+    /// The parameters (a sweep's inputs: no columns).
+    #[columns(skip)]
+    pub params: Params,
+    /// Where it starts.
+    #[serde(flatten)]
+    pub start: BranchStart,
     /// Whether it reached `strain_max`.
     pub complete: bool,
+    /// Why the continuation stopped.
+    pub stop: String,
+    /// Accepted points, in order along the branch.
+    pub points: Vec<BranchPoint>,
+}
+
+/// The threshold a branch starts from and the weakly nonlinear coefficient there.
+#[derive(Debug, Clone, Copy, Serialize, Columns)]
+pub struct BranchStart {
+    /// The fundamental mode's critical strain.
+    pub eps_c: f64,
+    /// The flat state's load there.
+    pub mu_c: f64,
+    /// c = d|Y|^2/d eps at eps_c+.
+    pub amplitude_slope: f64,
+    /// sign(c).
+    pub bifurcation: Bifurcation,
 }
 
 impl Branch {
@@ -119,7 +135,7 @@ impl Branch {
     /// the weakly nonlinear `amplitude_slope`).
     pub fn start_slope(&self) -> f64 {
         let q = |k: usize| (self.points[k].strain, self.points[k].amplitudes[0]);
-        start_slope(self.threshold.eps_c, [q(0), q(1)])
+        start_slope(self.start.eps_c, [q(0), q(1)])
     }
 
     /// The branch's table (`branch --out`'s branch.csv, Python's `branch().table`):
@@ -370,11 +386,16 @@ pub fn branch(
     }
     label_crossings(&c, &mut points);
     Ok(Branch {
-        threshold: th,
-        weakly: w,
-        points: points.into_iter().map(|(_, p)| p).collect(),
-        stop,
+        params: *p,
+        start: BranchStart {
+            eps_c: th.eps_c,
+            mu_c: th.mu_c,
+            amplitude_slope: w.amplitude_slope,
+            bifurcation: w.bifurcation,
+        },
         complete,
+        stop,
+        points: points.into_iter().map(|(_, p)| p).collect(),
     })
 }
 

@@ -23,11 +23,11 @@ fn near_threshold_the_branch_has_the_weakly_nonlinear_slope() {
         assert!(b.complete, "{}", b.stop);
         // |Y|^2 = c d + c2 d^2 from the first two points, extrapolated to d = 0
         let c = b.start_slope();
-        let dev = (c / b.weakly.amplitude_slope - 1.0).abs();
+        let dev = (c / b.start.amplitude_slope - 1.0).abs();
         assert!(
             dev < 5e-3,
             "branch slope {c} vs c = {}",
-            b.weakly.amplitude_slope
+            b.start.amplitude_slope
         );
     }
 }
@@ -188,7 +188,7 @@ fn on_a_half_space_the_branch_goes_by_conjugate_gradients_and_meets_relax() {
     assert!(b.complete, "{}", b.stop);
     assert!(b.points.iter().all(|q| q.negative_eigenvalues == 0));
     let c = b.start_slope();
-    assert!((c / b.weakly.amplitude_slope - 1.0).abs() < 5e-3);
+    assert!((c / b.start.amplitude_slope - 1.0).abs() < 5e-3);
     // the load falls as the wrinkles grow (d mu / d eps ~ -0.12): stable at fixed
     // box length, but a negative tangent stiffness, so in a long box the periodic
     // wrinkles lose stability to a slow modulation of the strain (BENCHMARKS.md)

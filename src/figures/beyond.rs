@@ -1,17 +1,16 @@
 //! The engine's kind for branches (panels beyond the paper, declared in
 //! `figures/panels/branch_*.toml`): one series per point of a `branch` sweep,
 //! its amplitude with the weakly nonlinear sqrt(c (eps - eps_c)) or its load with
-//! the flat state's, and a check at each branch's start; and the subcritical
-//! fold of the `bifurcation` panel.
+//! the flat state's, and a check at each branch's start.
 
-use super::configs;
+use super::configs::Options;
+use super::output::{Builder, Check, curve};
+use super::points::points;
 use super::spec::BranchesSpec;
-use super::{Builder, Check, Options};
-use crate::branch::{BranchSettings, branch};
 use crate::error::Result;
 use crate::params::Params;
 use crate::plot::PALETTE as COLORS;
-use crate::stability::threshold;
+use crate::sweep::Plan;
 
 /// A branch as the sweep's `branch` task gives it: its case, parameters, threshold
 /// (eps_c, mu_c), weakly nonlinear slope and points (strain, load, |Y_1|).
@@ -52,14 +51,14 @@ fn limit_name(p: &Params) -> String {
 }
 
 /// The branches of a `branch` sweep (quick runs with the spec's quick options).
-fn branches(spec: &BranchesSpec, o: Options) -> Result<Vec<Traced>> {
-    let mut c = configs::config(spec.sweep.get_ref())?;
+fn branches(spec: &BranchesSpec, o: &Options) -> Result<Vec<Traced>> {
+    let mut c = o.source.sweep(spec.sweep.get_ref())?;
     if o.quick {
         for (k, v) in &spec.quick_options {
             c = c.with_option(k, crate::sweep::Scalar::Float(*v));
         }
     }
-    configs::points(&c)?
+    points(&Plan::new(c)?)?
         .into_iter()
         .map(|pt| {
             let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
@@ -85,7 +84,7 @@ fn branches(spec: &BranchesSpec, o: Options) -> Result<Vec<Traced>> {
 /// |Y_1| with the weakly nonlinear sqrt(c (eps - eps_c)) (`show = "amplitude"`),
 /// or their load mu / mu_c with the flat state's (`show = "load"`), each with
 /// its check at the branch's start.
-pub(crate) fn draw(b: &mut Builder, spec: &BranchesSpec, o: Options) -> Result<()> {
+pub(crate) fn draw(b: &mut Builder, spec: &BranchesSpec, o: &Options) -> Result<()> {
     let amplitude = spec.show == "amplitude";
     for (k, br) in branches(spec, o)?.iter().enumerate() {
         let (name, p, ec, mc) = (&br.name, &br.p, br.eps_c, br.mu_c);
@@ -103,7 +102,7 @@ pub(crate) fn draw(b: &mut Builder, spec: &BranchesSpec, o: Options) -> Result<(
             let c = br.slope;
             b.theory(
                 &format!("weakly nonlinear, c = {c:.4}"),
-                super::curve(1e-4, hi, 40, true, |x| (c * x * ec.abs()).sqrt()),
+                curve(1e-4, hi, 40, true, |x| (c * x * ec.abs()).sqrt()),
                 COLORS[k % COLORS.len()],
                 true,
             );
@@ -115,9 +114,9 @@ pub(crate) fn draw(b: &mut Builder, spec: &BranchesSpec, o: Options) -> Result<(
                 2,
             )
         } else {
-            // the flat state's load (closed form of MODEL.md, "Strain"), drawn while it
+            // the flat state's load (closed form of docs/model.md, "Strain"), drawn while it
             // stays within a third of mu_c (beyond, it would hide the branches)
-            let flat: Vec<(f64, f64)> = super::curve(1e-3, hi, 60, true, |x| {
+            let flat: Vec<(f64, f64)> = curve(1e-3, hi, 60, true, |x| {
                 p.with_strain(ec + x * ec.abs()).flat_load() / mc
             })
             .into_iter()
@@ -148,42 +147,4 @@ pub(crate) fn draw(b: &mut Builder, spec: &BranchesSpec, o: Options) -> Result<(
         });
     }
     Ok(())
-}
-
-/// One subcritical case followed by the branch: it must leave eps_c backwards
-/// and fold forward at a turning point below eps_c (the `bifurcation` panel).
-pub(crate) fn subcritical_fold() -> Result<Check> {
-    let sub = Params {
-        gamma: 2.25,
-        delta: 2.0,
-        stroma_modulus: 1.0,
-        ..Params::new(7)
-    };
-    let ec = threshold(&sub, 1, None)?.eps_c;
-    let br = branch(&sub, &BranchSettings::new(ec + 0.2 * ec.abs()), &mut |_| {})?;
-    let fold = br
-        .points
-        .iter()
-        .filter(|q| q.events.iter().any(|e| e.starts_with("turning point")))
-        .map(|q| q.strain)
-        .next();
-    let backwards = br.points[0].strain < ec && br.points[0].negative_eigenvalues == 1;
-    Ok(Check {
-        what: "Gamma = 2.25, Delta = 2, K = 1, N = 7 (c < 0): the branch leaves eps_c backwards, \
-               unstable, and turns at a fold below eps_c"
-            .into(),
-        regime: "epiflex branch to 1.2 eps_c".into(),
-        deviation: match fold {
-            Some(f) if backwards && f < ec => 0.0,
-            _ => 1.0,
-        },
-        tolerance: Some(0.5),
-        points: br.points.len(),
-        error_model: format!(
-            "a yes/no test (0: as predicted). The fold found at strain {}, eps_c = {ec:.6e}",
-            fold.map_or("-".into(), |f| format!("{f:.6e}"))
-        ),
-        trend: None,
-        known_disagreement: None,
-    })
 }

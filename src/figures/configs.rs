@@ -1,37 +1,12 @@
-//! The panels' sweeps, shipped as `figures/*.toml` (the same files `epiflex
-//! sweep` runs, so a user changes a panel's grid there) and built into the
-//! binary so that `reproduce` runs from anywhere.
+//! The panels' configs: the sweeps shipped as `figures/*.toml` (the same files
+//! `epiflex sweep` runs, so a user changes a panel's grid there) and the panels
+//! declared as `figures/panels/*.toml`, built into the binary so that
+//! `reproduce` runs from anywhere, or read from a folder laid out the same way
+//! ([`Source`]).
 
 use crate::error::{Error, Result};
-use crate::params::Params;
-use crate::sweep::{Config, Scalar, evaluate};
-use serde_json::Value;
-
-/// A folder laid out as `figures/` whose files replace the built-in ones
-/// (`reproduce --figures DIR`), set once per process.
-static FOLDER: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
-
-/// Reads the panels' configs from `dir` (laid out as the repository's
-/// `figures/`: sweeps in it, panels in `dir/panels/`) instead of the built-in
-/// copies, for the rest of the process.
-pub fn read_from(dir: &std::path::Path) -> Result<()> {
-    if !dir.join("panels").is_dir() {
-        return Err(Error::InvalidParameter {
-            name: "figures",
-            value: dir.display().to_string(),
-            range: "a folder laid out as the repository's figures/ (sweeps, and panels/)".into(),
-        });
-    }
-    let dir = dir.to_path_buf();
-    match FOLDER.get_or_init(|| dir.clone()) {
-        d if *d == dir => Ok(()),
-        d => Err(Error::InvalidParameter {
-            name: "figures",
-            value: dir.display().to_string(),
-            range: format!("{} (read already)", d.display()),
-        }),
-    }
-}
+use crate::sweep::Config;
+use std::path::{Path, PathBuf};
 
 /// (name, text) of files built into the binary, each `DIR/name.toml`: the
 /// name written once (`include_str!` needs a literal path).
@@ -76,7 +51,7 @@ const SWEEPS: &[(&str, &str)] = built_in!("":
 );
 
 /// The panels declared as data, `figures/panels/{id}.toml` (run by
-/// [`super::engine`]), by id, in the paper's order and then those beyond it (the
+/// the panel engine), by id, in the paper's order and then those beyond it (the
 /// order of [`super::PANELS`] and of the report).
 pub(crate) const PANEL_SPECS: &[(&str, &str)] = built_in!("panels/":
     "1d",
@@ -105,95 +80,80 @@ pub fn shipped() -> Vec<&'static str> {
     SWEEPS.iter().map(|s| s.0).collect()
 }
 
-/// The shipped config `figures/{name}.toml` (or the one in the folder of [`read_from`]).
-pub(crate) fn config(name: &str) -> Result<Config> {
-    if let Some(dir) = FOLDER.get() {
-        return Config::from_file(&dir.join(format!("{name}.toml")));
-    }
-    let text = SWEEPS
-        .iter()
-        .find(|s| s.0 == name)
-        .ok_or_else(|| Error::InvalidParameter {
-            name: "sweep",
-            value: name.to_string(),
-            range: format!("a shipped sweep: {}", shipped().join(", ")),
-        })?
-        .1;
-    Config::parse(text, &format!("figures/{name}.toml"))
+/// How a run of `reproduce` goes.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Coarser grids, same panels (for tests).
+    pub quick: bool,
+    /// Reuse panels an earlier run of the same version and mode finished in the same folder.
+    pub resume: bool,
+    /// Where the panels' configs are read from.
+    pub source: Source,
 }
 
-/// The declared panel `id` (its id as the built-in list holds it), parsed and
-/// checked; from the folder of [`read_from`] where one is set.
-pub(crate) fn panel(id: &str) -> Option<(&'static str, Result<super::spec::PanelSpec>)> {
-    let &(id, text) = PANEL_SPECS.iter().find(|p| p.0 == id)?;
-    let spec = match FOLDER.get() {
-        Some(dir) => {
-            let path = dir.join("panels").join(format!("{id}.toml"));
-            std::fs::read_to_string(&path)
-                .map_err(|cause| Error::Read { path: path.clone(),
-                    cause,
-                })
-                .and_then(|text| super::spec::PanelSpec::parse(&text, &path.display().to_string()))
+/// Where a run reads the panels' configs from: the copies built into the
+/// binary, or a folder laid out as the repository's `figures/` (the sweeps in
+/// it, the panels in `panels/`), whose files replace them (`reproduce
+/// --figures DIR`).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum Source {
+    /// The copies built into the binary.
+    #[default]
+    BuiltIn,
+    /// A folder laid out as `figures/`.
+    Folder(PathBuf),
+}
+
+impl Source {
+    /// The folder `dir`, checked to hold `panels/`.
+    ///
+    /// ```
+    /// use epiflex::figures::Source;
+    /// assert!(Source::folder("figures".as_ref()).is_ok());
+    /// assert!(Source::folder("src".as_ref()).is_err());
+    /// ```
+    pub fn folder(dir: &Path) -> Result<Source> {
+        if !dir.join("panels").is_dir() {
+            return Err(Error::InvalidParameter {
+                name: "figures",
+                value: dir.display().to_string(),
+                range: "a folder laid out as the repository's figures/ (sweeps, and panels/)"
+                    .into(),
+            });
         }
-        None => super::spec::PanelSpec::parse(text, &format!("figures/panels/{id}.toml")),
-    };
-    Some((id, spec))
-}
-
-/// A point of a panel's sweep: its parameters (at N_opt for an optimum), the
-/// task's JSON and the inputs.
-pub(crate) struct Point {
-    pub params: Params,
-    pub value: Value,
-    pub inputs: Vec<(String, Scalar)>,
-}
-
-impl Point {
-    /// A number of the task's output (None where it is null).
-    pub fn num(&self, key: &str) -> Option<f64> {
-        self.value.get(key).and_then(Value::as_f64)
+        Ok(Source::Folder(dir.to_path_buf()))
     }
 
-    /// An input's value.
-    pub fn input(&self, name: &str) -> Option<f64> {
-        self.inputs
+    /// The sweep `figures/{name}.toml`, parsed.
+    pub fn sweep(&self, name: &str) -> Result<Config> {
+        if let Source::Folder(dir) = self {
+            return Config::from_file(&dir.join(format!("{name}.toml")));
+        }
+        let text = SWEEPS
             .iter()
-            .find(|(k, _)| k == name)
-            .and_then(|(_, s)| s.as_f64())
+            .find(|s| s.0 == name)
+            .ok_or_else(|| Error::InvalidParameter {
+                name: "sweep",
+                value: name.to_string(),
+                range: format!("a shipped sweep: {}", shipped().join(", ")),
+            })?
+            .1;
+        Config::parse(text, &format!("figures/{name}.toml"))
     }
-}
 
-/// Every point of `c` by the sweep engine; the first failure is the panel's error.
-pub(crate) fn points(c: &Config) -> Result<Vec<Point>> {
-    evaluate(c)?.into_iter().map(point).collect()
-}
-
-/// The points of `c` that succeed (a panel that shows only where its quantity exists).
-pub(crate) fn points_ok(c: &Config) -> Result<Vec<Point>> {
-    Ok(evaluate(c)?
-        .into_iter()
-        .filter_map(|e| point(e).ok())
-        .collect())
-}
-
-/// A point of the engine's output, at N_opt where the task found one.
-fn point(e: crate::sweep::Evaluated) -> Result<Point> {
-    let (mut params, value) = e.result?;
-    if let Some(n) = value.get("n_opt").and_then(Value::as_u64) {
-        params.n_cells = n as usize;
+    /// The declared panel `id` (its id as the built-in list holds it): its text
+    /// and its name in messages; None for an id that is not a panel.
+    pub(crate) fn panel_text(&self, id: &str) -> Option<(&'static str, Result<(String, String)>)> {
+        let &(id, text) = PANEL_SPECS.iter().find(|p| p.0 == id)?;
+        let file = match self {
+            Source::Folder(dir) => {
+                let path = dir.join("panels").join(format!("{id}.toml"));
+                crate::files::read_to_string(&path).map(|t| (t, path.display().to_string()))
+            }
+            Source::BuiltIn => Ok((text.to_string(), format!("figures/panels/{id}.toml"))),
+        };
+        Some((id, file))
     }
-    // a Delta swept as an offset above the model's threshold: the Delta used
-    if let (Some(_), Some(d)) = (
-        value.get("delta_c"),
-        value.get("delta_used").and_then(Value::as_f64),
-    ) {
-        params.delta = d;
-    }
-    Ok(Point {
-        params,
-        value,
-        inputs: e.inputs,
-    })
 }
 
 #[cfg(test)]
@@ -202,6 +162,7 @@ mod tests {
 
     #[test]
     fn every_shipped_config_parses_and_every_file_is_shipped() {
+        let config = |name: &str| Source::BuiltIn.sweep(name);
         for name in shipped() {
             let c = config(name).unwrap();
             assert!(!c.is_empty(), "{name}");
@@ -239,7 +200,7 @@ mod tests {
                 Some(std::fs::read_to_string(&f).unwrap().as_str()),
                 "{id}"
             );
-            panel(&id).unwrap().1.unwrap();
+            Source::BuiltIn.panel_text(&id).unwrap().1.unwrap();
             files += 1;
         }
         assert_eq!(files, PANEL_SPECS.len());
@@ -247,7 +208,7 @@ mod tests {
 
     #[test]
     fn quick_grids_keep_every_third_value_and_the_last() {
-        let c = config("4a").unwrap().thinned(3);
+        let c = Source::BuiltIn.sweep("4a").unwrap().thinned(3);
         let b: Vec<f64> = c.axes[0]
             .values
             .iter()

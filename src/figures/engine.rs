@@ -2,21 +2,20 @@
 //! sweep engine, its curves from the closed forms, its comparisons through the
 //! error models of [`super::justify`], its drawings by Newton relaxation.
 
-use super::configs::{self, Point};
+use super::configs::Options;
 use super::forms;
 use super::justify::Comparison;
+use super::output::{Builder, PanelOutput, Points, curve, par_map};
+use super::points::{Point, points, points_ok, value};
 use super::spec::{Column, CompareSpec, DrawingSpec, PanelSpec, SeriesSpec, Vary};
-use super::{Builder, Options, PanelOutput, curve};
+use crate::commands::OptimumOptions;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plot::{Chart, PALETTE, Scale};
 use crate::render;
-use crate::sweep::{Config, Scalar, TaskSpec};
+use crate::sweep::{Plan, Scalar, TaskSpec};
 use serde_json::Value;
 use std::collections::BTreeMap;
-
-/// (x, y, parameters) of a model series.
-pub(crate) type Points = Vec<(f64, f64, Params)>;
 
 /// The value of a model series at any parameters: the sweep's task run there
 /// (without the extras the comparison does not read), its column, divided by the
@@ -31,19 +30,30 @@ struct Quantity<'a> {
 
 impl Quantity<'_> {
     fn json(&self, p: &Params) -> Result<Value> {
-        use crate::tasks as t;
+        fn json(x: &impl serde::Serialize) -> Result<Value> {
+            Ok(serde_json::to_value(x).expect("a result serialises to JSON"))
+        }
         match &self.task {
-            TaskSpec::Threshold(o, None) if !o.all_modes && !o.by_relaxation => Ok(
-                t::threshold_json(&crate::stability::threshold(p, o.mode, None)?),
-            ),
-            TaskSpec::Optimum(o, above) => crate::sweep::tasks::optimum_json(
-                p,
-                &t::OptimumOptions {
+            TaskSpec::Threshold {
+                options: o,
+                at_optimum: None,
+            } if !o.all_modes && !o.by_relaxation => {
+                json(&crate::stability::threshold(p, o.mode, None)?)
+            }
+            TaskSpec::Optimum {
+                options: o,
+                delta_above_threshold,
+            } => {
+                let o = OptimumOptions {
                     box_cells: None,
                     ..*o
-                },
-                *above,
-            ),
+                };
+                if *delta_above_threshold {
+                    json(&crate::sweep::above_threshold(p, &o)?)
+                } else {
+                    json(&crate::commands::optimum(p, &o)?)
+                }
+            }
             task => task.run(p),
         }
     }
@@ -99,33 +109,10 @@ fn with(p: &Params, set: &BTreeMap<String, f64>) -> Result<Params> {
     Ok(q)
 }
 
-/// A column's value: an input, else an output (the first not null of a list);
-/// NaN where there is none.
-pub(crate) fn value(c: &Column, out: &Value, inputs: &[(String, Scalar)], p: &Params) -> f64 {
-    let get = |name: &str| {
-        inputs
-            .iter()
-            .find(|(k, _)| k == name)
-            .and_then(|(_, s)| s.as_f64())
-            .or_else(|| out.get(name).and_then(Value::as_f64))
-    };
-    match c {
-        Column::Name(n) => get(n),
-        Column::Names(v) => v.iter().find_map(|n| get(n)),
-        Column::Scaled {
-            column,
-            times,
-            power,
-        } => get(column).map(|x| times * x.powf(*power)),
-        Column::Form { form } => forms::form(form).map(|f| f(p, p.theory_length())),
-    }
-    .unwrap_or(f64::NAN)
-}
-
 /// The panel's sweep for a series: the whole grid, or its quick thinning.
-fn grid(s: &SeriesSpec, name: &str, quick: bool) -> Result<Config> {
-    let c = configs::config(name)?;
-    Ok(match (quick, &s.quick_values, s.quick_all) {
+fn grid(s: &SeriesSpec, name: &str, o: &Options) -> Result<Plan> {
+    let c = o.source.sweep(name)?;
+    Plan::new(match (o.quick, &s.quick_values, s.quick_all) {
         (false, _, _) => c,
         (true, Some(keep), _) => c.retain_first(|v| v.as_f64().is_some_and(|x| keep.contains(&x))),
         (true, None, true) => c.thinned_all(s.quick_every),
@@ -142,7 +129,7 @@ struct Model<'a> {
 }
 
 /// Runs a declared panel.
-pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<PanelOutput> {
+pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: &Options) -> Result<PanelOutput> {
     if spec.table.is_some() {
         return super::table1::run(id, spec, o);
     }
@@ -171,13 +158,13 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<Pane
                 s.quick_all
             );
             if !sweeps.contains_key(&key) {
-                let c = grid(s, name.get_ref(), o.quick)?;
-                let task = TaskSpec::new(&c)?;
+                let plan = grid(s, name.get_ref(), o)?;
                 let pts = if s.skip_failed {
-                    configs::points_ok(&c)?
+                    points_ok(&plan)
                 } else {
-                    configs::points(&c)?
+                    points(&plan)?
                 };
+                let task = plan.task().clone();
                 sweeps.insert(key.clone(), (task, pts));
             }
             let (task, all) = &sweeps[&key];
@@ -252,7 +239,7 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: Options) -> Result<Pane
         .iter()
         .filter(|d| !o.quick || d.quick)
         .collect();
-    let drawn = super::par_map(&drawings, |d| drawing(d))?;
+    let drawn = par_map(&drawings, |d| drawing(d))?;
     let mut shapes = Vec::new();
     for (i, (title, tissue, p)) in drawn.into_iter().enumerate() {
         let m = tissue.mode_shape();
@@ -297,7 +284,7 @@ fn model_points(s: &SeriesSpec, task: &TaskSpec, all: &[Point]) -> Result<Points
         .iter()
         .filter(|p| s.select.iter().all(|(k, v)| p.input(k) == Some(*v)))
         .collect();
-    super::par_map(&chosen, |p| {
+    par_map(&chosen, |p| {
         let mut params = p.params;
         if s.grid_box {
             params.n_cells = p.input("n_cells").map_or(params.n_cells, |n| n as usize);

@@ -4,8 +4,7 @@
 //! stated order, and the tolerance at the panel is 1.5 times the deviation the
 //! error model extrapolates back from the first step of the path.
 
-use super::par_map;
-use super::{Builder, Check, Trend};
+use super::output::{Builder, Check, Trend, par_map};
 use crate::error::Result;
 use crate::params::Params;
 

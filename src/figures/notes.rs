@@ -1,9 +1,13 @@
-//! Explanations under a panel that quote numbers computed for them (named in a
-//! panel config's `explain`). Everything else a panel says is in its config.
+//! The computations a panel names: explanations under a panel that quote
+//! numbers computed for them (a panel config's `explain`), and checks that are
+//! computations of their own (its `checks`). Everything else a panel says is in
+//! its config.
 
-use super::engine::Points;
+use super::output::{Check, Points};
+use crate::branch::{BranchSettings, branch};
 use crate::error::Result;
 use crate::params::Params;
+use crate::stability::threshold;
 use crate::theory::{MuForm, Theory};
 
 /// An explanation from the panel's model series (label, points).
@@ -25,9 +29,9 @@ pub(crate) fn names() -> String {
 }
 
 /// A check that is a computation of its own (not a series against a form).
-type CheckFn = fn() -> Result<super::Check>;
+type CheckFn = fn() -> Result<Check>;
 
-const CHECKS: &[(&str, CheckFn)] = &[("subcritical_fold", super::beyond::subcritical_fold)];
+const CHECKS: &[(&str, CheckFn)] = &[("subcritical_fold", subcritical_fold)];
 
 /// The check called `name`.
 pub(crate) fn check(name: &str) -> Option<CheckFn> {
@@ -76,7 +80,7 @@ fn delta_i_b_dependence(_: &[(&str, &Points)]) -> Result<String> {
         ..Params::new(20)
     };
     let delta_i = |bm: f64| -> Result<f64> {
-        let v = crate::sweep::tasks::inversion(
+        Ok(crate::sweep::inversion(
             &Params {
                 bm_rigidity: bm,
                 ..small
@@ -84,8 +88,8 @@ fn delta_i_b_dependence(_: &[(&str, &Points)]) -> Result<String> {
             -0.2,
             0.6,
             1e-12,
-        )?;
-        Ok(v["delta_i"].as_f64().unwrap_or(f64::NAN))
+        )?
+        .delta_i)
     };
     let d0 = delta_i(0.0)?;
     let (r1, r01) = (delta_i(0.1)? / d0, delta_i(0.01)? / d0);
@@ -99,4 +103,42 @@ fn delta_i_b_dependence(_: &[(&str, &Points)]) -> Result<String> {
         1.0 / (1.0 - 4.0 * 0.1 / 3.0),
         (r01 - 1.0) / 0.01
     ))
+}
+
+/// One subcritical case followed by the branch: it must leave eps_c backwards
+/// and fold forward at a turning point below eps_c (the `bifurcation` panel).
+fn subcritical_fold() -> Result<Check> {
+    let sub = Params {
+        gamma: 2.25,
+        delta: 2.0,
+        stroma_modulus: 1.0,
+        ..Params::new(7)
+    };
+    let ec = threshold(&sub, 1, None)?.eps_c;
+    let br = branch(&sub, &BranchSettings::new(ec + 0.2 * ec.abs()), &mut |_| {})?;
+    let fold = br
+        .points
+        .iter()
+        .filter(|q| q.events.iter().any(|e| e.starts_with("turning point")))
+        .map(|q| q.strain)
+        .next();
+    let backwards = br.points[0].strain < ec && br.points[0].negative_eigenvalues == 1;
+    Ok(Check {
+        what: "Gamma = 2.25, Delta = 2, K = 1, N = 7 (c < 0): the branch leaves eps_c backwards, \
+               unstable, and turns at a fold below eps_c"
+            .into(),
+        regime: "epiflex branch to 1.2 eps_c".into(),
+        deviation: match fold {
+            Some(f) if backwards && f < ec => 0.0,
+            _ => 1.0,
+        },
+        tolerance: Some(0.5),
+        points: br.points.len(),
+        error_model: format!(
+            "a yes/no test (0: as predicted). The fold found at strain {}, eps_c = {ec:.6e}",
+            fold.map_or("-".into(), |f| format!("{f:.6e}"))
+        ),
+        trend: None,
+        known_disagreement: None,
+    })
 }

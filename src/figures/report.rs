@@ -1,7 +1,7 @@
 //! The reports: `report.md` and a self-contained `report.html` (images inlined),
 //! of every panel present in the output folder.
 
-use super::{Check, PanelRecord};
+use super::output::{Check, PanelRecord};
 use crate::error::Result;
 use crate::files::write_atomic;
 use base64::Engine;

@@ -31,7 +31,8 @@
 //! neglected = "buckling"
 //! ```
 
-use super::forms;
+use super::configs::Source;
+use super::{forms, notes};
 use crate::error::{Error, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -337,26 +338,37 @@ pub(crate) struct ShapesSpec {
 
 /// A config error at a span of the panel's file.
 fn at(source: &str, text: &str, offset: usize, key: &str, msg: String) -> Error {
-    crate::sweep::config::error_at(source, text, offset, key, msg)
+    crate::diagnostics::error_at(source, text, offset, key, msg)
 }
 
 impl PanelSpec {
-    /// Parses and checks a panel config (`source` names it in messages).
-    pub(crate) fn parse(text: &str, source: &str) -> Result<PanelSpec> {
+    /// The declared panel `id` of `src` (its id as the built-in list holds it),
+    /// parsed and checked; None for an id that is not a panel.
+    pub(crate) fn load(src: &Source, id: &str) -> Option<(&'static str, Result<PanelSpec>)> {
+        let (id, file) = src.panel_text(id)?;
+        Some((
+            id,
+            file.and_then(|(text, name)| PanelSpec::parse(&text, &name, src)),
+        ))
+    }
+
+    /// Parses and checks a panel config (`source` names it in messages), its
+    /// sweeps those of `src`.
+    pub(crate) fn parse(text: &str, source: &str, src: &Source) -> Result<PanelSpec> {
         let spec: PanelSpec =
-            toml::from_str(text).map_err(|e| crate::sweep::config::toml_error(&e, source, text))?;
-        spec.check(text, source)?;
+            toml::from_str(text).map_err(|e| crate::diagnostics::toml_error(&e, source, text))?;
+        spec.check(text, source, src)?;
         Ok(spec)
     }
 
-    fn check(&self, text: &str, source: &str) -> Result<()> {
+    fn check(&self, text: &str, source: &str, src: &Source) -> Result<()> {
         let err = |s: &Spanned<String>, key: &str, msg: String| {
             at(source, text, s.span().start, key, msg)
         };
         // a shipped sweep, and the columns read from it
         let sweep_columns =
             |sw: &Spanned<String>, cols: [(&str, Option<&Column>); 2]| -> Result<()> {
-                let c = super::configs::config(sw.get_ref()).map_err(|_| {
+                let c = src.sweep(sw.get_ref()).map_err(|_| {
                     err(
                         sw,
                         "sweep",
@@ -367,7 +379,7 @@ impl PanelSpec {
                         ),
                     )
                 })?;
-                let columns = crate::sweep::header(&c)?;
+                let columns = crate::sweep::Plan::new(c)?.header();
                 for (key, col) in cols {
                     let Some(col) = col else { continue };
                     for name in col.names() {
@@ -523,14 +535,14 @@ impl PanelSpec {
                 &self.explain,
                 "explain",
                 "explanation",
-                super::notes::names(),
+                notes::names(),
             ),
-            (&self.checks, "checks", "check", super::notes::check_names()),
+            (&self.checks, "checks", "check", notes::check_names()),
         ] {
             for e in items {
                 let known = match key {
-                    "explain" => super::notes::note(e.get_ref()).is_some(),
-                    _ => super::notes::check(e.get_ref()).is_some(),
+                    "explain" => notes::note(e.get_ref()).is_some(),
+                    _ => notes::check(e.get_ref()).is_some(),
                 };
                 if !known {
                     return Err(err(
@@ -609,12 +621,23 @@ path = "longer"
 "#;
 
     fn error(text: &str) -> String {
-        PanelSpec::parse(text, "p.toml").unwrap_err().to_string()
+        PanelSpec::parse(text, "p.toml", &Source::BuiltIn)
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn every_built_in_panel_parses_and_checks() {
+        for id in crate::figures::PANELS {
+            let (_, spec) = PanelSpec::load(&Source::BuiltIn, id).expect("a panel");
+            spec.unwrap_or_else(|e| panic!("{id}: {e}"));
+        }
+        assert!(PanelSpec::load(&Source::BuiltIn, "9z").is_none());
     }
 
     #[test]
     fn a_good_panel_parses() {
-        let s = PanelSpec::parse(GOOD, "p.toml").unwrap();
+        let s = PanelSpec::parse(GOOD, "p.toml", &Source::BuiltIn).unwrap();
         assert_eq!(s.series.len(), 1);
         assert_eq!(s.compare[0].theory.get_ref(), "tau_b");
     }

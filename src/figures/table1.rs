@@ -3,9 +3,10 @@
 //! rows are declared in `figures/panels/table1.toml` (each a sweep of
 //! `figures/table1_*.toml`, the columns fitted and the reference exponents).
 
-use super::configs::{self, Point};
+use super::configs::Options;
+use super::output::{Builder, Check, PanelOutput};
+use super::points::{Point, points, value};
 use super::spec::{PanelSpec, TableSpec};
-use super::{Builder, Check, Options, PanelOutput};
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plot::{Chart, Mark, PALETTE as COLORS, Scale, Style};
@@ -71,8 +72,8 @@ fn fitted_rows<'a>(
                 .filter(|p| at.iter().all(|(k, v)| p.input(k) == Some(*v)))
                 .map(|p| {
                     (
-                        super::engine::value(&r.x, &p.value, &p.inputs, &p.params),
-                        super::engine::value(&r.y, &p.value, &p.inputs, &p.params),
+                        value(&r.x, &p.value, &p.inputs, &p.params),
+                        value(&r.y, &p.value, &p.inputs, &p.params),
                     )
                 })
                 .collect();
@@ -97,13 +98,14 @@ fn fitted_rows<'a>(
 /// Table 1 from its declaration. Always on the full grids, also with `--quick`: the
 /// curvature of a fit (its error model) needs more than three points, and the
 /// whole table takes 0.2 s.
-pub(crate) fn run(id: &'static str, spec: &PanelSpec, _o: Options) -> Result<PanelOutput> {
+pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: &Options) -> Result<PanelOutput> {
     let t = spec.table.as_ref().expect("a table");
     let mut sweeps: BTreeMap<String, Vec<Point>> = BTreeMap::new();
     for r in &t.row {
         let name = r.sweep.get_ref();
         if !sweeps.contains_key(name) {
-            sweeps.insert(name.clone(), configs::points(&configs::config(name)?)?);
+            let plan = crate::sweep::Plan::new(o.source.sweep(name)?)?;
+            sweeps.insert(name.clone(), points(&plan)?);
         }
     }
     let rows = fitted_rows(t, &sweeps, &t.fit_at)?;
@@ -181,7 +183,7 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, _o: Options) -> Result<Pan
                 local.iter().copied().fold(f64::INFINITY, f64::min),
                 local.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             ),
-            trend: Some(super::Trend {
+            trend: Some(super::output::Trend {
                 parameter: "local slope k (toward the regime)".into(),
                 expected: format!("local slopes approaching the paper's {}", r.paper_text),
                 points: local

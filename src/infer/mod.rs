@@ -26,7 +26,7 @@ pub mod pictures;
 
 use crate::error::{Error, Result};
 use crate::params::Params;
-use crate::sweep::config::error_at;
+use crate::diagnostics::error_at;
 use forward::{Prediction, jacobian, predict};
 
 /// The observables `infer` knows, in this order (the data's indices).
@@ -202,7 +202,7 @@ impl Problem {
         let err = |offset: usize, key: &str, msg: String| error_at(source, text, offset, key, msg);
         let f: File = toml::from_str(text).map_err(|e| {
             let m = e.message();
-            match crate::sweep::config::toml_error(&e, source, text) {
+            match crate::diagnostics::toml_error(&e, source, text) {
                 Error::Config { location, key, message } if m.starts_with("missing field `fit`") => Error::Config {
                     location,
                     key,

@@ -47,7 +47,7 @@ pub fn observe(t: &Tissue) -> Result<[f64; 4]> {
 /// The certified relaxed state of `p` (its N and strain), continuing in strain
 /// where the direct solve fails far past threshold (as `relax`).
 pub fn relaxed(p: &Params) -> Result<Tissue> {
-    let r = crate::tasks::relax(p, &crate::tasks::RelaxOptions::default())?;
+    let r = crate::commands::relax(p, &crate::commands::RelaxOptions::default())?;
     if r.amplitude < 1e-6 {
         return Err(Error::NotApplicable(format!(
             "the model is flat at strain {} ({}, N = {}): no wrinkle to measure (below threshold)",

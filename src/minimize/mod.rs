@@ -22,6 +22,7 @@ pub use newton::Newton;
 
 use crate::error::{Error, Result};
 use linalg::{Cholesky, Hessian, Pattern};
+use crate::schema::Columns;
 use serde::{Deserialize, Serialize};
 
 /// A smooth function to minimise.
@@ -393,7 +394,7 @@ pub trait Minimizer {
 }
 
 /// The available methods, as the CLI names them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Columns)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// Trust-region Newton with the exact Hessian.

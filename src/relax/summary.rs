@@ -7,11 +7,14 @@ use crate::edges::Edge;
 use crate::energy::{Coordinates, Model};
 use crate::minimize::Method;
 use crate::modes::Phase;
+use crate::params::Params;
+use crate::schema::Columns;
 use crate::tissue::Tissue;
 use serde::Serialize;
 
-/// A certified relaxation and the observables of its shape.
-#[derive(Debug, Clone, Serialize)]
+/// A certified relaxation and the observables of its shape: `relax --json`,
+/// field by field.
+#[derive(Debug, Clone, Serialize, Columns)]
 pub struct Relaxed {
     /// The relaxed tissue.
     #[serde(skip)]
@@ -20,9 +23,14 @@ pub struct Relaxed {
     pub energy: f64,
     /// Energy of the flat state in the same box.
     pub flat_energy: f64,
-    /// Buckling amplitude |Y|.
+    /// Buckling amplitude |Y| of the fundamental mode m = 1.
     pub amplitude: f64,
-    /// Thickness modulation tau = Lambda / Y (null when flat).
+    /// Bound on the error of `amplitude`: its change under the Newton step plus
+    /// three times its change under the round-off displacement.
+    pub amplitude_error: f64,
+    /// Bound on the error of `energy`: the Newton decrement plus the energy's round-off.
+    pub energy_error: f64,
+    /// Thickness modulation tau = Lambda / Y of m = 1 (null when flat).
     pub tau: Option<f64>,
     /// sign(tau): "in", "anti" or "none".
     pub phase: Phase,
@@ -33,11 +41,6 @@ pub struct Relaxed {
     /// Largest component of the displacement the round-off of the forces causes
     /// (H^-1 applied to a sample of it; below step_tol).
     pub noise_step: f64,
-    /// Bound on the error of `amplitude`: its change under the Newton step plus
-    /// three times its change under the round-off displacement.
-    pub amplitude_error: f64,
-    /// Bound on the error of `energy`: the Newton decrement plus the energy's round-off.
-    pub energy_error: f64,
     /// Lowest eigenvalue of the Hessian with translations and the buckle's sliding removed.
     pub min_eigenvalue: f64,
     /// The few lowest eigenvalues, ascending.
@@ -47,16 +50,6 @@ pub struct Relaxed {
     pub sliding_stiffness: f64,
     /// Iterations used (summed over the continuation).
     pub iterations: usize,
-    /// Always true: an uncertified relaxation is an error.
-    pub converged: bool,
-    /// Always true (the certificate's tests passed).
-    pub certified: bool,
-    /// Method used.
-    pub method: Method,
-    /// In-plane load mu = -dE/dLx of the relaxed state.
-    pub load: f64,
-    /// Strain of the box.
-    pub strain: f64,
     /// Strains of the continuation, the last the target (one entry when relaxed directly).
     pub continuation: Vec<f64>,
     /// Cells with an edge shorter than 1e-3 of the cell width (triangular cells: valid).
@@ -64,6 +57,32 @@ pub struct Relaxed {
     /// Edges of zero length at the minimum: their vertices merged (a triangular
     /// cell's vanished edge), each held closed by its tension.
     pub collapsed_edges: Vec<Edge>,
+    /// Method used.
+    pub method: Method,
+    /// In-plane load mu = -dE/dLx of the relaxed state.
+    pub load: f64,
+    /// The harmonic of the largest basal undulation (m = 1 for a buckle; more
+    /// for wrinkles in a long box), its amplitude and tau.
+    pub dominant_mode: DominantMode,
+    /// Strain of the box (a sweep's input: no column).
+    #[columns(skip)]
+    pub strain: f64,
+    /// The parameters of the relaxation (a sweep's inputs: no columns).
+    #[columns(skip)]
+    pub params: Params,
+}
+
+/// The harmonic m of a shape's largest basal undulation, with its observables.
+#[derive(Debug, Clone, Copy, Serialize, Columns)]
+pub struct DominantMode {
+    /// The harmonic (wavelengths in the box).
+    pub m: usize,
+    /// |Y_m| of the basal height.
+    pub amplitude: f64,
+    /// tau_m = Lambda_m / Y_m (null when flat).
+    pub tau: Option<f64>,
+    /// sign(tau_m).
+    pub phase: Phase,
 }
 
 /// The summary of a certified solution at strain `target`, reached through the
@@ -86,6 +105,8 @@ pub(crate) fn summarize(
         collapsed,
     } = sol;
     let shape = tissue.mode_shape();
+    let m = tissue.dominant_harmonic();
+    let dominant = tissue.mode_shape_of(m);
     Relaxed {
         energy,
         flat_energy,
@@ -101,14 +122,19 @@ pub(crate) fn summarize(
         lowest_eigenvalues: cert.lowest_eigenvalues.clone(),
         sliding_stiffness: sliding_stiffness(model, &tissue),
         iterations,
-        converged: true,
-        certified: true,
         method,
         load: model.load(&tissue),
         strain: target,
         continuation,
         triangular_cells: crate::contact::triangular_cells(&tissue, 1e-3),
         collapsed_edges: collapsed,
+        dominant_mode: DominantMode {
+            m,
+            amplitude: dominant.amplitude,
+            tau: dominant.tau,
+            phase: dominant.phase,
+        },
+        params: *model.params(),
         tissue,
     }
 }

@@ -17,6 +17,7 @@ use crate::modes::{ModeShape, Phase};
 use crate::tissue::{AX, AY, BX, BY, Tissue};
 use nalgebra::{Complex, Matrix4, Vector4};
 use rayon::prelude::*;
+use crate::schema::Columns;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -159,7 +160,7 @@ pub fn mode_tau(u: &Vector4<C64>) -> ModeShape {
 }
 
 /// The threshold of one mode of the discrete model.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Columns)]
 pub struct Threshold {
     /// Critical strain eps_c (from the stress-free length unless the paper's reference is chosen).
     pub eps_c: f64,
@@ -177,7 +178,8 @@ pub struct Threshold {
     pub phase: Phase,
     /// Fourier mode m.
     pub mode: usize,
-    /// Cells in the box.
+    /// Cells in the box (a sweep's input: no column).
+    #[columns(skip)]
     pub n_cells: usize,
     /// How it was found ("bloch" or "relax").
     pub method: &'static str,
@@ -476,7 +478,7 @@ pub fn first_unstable_mode(p: &Params) -> Result<Threshold> {
 }
 
 /// Buckling (the box length sets the mode) or wrinkling (an intrinsic wavelength).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Columns)]
 #[serde(rename_all = "lowercase")]
 pub enum Regime {
     /// eps_c(N) keeps falling as N grows: q = 2 pi / L.
@@ -485,8 +487,8 @@ pub enum Regime {
     Wrinkling,
 }
 
-/// The optimal wavelength over N (MODEL.md: q0 = 2 pi / (N_opt w0)).
-#[derive(Debug, Clone, Serialize)]
+/// The optimal wavelength over N (docs/model.md: q0 = 2 pi / (N_opt w0)).
+#[derive(Debug, Clone, Serialize, Columns)]
 pub struct Optimum {
     /// Buckling or wrinkling.
     pub regime: Regime,
@@ -500,10 +502,10 @@ pub struct Optimum {
     pub q0_continuous: Option<f64>,
     /// eps_c at the continuous q0.
     pub eps_c_continuous: Option<f64>,
-    /// The flat state's load at eps_c_continuous.
-    pub mu_c_continuous: Option<f64>,
     /// tau at the continuous q0.
     pub tau_continuous: Option<f64>,
+    /// The flat state's load at eps_c_continuous.
+    pub mu_c_continuous: Option<f64>,
     /// eps_c at N_opt.
     pub eps_c: f64,
     /// tau at N_opt.
@@ -532,7 +534,7 @@ pub fn default_range(p: &Params) -> (usize, usize) {
 }
 
 /// How [`optimum`] found N_opt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Columns)]
 #[serde(rename_all = "lowercase")]
 pub enum Search {
     /// A coarse grid, then golden-section refinement of its bracket.

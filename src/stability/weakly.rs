@@ -23,11 +23,12 @@ use crate::params::Params;
 use crate::tissue::{BY, Tissue};
 use nalgebra::{Matrix4, Vector4};
 use num_dual::{Dual2, Dual64};
+use crate::schema::Columns;
 use serde::Serialize;
 use std::f64::consts::PI;
 
 /// Which way the buckled branch leaves the threshold.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Columns)]
 #[serde(rename_all = "lowercase")]
 pub enum Bifurcation {
     /// c > 0: a stable branch bends forward, |Y| ~ sqrt(c (eps - eps_c)).

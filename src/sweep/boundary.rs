@@ -16,108 +16,54 @@
 //! xtol = 1e-3
 //! ```
 
-#[cfg(test)]
-use super::config::params_of;
-use super::config::{Config, error_at};
-use crate::params::REAL_PARAMETERS;
-use super::tasks::{Opts, TaskSpec, cell};
 use crate::error::{Error, Result};
 use crate::params::Params;
-use serde_json::{Value, json};
+use crate::schema::Columns;
+use serde::Serialize;
 
-/// The checked options of a boundary search.
+/// A boundary search's checked options (the inner task apart: its column's
+/// value is given to [`BoundarySearch::run`]).
 #[derive(Debug, Clone)]
-pub struct BoundarySpec {
-    inner: Box<TaskSpec>,
-    column: String,
-    along: String,
-    from: f64,
-    to: f64,
-    xtol: f64,
+pub struct BoundarySearch {
+    /// The inner task's column compared.
+    pub column: String,
+    /// The real parameter searched along.
+    pub along: String,
+    /// Where the search starts.
+    pub from: f64,
+    /// Where it ends.
+    pub to: f64,
+    /// The bracket's width at which it stops.
+    pub xtol: f64,
     /// Compare the sign of a number instead of the value.
-    sign: bool,
+    pub sign: bool,
 }
 
-impl BoundarySpec {
-    pub(crate) fn new(c: &Config) -> Result<Self> {
-        let o = Opts::new(
-            c,
-            &[
-                "of", "column", "along", "from", "to", "xtol", "test", "n_min", "n_max",
-            ],
-        )?;
-        let sign = o.string("test", "value", &["value", "sign"])? == "sign";
-        let of = o.string("of", "optimum", &["threshold", "optimum", "theory"])?;
-        // the inner task with its defaults (and the scan range for optimum)
-        let inner = match of.as_str() {
-            "threshold" => TaskSpec::Threshold(Default::default(), None),
-            "theory" => TaskSpec::Theory(None),
-            _ => TaskSpec::Optimum(
-                crate::tasks::OptimumOptions {
-                    n_min: o.opt_usize("n_min", 3)?,
-                    n_max: o.opt_usize("n_max", 5)?,
-                    box_cells: None,
-                },
-                false,
-            ),
-        };
-        let columns = inner.columns();
-        let column = o.string(
-            "column",
-            "regime",
-            &columns.iter().map(String::as_str).collect::<Vec<_>>(),
-        )?;
-        let along = o.string("along", "delta", REAL_PARAMETERS)?;
-        if c.input_names().contains(&along) {
-            return Err(error_at(
-                &c.source,
-                &c.text,
-                0,
-                &along,
-                format!("the boundary's parameter {along} may not be fixed or swept as well"),
-            ));
-        }
-        let from = o.f64("from", 0.0, |_| true, "a number")?;
-        let to = o.f64("to", 1.0, |_| true, "a number")?;
-        let xtol = o.f64(
-            "xtol",
-            1e-4 * (to - from).abs().max(1e-300),
-            |v| v > 0.0,
-            "a positive number",
-        )?;
-        if from == to {
-            return Err(error_at(
-                &c.source,
-                &c.text,
-                0,
-                "to",
-                "from and to must differ".into(),
-            ));
-        }
-        Ok(BoundarySpec {
-            inner: Box::new(inner),
-            column,
-            along,
-            from,
-            to,
-            xtol,
-            sign,
-        })
-    }
+/// Where the column changes: the bracket's midpoint, the values on either side.
+#[derive(Debug, Clone, Serialize, Columns)]
+pub struct BoundaryResult {
+    /// The parameter's value at the change.
+    pub boundary: f64,
+    /// The column's value toward `from`.
+    pub below: String,
+    /// The column's value toward `to`.
+    pub above: String,
+    /// The inner task's runs.
+    pub evaluations: usize,
+}
 
-    pub(crate) fn columns(&self) -> Vec<String> {
-        ["boundary", "below", "above", "evaluations"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
-    }
-
-    /// The inner task's column at `x` of the searched parameter.
-    fn value(&self, p: &Params, x: f64) -> Result<String> {
+impl BoundarySearch {
+    /// The inner task's column (by `column_at`) at `x` of the searched parameter.
+    fn value(
+        &self,
+        p: &Params,
+        x: f64,
+        column_at: &impl Fn(&Params) -> Result<String>,
+    ) -> Result<String> {
         let mut q = *p;
         q.set_real(&self.along, x)?;
         q.validate()?;
-        let v = cell(&self.inner.run(&q)?, &self.column);
+        let v = column_at(&q)?;
         if !self.sign {
             return Ok(v);
         }
@@ -132,10 +78,15 @@ impl BoundarySpec {
         }
     }
 
-    /// The root: bisection between `from` and `to` until the bracket is xtol wide.
-    pub(crate) fn run(&self, p: &Params) -> Result<Value> {
+    /// The root: bisection between `from` and `to` until the bracket is xtol
+    /// wide, the inner task's column at parameters `q` being `column_at(q)`.
+    pub fn run(
+        &self,
+        p: &Params,
+        column_at: impl Fn(&Params) -> Result<String>,
+    ) -> Result<BoundaryResult> {
         let (mut a, mut b) = (self.from, self.to);
-        let (va, mut vb) = (self.value(p, a)?, self.value(p, b)?);
+        let (va, mut vb) = (self.value(p, a, &column_at)?, self.value(p, b, &column_at)?);
         if va == vb {
             return Err(Error::NoRoot(format!(
                 "{} is {va} at both {} = {a} and {b}: no boundary in between",
@@ -145,7 +96,7 @@ impl BoundarySpec {
         let mut n = 2;
         while (b - a).abs() > self.xtol && n < 200 {
             let m = 0.5 * (a + b);
-            let vm = self.value(p, m)?;
+            let vm = self.value(p, m, &column_at)?;
             n += 1;
             if vm == va {
                 a = m;
@@ -153,30 +104,11 @@ impl BoundarySpec {
                 (b, vb) = (m, vm);
             }
         }
-        Ok(json!({"boundary": 0.5 * (a + b), "below": va, "above": vb, "evaluations": n}))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_search_moves_one_parameter_and_keeps_the_rest() {
-        let c = Config::parse(
-            "task = \"boundary\"\n[params]\nn_cells = 200\nstroma_model = \"layer\"\n\
-             stroma_depth = 3.0\nstroma_modulus = 0.1\n[options]\nof = \"threshold\"\n\
-             column = \"eps_c\"\ntest = \"sign\"\nfrom = 1.0\nto = 3.5\n",
-            "t.toml",
-        )
-        .unwrap();
-        let p = params_of(&c.point(0)).unwrap();
-        let mut q = p;
-        q.set_real("delta", 0.7).unwrap();
-        assert_eq!(q, Params { delta: 0.7, ..p });
-        assert!(matches!(
-            q.stroma,
-            crate::params::Stroma::Layer { depth: 3.0, .. }
-        ));
+        Ok(BoundaryResult {
+            boundary: 0.5 * (a + b),
+            below: va,
+            above: vb,
+            evaluations: n,
+        })
     }
 }

@@ -1,7 +1,10 @@
 //! The sweep's TOML: task, fixed parameters, the grid (outer product of the
-//! `[sweep]` axes, then the `[zip]` columns as one axis) and the task's options.
-//! Every error names the file, line, column and key.
+//! `[sweep]` axes, then the `[zip]` columns as one axis), the task's options
+//! (as given: [`super::Plan`] reads them as the task's) and the fits. Every
+//! error names the file, line, column and key.
 
+use super::task::Task;
+use crate::diagnostics::{Location, error_at, location, toml_error};
 use crate::error::{Error, Result};
 use crate::params::{PARAMETERS, Params, REAL_PARAMETERS, StrainReference, Stroma};
 use std::collections::BTreeMap;
@@ -45,10 +48,18 @@ struct RawFit {
 /// against log x is the exponent), one per value of the input `by` if given.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FitSpec {
+    /// The column on the x axis.
     pub x: String,
+    /// The column on the y axis.
     pub y: String,
+    /// A power law (the slope of log |y| against log x), else a line.
     pub loglog: bool,
+    /// The input whose values group the points, one fit each.
     pub by: Option<String>,
+    /// Where x and y are written (their columns are checked against the task's
+    /// by [`super::Plan`]).
+    #[serde(skip)]
+    pub at: (Location, Location),
 }
 
 /// One value of a parameter or option (a number, an integer, a string or a flag).
@@ -111,14 +122,16 @@ impl Axis {
     }
 }
 
-/// A parsed, checked sweep configuration.
+/// A parsed sweep configuration, its names and values checked (the task's
+/// options are the plan's to check: [`super::Plan`]).
 #[derive(Debug, Clone)]
 pub struct Config {
     /// Where it came from (for messages).
     pub source: String,
     /// The file's text, kept for the sidecar.
     pub text: String,
-    pub task: String,
+    /// The task run at each point.
+    pub task: Task,
     /// Fixed parameters, in the file's order.
     pub fixed: Vec<(String, Scalar)>,
     /// The grid's axes, the first the slowest.
@@ -127,54 +140,6 @@ pub struct Config {
     pub options: Vec<(String, Scalar, Location)>,
     /// Fits after the sweep.
     pub fits: Vec<FitSpec>,
-}
-
-/// A place in the config file, for messages.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Location {
-    pub line: usize,
-    pub column: usize,
-}
-
-pub(crate) fn location(text: &str, offset: usize) -> Location {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    Location { line, column }
-}
-
-/// A config error at `offset` about `key`.
-pub(crate) fn error_at(source: &str, text: &str, offset: usize, key: &str, msg: String) -> Error {
-    let l = location(text, offset);
-    Error::Config {
-        location: format!("{source}:{}:{}", l.line, l.column),
-        key: key.into(),
-        message: msg,
-    }
-}
-
-/// A config error from toml's parser or serde, at its span and about its key:
-/// the field an "unknown field" or "missing field" message names, else the key
-/// of the line the span points into (sweeps, panels and measurements alike).
-pub(crate) fn toml_error(e: &toml::de::Error, source: &str, text: &str) -> Error {
-    let offset = e.span().map_or(0, |s| s.start);
-    let m = e.message().trim();
-    let key = if m.starts_with("unknown field `") || m.starts_with("missing field `") {
-        m.split('`').nth(1).unwrap_or("").to_string()
-    } else {
-        let start = text[..offset.min(text.len())]
-            .rfind('\n')
-            .map_or(0, |i| i + 1);
-        let line = text[start..].lines().next().unwrap_or("");
-        match line.split_once('=') {
-            Some((k, _)) => k.trim().trim_start_matches('[').to_string(),
-            None => line
-                .trim()
-                .trim_matches(|c| c == '[' || c == ']')
-                .to_string(),
-        }
-    };
-    error_at(source, text, offset, &key, m.to_string())
 }
 
 fn scalar(v: &Value) -> Option<Scalar> {
@@ -250,13 +215,14 @@ fn ordered(t: &Table) -> Vec<(&Spanned<String>, &Spanned<Value>)> {
 }
 
 impl Config {
-    /// Reads and checks a config file.
+    /// Reads and parses a config file.
     pub fn from_file(path: &Path) -> Result<Config> {
         let text = crate::files::read_to_string(path)?;
         Config::parse(&text, &path.display().to_string())
     }
 
-    /// Parses and checks the text of a config; `source` names it in messages.
+    /// Parses the text of a config; `source` names it in messages. Its names
+    /// and values are checked here, its task's options by [`super::Plan::new`].
     ///
     /// ```
     /// let c = epiflex::sweep::Config::parse(
@@ -270,19 +236,16 @@ impl Config {
         let err = |s: &Spanned<String>, msg: String| {
             error_at(source, text, s.span().start, s.get_ref(), msg)
         };
-        let task = raw.task.get_ref().clone();
-        if !super::TASKS.contains(&task.as_str()) {
-            return Err(error_at(
+        let name = raw.task.get_ref();
+        let task = Task::from_name(name).ok_or_else(|| {
+            error_at(
                 source,
                 text,
                 raw.task.span().start,
                 "task",
-                format!(
-                    "'{task}' is not a task: expected one of {}",
-                    super::TASKS.join(", ")
-                ),
-            ));
-        }
+                format!("'{name}' is not a task: expected one of {}", Task::names()),
+            )
+        })?;
         let not_param = |k: &Spanned<String>| {
             err(
                 k,
@@ -385,29 +348,8 @@ impl Config {
             options,
             fits: Vec::new(),
         };
-        // the options checked before anything runs, and the fits' columns
-        let spec = super::tasks::TaskSpec::new(&c)?;
-        let mut columns = c.input_names();
-        columns.extend(spec.columns());
         let mut fits = Vec::new();
         for f in &raw.fit {
-            let column = |k: &Spanned<String>, what: &str| -> Result<String> {
-                if columns.contains(k.get_ref()) {
-                    Ok(k.get_ref().clone())
-                } else {
-                    Err(error_at(
-                        source,
-                        text,
-                        k.span().start,
-                        what,
-                        format!(
-                            "'{}' is not a column of this sweep: expected one of {}",
-                            k.get_ref(),
-                            columns.join(", ")
-                        ),
-                    ))
-                }
-            };
             let loglog = match &f.kind {
                 None => true,
                 Some(k) if k.get_ref() == "loglog" => true,
@@ -436,10 +378,11 @@ impl Config {
                 None => None,
             };
             fits.push(FitSpec {
-                x: column(&f.x, "x")?,
-                y: column(&f.y, "y")?,
+                x: f.x.get_ref().clone(),
+                y: f.y.get_ref().clone(),
                 loglog,
                 by,
+                at: (location(text, f.x.span().start), location(text, f.y.span().start)),
             });
         }
         Ok(Config { fits, ..c })

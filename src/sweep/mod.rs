@@ -1,6 +1,12 @@
-//! Sweeps: a task ([`tasks::TaskSpec`]) at every point of a grid of parameters
-//! (a TOML config, [`Config`]), one CSV row per point, in parallel, resumable,
-//! in deterministic shards for a cluster, and shards merged back.
+//! Sweeps: a task ([`TaskSpec`]) at every point of a grid of parameters (a TOML
+//! config, [`Config`], checked into a [`Plan`]), one CSV row per point, in
+//! parallel, resumable, in deterministic shards for a cluster, and shards
+//! merged back.
+//!
+//! The files, low to high: task.rs (the tasks, their results' columns and
+//! runs), boundary.rs and cells.rs beneath it, config.rs (the TOML), options.rs
+//! (a task's options read from it), plan.rs (both checked), plot.rs (a sweep's
+//! CSV drawn).
 //!
 //! A row: `point` (the index in the canonical enumeration of the grid, the first
 //! axis slowest), every input, every output of the task's `--json` (nested
@@ -11,21 +17,28 @@
 //! the config, the version and the wall time.
 //!
 //! ```no_run
-//! use epiflex::sweep::{Config, RunOptions, run};
-//! let c = Config::from_file("figures/2c.toml".as_ref()).unwrap();
-//! let s = run(&c, &RunOptions::new("2c.csv"), &|_, _| {}).unwrap();
+//! use epiflex::sweep::{Plan, RunOptions, run};
+//! let plan = Plan::from_file("figures/2c.toml".as_ref()).unwrap();
+//! let s = run(&plan, &RunOptions::new("2c.csv"), &|_, _| {}).unwrap();
 //! println!("{} points, {} failed", s.ran, s.failed);
 //! ```
 
 mod boundary;
-pub(crate) mod config;
+mod cells;
+mod config;
+mod options;
+mod plan;
 pub mod plot;
-pub(crate) mod tasks;
+mod task;
 #[cfg(test)]
 mod tests;
 
+pub use boundary::{BoundaryResult, BoundarySearch};
+pub use cells::{cell, leaves};
 pub use config::{Axis, Config, FitSpec, Scalar, params_of};
-pub use tasks::{TaskSpec, cell, leaves};
+pub use plan::Plan;
+pub use task::{AboveThreshold, Inversion, Task, TaskSpec, ThresholdRow};
+pub(crate) use task::{above_threshold, inversion};
 
 use crate::error::{Error, Result};
 use std::collections::BTreeMap;
@@ -36,17 +49,6 @@ use std::time::Instant;
 
 /// Rows of a sweep CSV by point.
 pub type Rows = BTreeMap<usize, Vec<String>>;
-
-/// The tasks a sweep can run.
-pub const TASKS: &[&str] = &[
-    "threshold",
-    "optimum",
-    "relax",
-    "branch",
-    "theory",
-    "boundary",
-    "inversion",
-];
 
 /// How to run a sweep.
 #[derive(Debug, Clone)]
@@ -86,17 +88,6 @@ pub struct Summary {
     pub seconds: f64,
     /// The config's fits over the file's rows.
     pub fits: Vec<Fit>,
-}
-
-/// The CSV header of a config: point, inputs, outputs, status, message.
-pub fn header(c: &Config) -> Result<Vec<String>> {
-    let spec = TaskSpec::new(c)?;
-    let mut h = vec!["point".to_string()];
-    h.extend(c.input_names());
-    h.extend(spec.columns());
-    h.push("status".into());
-    h.push("message".into());
-    Ok(h)
 }
 
 /// Parses "I/N" (1 <= I <= N).
@@ -154,14 +145,14 @@ fn compute(c: &Config, spec: &TaskSpec, columns: &[String], index: usize) -> Vec
 /// the rows in memory (Python, a Dask worker's chunk). `done` (if any) counts
 /// the points finished, for a progress display on another thread.
 pub fn rows(
-    c: &Config,
+    plan: &Plan,
     which: Option<&[usize]>,
     done: Option<&std::sync::atomic::AtomicUsize>,
 ) -> Result<(Vec<String>, Vec<Vec<String>>)> {
     use rayon::prelude::*;
-    let spec = TaskSpec::new(c)?;
-    let head = header(c)?;
-    let columns = spec.columns();
+    let (c, spec) = (plan.config(), plan.task());
+    let head = plan.header();
+    let columns = plan.columns();
     let all: Vec<usize> = match which {
         Some(w) => {
             if let Some(&bad) = w.iter().find(|&&i| i >= c.len()) {
@@ -183,7 +174,7 @@ pub fn rows(
         .map(|&i| {
             crate::cancel::scoped(&token, || {
                 crate::cancel::check()?;
-                let row = compute(c, &spec, &columns, i);
+                let row = compute(c, spec, &columns, i);
                 if let Some(d) = done {
                     d.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 }
@@ -204,12 +195,12 @@ pub struct Evaluated {
     pub result: Result<(crate::Params, serde_json::Value)>,
 }
 
-/// Every point of `c` in memory, in parallel, in the order of the points (what
-/// `reproduce` draws; [`run`] writes the same to a CSV).
-pub fn evaluate(c: &Config) -> Result<Vec<Evaluated>> {
+/// Every point of a plan in memory, in parallel, in the order of the points
+/// (what `reproduce` draws; [`run`] writes the same to a CSV).
+pub fn evaluate(plan: &Plan) -> Vec<Evaluated> {
     use rayon::prelude::*;
-    let spec = TaskSpec::new(c)?;
-    Ok((0..c.len())
+    let (c, spec) = (plan.config(), plan.task());
+    (0..c.len())
         .into_par_iter()
         .map(|point| {
             let inputs = c.point(point);
@@ -220,7 +211,7 @@ pub fn evaluate(c: &Config) -> Result<Vec<Evaluated>> {
                 result,
             }
         })
-        .collect())
+        .collect()
 }
 
 /// Reads a sweep CSV: its header and rows by point (the last, partial line of a
@@ -279,14 +270,14 @@ fn write_sorted(path: &Path, header: &[String], rows: &BTreeMap<usize, Vec<Strin
 
 /// Runs the sweep; `progress(done, total)` after each point.
 pub fn run(
-    c: &Config,
+    plan: &Plan,
     o: &RunOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Summary> {
     let started = Instant::now();
-    let spec = TaskSpec::new(c)?;
-    let columns = spec.columns();
-    let head = header(c)?;
+    let (c, spec) = (plan.config(), plan.task());
+    let columns = plan.columns();
+    let head = plan.header();
     let (i, n) = o.shard.unwrap_or((1, 1));
     let mine: Vec<usize> = (0..c.len()).filter(|p| p % n == i - 1).collect();
     let io = |cause| Error::write(o.out.clone(), cause);
@@ -326,7 +317,7 @@ pub fn run(
     let work = || {
         use rayon::prelude::*;
         todo.par_iter().for_each(|&p| {
-            let row = compute(c, &spec, &columns, p);
+            let row = compute(c, spec, &columns, p);
             let failed = row[row.len() - 2] == "failed";
             let text = row_text(&row, &o.out);
             let mut g = sink.lock().unwrap_or_else(|e| e.into_inner());

@@ -3,8 +3,8 @@
 
 use super::*;
 
-fn parse(text: &str) -> Result<Config> {
-    Config::parse(text, "test.toml")
+fn parse(text: &str) -> Result<Plan> {
+    Plan::parse(text, "test.toml")
 }
 
 fn err(text: &str) -> String {
@@ -20,10 +20,10 @@ fn the_grid_is_the_outer_product_with_zip_as_one_axis_the_first_axis_slowest() {
     .unwrap();
     assert_eq!(c.len(), 2 * 3 * 2);
     assert_eq!(
-        c.input_names(),
+        c.config().input_names(),
         ["gamma", "delta", "bm_rigidity", "n_cells", "stroma_modulus"]
     );
-    let cells = |i: usize| -> Vec<String> { c.point(i).iter().map(|(_, s)| s.cell()).collect() };
+    let cells = |i: usize| -> Vec<String> { c.config().point(i).iter().map(|(_, s)| s.cell()).collect() };
     assert_eq!(cells(0), ["4", "0", "0", "20", "0"]);
     assert_eq!(cells(1), ["4", "0", "0", "30", "0.1"]);
     assert_eq!(cells(2), ["4", "0", "0.5", "20", "0"]);
@@ -36,7 +36,7 @@ fn the_grid_is_the_outer_product_with_zip_as_one_axis_the_first_axis_slowest() {
 #[test]
 fn logspace_and_linspace_keep_their_ends_exactly() {
     let c = parse("task = \"theory\"\n[sweep]\nstroma_modulus = { logspace = [1e-3, 1e-1, 3] }\ndelta = { linspace = [0.1, 0.3, 3] }\n").unwrap();
-    let k: Vec<f64> = c.axes[0]
+    let k: Vec<f64> = c.config().axes[0]
         .values
         .iter()
         .map(|v| v[0].as_f64().unwrap())
@@ -44,7 +44,7 @@ fn logspace_and_linspace_keep_their_ends_exactly() {
     assert_eq!(k[0], 1e-3);
     assert_eq!(k[2], 1e-1);
     assert!((k[1] - 1e-2).abs() < 1e-17);
-    let d: Vec<f64> = c.axes[1]
+    let d: Vec<f64> = c.config().axes[1]
         .values
         .iter()
         .map(|v| v[0].as_f64().unwrap())
@@ -159,7 +159,7 @@ fn the_columns_hold_every_output_of_the_commands_json() {
         ("branch", "[options]\nstrain_max = 0.05\nmax_points = 5\n"),
     ] {
         let c = parse(&format!("task = \"{task}\"\n{options}")).unwrap();
-        let spec = TaskSpec::new(&c).unwrap();
+        let spec = c.task();
         let v = spec.run(&p.with_strain(0.05)).unwrap();
         let cols = spec.columns();
         for leaf in leaves(&v) {
@@ -177,10 +177,10 @@ fn the_columns_hold_every_output_of_the_commands_json() {
 #[test]
 fn a_failed_point_is_recorded_and_the_others_run() {
     let c = parse("task = \"threshold\"\n[sweep]\ndelta = [0.0, 5.0]\n").unwrap();
-    let spec = TaskSpec::new(&c).unwrap();
+    let spec = c.task();
     let cols = spec.columns();
-    let ok = compute(&c, &spec, &cols, 0);
-    let bad = compute(&c, &spec, &cols, 1);
+    let ok = compute(c.config(), spec, &cols, 0);
+    let bad = compute(c.config(), spec, &cols, 1);
     assert_eq!(ok[ok.len() - 2], "ok");
     assert_eq!(bad[bad.len() - 2], "failed");
     assert!(bad[bad.len() - 1].contains("delta = 5"), "{:?}", bad.last());
@@ -212,12 +212,12 @@ fn a_fig_2c_sweep_puts_the_boundary_within_one_grid_step_of_theory() {
          delta = { linspace = [1.0, 3.0, 41] }\n",
     )
     .unwrap();
-    let spec = TaskSpec::new(&c).unwrap();
+    let spec = c.task();
     let cols = spec.columns();
     let step = 0.05;
     for (k, bm) in [0.0f64, 0.2, 0.5].iter().enumerate() {
         let row = |j: usize| -> (f64, f64) {
-            let r = compute(&c, &spec, &cols, k * 41 + j);
+            let r = compute(c.config(), spec, &cols, k * 41 + j);
             (r[3].parse().unwrap(), r[4].parse().unwrap())
         };
         let j = (0..41).find(|&j| row(j).1 < 0.0).unwrap();
@@ -237,8 +237,8 @@ fn fits_are_least_squares_lines_per_group_and_their_errors_name_the_key() {
         "task = \"theory\"\n[sweep]\ndelta = [0.0]\n[[fit]]\nx = \"delta\"\ny = \"h\"\nkind = \"linear\"\n",
     )
     .unwrap();
-    assert_eq!(c.fits.len(), 1);
-    assert!(!c.fits[0].loglog);
+    assert_eq!(c.config().fits.len(), 1);
+    assert!(!c.config().fits[0].loglog);
     // y = 3 x^2 on a log-log axis: slope 2 (and the group of b = 1 on its own)
     let header: Vec<String> = ["point", "x", "b", "y", "status", "message"]
         .iter()
@@ -278,6 +278,7 @@ fn fits_are_least_squares_lines_per_group_and_their_errors_name_the_key() {
         y: "y".into(),
         loglog: true,
         by: Some("b".into()),
+        at: Default::default(),
     };
     let f = fits(&header, &rows, &[spec]);
     assert_eq!(f.len(), 2);
@@ -314,7 +315,7 @@ fn the_inversion_task_finds_where_tau_changes_sign_and_approaches_delta_i() {
     )
     .unwrap();
     let mut dev = Vec::new();
-    for e in evaluate(&c).unwrap() {
+    for e in evaluate(&c) {
         let (p, v) = e.result.unwrap();
         let (di, q0) = (v["delta_i"].as_f64().unwrap(), v["q0"].as_f64().unwrap());
         // tau at the wavenumber q0 of Delta = 0: in phase below delta_i, anti-phase above
@@ -341,9 +342,9 @@ fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
          stroma_modulus = [0.0, 0.01]\n[options]\ndelta_above_threshold = true\n",
     )
     .unwrap();
-    let h = header(&c).unwrap();
+    let h = c.header();
     assert!(h.contains(&"delta_c".to_string()) && h.contains(&"delta_used".to_string()));
-    let all = evaluate(&c).unwrap();
+    let all = evaluate(&c);
     for e in &all {
         let off = e
             .inputs
@@ -425,7 +426,7 @@ fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
         // a token on another thread, not cancelled, does not stop this one
         let other = crate::cancel::Token::new();
         let n = other.scope(|| {
-            let c = crate::sweep::Config::parse(
+            let c = crate::sweep::Plan::parse(
                 "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
                 "t.toml",
             )
@@ -433,7 +434,7 @@ fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
             crate::sweep::rows(&c, None, None).map(|(_, r)| r.len())
         });
         assert_eq!(n.unwrap(), 3);
-        let c = crate::sweep::Config::parse(
+        let c = crate::sweep::Plan::parse(
             "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
             "t.toml",
         )

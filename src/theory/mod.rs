@@ -22,6 +22,7 @@ use crate::numeric::brent;
 use crate::params::Params;
 use num_dual::Dual64;
 
+use crate::schema::Columns;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -460,7 +461,7 @@ pub struct ClosedForm {
 }
 
 /// Instability and phase predicted by the theory.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Columns)]
 pub struct Prediction {
     /// "buckling" (q0 = 2 pi / L) or "wrinkling" (q0 > 0).
     pub instability: &'static str,

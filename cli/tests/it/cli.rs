@@ -57,9 +57,7 @@ fn relax_prints_the_summary_and_writes_state_and_pictures() {
         "phase",
         "max_force",
         "iterations",
-        "converged",
         "method",
-        "certified",
         "newton_step",
         "noise_step",
         "min_eigenvalue",
@@ -73,9 +71,10 @@ fn relax_prints_the_summary_and_writes_state_and_pictures() {
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
-    assert_eq!(v["converged"], true);
-    assert_eq!(v["certified"], true);
+    // the certificate: force and Newton step within the tolerances, a minimum
+    assert!(v["max_force"].as_f64().unwrap() <= 1e-10);
     assert!(v["newton_step"].as_f64().unwrap() <= 1e-6);
+    assert!(v["min_eigenvalue"].as_f64().unwrap() > 0.0);
     assert!(v["min_eigenvalue"].as_f64().unwrap() > 0.0);
     assert!(v["amplitude_error"].as_f64().unwrap() < 1e-6);
     assert_eq!(v["method"], "newton");
@@ -250,7 +249,7 @@ fn large_compression_relaxes_by_continuation_and_reports_its_steps() {
         "0.3",
         "--json",
     ]));
-    assert_eq!(v["certified"], true);
+    assert!(v["min_eigenvalue"].as_f64().unwrap() > 0.0);
     let steps = v["continuation"].as_array().unwrap();
     assert!(steps.len() > 2);
     assert_eq!(steps.last().unwrap().as_f64().unwrap(), 0.3);
@@ -862,7 +861,7 @@ fn relax_starts_from_several_wavelengths_and_reports_the_dominant_one() {
         "0.25",
         "--json",
     ]));
-    assert_eq!(v["certified"], true);
+    assert!(v["min_eigenvalue"].as_f64().unwrap() > 0.0);
     assert_eq!(v["dominant_mode"]["m"], 5);
     assert!(v["dominant_mode"]["amplitude"].as_f64().unwrap() > 0.2);
     assert_eq!(v["dominant_mode"]["phase"], "in");

@@ -12,7 +12,7 @@ Python). Lengths are in units of sqrt(A0), energies in Gamma_l sqrt(A0)
 >>> round(t.eps_c, 6), t.phase, t.bifurcation
 (0.011046, 'anti', 'supercritical')
 >>> r = epiflex.relax(p, strain=1.5 * t.eps_c)
->>> r.state.basal.shape, r.summary["certified"]
+>>> r.state.basal.shape, r.summary["min_eigenvalue"] > 0  # a minimum, certified
 ((20, 2), True)
 
 Errors raise :class:`ParameterError` (a ``ValueError``) naming the parameter,
@@ -155,10 +155,13 @@ class RelaxResult(_Result):
     """A certified relaxed state (``epiflex relax --json`` as :meth:`to_dict`):
     ``energy``, ``summary`` (that JSON as a dict), ``state`` (a :class:`State`
     with ``basal`` and ``apical`` as (N, 2) float64 arrays), and every field of
-    the summary as an attribute (``amplitude``, ``tau``, ``certified``, ...)."""
+    the summary as an attribute (``amplitude``, ``tau``, ``max_force``, ...).
+    Its certificate is the summary's ``max_force``, ``newton_step``,
+    ``noise_step`` (within the tolerances) and ``min_eigenvalue`` (> 0): a
+    relaxation without one raises :class:`ConvergenceError`."""
 
     __slots__ = ("state",)
-    _shown = ("energy", "amplitude", "tau", "phase", "strain", "certified")
+    _shown = ("energy", "amplitude", "tau", "phase", "strain", "min_eigenvalue")
 
     def __init__(self, data: Mapping[str, Any], state: State):
         super().__init__(data)
@@ -340,7 +343,7 @@ def relax(
     message says why), :class:`ParameterError` for bad input.
 
     >>> r = relax(Params(delta=0.5), strain=0.05)
-    >>> r.certified, r.phase, r.state.apical.dtype
+    >>> r.min_eigenvalue > 0, r.phase, r.state.apical.dtype
     (True, 'anti', dtype('float64'))
     >>> again = relax(from_state=r.state)
     >>> abs(again.energy - r.energy) < 1e-12

@@ -1,0 +1,404 @@
+//! The commands' computations and their results, written once for the CLI's
+//! `--json`, Python and sweeps ([`crate::sweep`]): each result is a type whose
+//! serde serialisation is the command's JSON and whose [`Columns`] are a
+//! sweep's CSV columns, so a sweep's row holds exactly what the command prints.
+//!
+//! ```
+//! use epiflex::{Params, commands};
+//! let r = commands::threshold(&Params::new(20), &commands::ThresholdOptions::default()).unwrap();
+//! let v = serde_json::to_value(&r).unwrap();
+//! assert!(v["eps_c"].as_f64().unwrap() > 0.0);
+//! assert_eq!(v["bifurcation"], "supercritical");
+//! ```
+
+use crate::energy::Terms;
+use crate::error::{Error, Result};
+use crate::minimize::{Method, Settings};
+use crate::params::{Params, Stroma};
+use crate::relax::Relaxed;
+use crate::schema::Columns;
+use crate::stability::{self, Bifurcation, Optimum, Threshold};
+use crate::theory::{ClosedForm, MuForm, Prediction, Theory};
+use serde::Serialize;
+
+/// What `threshold` computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThresholdOptions {
+    /// Fourier mode m (wavelength N/m cells).
+    pub mode: usize,
+    /// The first mode to go unstable over all m = 1..N/2 instead.
+    pub all_modes: bool,
+    /// The paper's protocol (nonlinear relaxations) instead of the Bloch root.
+    pub by_relaxation: bool,
+}
+
+impl Default for ThresholdOptions {
+    fn default() -> Self {
+        ThresholdOptions {
+            mode: 1,
+            all_modes: false,
+            by_relaxation: false,
+        }
+    }
+}
+
+/// `threshold`'s result: the threshold of one box (its fields at the top of the
+/// JSON), the first unstable mode over all m where every mode is physical, and
+/// the weakly nonlinear coefficient of the reported mode.
+#[derive(Debug, Clone, Serialize, Columns)]
+pub struct ThresholdReport {
+    /// The threshold of the mode asked for.
+    #[serde(flatten)]
+    pub threshold: Threshold,
+    /// Where the mode asked for is not physical (the Winkler stroma off m = 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<&'static str>,
+    /// The first mode to go unstable over all m (without a Winkler stroma).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_unstable_mode: Option<FirstMode>,
+    /// c = d|Y|^2/d eps at eps_c+ (docs/model.md, "Weakly nonlinear coefficient").
+    pub amplitude_slope: f64,
+    /// sign(c): supercritical or subcritical.
+    pub bifurcation: Bifurcation,
+}
+
+/// The first unstable mode over all m of a box.
+#[derive(Debug, Clone, Copy, Serialize, Columns)]
+pub struct FirstMode {
+    /// Fourier mode m.
+    pub mode: usize,
+    /// Its critical strain.
+    pub eps_c: f64,
+    /// Its wavenumber q = 2 pi m / (N w0).
+    pub q: f64,
+}
+
+impl FirstMode {
+    fn of(t: &Threshold) -> Self {
+        FirstMode {
+            mode: t.mode,
+            eps_c: t.eps_c,
+            q: t.q,
+        }
+    }
+}
+
+/// The `threshold` command.
+pub fn threshold(p: &Params, o: &ThresholdOptions) -> Result<ThresholdReport> {
+    if o.by_relaxation && (o.all_modes || o.mode != 1) {
+        return Err(Error::InvalidParameter {
+            name: "mode",
+            value: o.mode.to_string(),
+            range: "1 (the relaxation protocol finds the fundamental mode only)".into(),
+        });
+    }
+    let t = if o.by_relaxation {
+        crate::continuation::threshold_by_relaxation(p, None)?
+    } else if o.all_modes {
+        stability::first_unstable_mode(p)?
+    } else {
+        stability::threshold(p, o.mode, None)?
+    };
+    let winkler = p.stroma == Stroma::Winkler;
+    let note = (p.stroma_modulus > 0.0 && winkler && (o.all_modes || o.mode != 1))
+        .then_some("K > 0: K_bar = K q1 is tuned to m = 1; other modes are not physical");
+    let first = if (p.stroma_modulus == 0.0 || !winkler) && !o.all_modes && !o.by_relaxation {
+        Some(stability::first_unstable_mode(p)?)
+    } else {
+        None
+    };
+    // the weakly nonlinear coefficient of the reported mode (MODEL.md); on the
+    // exact root where the protocol's eps_c is an extrapolation
+    let weakly = if o.by_relaxation {
+        stability::weakly_nonlinear(p, &stability::threshold(p, 1, None)?)?
+    } else {
+        stability::weakly_nonlinear(p, &t)?
+    };
+    Ok(ThresholdReport {
+        threshold: t,
+        note,
+        first_unstable_mode: first.as_ref().map(FirstMode::of),
+        amplitude_slope: weakly.amplitude_slope,
+        bifurcation: weakly.bifurcation,
+    })
+}
+
+/// What `optimum` scans.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OptimumOptions {
+    pub n_min: Option<usize>,
+    pub n_max: Option<usize>,
+    /// Also the first unstable mode of one box of this many cells.
+    pub box_cells: Option<usize>,
+}
+
+/// `optimum`'s result: the optimal wavelength (its fields at the top of the
+/// JSON), and a long box's first unstable mode where asked.
+#[derive(Debug, Clone, Serialize, Columns)]
+pub struct OptimumReport {
+    /// The optimum over N.
+    #[serde(flatten)]
+    pub optimum: Optimum,
+    /// The first unstable mode of a box of `box_cells` cells.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub long_box: Option<LongBox>,
+}
+
+/// The first unstable mode of a long box: how many wavelengths fit.
+#[derive(Debug, Clone, Serialize, Columns)]
+pub struct LongBox {
+    /// Cells in the box.
+    pub box_cells: usize,
+    /// Its first unstable mode m.
+    pub mode: usize,
+    /// That mode's critical strain.
+    pub eps_c: f64,
+    /// Cells per wavelength, box_cells / m.
+    pub wavelength_cells: f64,
+    /// Why the answer is not physical, where it is not ("" where it is).
+    pub note: &'static str,
+}
+
+/// The `optimum` command.
+pub fn optimum(p: &Params, o: &OptimumOptions) -> Result<OptimumReport> {
+    let range = match (o.n_min, o.n_max) {
+        (None, None) => None,
+        (lo, hi) => {
+            let (dlo, dhi) = stability::default_range(p);
+            Some((lo.unwrap_or(dlo), hi.unwrap_or(dhi)))
+        }
+    };
+    let opt = stability::optimum(p, range)?;
+    let long_box = match o.box_cells {
+        Some(n) => {
+            let t = stability::first_unstable_mode(&Params { n_cells: n, ..*p })?;
+            Some(LongBox {
+                box_cells: n,
+                mode: t.mode,
+                eps_c: t.eps_c,
+                wavelength_cells: n as f64 / t.mode as f64,
+                note: if p.stroma == Stroma::Winkler && p.stroma_modulus > 0.0 {
+                    "Winkler stroma: K_bar = K q1 is tuned to the long box's m = 1, so its other modes are not physical; use --stroma-model half-space"
+                } else {
+                    ""
+                },
+            })
+        }
+        None => None,
+    };
+    Ok(OptimumReport {
+        optimum: opt,
+        long_box,
+    })
+}
+
+/// The start and the minimiser of `relax` (the state from `params`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelaxOptions {
+    pub perturb: f64,
+    pub harmonic: usize,
+    pub noise: f64,
+    pub seed: u64,
+    pub method: Method,
+    pub settings: Settings,
+}
+
+impl Default for RelaxOptions {
+    fn default() -> Self {
+        RelaxOptions {
+            perturb: crate::relax::START_AMPLITUDE,
+            harmonic: 1,
+            noise: 0.0,
+            seed: 0,
+            method: Method::Newton,
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// The flat state of `p` with the options' undulation and noise.
+pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::Tissue> {
+    if o.harmonic < 1 || o.harmonic > p.n_cells / 2 {
+        return Err(Error::InvalidParameter {
+            name: "harmonic",
+            value: o.harmonic.to_string(),
+            range: format!("1 <= m <= n_cells / 2 = {}", p.n_cells / 2),
+        });
+    }
+    Ok(crate::Tissue::flat(p)?
+        .with_harmonic(o.perturb, o.harmonic)
+        .with_noise(o.noise, o.seed))
+}
+
+/// The `relax` command without its pictures: a certified minimum or the error.
+pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
+    for (name, v) in [("tol", o.settings.tol), ("step_tol", o.settings.step_tol)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::InvalidParameter {
+                name,
+                value: v.to_string(),
+                range: "a positive number".into(),
+            });
+        }
+    }
+    let start = relax_start(p, o)?;
+    let model = crate::Model::new(p)?;
+    crate::continuation::relax(
+        &model,
+        &start,
+        o.method,
+        &o.settings,
+        &mut crate::minimize::Silent,
+    )
+}
+
+/// `energy`'s result: the energy of a state, its terms, the gradient (basal and
+/// apical, per vertex), the largest force, the load mu = -dE/dLx, the strain.
+#[derive(Debug, Clone, Serialize)]
+pub struct EnergyReport {
+    /// The energy E.
+    pub energy: f64,
+    /// E term by term.
+    pub terms: Terms,
+    /// dE/dx of every vertex.
+    pub gradient: Gradient,
+    /// The largest per-vertex force.
+    pub max_force: f64,
+    /// The in-plane load mu = -dE/dLx.
+    pub load: f64,
+    /// The strain of the state's box.
+    pub strain: f64,
+}
+
+/// The gradient of the energy per vertex, (d/dx, d/dy).
+#[derive(Debug, Clone, Serialize)]
+pub struct Gradient {
+    /// At the basal vertices b_i.
+    pub basal: Vec<[f64; 2]>,
+    /// At the apical vertices a_i.
+    pub apical: Vec<[f64; 2]>,
+}
+
+/// The `energy` command of a state (checked first: a state that is no tissue
+/// is an error).
+pub fn energy(p: &Params, t: &crate::Tissue) -> Result<EnergyReport> {
+    let model = crate::Model::new(p)?;
+    model.check_state(t)?;
+    let mut g = vec![0.0; t.dofs.len()];
+    let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);
+    Ok(EnergyReport {
+        energy: e,
+        terms: model.terms(t),
+        gradient: Gradient {
+            basal: g.chunks_exact(4).map(|c| [c[0], c[1]]).collect(),
+            apical: g.chunks_exact(4).map(|c| [c[2], c[3]]).collect(),
+        },
+        max_force: crate::energy::max_force(&g),
+        load: model.load(t),
+        strain: p.strain,
+    })
+}
+
+/// `theory`'s result: the closed forms at a tissue length, the prediction,
+/// and q0 and mu(2 pi / L) of each form of mu(q).
+#[derive(Debug, Clone, Serialize, Columns)]
+pub struct TheoryReport {
+    /// The tissue length L.
+    pub length: f64,
+    /// h = sqrt(Gamma a).
+    pub h: f64,
+    /// Buckling or wrinkling, and the phase.
+    pub prediction: Prediction,
+    /// Every closed form with its regime.
+    pub closed_forms: Vec<ClosedForm>,
+    /// q0 and mu(2 pi / L) by the three forms of mu(q).
+    pub mu_forms: MuForms,
+    /// The parameters the theory reads (a sweep's inputs: no columns).
+    #[columns(skip)]
+    pub params: TheoryParams,
+}
+
+/// The three forms of mu(q) (docs/model.md, "Analytic results of the paper").
+#[derive(Debug, Clone, Copy, Serialize, Columns)]
+pub struct MuForms {
+    /// The series of main text eq. critical_mu.
+    pub series: AtLength,
+    /// The untruncated rational form alpha/beta.
+    pub rational: AtLength,
+    /// The root of SI eq. polinom.
+    pub polynomial: AtLength,
+}
+
+/// A form of mu(q): its minimum q0 (None in the buckling regime or where it has
+/// none) and its value at q = 2 pi / L (None where it is undefined).
+#[derive(Debug, Clone, Copy, Serialize, Columns)]
+pub struct AtLength {
+    /// The optimal wavenumber.
+    pub q0: Option<f64>,
+    /// mu(2 pi / L).
+    #[serde(rename = "mu_at_2pi_over_L")]
+    pub mu_at_2pi_over_l: Option<f64>,
+    /// mu(2 pi / L) / (2 h^2), the strain of the leading-order relation.
+    #[serde(rename = "eps_at_2pi_over_L")]
+    pub eps_at_2pi_over_l: Option<f64>,
+}
+
+/// The parameters of the continuum theory (its cells are incompressible).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct TheoryParams {
+    pub gamma: f64,
+    pub delta: f64,
+    pub bm_rigidity: f64,
+    pub stroma_modulus: f64,
+    pub cell_area: f64,
+    pub n_cells: usize,
+}
+
+/// The `theory` command: the closed forms at tissue length `length` (default
+/// N w0), the prediction and q0 / mu(2 pi / L) of each form of mu(q).
+pub fn theory(p: &Params, length: Option<f64>) -> Result<TheoryReport> {
+    let th = Theory::new(p);
+    let l = match length {
+        Some(l) if l > 0.0 && l.is_finite() => l,
+        Some(l) => {
+            return Err(Error::InvalidParameter {
+                name: "length",
+                value: l.to_string(),
+                range: "a positive number".into(),
+            });
+        }
+        None => p.theory_length(),
+    };
+    let q1 = 2.0 * std::f64::consts::PI / l;
+    let at = |f: MuForm| {
+        let q0 = th.q0(f).ok().flatten();
+        let mu = match f {
+            MuForm::Rational => th.mu_rational_checked(q1).ok().flatten(),
+            _ => th.mu(f, q1).ok().filter(|v| v.is_finite()),
+        };
+        AtLength {
+            q0,
+            mu_at_2pi_over_l: mu,
+            eps_at_2pi_over_l: mu.map(|m| m / (2.0 * th.h().powi(2))),
+        }
+    };
+    Ok(TheoryReport {
+        length: l,
+        h: th.h(),
+        prediction: th.predict(l),
+        closed_forms: th.closed_forms(l),
+        mu_forms: MuForms {
+            series: at(MuForm::Series),
+            rational: at(MuForm::Rational),
+            polynomial: at(MuForm::Polynomial),
+        },
+        params: TheoryParams {
+            gamma: p.gamma,
+            delta: p.delta,
+            bm_rigidity: p.bm_rigidity,
+            stroma_modulus: p.stroma_modulus,
+            cell_area: p.cell_area,
+            n_cells: p.n_cells,
+        },
+    })
+}
