@@ -280,3 +280,95 @@ fn continuation_steps_from_below_the_threshold_approach_the_target() {
     }
 }
 
+#[test]
+fn first_order_methods_are_certified_at_exit_or_say_why_not() {
+    let base = Params::new(20);
+    let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
+    let p = base.with_strain(1.05 * ec);
+    let model = Model::new(&p).unwrap();
+    let start = Tissue::flat(&p).unwrap().with_mode(0.05);
+    let run = |tol: f64, step_tol: f64| {
+        crate::relax::relax_directly(
+            &model,
+            &start,
+            Method::Fire,
+            &Settings {
+                tol,
+                step_tol,
+                max_iter: Method::Fire.default_max_iter(),
+            },
+            &mut Silent,
+        )
+    };
+    let r = run(1e-10, 1e-6).unwrap();
+    assert_certified(&r, &Settings { tol: 1e-10, ..Settings::default() });
+    // a loose force tolerance stops FIRE where the forces are small but the state is
+    // not a minimum (near the flat saddle, or far along the soft mode, whose
+    // stiffness is ~ (eps - eps_c) q^2): the certificate refuses it
+    let e = run(1e-5, 1e-6).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::NotCertified { .. }), "{msg}");
+    assert!(msg.contains("saddle") || msg.contains("step tol"), "{msg}");
+}
+
+#[test]
+fn on_a_half_space_newton_by_cg_and_fire_reach_the_same_certified_minimum() {
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: crate::params::Stroma::HalfSpace,
+        ..Params::new(47)
+    };
+    let ec = crate::stability::threshold(&p, 1, None).unwrap().eps_c;
+    let q = p.with_strain(2.0 * ec);
+    let model = Model::new(&q).unwrap();
+    let start = Tissue::flat(&q).unwrap().with_mode(START_AMPLITUDE);
+    let run = |method: Method, step_tol: f64| {
+        let s = Settings {
+            tol: 1e-10,
+            step_tol,
+            max_iter: method.default_max_iter(),
+        };
+        crate::relax::relax_directly(&model, &start, method, &s, &mut Silent).unwrap()
+    };
+    let (a, b) = (run(Method::Newton, 1e-6), run(Method::Fire, 1e-4));
+    assert_certified(&a, &Settings::default());
+    assert!(b.min_eigenvalue > 0.0 && b.newton_step <= 1e-4);
+    assert!(
+        (a.amplitude - b.amplitude).abs() < 1e-5 * a.amplitude,
+        "{} vs {}",
+        a.amplitude,
+        b.amplitude
+    );
+    assert!((a.energy - b.energy).abs() < 1e-10 * a.energy.abs());
+}
+
+#[test]
+fn five_wrinkles_on_a_half_space_are_a_certified_minimum() {
+    // 5 x 47 cells at 1.2 eps_c of the optimal wavelength (K = 0.01): started from
+    // five wrinkles, the minimum keeps them; the uniform height is held in the
+    // Hessian, not by a pinned vertex (which left a near-free mode)
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: crate::params::Stroma::HalfSpace,
+        ..Params::new(235)
+    };
+    let ec = crate::stability::threshold(&Params { n_cells: 47, ..p }, 1, None)
+        .unwrap()
+        .eps_c;
+    let q = p.with_strain(1.2 * ec);
+    let model = Model::new(&q).unwrap();
+    let start = Tissue::flat(&q).unwrap().with_harmonic(0.25, 5);
+    let r = crate::relax::relax_directly(&model, &start, Method::Newton, &Settings::default(), &mut Silent)
+        .unwrap();
+    assert_certified(&r, &Settings::default());
+    assert!(r.min_eigenvalue > 1e-6, "{}", r.min_eigenvalue);
+    let yb = r.tissue.basal_heights();
+    let y5 = crate::modes::fourier_m(&yb, 5);
+    assert!(y5[0].hypot(y5[1]) > 0.2);
+    assert!(
+        r.amplitude < 1e-6,
+        "the fundamental stays out: {}",
+        r.amplitude
+    );
+}
+

@@ -3,12 +3,12 @@
 //! has its two vertices merged, and the relaxation goes on with them tied; a
 //! merged edge whose vertices pull apart harder than its tension holds them
 //! closed is opened again. Merged vertices are grouped by one union-find
-//! ([`Merged`]).
+//! ([`Merged`]). The objective holds a [`Collapsed`] and asks it.
 
-use super::objective::TissueObjective;
 use crate::edges::{self, Edge, Merged};
-use crate::energy::max_force;
-use crate::minimize::Objective;
+use crate::energy::{Coefficients, max_force};
+use crate::tissue::Tissue;
+use std::cell::RefCell;
 
 /// Edges shorter than this fraction of the mean cell width are collapsed by the
 /// relaxation (their vertices merged): the minimum has the edge at zero length.
@@ -37,7 +37,7 @@ pub(super) fn merge_in(u: &mut [f64], e: Edge, collapsed: &[Edge], step: f64) {
 
 /// The edges a tissue has already lost (zero length: a continuation past a
 /// collapse), in the order of [`edges::with_lengths`].
-pub(super) fn lost(t: &crate::tissue::Tissue) -> Vec<Edge> {
+pub(super) fn lost(t: &Tissue) -> Vec<Edge> {
     let step = t.box_length / t.n_cells() as f64;
     edges::with_lengths(t)
         .filter(|&(_, l)| l <= 1e-9 * step)
@@ -66,11 +66,55 @@ impl Reopen {
     }
 }
 
-impl TissueObjective<'_> {
+/// The collapsed edges of a relaxation of n cells, those reopened (never to
+/// collapse again), and the edge whose collapse last stopped a minimisation.
+#[derive(Debug, Default)]
+pub(super) struct Collapsed {
+    n: usize,
+    /// Edges of zero length (triangular cells): their two vertices are tied.
+    pub(super) edges: Vec<Edge>,
+    /// Edges reopened after a collapse.
+    released: Vec<Edge>,
+    /// The edge whose collapse interrupted the minimisation, and the point it did so at.
+    collapsing: RefCell<Option<(Edge, Vec<f64>)>>,
+}
+
+impl Collapsed {
+    /// No edge collapsed in a chain of n cells.
+    pub(super) fn none(n: usize) -> Self {
+        Collapsed {
+            n,
+            ..Default::default()
+        }
+    }
+
+    /// These edges collapsed, and these reopened.
+    pub(super) fn with(n: usize, edges: &[Edge], released: &[Edge]) -> Self {
+        Collapsed {
+            n,
+            edges: edges.to_vec(),
+            released: released.to_vec(),
+            collapsing: RefCell::new(None),
+        }
+    }
+
+    /// Whether the dof `d` (an x) belongs to a merged vertex.
+    pub(super) fn merges(&self, d: usize) -> bool {
+        self.edges.iter().any(|&e| e.dofs(self.n).contains(&d))
+    }
+
+    /// The ties of the merged vertices: both coordinates of each collapsed
+    /// edge's second vertex follow its first.
+    pub(super) fn ties(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.edges.iter().flat_map(|&e| {
+            let [v1, v2] = e.dofs(self.n);
+            [(v2, v1), (v2 + 1, v1 + 1)]
+        })
+    }
+
     /// Tension coefficient of an edge (its energy per length at x): what holds a
     /// collapsed edge closed.
-    fn edge_tension(&self, e: Edge, x: &[f64]) -> f64 {
-        let c = self.model.coefficients();
+    fn edge_tension(e: Edge, x: &[f64], c: &Coefficients) -> f64 {
         match e {
             Edge::Apical(_) => c.apical,
             Edge::Lateral(_) => 1.0,
@@ -81,23 +125,22 @@ impl TissueObjective<'_> {
         }
     }
 
-    /// The collapsed edge that wants to open at x, with the direction it opens in.
-    /// Opening edge e moves the merged vertices on its second end's side (those
-    /// still joined to it through the other collapsed edges) by d against the rest:
-    /// the energy changes by T |d| + G.d, G the summed force on that side (the
-    /// whole group's is zero at equilibrium), so e stays closed while |G| <= T.
-    /// The worst violator, with d along -G.
-    pub(super) fn reopening(&self, x: &[f64]) -> Option<Reopen> {
-        let mut g = vec![0.0; x.len()];
-        self.gradient(x, &mut g);
+    /// The collapsed edge that wants to open at x (g the energy's gradient there),
+    /// with the direction it opens in. Opening edge e moves the merged vertices on
+    /// its second end's side (those still joined to it through the other
+    /// collapsed edges) by d against the rest: the energy changes by T |d| + G.d,
+    /// G the summed force on that side (the whole group's is zero at
+    /// equilibrium), so e stays closed while |G| <= T. The worst violator, with d
+    /// along -G.
+    pub(super) fn reopening(&self, x: &[f64], g: &[f64], c: &Coefficients) -> Option<Reopen> {
         let mut worst: Option<(f64, Reopen)> = None;
-        for (k, &e) in self.collapsed.iter().enumerate() {
+        for (k, &e) in self.edges.iter().enumerate() {
             // the vertices joined through the collapsed edges other than e
             let others = Merged::new(
                 self.n,
-                (self.collapsed.iter().enumerate())
+                (self.edges.iter().enumerate())
                     .filter(|&(j, _)| j != k)
-                    .map(|(_, &c)| c),
+                    .map(|(_, &o)| o),
             );
             let [v1, v2] = e.dofs(self.n);
             let side = others.group(v2 / 2);
@@ -105,7 +148,7 @@ impl TissueObjective<'_> {
                 .iter()
                 .fold([0.0, 0.0], |s, &v| [s[0] + g[2 * v], s[1] + g[2 * v + 1]]);
             let nf = f[0].hypot(f[1]);
-            let t = self.edge_tension(e, x);
+            let t = Self::edge_tension(e, x, c);
             let excess = nf / t.max(1e-300);
             if nf > t * (1.0 + 1e-6) + 1e-12 && worst.as_ref().is_none_or(|w| excess > w.0) {
                 worst = Some((
@@ -127,13 +170,13 @@ impl TissueObjective<'_> {
         self.collapsing.borrow_mut().take()
     }
 
-    /// The largest force on a vertex; merged vertices (a collapsed edge's) as one,
-    /// each group's force summed onto its representative.
-    pub(super) fn merged_max_force(&self, g: &[f64]) -> f64 {
-        if self.collapsed.is_empty() {
+    /// The largest force on a vertex of gradient g; merged vertices as one, each
+    /// group's force summed onto its representative.
+    pub(super) fn max_force(&self, g: &[f64]) -> f64 {
+        if self.edges.is_empty() {
             return max_force(g);
         }
-        let merged = Merged::new(self.n, self.collapsed.iter().copied());
+        let merged = Merged::new(self.n, self.edges.iter().copied());
         let mut h = vec![0.0; g.len()];
         for v in 0..2 * self.n {
             let r = merged.of(v);
@@ -144,13 +187,12 @@ impl TissueObjective<'_> {
     }
 
     /// Where an edge not yet collapsed (nor reopened) is shorter than
-    /// [`COLLAPSE`] of a cell width at the accepted point x: records the edge and
-    /// the point, and says so (the minimisation stops there).
-    pub(super) fn collapse_at(&self, x: &[f64]) -> Option<String> {
-        let t = self.tissue(x);
-        let w = self.box_length / self.n as f64;
-        let (e, l) = edges::with_lengths(&t)
-            .filter(|(e, _)| !self.collapsed.contains(e) && !self.released.contains(e))
+    /// [`COLLAPSE`] of a cell width in the tissue `t` of the accepted point x:
+    /// records the edge and the point, and says so (the minimisation stops there).
+    pub(super) fn at(&self, t: &Tissue, x: &[f64]) -> Option<String> {
+        let w = t.box_length / self.n as f64;
+        let (e, l) = edges::with_lengths(t)
+            .filter(|(e, _)| !self.edges.contains(e) && !self.released.contains(e))
             .min_by(|a, b| a.1.total_cmp(&b.1))?;
         if l >= COLLAPSE * w {
             return None;

@@ -18,9 +18,9 @@ pub(crate) mod tests;
 
 pub(crate) use collapse::COLLAPSE;
 pub use objective::{TissueObjective, crest};
-pub(crate) use solve::{Solution, solve};
+pub(crate) use solve::solve;
 pub use summary::{Relaxed, sliding_stiffness};
-pub(crate) use summary::summarize;
+pub(crate) use summary::{Solution, summarize};
 
 use crate::energy::Model;
 use crate::error::Result;

@@ -3,6 +3,7 @@
 //! modes it pins or ties, the finite-rotation step of its lateral edges, what
 //! it refuses (contact, inversion) and the round-off of its forces.
 
+use super::collapse::{Collapsed, Reopen, lost};
 use crate::edges::Edge;
 use crate::energy::{Coordinates, Model};
 use crate::minimize::{NonLocal, Objective};
@@ -32,13 +33,9 @@ pub struct TissueObjective<'a> {
     /// Whether the buckle's sliding is removed by the tie at the crest.
     pub(super) tie: bool,
     /// Edges of zero length (triangular cells): their two vertices are tied.
-    pub(super) collapsed: Vec<Edge>,
-    /// Edges reopened after a collapse: never collapsed again.
-    pub(super) released: Vec<Edge>,
+    collapsed: Collapsed,
     /// Why the last inadmissible state was refused (contact, inversion).
-    pub(super) rejection: RefCell<Option<String>>,
-    /// The edge whose collapse interrupted the minimisation, and the point it did so at.
-    pub(super) collapsing: RefCell<Option<(Edge, Vec<f64>)>>,
+    rejection: RefCell<Option<String>>,
 }
 
 impl<'a> TissueObjective<'a> {
@@ -56,19 +53,30 @@ impl<'a> TissueObjective<'a> {
             per_site,
             crest: 0,
             tie: true,
-            collapsed: Vec::new(),
-            released: Vec::new(),
+            collapsed: Collapsed::none(n),
             rejection: RefCell::new(None),
-            collapsing: RefCell::new(None),
         }
     }
 
     /// The same with edges held at zero length (their vertices tied: `t` must have
     /// them merged) and edges never to be collapsed.
     pub fn with_collapsed(mut self, collapsed: &[Edge], released: &[Edge]) -> Self {
-        self.collapsed = collapsed.to_vec();
-        self.released = released.to_vec();
+        self.collapsed = Collapsed::with(self.n, collapsed, released);
         self
+    }
+
+    /// The collapsed edge that wants to open at the minimum x, with the
+    /// direction it opens in (the vertices' forces against its tension).
+    pub(super) fn reopening(&self, x: &[f64]) -> Option<Reopen> {
+        let mut g = vec![0.0; x.len()];
+        self.gradient(x, &mut g);
+        self.collapsed
+            .reopening(x, &g, self.model.coefficients())
+    }
+
+    /// The edge whose collapse interrupted the last minimisation, and the point.
+    pub(super) fn take_collapsing(&self) -> Option<(Edge, Vec<f64>)> {
+        self.collapsed.take_collapsing()
     }
 
     /// The tie that removes the buckle's sliding: y of b_j0+1 follows y of b_j0-1.
@@ -77,11 +85,7 @@ impl<'a> TissueObjective<'a> {
     fn sliding_tie(&self) -> Option<(usize, usize)> {
         let n = self.n;
         let (up, down) = ((self.crest + 1) % n, (self.crest + n - 1) % n);
-        let merged = |d: usize| {
-            self.collapsed
-                .iter()
-                .any(|&e| e.dofs(n).contains(&(d - 1)))
-        };
+        let merged = |d: usize| self.collapsed.merges(d - 1);
         let (a, b) = (4 * up + 1, 4 * down + 1);
         (self.tie && up != down && !merged(a) && !merged(b)).then_some((a, b))
     }
@@ -97,7 +101,7 @@ impl<'a> TissueObjective<'a> {
     /// The objective of a minimum `t` of `model`: pinned at its crest, with the
     /// edges it has lost (zero length) collapsed.
     pub fn at_minimum(model: &'a Model, t: &Tissue) -> Self {
-        Self::pinned_at(model, t).with_collapsed(&super::collapse::lost(t), &[])
+        Self::pinned_at(model, t).with_collapsed(&lost(t), &[])
     }
 
     /// The same with the buckle's phase pinned at vertex `crest`.
@@ -213,10 +217,7 @@ impl Objective for TissueObjective<'_> {
     /// The sliding tie, and both coordinates of each collapsed edge's vertices.
     fn ties(&self) -> Vec<(usize, usize)> {
         let mut t: Vec<(usize, usize)> = self.sliding_tie().into_iter().collect();
-        for &e in &self.collapsed {
-            let [v1, v2] = e.dofs(self.n);
-            t.extend([(v2, v1), (v2 + 1, v1 + 1)]);
-        }
+        t.extend(self.collapsed.ties());
         t
     }
     /// Each lateral edge moves as a rigid rod that may change length: its midpoint
@@ -259,13 +260,13 @@ impl Objective for TissueObjective<'_> {
     }
     /// The largest force on a vertex; merged vertices (a collapsed edge's) as one.
     fn max_force(&self, g: &[f64]) -> f64 {
-        self.merged_max_force(g)
+        self.collapsed.max_force(g)
     }
     /// Stops at an accepted point where an edge not yet collapsed (nor reopened)
-    /// is shorter than [`super::COLLAPSE`] of a cell width: the minimum lies at its
+    /// is shorter than `COLLAPSE` (collapse.rs) of a cell width: the minimum lies at its
     /// collapse, a kink of the energy Newton cannot converge to.
     fn interrupt(&self, x: &[f64]) -> Option<String> {
-        self.collapse_at(x)
+        self.collapsed.at(&self.tissue(x), x)
     }
     fn value_noise(&self, _x: &[f64]) -> f64 {
         // each site's energy carries a round-off of a few eps |e_site|; the

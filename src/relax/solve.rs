@@ -6,25 +6,12 @@
 
 use super::collapse::{lost, merge_in};
 use super::objective::TissueObjective;
-use super::summary::sliding_stiffness;
+use super::summary::{Solution, sliding_stiffness};
 use crate::edges::Edge;
 use crate::energy::Model;
 use crate::error::{Error, Result};
-use crate::minimize::{Certificate, Method, Objective, Observer, Outcome, Settings};
+use crate::minimize::{Method, Objective, Observer, Outcome, Settings};
 use crate::tissue::Tissue;
-
-/// A certified minimum at fixed box, with the error bounds of its observables.
-#[derive(Debug, Clone)]
-pub(crate) struct Solution {
-    pub(crate) tissue: Tissue,
-    pub(crate) energy: f64,
-    pub(crate) flat_energy: f64,
-    pub(crate) cert: Certificate,
-    pub(crate) iterations: usize,
-    pub(crate) amplitude_error: f64,
-    pub(crate) energy_error: f64,
-    pub(crate) collapsed: Vec<Edge>,
-}
 
 /// How one minimisation from a point ended.
 enum Attempt<'a> {

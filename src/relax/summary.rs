@@ -2,15 +2,27 @@
 //! and load, the observables (amplitude, tau, phase) with their error bounds,
 //! the certificate's numbers, and the triangular cells it has.
 
-use super::solve::Solution;
 use crate::edges::Edge;
 use crate::energy::{Coordinates, Model};
-use crate::minimize::Method;
+use crate::minimize::{Certificate, Method};
 use crate::modes::Phase;
 use crate::params::Params;
 use crate::schema::Columns;
 use crate::tissue::Tissue;
 use serde::Serialize;
+
+/// A certified minimum at fixed box, with the error bounds of its observables.
+#[derive(Debug, Clone)]
+pub(crate) struct Solution {
+    pub(crate) tissue: Tissue,
+    pub(crate) energy: f64,
+    pub(crate) flat_energy: f64,
+    pub(crate) cert: Certificate,
+    pub(crate) iterations: usize,
+    pub(crate) amplitude_error: f64,
+    pub(crate) energy_error: f64,
+    pub(crate) collapsed: Vec<Edge>,
+}
 
 /// A certified relaxation and the observables of its shape: `relax --json`,
 /// field by field.

@@ -1,9 +1,8 @@
 //! Each closed form against its own definition, the three forms of mu(q)
-//! against each other, the paper's slips, and the theory against the discrete model.
+//! against each other and the paper's slips (the theory against the discrete
+//! model: stability/tests.rs).
 
 use super::*;
-use crate::stability::{optimum, threshold};
-use crate::modes::Phase;
 
 fn th(gamma: f64, delta: f64, b: f64, k: f64) -> Theory {
     Theory {
@@ -177,103 +176,4 @@ fn rational_and_polynomial_forms_need_unit_area() {
     assert!(t.mu(MuForm::Series, 0.1).is_ok());
     assert!(t.mu(MuForm::Rational, 0.1).is_err());
     assert!(t.mu(MuForm::Polynomial, 0.1).is_err());
-}
-
-#[test]
-fn theory_against_the_discrete_model() {
-    // buckling with Delta and B: eps_buck and tau_buck at N = 40 (L = 20, q = 0.31)
-    let p = Params {
-        delta: 0.3,
-        bm_rigidity: 0.1,
-        ..Params::new(40)
-    };
-    let t = Theory::new(&p);
-    let l = p.theory_length();
-    let d = threshold(&p, 1, None).unwrap();
-    assert!(rel(d.eps_c, t.eps_buck(l)) < 0.02);
-    assert!(
-        rel(d.tau.unwrap(), t.tau_buck(l)) < 0.05,
-        "{:?} vs {}",
-        d.tau,
-        t.tau_buck(l)
-    );
-    // wrinkling: q0 (first order in Delta - Delta_c) within 3 %
-    let p = Params {
-        delta: 1.6,
-        ..Params::new(20)
-    };
-    let o = optimum(&p, None).unwrap();
-    assert!(rel(o.q0_continuous.unwrap(), Theory::new(&p).q0_delta_b()) < 0.03);
-    // wrinkling with B: the discrete model follows the SI's exact q0 and the corrected
-    // first-order form, not the main text's B > 0 extension
-    let dc = delta_c(0.1);
-    let p = Params {
-        delta: dc + 0.15,
-        bm_rigidity: 0.1,
-        area_modulus: 1e4,
-        ..Params::new(20)
-    };
-    let o = optimum(&p, None).unwrap();
-    let t = Theory::new(&p);
-    let q = o.q0_continuous.unwrap();
-    assert!(
-        rel(q, t.q0_delta_b_exact()) < 0.03,
-        "{q} vs {}",
-        t.q0_delta_b_exact()
-    );
-    assert!(rel(q, t.q0_delta_b()) > 0.1);
-    // the same for eps_wrink: the printed (1 + 4B) form is off for B > 0, the corrected
-    // first-order form follows the model (incompressible cells, Delta - Delta_c = 0.1)
-    for b in [0.0, 0.1, 0.3] {
-        let dc = delta_c(b);
-        let p = Params {
-            delta: dc + 0.1,
-            bm_rigidity: b,
-            area_modulus: 1e4,
-            ..Params::new(20)
-        };
-        let o = optimum(&p, None).unwrap();
-        let t = Theory::new(&p);
-        assert!(
-            rel(o.eps_c, t.eps_wrink_first_order()) < 0.05,
-            "B = {b}: {} vs {}",
-            o.eps_c,
-            t.eps_wrink_first_order()
-        );
-        if b > 0.0 {
-            assert!(
-                rel(o.eps_c, t.eps_wrink()) > 0.4,
-                "B = {b}: the printed form should be off"
-            );
-        } else {
-            assert!(rel(o.eps_c, t.eps_wrink()) < 0.01);
-        }
-    }
-    // stroma with small Delta and B: q0^[K,Delta,B] within 3 %
-    let p = Params {
-        delta: 0.2,
-        bm_rigidity: 0.05,
-        stroma_modulus: 0.01,
-        gamma: 3.5,
-        ..Params::new(20)
-    };
-    let o = optimum(&p, None).unwrap();
-    assert!(rel(o.q0_continuous.unwrap(), Theory::new(&p).q0_k_delta_b()) < 0.03);
-    // phase predictions on both sides of the inversion Delta_i = 2^(-1/3) K^(2/3) = 0.037 (K = 0.01)
-    for (delta, want) in [
-        (0.0, Phase::In),
-        (0.01, Phase::In),
-        (0.1, Phase::Anti),
-        (0.3, Phase::Anti),
-    ] {
-        let p = Params {
-            delta,
-            stroma_modulus: 0.01,
-            ..Params::new(20)
-        };
-        let o = optimum(&p, None).unwrap();
-        let pred = Theory::new(&p).predict(p.theory_length());
-        assert_eq!(o.phase, want, "Delta = {delta}: discrete");
-        assert_eq!(pred.phase, want, "Delta = {delta}: theory");
-    }
 }

@@ -4,6 +4,7 @@
 
 mod cli;
 mod figures;
+mod layers;
 mod pipe;
 mod python;
 mod reproduce;
