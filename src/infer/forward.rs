@@ -9,20 +9,18 @@
 //! - wrinkling: q0 minimises eps_c(q, p), so d eps_c/dq = 0 and
 //!   dq0/dp = -eps_qp / eps_qq;
 //! - buckling: the wavelength is the tissue's measured length L, actual length
-//!   (MODEL.md, "Observables"): g(q, p) = q L w0(p) / w_c(q, p) - 2 pi = 0,
+//!   (docs/model.md, "Observables of an image"): g(q, p) = q L w0(p) / w_c(q, p) - 2 pi = 0,
 //!   w_c = w*(1 - eps_c), so dq/dp = -g_p / g_q.
 //!
 //! Observables: the wavelength as an image shows it, (2 pi / q) w_c / w0; eps_c;
 //! tau of the critical mode; the thickness H = a / w_c - 1 / (2 kappa_A w_c^2) of
 //! the flat state at threshold.
 
+use super::observables::{Observable, Values};
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::stability::{Regime, at_wavenumber, optimum};
 use std::f64::consts::PI;
-
-/// The observables the linear model predicts, in the order of [`OBSERVABLES`].
-pub const OBSERVABLES: [&str; 4] = ["wavelength", "eps_c", "tau", "thickness"];
 
 /// The linear model at one parameter set.
 #[derive(Debug, Clone)]
@@ -30,20 +28,20 @@ pub struct Prediction {
     pub regime: Regime,
     /// Theory-frame wavenumber of the critical mode.
     pub q: f64,
-    /// wavelength, eps_c, tau, thickness.
-    pub values: [f64; 4],
+    /// The wavelength, eps_c, tau and thickness (no amplitude: NaN).
+    pub values: Values,
 }
 
 /// The observables at a fixed wavenumber q.
-fn at_q(p: &Params, q: f64) -> Result<[f64; 4]> {
+fn at_q(p: &Params, q: f64) -> Result<Values> {
     let t = at_wavenumber(p, q)?;
     let w = p.with_strain(t.eps_c).flat_width();
-    Ok([
-        2.0 * PI / q * w / p.w0(),
-        t.eps_c,
-        t.tau.unwrap_or(0.0),
-        p.flat_height(w),
-    ])
+    Ok(Values::of([
+        (Observable::Wavelength, 2.0 * PI / q * w / p.w0()),
+        (Observable::EpsC, t.eps_c),
+        (Observable::Tau, t.tau.unwrap_or(0.0)),
+        (Observable::Thickness, p.flat_height(w)),
+    ]))
 }
 
 /// The critical wavenumber: the continuous optimum where the tissue wrinkles,
@@ -103,7 +101,7 @@ pub fn jacobian(
     at: &Prediction,
     length: Option<f64>,
     params: &[(&str, f64, f64)],
-) -> Result<Vec<[f64; 4]>> {
+) -> Result<Vec<Values>> {
     let q = at.q;
     let hq = 1e-4 * q;
     let set = |name: &str, v: f64| -> Result<Params> {
@@ -113,11 +111,13 @@ pub fn jacobian(
     };
     // partials in q at fixed p
     let (qp, qm) = (at_q(p, q + hq)?, at_q(p, q - hq)?);
-    let d_q: Vec<f64> = (0..4).map(|k| (qp[k] - qm[k]) / (2.0 * hq)).collect();
+    let d_q = Values::zip(&qp, &qm, |a, b| (a - b) / (2.0 * hq));
     // what sets q: the minimum of eps_c(q) or the measured length
-    let g = |r: &Params, q: f64, v: &[f64; 4]| -> f64 {
+    let g = |r: &Params, q: f64, v: &Values| -> f64 {
         match length {
-            Some(l) => q * l * r.w0() / r.with_strain(v[1]).flat_width() - 2.0 * PI,
+            Some(l) => {
+                q * l * r.w0() / r.with_strain(v[Observable::EpsC]).flat_width() - 2.0 * PI
+            }
             None => 0.0,
         }
     };
@@ -125,11 +125,12 @@ pub fn jacobian(
     for &(name, v, h) in params {
         let (pp, pm) = (set(name, v + h)?, set(name, v - h)?);
         let (vp, vm) = (at_q(&pp, q)?, at_q(&pm, q)?);
-        let d_p: Vec<f64> = (0..4).map(|k| (vp[k] - vm[k]) / (2.0 * h)).collect();
+        let d_p = Values::zip(&vp, &vm, |a, b| (a - b) / (2.0 * h));
         let dq = match at.regime {
             Regime::Wrinkling => {
                 let e = |r: &Params, q: f64| -> Result<f64> { Ok(at_wavenumber(r, q)?.eps_c) };
-                let eps_qq = (qp[1] - 2.0 * at.values[1] + qm[1]) / (hq * hq);
+                let eps = Observable::EpsC;
+                let eps_qq = (qp[eps] - 2.0 * at.values[eps] + qm[eps]) / (hq * hq);
                 let eps_qp = (e(&pp, q + hq)? - e(&pm, q + hq)? - e(&pp, q - hq)?
                     + e(&pm, q - hq)?)
                     / (4.0 * hq * h);
@@ -141,11 +142,7 @@ pub fn jacobian(
                 -g_p / g_q
             }
         };
-        let mut row = [0.0; 4];
-        for k in 0..4 {
-            row[k] = d_p[k] + d_q[k] * dq;
-        }
-        out.push(row);
+        out.push(Values::zip(&d_p, &d_q, |a, b| a + b * dq));
     }
     Ok(out)
 }

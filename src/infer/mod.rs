@@ -22,15 +22,15 @@
 
 pub mod forward;
 pub mod nonlinear;
+mod observables;
 pub mod pictures;
 
+pub use observables::{Observable, Values};
+
+use crate::diagnostics::error_at;
 use crate::error::{Error, Result};
 use crate::params::Params;
-use crate::diagnostics::error_at;
 use forward::{Prediction, jacobian, predict};
-
-/// The observables `infer` knows, in this order (the data's indices).
-pub const OBSERVABLES: [&str; 5] = ["wavelength", "eps_c", "tau", "thickness", "amplitude"];
 
 /// Which model predicts the observables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,8 +42,9 @@ pub enum Kind {
 }
 
 /// One evaluation of the model.
+#[derive(Debug, Clone)]
 struct Eval {
-    values: [f64; 5],
+    values: Values,
     regime: String,
     linear: Option<Prediction>,
     shape: Option<crate::tissue::Tissue>,
@@ -139,13 +140,17 @@ fn sinusoid_arc(lambda: f64, a: f64) -> f64 {
 /// |Y|^2 = c (eps - eps_c) is the better start. The strain stays where fixed.
 fn nonlinear_start(
     base: &mut Params,
-    data: &[(usize, f64, f64)],
+    data: &[(Observable, f64, f64)],
     n: Option<usize>,
     fix_strain: bool,
 ) -> Result<()> {
-    let value = |k: usize| data.iter().find(|d| d.0 == k).map(|d| d.1);
-    let wl = value(0).expect("the nonlinear model has a wavelength");
-    let amp = value(4).expect("the nonlinear model has an amplitude");
+    let value = |k: Observable| data.iter().find(|d| d.0 == k).map(|d| d.1);
+    let (Some(wl), Some(amp)) = (value(Observable::Wavelength), value(Observable::Amplitude))
+    else {
+        return Err(Error::NotApplicable(
+            "the nonlinear model needs the wavelength and the amplitude".into(),
+        ));
+    };
     base.n_cells = n.unwrap_or_else(|| {
         ((sinusoid_arc(wl, amp) / base.stress_free_width()).round() as usize).max(3)
     });
@@ -168,9 +173,16 @@ fn nonlinear_start(
     Ok(())
 }
 
-/// A fit: the fitted values, the parameters, the model's evaluation there,
-/// chi^2 and the iterations.
-type Fitted = (Vec<f64>, Params, Eval, f64, usize);
+/// A fit's end: the fitted values, the parameters, the model's evaluation
+/// there, chi^2 and the iterations.
+#[derive(Debug, Clone)]
+struct Fitted {
+    x: Vec<f64>,
+    params: Params,
+    eval: Eval,
+    chi2: f64,
+    iterations: usize,
+}
 
 /// A checked inference problem.
 #[derive(Debug, Clone)]
@@ -179,8 +191,8 @@ pub struct Problem {
     pub base: Params,
     /// (name, lower, upper).
     pub fit: Vec<(&'static str, f64, f64)>,
-    /// (observable index in [`OBSERVABLES`], value, sigma).
-    pub data: Vec<(usize, f64, f64)>,
+    /// (observable, value, sigma).
+    pub data: Vec<(Observable, f64, f64)>,
     /// The measured tissue length (sets the wavelength where the model buckles).
     pub length: Option<f64>,
     pub kind: Kind,
@@ -281,7 +293,8 @@ impl Problem {
         let m = f.measured.get_ref();
         let at = f.measured.span().start;
         let mut data = Vec::new();
-        let mut push = |k: usize, v: &Option<Measured>, name: &str| -> Result<()> {
+        let mut push = |k: Observable, v: &Option<Measured>| -> Result<()> {
+            let name = k.name();
             if let Some(x) = v {
                 if !(x.sigma > 0.0 && x.sigma.is_finite() && x.value.is_finite()) {
                     return Err(err(
@@ -301,24 +314,24 @@ impl Problem {
             value: 2.0 * std::f64::consts::PI / q.value,
             sigma: 2.0 * std::f64::consts::PI * q.sigma / (q.value * q.value),
         });
-        push(0, &m.wavelength.or(from_q), "wavelength")?;
-        push(1, &m.eps_c, "eps_c")?;
-        push(2, &m.tau, "tau")?;
-        push(3, &m.thickness, "thickness")?;
-        push(4, &m.amplitude, "amplitude")?;
-        let has = |k: usize| data.iter().any(|d| d.0 == k);
+        push(Observable::Wavelength, &m.wavelength.or(from_q))?;
+        push(Observable::EpsC, &m.eps_c)?;
+        push(Observable::Tau, &m.tau)?;
+        push(Observable::Thickness, &m.thickness)?;
+        push(Observable::Amplitude, &m.amplitude)?;
+        let has = |k: Observable| data.iter().any(|d| d.0 == k);
         let mut unused = Vec::new();
         match kind {
             // the linear model has no amplitude: a measurements file of `measure`
             // has one, which it leaves aside (and says so)
-            Kind::Linear if has(4) => {
-                data.retain(|d| d.0 != 4);
+            Kind::Linear if has(Observable::Amplitude) => {
+                data.retain(|d| d.0 != Observable::Amplitude);
                 unused.push(
                     "amplitude: an observable of the relaxed shape (model = \"nonlinear\"), not of the linear model"
                         .to_string(),
                 );
             }
-            Kind::Nonlinear if has(1) => {
+            Kind::Nonlinear if has(Observable::EpsC) => {
                 return Err(err(
                     at,
                     "eps_c",
@@ -326,7 +339,7 @@ impl Problem {
                         .into(),
                 ));
             }
-            Kind::Nonlinear if !has(0) || !has(4) => {
+            Kind::Nonlinear if !has(Observable::Wavelength) || !has(Observable::Amplitude) => {
                 return Err(err(
                     at,
                     "measured",
@@ -345,7 +358,9 @@ impl Problem {
             // a start for Gamma from the thickness (H = Gamma w of the flat cell):
             // the box below depends on it, and Gamma is what a tissue varies most
             if let (Some(h), Some(&(_, lo, hi))) = (
-                data.iter().find(|d| d.0 == 3).map(|d| d.1),
+                data.iter()
+                    .find(|d| d.0 == Observable::Thickness)
+                    .map(|d| d.1),
                 fit.iter().find(|p| p.0 == "gamma"),
             ) {
                 base.gamma = (h / width_of_thickness(&base, h)).clamp(lo, hi);
@@ -447,9 +462,8 @@ impl Problem {
         match self.kind {
             Kind::Linear => {
                 let pr = predict(p, self.length)?;
-                let v = pr.values;
                 Ok(Eval {
-                    values: [v[0], v[1], v[2], v[3], f64::NAN],
+                    values: pr.values,
                     regime: format!("{:?}", pr.regime).to_lowercase(),
                     linear: Some(pr),
                     shape: None,
@@ -457,9 +471,8 @@ impl Problem {
             }
             Kind::Nonlinear => {
                 let t = nonlinear::relaxed(p)?;
-                let [wl, th, amp, tau] = nonlinear::observe(&t)?;
                 Ok(Eval {
-                    values: [wl, f64::NAN, tau, th, amp],
+                    values: nonlinear::observe(&t)?,
                     regime: "relaxed shape".into(),
                     linear: None,
                     shape: Some(t),
@@ -484,16 +497,14 @@ impl Problem {
                 (name, v.clamp(lo + h, hi - h), h)
             })
             .collect();
-        let d: Vec<[f64; 5]> = match (&e.linear, &e.shape) {
-            (Some(pr), _) => jacobian(p, pr, self.length, &steps)?
-                .into_iter()
-                .map(|r| [r[0], r[1], r[2], r[3], 0.0])
-                .collect(),
-            (None, Some(t)) => nonlinear::jacobian(p, t, &steps)?
-                .into_iter()
-                .map(|[wl, th, amp, tau]| [wl, 0.0, tau, th, amp])
-                .collect(),
-            _ => unreachable!("an evaluation has a prediction or a shape"),
+        let d: Vec<Values> = match (&e.linear, &e.shape) {
+            (Some(pr), _) => jacobian(p, pr, self.length, &steps)?,
+            (_, Some(t)) => nonlinear::jacobian(p, t, &steps)?,
+            (None, None) => {
+                return Err(Error::NotApplicable(
+                    "an evaluation without a prediction or a shape".into(),
+                ));
+            }
         };
         Ok(DMatrix::from_fn(self.data.len(), self.fit.len(), |r, c| {
             let (k, _, s) = self.data[r];
@@ -511,8 +522,7 @@ impl Problem {
     pub fn solve(&self) -> Result<Inference> {
         let first = self.minimise();
         if self.kind != Kind::Nonlinear {
-            let (x, p, e, chi2, iterations) = first?;
-            return self.report(&x, &p, &e, chi2, iterations);
+            return self.report(&first?);
         }
         let fix_strain = !self.fit.iter().any(|f| f.0 == "strain");
         let n0 = self.base.n_cells;
@@ -530,7 +540,7 @@ impl Problem {
         let mut first_err = None;
         let mut best = match first {
             Ok(r) => {
-                start = r.1;
+                start = r.params;
                 Some((self.clone(), r))
             }
             Err(e) => {
@@ -539,24 +549,25 @@ impl Problem {
             }
         };
         for dir in [-1i64, 1] {
-            let mut from = best.as_ref().map_or(start, |b| b.1.1);
+            let mut from = best.as_ref().map_or(start, |b| b.1.params);
             for k in 1..=6i64 {
                 let n = n0 as i64 + dir * k;
                 if n < 3 {
                     break;
                 }
                 match in_box(n as usize, &from) {
-                    Ok((pb, r)) if best.as_ref().is_none_or(|b| r.3 < b.1.3) => {
-                        from = r.1;
+                    Ok((pb, r)) if best.as_ref().is_none_or(|b| r.chi2 < b.1.chi2) => {
+                        from = r.params;
                         best = Some((pb, r));
                     }
                     _ => break,
                 }
             }
         }
-        match best {
-            Some((pb, (x, p, e, chi2, iterations))) => pb.report(&x, &p, &e, chi2, iterations),
-            None => Err(first_err.expect("the first fit failed")),
+        match (best, first_err) {
+            (Some((pb, fit)), _) => pb.report(&fit),
+            (None, Some(e)) => Err(e),
+            (None, None) => Err(Error::Fit("no box gave a fit".into())),
         }
     }
 
@@ -565,7 +576,7 @@ impl Problem {
         if self.fit.is_empty() {
             return Ok(self.residuals(&self.evaluate(&self.base)?).norm_squared());
         }
-        Ok(self.minimise()?.3)
+        Ok(self.minimise()?.chi2)
     }
 
     fn minimise(&self) -> Result<Fitted> {
@@ -654,24 +665,31 @@ impl Problem {
                 forward::describe(&p)
             )));
         }
-        Ok((x, p, pr, chi2, iterations))
+        Ok(Fitted {
+            x,
+            params: p,
+            eval: pr,
+            chi2,
+            iterations,
+        })
     }
 
-    fn report(
-        &self,
-        x: &[f64],
-        p: &Params,
-        pr: &Eval,
-        chi2: f64,
-        iterations: usize,
-    ) -> Result<Inference> {
+    fn report(&self, fit: &Fitted) -> Result<Inference> {
+        let Fitted {
+            x,
+            params: p,
+            eval: pr,
+            chi2,
+            iterations,
+        } = fit;
+        let (chi2, iterations) = (*chi2, *iterations);
         let r = self.residuals(pr);
         if let Some(w) = (0..r.len()).find(|&i| r[i].abs() > 5.0) {
             let (k, v, s) = self.data[w];
             return Err(Error::Fit(format!(
                 "the model cannot produce the measured {} = {v} +- {s}: at its best fit within the bounds ({}) \
                  it predicts {:.6e}, {:.1} sigma away",
-                OBSERVABLES[k],
+                k.name(),
                 forward::describe(p),
                 pr.values[k],
                 r[w]
@@ -738,7 +756,7 @@ impl Problem {
             .zip(r.iter())
             .map(|(&(k, v, _), &z)| {
                 (
-                    OBSERVABLES[k].to_string(),
+                    k.name().to_string(),
                     Residual {
                         measured: v,
                         predicted: pr.values[k],
@@ -825,17 +843,21 @@ impl Problem {
             },
         };
         use serde_json::json;
-        let get = |k: usize| self.data.iter().find(|d| d.0 == k).map(|d| d.1);
+        let get = |k: Observable| self.data.iter().find(|d| d.0 == k).map(|d| d.1);
         let mut out = BTreeMap::new();
         let pi = std::f64::consts::PI;
-        if let Some(h) = get(3) {
+        if let Some(h) = get(Observable::Thickness) {
             out.insert(
                 "gamma".into(),
                 json!({"value": h * h / self.base.cell_area, "form": "h = sqrt(Gamma a) (incompressible flat cells)"}),
             );
         }
         if let (Some(l), Some(tau), crate::stability::Regime::Buckling) =
-            (get(0).or(self.length), get(2), regime)
+            (
+                get(Observable::Wavelength).or(self.length),
+                get(Observable::Tau),
+                regime,
+            )
         {
             out.insert(
                 "bm_rigidity".into(),
@@ -846,7 +868,7 @@ impl Problem {
                 json!({"value": -tau * l * l / (pi * pi), "form": "tau = -pi^2 Delta / L^2 (leading order, K = B = 0)"}),
             );
         }
-        if let (Some(l), crate::stability::Regime::Wrinkling) = (get(0), regime) {
+        if let (Some(l), crate::stability::Regime::Wrinkling) = (get(Observable::Wavelength), regime) {
             let q = 2.0 * pi / l;
             out.insert(
                 "stroma_modulus".into(),

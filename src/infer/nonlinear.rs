@@ -13,13 +13,19 @@
 //! p and eps), then d obs/dp as the derivative of the measured observables along
 //! (dx*/dp, dLx/dp).
 
+use super::observables::{Observable, Values};
 use crate::error::{Error, Result};
 use crate::measure::{Contours, Unit, measure};
 use crate::params::Params;
 use crate::tissue::Tissue;
 
-/// wavelength, thickness, amplitude, tau: the observables of a relaxed shape.
-pub const OBSERVABLES: [&str; 4] = ["wavelength", "thickness", "amplitude", "tau"];
+/// The observables of a relaxed shape (eps_c is the flat state's).
+pub const OBSERVED: [Observable; 4] = [
+    Observable::Wavelength,
+    Observable::Thickness,
+    Observable::Amplitude,
+    Observable::Tau,
+];
 
 /// The two surfaces of `t` over two periods as an image's contours.
 pub fn contours(t: &Tissue) -> Result<Contours> {
@@ -33,15 +39,15 @@ pub fn contours(t: &Tissue) -> Result<Contours> {
     Contours::new(a, b)
 }
 
-/// The observables of a relaxed shape, measured as an image is.
-pub fn observe(t: &Tissue) -> Result<[f64; 4]> {
+/// The observables of a relaxed shape, measured as an image is (eps_c NaN).
+pub fn observe(t: &Tissue) -> Result<Values> {
     let m = measure(&contours(t)?, Unit::Cells(2 * t.n_cells()))?;
-    Ok([
-        m.wavelength.value,
-        m.thickness.value,
-        m.amplitude.value,
-        m.tau.value,
-    ])
+    Ok(Values::of([
+        (Observable::Wavelength, m.wavelength.value),
+        (Observable::Thickness, m.thickness.value),
+        (Observable::Amplitude, m.amplitude.value),
+        (Observable::Tau, m.tau.value),
+    ]))
 }
 
 /// The certified relaxed state of `p` (its N and strain), continuing in strain
@@ -60,7 +66,7 @@ pub fn relaxed(p: &Params) -> Result<Tissue> {
 }
 
 /// d obs / d theta_i at the relaxed state `t` of `p`, for each (setter, value, step).
-pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<Vec<[f64; 4]>> {
+pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<Vec<Values>> {
     let model = crate::Model::new(p)?;
     let (x, lx) = (&t.dofs, t.box_length);
     let n = x.len();
@@ -95,7 +101,7 @@ pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<V
             .amax()
             .max(dl.abs() / lx * x.iter().fold(0.0f64, |m, v| m.max(v.abs())));
         let s = 1e-5 / scale.max(1e-300);
-        let shifted = |sign: f64| -> Result<[f64; 4]> {
+        let shifted = |sign: f64| -> Result<Values> {
             let t = Tissue {
                 dofs: x
                     .iter()
@@ -107,11 +113,7 @@ pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<V
             observe(&t)
         };
         let (op, om) = (shifted(1.0)?, shifted(-1.0)?);
-        let mut row = [0.0; 4];
-        for k in 0..4 {
-            row[k] = (op[k] - om[k]) / (2.0 * s);
-        }
-        out.push(row);
+        out.push(Values::zip(&op, &om, |a, b| (a - b) / (2.0 * s)));
     }
     Ok(out)
 }

@@ -100,7 +100,7 @@ fn shape(pb: &Problem, r: &Inference, c: &Contours, unit: f64) -> Result<Chart> 
             let wl = pb
                 .data
                 .iter()
-                .find(|d| d.0 == 0)
+                .find(|d| d.0 == super::Observable::Wavelength)
                 .map_or(p.theory_length(), |d| d.1);
             let n = ((wl / p.stress_free_width()).round() as usize).max(3);
             let box_p = Params { n_cells: n, ..p };

@@ -5,12 +5,17 @@
 use super::*;
 use rayon::prelude::*;
 
+const WL: Observable = Observable::Wavelength;
+const EPS: Observable = Observable::EpsC;
+const TAU: Observable = Observable::Tau;
+const TH: Observable = Observable::Thickness;
+
 /// A problem whose data are the model's own predictions at `truth` plus noise
 /// (relative sigma `rel` on each observable given, seed `seed`).
 fn synthetic(
     truth: &Params,
     fit: &[(&'static str, f64, f64)],
-    obs: &[usize],
+    obs: &[Observable],
     rel: f64,
     length: Option<f64>,
     seed: u64,
@@ -47,7 +52,7 @@ fn synthetic(
 fn coverage(
     truth: &Params,
     fit: &[(&'static str, f64, f64)],
-    obs: &[usize],
+    obs: &[Observable],
     rel: f64,
     length: Option<f64>,
     n: u64,
@@ -82,7 +87,7 @@ fn noiseless_data_give_back_the_parameters() {
         ..Params::new(20)
     };
     let fit = [("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)];
-    let r = synthetic(&truth, &fit, &[0, 2, 3], 0.01, None, 0)
+    let r = synthetic(&truth, &fit, &[WL, TAU, TH], 0.01, None, 0)
         .solve()
         .unwrap();
     assert!((r.estimates["gamma"].value - 4.5).abs() < 1e-5, "{r:?}");
@@ -101,7 +106,7 @@ fn wrinkling_from_delta_covers_the_truth() {
     let c = coverage(
         &truth,
         &[("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)],
-        &[0, 2, 3],
+        &[WL, TAU, TH],
         0.01,
         None,
         100,
@@ -124,7 +129,7 @@ fn wrinkling_on_a_stroma_covers_the_truth_winkler_and_half_space() {
         let c = coverage(
             &truth,
             &[("gamma", 2.0, 8.0), ("stroma_modulus", 0.002, 0.2)],
-            &[0, 2, 3],
+            &[WL, TAU, TH],
             0.01,
             None,
             100,
@@ -145,7 +150,7 @@ fn buckling_with_a_bm_covers_the_truth() {
     let c = coverage(
         &truth,
         &[("gamma", 2.0, 8.0), ("bm_rigidity", 0.0, 1.0)],
-        &[1, 2, 3],
+        &[EPS, TAU, TH],
         0.01,
         Some(l),
         100,
@@ -168,7 +173,7 @@ fn all_four_parameters_with_eps_c() {
         ("bm_rigidity", 0.0, 0.3),
         ("stroma_modulus", 0.002, 0.2),
     ];
-    let c = coverage(&truth, &fit, &[0, 1, 2, 3], 0.005, None, 100);
+    let c = coverage(&truth, &fit, &[WL, EPS, TAU, TH], 0.005, None, 100);
     assert!(c.iter().all(|&k| k >= 90), "{c:?}");
 }
 
@@ -185,7 +190,7 @@ fn what_the_data_do_not_determine_is_said() {
     let p = synthetic(
         &truth,
         &[("bm_rigidity", 0.0, 1.0), ("delta", -0.5, 0.5)],
-        &[2],
+        &[TAU],
         0.01,
         Some(l),
         0,
@@ -233,7 +238,7 @@ fn a_ratio_the_data_fix_is_named_as_one() {
     let mut p = synthetic(
         &truth,
         &[("gamma", 2.0, 8.0), ("delta", 1.45, 2.5)],
-        &[3],
+        &[TH],
         0.01,
         None,
         0,
@@ -368,13 +373,13 @@ fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
             b.set_real(name, v - h).unwrap();
             let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
             let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
-            for i in 0..4 {
+            for i in nonlinear::OBSERVED {
                 let fd = (oa[i] - ob[i]) / (2.0 * h);
                 assert!(
                     (j[k][i] - fd).abs() <= 2e-3 * fd.abs() + 1e-4,
                     "Gamma {}, parameter {k}, {}: implicit {} vs relaxations {fd}",
                     truth.gamma,
-                    nonlinear::OBSERVABLES[i],
+                    i.name(),
                     j[k][i]
                 );
             }
@@ -390,7 +395,7 @@ fn a_buckled_tissues_wavelength_is_its_length() {
     };
     let pr = predict(&p, Some(9.67032)).unwrap();
     assert_eq!(pr.regime, crate::stability::Regime::Buckling);
-    assert!((pr.values[0] - 9.67032).abs() < 1e-12, "{:?}", pr.values);
+    assert!((pr.values[WL] - 9.67032).abs() < 1e-12, "{:?}", pr.values);
 }
 
 #[test]
