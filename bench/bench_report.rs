@@ -163,7 +163,8 @@ fn grid() {
                         worst = worst.max(r.iterations);
                         its.push(r.iterations.to_string());
                         steps.push(r.continuation.len().to_string());
-                        ok &= r.certified;
+                        // a result is certified (an uncertified relaxation is an error)
+                        ok &= r.min_eigenvalue > 0.0;
                     }
                     Err(e) => {
                         its.push(format!("error: {e}"));
@@ -227,7 +228,8 @@ fn processes() {
 /// long for criterion's ten samples).
 fn methods() {
     use epiflex::minimize::{Method, Silent};
-    use epiflex::relax::{START_AMPLITUDE, relax};
+    use epiflex::continuation::relax;
+    use epiflex::relax::START_AMPLITUDE;
     use epiflex::{Model, Tissue};
     println!(
         "\n| one run, N = 20 at 1.005 eps_c | tol | iterations | time | certified |\n|---|---|---|---|---|"

@@ -107,7 +107,7 @@ pub fn threshold(p: &Params, o: &ThresholdOptions) -> Result<ThresholdReport> {
     } else {
         None
     };
-    // the weakly nonlinear coefficient of the reported mode (MODEL.md); on the
+    // the weakly nonlinear coefficient of the reported mode (docs/model.md); on the
     // exact root where the protocol's eps_c is an extrapolation
     let weakly = if o.by_relaxation {
         stability::weakly_nonlinear(p, &stability::threshold(p, 1, None)?)?

@@ -13,11 +13,6 @@ pub struct Location {
 }
 
 /// The location of byte `offset` of `text`.
-///
-/// ```
-/// use epiflex::diagnostics::{Location, location};
-/// assert_eq!(location("a = 1\nbc = 2\n", 8), Location { line: 2, column: 3 });
-/// ```
 pub fn location(text: &str, offset: usize) -> Location {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
@@ -42,13 +37,6 @@ pub fn error_at_location(source: &str, at: Location, key: &str, msg: String) -> 
 /// A config error from toml's parser or serde, at its span and about its key:
 /// the field an "unknown field" or "missing field" message names, else the key
 /// of the line the span points into.
-///
-/// ```
-/// let text = "task = \"threshold\"\n[sweep]\ndelta = [0.0,\n";
-/// let e = toml::from_str::<toml::Table>(text).unwrap_err();
-/// let e = epiflex::diagnostics::toml_error(&e, "s.toml", text);
-/// assert!(e.to_string().starts_with("s.toml:"), "{e}");
-/// ```
 pub fn toml_error(e: &toml::de::Error, source: &str, text: &str) -> Error {
     let offset = e.span().map_or(0, |s| s.start);
     let m = e.message().trim();
@@ -68,4 +56,23 @@ pub fn toml_error(e: &toml::de::Error, source: &str, text: &str) -> Error {
         }
     };
     error_at(source, text, offset, &key, m.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_location_example() {
+        use crate::diagnostics::{Location, location};
+        assert_eq!(location("a = 1\nbc = 2\n", 8), Location { line: 2, column: 3 });
+    }
+
+    #[test]
+    fn the_toml_error_example() {
+        let text = "task = \"threshold\"\n[sweep]\ndelta = [0.0,\n";
+        let e = toml::from_str::<toml::Table>(text).unwrap_err();
+        let e = crate::diagnostics::toml_error(&e, "s.toml", text);
+        assert!(e.to_string().starts_with("s.toml:"), "{e}");
+    }
 }

@@ -33,12 +33,6 @@ impl std::fmt::Display for Edge {
 impl Edge {
     /// Its two vertices in a chain of n cells (across the periodic seam for edge
     /// n - 1), the second the one a collapse moves onto the first.
-    ///
-    /// ```
-    /// use epiflex::edges::Edge;
-    /// assert_eq!(Edge::Apical(4).vertices(5), [9, 1]);
-    /// assert_eq!(Edge::Lateral(2).vertices(5), [4, 5]);
-    /// ```
     pub fn vertices(self, n: usize) -> [usize; 2] {
         match self {
             Edge::Apical(i) => [2 * i + 1, 2 * ((i + 1) % n) + 1],
@@ -81,13 +75,6 @@ pub struct Merged {
 
 impl Merged {
     /// The groups of the 2 n vertices joined by `edges`.
-    ///
-    /// ```
-    /// use epiflex::edges::{Edge, Merged};
-    /// let m = Merged::new(4, [Edge::Apical(0), Edge::Lateral(1)]);
-    /// assert_eq!(m.group(1), vec![1, 2, 3]); // a_0, b_1 and a_1 are one point
-    /// assert_eq!(m.group(0), vec![0]);
-    /// ```
     pub fn new(n: usize, edges: impl IntoIterator<Item = Edge>) -> Self {
         let mut m = Merged {
             rep: (0..2 * n).collect(),
@@ -121,14 +108,24 @@ impl Merged {
         let r = self.rep[v];
         (0..self.rep.len()).filter(|&k| self.rep[k] == r).collect()
     }
+}
 
-    /// The number of vertices.
-    pub fn len(&self) -> usize {
-        self.rep.len()
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_vertices_example() {
+        use crate::edges::Edge;
+        assert_eq!(Edge::Apical(4).vertices(5), [9, 1]);
+        assert_eq!(Edge::Lateral(2).vertices(5), [4, 5]);
     }
 
-    /// Whether there are no vertices (never, for a chain).
-    pub fn is_empty(&self) -> bool {
-        self.rep.is_empty()
+    #[test]
+    fn the_new_example() {
+        use crate::edges::{Edge, Merged};
+        let m = Merged::new(4, [Edge::Apical(0), Edge::Lateral(1)]);
+        assert_eq!(m.group(1), vec![1, 2, 3]); // a_0, b_1 and a_1 are one point
+        assert_eq!(m.group(0), vec![0]);
     }
 }

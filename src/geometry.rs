@@ -19,10 +19,6 @@ pub const MIN_EDGE: f64 = 1e-10;
 /// Edge length |q - p|, generic over the number type (exact derivatives with
 /// duals); zero, with the zero subgradient, for a collapsed edge (l <=
 /// [`MIN_EDGE`]: sqrt has no derivative at 0).
-///
-/// ```
-/// assert_eq!(epiflex::geometry::length([0.0, 0.0], [3.0, 4.0]), 5.0);
-/// ```
 #[inline]
 pub fn length<D: Real>(p: [D; 2], q: [D; 2]) -> D {
     let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
@@ -40,11 +36,6 @@ pub fn inverse_length(l: f64) -> f64 {
 }
 
 /// Shoelace area of the cell (b_i, b_{i+1}, a_{i+1}, a_i), positive counter-clockwise.
-///
-/// ```
-/// let a: f64 = epiflex::geometry::cell_area([0.0, 0.0], [0.5, 0.0], [0.5, 2.0], [0.0, 2.0]);
-/// assert!((a - 1.0).abs() < 1e-15);
-/// ```
 #[inline]
 pub fn cell_area<D: Real>(b0: [D; 2], b1: [D; 2], a1: [D; 2], a0: [D; 2]) -> D {
     // 2A = (r0 - r2) x (r1 - r3) for a quadrilateral r0..r3 (the diagonals' cross product).
@@ -77,10 +68,6 @@ pub fn one_plus_cos<D: Real>(u: [D; 2], v: [D; 2]) -> (D, D, D) {
 /// Squared curvature rho^-2 = 8 (1 + cos theta) / |n - p|^2 of the basal chain
 /// at its middle vertex c of (p, c, n) (docs/model.md, "Energy": the circle
 /// through the edges' midpoints).
-///
-/// ```
-/// assert_eq!(epiflex::geometry::curvature_sq([0.0, 0.0], [1.0, 0.0], [2.0, 0.0]), 0.0);
-/// ```
 pub fn curvature_sq(p: Point, c: Point, n: Point) -> f64 {
     let u = [c[0] - p[0], c[1] - p[1]];
     let v = [n[0] - c[0], n[1] - c[1]];
@@ -112,6 +99,22 @@ pub fn point_segment_distance_sq(p: Point, (a, b): (Point, Point)) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_length_example() {
+        assert_eq!(crate::geometry::length([0.0, 0.0], [3.0, 4.0]), 5.0);
+    }
+
+    #[test]
+    fn the_cell_area_example() {
+        let a: f64 = crate::geometry::cell_area([0.0, 0.0], [0.5, 0.0], [0.5, 2.0], [0.0, 2.0]);
+        assert!((a - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_curvature_sq_example() {
+        assert_eq!(crate::geometry::curvature_sq([0.0, 0.0], [1.0, 0.0], [2.0, 0.0]), 0.0);
+    }
 
     #[test]
     fn a_rectangle_s_area_is_width_times_height_and_clockwise_is_negative() {

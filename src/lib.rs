@@ -5,7 +5,7 @@
 //! tensions, an area term, a bending basement membrane and an elastic stroma,
 //! under periodic boundaries and imposed strain (Andrensek & Krajnc, "Emergent
 //! epithelial elasticity governed by interfacial surface mechanics and
-//! substrate interaction"; conventions fixed by MODEL.md).
+//! substrate interaction"; conventions fixed by docs/model.md).
 //!
 //! ```
 //! use epiflex::{Model, Params, Tissue};
@@ -24,20 +24,20 @@ pub mod branch;
 pub mod cancel;
 pub mod commands;
 pub mod contact;
-pub mod diagnostics;
+pub(crate) mod diagnostics;
 pub mod continuation;
-pub mod edges;
+pub(crate) mod edges;
 pub mod energy;
 pub mod error;
 pub mod files;
-pub mod geometry;
+pub(crate) mod geometry;
 pub mod figures;
 pub mod infer;
 pub mod io;
 pub mod measure;
 pub mod minimize;
 pub mod modes;
-pub mod numeric;
+pub(crate) mod numeric;
 pub mod params;
 pub mod plot;
 pub mod relax;
@@ -48,6 +48,7 @@ pub mod sweep;
 pub mod theory;
 pub mod tissue;
 
+pub use edges::Edge;
 pub use energy::Model;
 pub use error::{Error, Result};
 pub use params::{Params, StrainReference, Stroma};

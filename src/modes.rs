@@ -47,7 +47,7 @@ pub const PHASE_TOL: f64 = 1e-9;
 /// Amplitudes below this (in sqrt(A0)) count as a flat tissue: no tau.
 pub const FLAT_AMPLITUDE: f64 = 1e-9;
 
-/// m = 1 Fourier observables of a shape (MODEL.md, "Modes and linear stability").
+/// m = 1 Fourier observables of a shape (docs/model.md, "Modes and linear stability").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModeShape {
     /// Buckling amplitude |Y| of the basal height.

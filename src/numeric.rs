@@ -1,4 +1,6 @@
-//! Small numerical helpers: Brent's root finder, bisection, a parabola vertex, a dot product.
+//! Small numerical helpers: Brent's root finder and minimiser, bisection, a
+//! least-squares line, a dot product, and the number type the energy is
+//! written over ([`Real`]).
 //!
 //! Brent is written here because the `roots` crate's version returns an
 //! iterate that may lie outside its final bracket on convergence and
@@ -11,13 +13,6 @@ use num_dual::DualNum;
 /// A real number type the energy and the geometry are written over once: `f64`
 /// for values, num-dual's dual numbers for exact derivatives (gradients,
 /// Hessians, the weakly nonlinear analysis's higher derivatives).
-///
-/// ```
-/// use epiflex::numeric::Real;
-/// fn square<D: Real>(x: D) -> D { x * x }
-/// let (f, df) = num_dual::first_derivative(square, 3.0);
-/// assert_eq!((f, df), (9.0, 6.0));
-/// ```
 pub trait Real: DualNum<Primitive = f64> + Copy {}
 impl<T: DualNum<Primitive = f64> + Copy> Real for T {}
 
@@ -26,11 +21,6 @@ impl<T: DualNum<Primitive = f64> + Copy> Real for T {}
 /// `max_steps` halvings. For functions known only by their sign near the root
 /// (a root of a noisy eigenvalue, a regime's sign); returns the midpoint and the
 /// halvings made.
-///
-/// ```
-/// let (x, n) = epiflex::numeric::bisect(|x| Ok(1.0 - x), 0.0, 4.0, 1e-9, 100).unwrap();
-/// assert!((x - 1.0).abs() < 1e-9 && n == 32);
-/// ```
 pub fn bisect(
     mut f: impl FnMut(f64) -> Result<f64>,
     lo: f64,
@@ -53,11 +43,6 @@ pub fn bisect(
 }
 
 /// Root of `f` in [a, b] (f(a) f(b) <= 0) to absolute tolerance `xtol` in x (Brent 1973).
-///
-/// ```
-/// let r = epiflex::numeric::brent(|x| x * x - 2.0, 0.0, 2.0, 1e-14, 100).unwrap();
-/// assert!((r - 2f64.sqrt()).abs() < 1e-13);
-/// ```
 pub fn brent(
     mut f: impl FnMut(f64) -> f64,
     a: f64,
@@ -143,11 +128,6 @@ pub fn brent(
 
 /// Minimum (x, f(x)) of a unimodal `f` on [a, b] to absolute tolerance `xtol` in x
 /// (Brent 1973: golden section with parabolic steps).
-///
-/// ```
-/// let (x, y) = epiflex::numeric::minimize(|x| (x - 0.3f64).powi(2) + 1.0, 0.0, 1.0, 1e-10, 100).unwrap();
-/// assert!((x - 0.3).abs() < 1e-8 && (y - 1.0).abs() < 1e-15);
-/// ```
 pub fn minimize(
     mut f: impl FnMut(f64) -> f64,
     a: f64,
@@ -235,32 +215,16 @@ pub fn minimize(
     )))
 }
 
-/// Vertex (x, y) of the parabola through three points.
-pub fn parabola_vertex(p: [(f64, f64); 3]) -> Option<(f64, f64)> {
-    let [(x0, y0), (x1, y1), (x2, y2)] = p;
-    let d = (x0 - x1) * (x0 - x2) * (x1 - x2);
-    let a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / d;
-    let b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / d;
-    let c = (x1 * x2 * (x1 - x2) * y0 + x2 * x0 * (x2 - x0) * y1 + x0 * x1 * (x0 - x1) * y2) / d;
-    if !(a.is_finite() && a != 0.0) {
-        return None;
-    }
-    let xv = -b / (2.0 * a);
-    Some((xv, c - b * b / (4.0 * a)))
-}
-
-/// Sum of products of two slices (the shorter one's length).
+/// Sum of products of two slices (the shorter one's length), in order: the
+/// one dot product of the crate (deterministic whatever the thread count; the
+/// rows it is used on are short, where a plain loop beats split accumulators).
+#[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Least-squares line y = a x + b through `pts`: (a, b, standard error of a from
 /// the residuals, None with fewer than three points).
-///
-/// ```
-/// let (a, b, e) = epiflex::numeric::line_fit(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]);
-/// assert!((a - 2.0).abs() < 1e-15 && (b - 1.0).abs() < 1e-15 && e.unwrap() < 1e-15);
-/// ```
 pub fn line_fit(pts: &[(f64, f64)]) -> (f64, f64, Option<f64>) {
     let n = pts.len() as f64;
     let (mx, my) = (
@@ -283,18 +247,48 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_real_example() {
+        use crate::numeric::Real;
+        fn square<D: Real>(x: D) -> D { x * x }
+        let (f, df) = num_dual::first_derivative(square, 3.0);
+        assert_eq!((f, df), (9.0, 6.0));
+    }
+
+    #[test]
+    fn the_bisect_example() {
+        let (x, n) = crate::numeric::bisect(|x| Ok(1.0 - x), 0.0, 4.0, 1e-9, 100).unwrap();
+        assert!((x - 1.0).abs() < 1e-9 && n == 32);
+    }
+
+    #[test]
+    fn the_brent_example() {
+        let r = crate::numeric::brent(|x| x * x - 2.0, 0.0, 2.0, 1e-14, 100).unwrap();
+        assert!((r - 2f64.sqrt()).abs() < 1e-13);
+    }
+
+    #[test]
+    fn the_minimize_example() {
+        let (x, y) = crate::numeric::minimize(|x| (x - 0.3f64).powi(2) + 1.0, 0.0, 1.0, 1e-10, 100).unwrap();
+        assert!((x - 0.3).abs() < 1e-8 && (y - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_dot_example() {
+        assert_eq!(crate::numeric::dot(&[1.0, 2.0], &[3.0, 4.0, 5.0]), 11.0);
+    }
+
+    #[test]
+    fn the_line_fit_example() {
+        let (a, b, e) = crate::numeric::line_fit(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]);
+        assert!((a - 2.0).abs() < 1e-15 && (b - 1.0).abs() < 1e-15 && e.unwrap() < 1e-15);
+    }
+
+    #[test]
     fn brent_finds_roots_and_rejects_bad_brackets() {
         let r = brent(|x: f64| x.cos() - x, 0.0, 1.0, 1e-14, 100).unwrap();
         assert!((r.cos() - r).abs() < 1e-13);
         let r = brent(|x: f64| (x - 0.3).powi(3), -1.0, 2.0, 1e-13, 200).unwrap();
         assert!((r - 0.3).abs() < 1e-4);
         assert!(brent(|x| x * x + 1.0, -1.0, 1.0, 1e-12, 50).is_err());
-    }
-
-    #[test]
-    fn parabola_vertex_is_exact_for_a_parabola() {
-        let f = |x: f64| 2.0 * (x - 1.5).powi(2) + 0.25;
-        let (x, y) = parabola_vertex([(0.0, f(0.0)), (1.0, f(1.0)), (3.0, f(3.0))]).unwrap();
-        assert!((x - 1.5).abs() < 1e-13 && (y - 0.25).abs() < 1e-13);
     }
 }

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Which length the strain is measured from (MODEL.md, "Stress-free reference and strain").
+/// Which length the strain is measured from (docs/model.md, "Stress-free reference and strain").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StrainReference {
@@ -22,7 +22,7 @@ pub enum StrainReference {
     Paper,
 }
 
-/// How the stroma resists the basal surface (MODEL.md, "Energy" and "Half-space
+/// How the stroma resists the basal surface (docs/model.md, "Energy" and "Half-space
 /// stroma").
 ///
 /// - Winkler (the paper's, the default): K_bar/2 yb_i^2 lb_i with K_bar = K q1,
@@ -212,7 +212,7 @@ parameters!(
 pub const MAX_CELLS: usize = 10_000_000;
 
 impl Params {
-    /// MODEL.md defaults (Gamma = 4, Delta = B = K = 0, kappa_A = 100, a = 1, eps = 0) for N cells.
+    /// docs/model.md defaults (Gamma = 4, Delta = B = K = 0, kappa_A = 100, a = 1, eps = 0) for N cells.
     pub fn new(n_cells: usize) -> Self {
         Params {
             gamma: 4.0,
@@ -228,7 +228,7 @@ impl Params {
         }
     }
 
-    /// Check every range of MODEL.md; the error names the parameter, its value and the range.
+    /// Check every range of docs/model.md; the error names the parameter, its value and the range.
     pub fn validate(&self) -> Result<()> {
         fn bad(name: &'static str, value: impl ToString, range: impl Into<String>) -> Error {
             Error::InvalidParameter {
@@ -299,7 +299,7 @@ impl Params {
         if self.strain <= -1.0 || self.strain >= 1.0 {
             return Err(bad("strain", self.strain, "-1 < strain < 1"));
         }
-        // The stress-free flat state must exist (cubic of MODEL.md has a root).
+        // The stress-free flat state must exist (cubic of docs/model.md has a root).
         let w_min = (self.cell_area / (3.0 * self.gamma)).sqrt();
         if 1.0 - 4.0 / 3.0 * self.area_modulus * self.cell_area * w_min >= 0.0 {
             return Err(bad(
@@ -515,7 +515,7 @@ mod tests {
     #[test]
     fn stress_free_width_matches_model_md() {
         let p = Params::new(20);
-        // MODEL.md: w* h = 0.99496 for Gamma = 4, kappa_A = 100, a = 1.
+        // docs/model.md: w* h = 0.99496 for Gamma = 4, kappa_A = 100, a = 1.
         assert!((p.stress_free_width() * p.h() - 0.99496).abs() < 1e-5);
         let w = p.stress_free_width();
         let r = 2.0 * 100.0 * 4.0 * w.powi(3) - 2.0 * 100.0 * w + 1.0;

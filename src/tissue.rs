@@ -278,7 +278,7 @@ impl Tissue {
     }
 
     /// The same observables for the harmonic m (m wavelengths in the box): |Y_m| and
-    /// tau_m = Lambda_m / Y_m, MODEL.md's definitions at mode m.
+    /// tau_m = Lambda_m / Y_m, the model document's definitions at mode m.
     pub fn mode_shape_of(&self, m: usize) -> ModeShape {
         ModeShape::from_amplitudes(
             fourier_m(&self.basal_heights(), m),

@@ -1,7 +1,7 @@
 //! Energy + gradient, Hessian and one Newton iteration, against N.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use epiflex::minimize::{HessianCache, Method, Settings, Silent};
+use epiflex::minimize::{HessianLayout, Method, Settings, Silent};
 use epiflex::relax::TissueObjective;
 use epiflex::{Model, Params, Tissue};
 use std::hint::black_box;
@@ -45,7 +45,7 @@ fn hessian_and_newton_step(c: &mut Criterion) {
         // second derivatives, summed into the factorisation's envelope
         let f = TissueObjective::pinned_at(&model, &t);
         let u = f.variables(&t);
-        let cache = HessianCache::new(&f, &u).unwrap();
+        let cache = HessianLayout::new(&f, &u).unwrap();
         g.bench_with_input(BenchmarkId::new("hessian", n), &n, |b, _| {
             b.iter(|| cache.matrix(&f, black_box(&u)))
         });

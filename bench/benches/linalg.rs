@@ -2,7 +2,7 @@
 //! factorisation of the reduced Hessian by three codes side by side.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use epiflex::minimize::{HessianCache, Objective};
+use epiflex::minimize::{HessianLayout, Objective};
 use epiflex::relax::TissueObjective;
 use epiflex::{Model, Params, Tissue};
 use faer::Side;
@@ -38,10 +38,10 @@ fn iteration(c: &mut Criterion) {
         let (model, t) = problem(n);
         let f = TissueObjective::pinned_at(&model, &t);
         let u = f.variables(&t);
-        let cache = HessianCache::new(&f, &u).unwrap();
+        let cache = HessianLayout::new(&f, &u).unwrap();
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("symbolic", n), &n, |b, _| {
-            b.iter(|| HessianCache::new(&f, black_box(&u)).unwrap())
+            b.iter(|| HessianLayout::new(&f, black_box(&u)).unwrap())
         });
         g.bench_with_input(BenchmarkId::new("hessian", n), &n, |b, _| {
             b.iter(|| cache.matrix(&f, black_box(&u)))
@@ -72,7 +72,7 @@ fn csc(n: usize) -> (usize, Vec<usize>, Vec<usize>, Vec<f64>, CscMatrix<f64>) {
     let (model, t) = problem(n);
     let f = TissueObjective::pinned_at(&model, &t);
     let u = f.variables(&t);
-    let cache = HessianCache::new(&f, &u).unwrap();
+    let cache = HessianLayout::new(&f, &u).unwrap();
     let pattern = cache.pattern();
     let mut contributions = Vec::new();
     f.hessian_blocks(&u, &mut |b| contributions.extend_from_slice(b));
@@ -102,7 +102,7 @@ fn backends(c: &mut Criterion) {
         let (model, t) = problem(n);
         let f = TissueObjective::pinned_at(&model, &t);
         let u = f.variables(&t);
-        let cache = HessianCache::new(&f, &u).unwrap();
+        let cache = HessianLayout::new(&f, &u).unwrap();
         let h = cache.matrix(&f, &u);
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("envelope", n), &n, |b, _| {

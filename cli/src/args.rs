@@ -25,7 +25,7 @@ impl std::error::Error for Usage {}
 /// Length the strain is measured from.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum Reference {
-    /// L* = N w*, the relaxed flat tissue (MODEL.md).
+    /// L* = N w*, the relaxed flat tissue (docs/model.md).
     StressFree,
     /// The paper's literal L0 = N w0 = N sqrt(a/Gamma).
     Paper,
@@ -101,7 +101,7 @@ pub struct TheoryMaterial {
     pub cell_area: Option<f64>,
 }
 
-/// The material flags every model command takes (defaults of MODEL.md): the
+/// The material flags every model command takes (defaults of docs/model.md): the
 /// theory's, plus the compressibility of the cells and the strain reference the
 /// theory has no use for (its cells are incompressible).
 #[derive(clap::Args, Debug, Clone)]
@@ -111,7 +111,7 @@ pub struct Material {
     /// kappa_A, cell-area modulus, > 0 [default: 100]
     #[arg(long, allow_negative_numbers = true)]
     pub area_modulus: Option<f64>,
-    /// Length the strain is measured from: stress-free L* = N w* (MODEL.md) or the paper's N w0.
+    /// Length the strain is measured from: stress-free L* = N w* (docs/model.md) or the paper's N w0.
     #[arg(long, value_enum, default_value = "stress-free")]
     pub strain_reference: Reference,
     /// The stroma: winkler (the paper's K_bar = K q1), half-space (K |q| per mode) or

@@ -4,6 +4,7 @@
 
 mod args;
 mod branch_cmd;
+mod energy_cmd;
 mod infer_cmd;
 mod measure_cmd;
 mod progress;
@@ -22,7 +23,7 @@ use std::process::ExitCode;
 /// Mechanics of epithelial cross-sections: a vertex model of cells on a basement
 /// membrane and a stroma, under compression.
 ///
-/// Lengths are in units of sqrt(A0), energies in Gamma_l sqrt(A0) (MODEL.md).
+/// Lengths are in units of sqrt(A0), energies in Gamma_l sqrt(A0) (docs/model.md).
 /// Every command has --help; --json gives machine-readable output. Exit codes:
 /// 0 success, 2 bad input (named, with the allowed range), 1 a computation
 /// that failed (no convergence, an inverted cell).
@@ -36,7 +37,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Energy, per-term breakdown and gradient of a state file.
-    Energy(relax_cmd::EnergyArgs),
+    Energy(energy_cmd::EnergyArgs),
     /// Relax a tissue to a certified energy minimum at fixed strain (exit 1 with the reason where there is none).
     ///
     /// Certified: the largest force is below --tol, the Newton step (the distance to
@@ -76,7 +77,7 @@ enum Command {
     /// Plot a sweep's CSV: lines, points, or a phase diagram (SVG and PNG).
     Plot(sweep_cmd::PlotArgs),
     /// Measure an image's contours: wavelength, thickness, amplitude |Y_1| and tau,
-    /// each with its uncertainty, in units of sqrt(A0) (MODEL.md, "Observables").
+    /// each with its uncertainty, in units of sqrt(A0) (docs/model.md, "Observables of an image").
     ///
     /// The wavelength is a least-squares fit of a sinusoid and its harmonics to the
     /// basal surface; the thickness the normal distance from the basal points to
@@ -103,7 +104,7 @@ fn main() -> ExitCode {
     restore_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Energy(a) => relax_cmd::energy(a),
+        Command::Energy(a) => energy_cmd::energy(a),
         Command::Relax(a) => relax_cmd::relax(*a),
         Command::Threshold(a) => stability_cmd::threshold(*a),
         Command::Optimum(a) => stability_cmd::optimum(*a),

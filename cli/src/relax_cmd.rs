@@ -1,6 +1,6 @@
-//! The `energy` and `relax` subcommands.
+//! The `relax` subcommand.
 
-use super::args::{Material, MethodArg, Reference, Usage, count, finite};
+use super::args::{Material, MethodArg, Usage, count, finite};
 use super::{out_dir, print_json, progress, to_json};
 use anyhow::Result;
 use epiflex::files::write_atomic;
@@ -9,19 +9,6 @@ use epiflex::minimize::{Method, Settings};
 use epiflex::render::{Coloring, TissuePicture};
 use epiflex::{Model, commands, plot};
 use std::path::PathBuf;
-
-#[derive(clap::Args)]
-pub struct EnergyArgs {
-    /// State file (JSON: params, box_length, basal, apical).
-    #[arg(long)]
-    state: PathBuf,
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    json: bool,
-    /// Length the strain is measured from: stress-free L* = N w* (MODEL.md) or the paper's N w0.
-    #[arg(long, value_enum, default_value = "stress-free")]
-    strain_reference: Reference,
-}
 
 #[derive(clap::Args)]
 pub struct RelaxArgs {
@@ -69,34 +56,6 @@ pub struct RelaxArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-}
-
-pub fn energy(a: EnergyArgs) -> Result<()> {
-    let (p, t) = read_state(&a.state, a.strain_reference.into())?;
-    let v = to_json(&commands::energy(&p, &t)?);
-    // the table prints the same numbers as the JSON
-    let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
-    let (e, mf, load) = (num("energy"), num("max_force"), num("load"));
-    let terms = Model::new(&p)?.terms(&t);
-    if a.json {
-        print_json(&v);
-    } else {
-        println!("energy      {e:.12}");
-        for (name, v) in [
-            ("area", terms.area),
-            ("apical", terms.apical),
-            ("basal", terms.basal),
-            ("lateral", terms.lateral),
-            ("bending", terms.bending),
-            ("stroma", terms.stroma),
-        ] {
-            println!("  {name:<9} {v:.12}");
-        }
-        println!("max force   {mf:.3e}");
-        println!("load mu     {load:.6e}   (-dE/dLx)");
-        println!("strain      {:.6e}", p.strain);
-    }
-    Ok(())
 }
 
 /// The start of `relax` from the flags (the minimiser's settings are checked apart).

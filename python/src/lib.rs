@@ -107,7 +107,7 @@ fn text(x: &impl serde::Serialize) -> String {
         .to_string()
 }
 
-/// Material parameters, validated by the library (MODEL.md's ranges): gamma > 0,
+/// Material parameters, validated by the library (the model document's ranges): gamma > 0,
 /// abs(delta) < gamma, bm_rigidity >= 0, stroma_modulus >= 0, area_modulus > 0,
 /// cell_area > 0, n_cells >= 3; strain_reference "stress-free" (L* = N w*) or
 /// "paper" (N w0); stroma_model "winkler", "half-space" or "layer" (with

@@ -19,7 +19,7 @@
 use crate::energy::Model;
 use crate::error::{Error, Result};
 use crate::minimize::linalg::{Factor, Pattern, lowest_eigenvalues};
-use crate::minimize::{DEFAULT_STEP_TOL, DEFAULT_TOL, HessianCache, Method, Objective, Settings};
+use crate::minimize::{DEFAULT_STEP_TOL, DEFAULT_TOL, HessianLayout, Method, Objective, Settings};
 use crate::numeric::dot;
 use crate::params::Params;
 use crate::edges;
@@ -74,7 +74,7 @@ pub struct BranchPoint {
     /// Amplitudes |Y_1|, |Y_2|, |Y_3| of the basal height's first harmonics
     /// (normalised as `relax`'s amplitude: A for yb = A cos).
     pub amplitudes: [f64; 3],
-    /// tau = Lambda / Y of the m = 1 harmonics (MODEL.md).
+    /// tau = Lambda / Y of the m = 1 harmonics (docs/model.md).
     pub tau: Option<f64>,
     /// sign(tau).
     pub phase: Phase,
@@ -497,7 +497,7 @@ struct Continuation<'a> {
     model: &'a Model,
     params: Params,
     settings: BranchSettings,
-    cache: HessianCache,
+    cache: HessianLayout,
     scale: f64,
 }
 
@@ -509,7 +509,7 @@ impl<'a> Continuation<'a> {
             model,
             params: *p,
             settings: *s,
-            cache: HessianCache::new(&f, &x)?,
+            cache: HessianLayout::new(&f, &x)?,
             scale: 1.0,
         })
     }

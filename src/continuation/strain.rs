@@ -5,7 +5,7 @@
 
 use crate::energy::{Coordinates, Model};
 use crate::error::{Error, Result};
-use crate::minimize::{HessianCache, Method, Objective, Observer, Settings};
+use crate::minimize::{HessianLayout, Method, Objective, Observer, Settings};
 use crate::numeric::dot;
 use crate::relax::{Solution, TissueObjective, solve};
 use crate::tissue::Tissue;
@@ -54,7 +54,7 @@ pub fn predict(model: &Model, t: &Tissue, at: f64, d: f64) -> Option<Tissue> {
         .zip(&gm)
         .map(|(a, b)| (a - b) / (2.0 * h))
         .collect();
-    let cache = HessianCache::new(&f, &u).ok()?;
+    let cache = HessianLayout::new(&f, &u).ok()?;
     let fac = cache.matrix(&f, &u).factor(0.0)?;
     let mut v: Vec<f64> = cache.pattern().reduce(&dg).iter().map(|x| -x).collect();
     fac.solve(&mut v);
@@ -77,7 +77,7 @@ fn decrement(model: &Model, t: &Tissue) -> Option<f64> {
     let u = f.variables(t);
     let mut g = vec![0.0; u.len()];
     f.gradient(&u, &mut g);
-    let cache = HessianCache::new(&f, &u).ok()?;
+    let cache = HessianLayout::new(&f, &u).ok()?;
     let fac = cache.matrix(&f, &u).factor(0.0)?;
     let gr = cache.pattern().reduce(&g);
     let mut s = gr.clone();

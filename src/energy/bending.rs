@@ -16,8 +16,9 @@ pub fn bending_energy<D: Real>(bm: f64, p: [D; 2], c: [D; 2], n: [D; 2]) -> D {
     opc * (lu + lv) / (dx * dx + dy * dy) * (2.0 * bm)
 }
 
-/// Bending energy and its gradient with respect to (p, c, n).
-#[inline]
+/// Bending energy and its gradient with respect to (p, c, n) (the tests' view
+/// of [`bending_grad_edges`], which the fast path calls).
+#[cfg(test)]
 pub fn bending_grad(bm: f64, p: [f64; 2], c: [f64; 2], n: [f64; 2]) -> (f64, [[f64; 2]; 3]) {
     let u = [c[0] - p[0], c[1] - p[1]];
     let v = [n[0] - c[0], n[1] - c[1]];

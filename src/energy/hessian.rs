@@ -1,15 +1,23 @@
-//! Exact Hessian from num-dual on the energy's small local stencils.
+//! The exact Hessian on the energy's small local stencils.
 //!
 //! Each site i contributes three local pieces: cell i (area, apical, basal and
 //! stroma terms; 8 dofs), lateral edge i (4 dofs) and BM bending at basal
 //! vertex i (6 dofs). The same pieces serve the sparse Hessian (Newton), the
-//! dense one (tests) and the Bloch blocks of the stability analysis.
+//! dense one (small problems: the nonlinear infer's implicit derivatives, the
+//! tests) and the Bloch blocks of the stability analysis.
+//!
+//! Two ways to the pieces' derivatives: the hand-written second derivatives
+//! ([`Model::for_site`], [`Model::for_each_local_hessian`]), the fast path every
+//! caller uses; and num-dual's hyper-dual numbers on the one generic energy
+//! ([`Coefficients::piece_energy`]), exact by construction, kept as the tests'
+//! reference for the hand-written ones (`*_by_duals`, test builds only).
 
-use super::{Coefficients, Coordinates, Model, area, bending, stroma};
+use super::{Coefficients, Coordinates, Model, area, bending, stroma, tension};
 use crate::geometry;
 use crate::numeric::Real;
 use crate::tissue::{AX, AY, BX, BY};
 use nalgebra::{DMatrix, SVector};
+#[cfg(test)]
 use num_dual::{Dual2SVec64, hessian};
 
 /// Which local piece of the energy a [`LocalHessian`] belongs to.
@@ -84,9 +92,11 @@ pub fn dof_index(n: usize, i: usize, (off, comp): (isize, usize)) -> usize {
     4 * (i as isize + off).rem_euclid(n as isize) as usize + comp
 }
 
+#[cfg(test)]
 type D2<const M: usize> = Dual2SVec64<M>;
 
 impl Coefficients {
+    #[cfg(test)]
     fn cell_piece<const M: usize>(&self, v: &SVector<D2<M>, M>) -> D2<M> {
         self.piece_energy(TermKind::Cell, v.as_slice())
     }
@@ -101,8 +111,8 @@ impl Coefficients {
                     self.area_modulus,
                     self.cell_area,
                     geometry::cell_area(b, bn, an, a),
-                ) + geometry::length(a, an) * self.apical
-                    + geometry::length(b, bn) * self.basal;
+                ) + tension::tension_energy(self.apical, a, an)
+                    + tension::tension_energy(self.basal, b, bn);
                 if self.k_bar != 0.0 {
                     e += stroma::stroma_energy(self.k_bar, b, bn);
                 }
@@ -129,6 +139,7 @@ impl Coefficients {
     }
 }
 
+#[cfg(test)]
 fn emit<const M: usize, F: FnMut(&LocalHessian)>(
     site: usize,
     kind: TermKind,
@@ -149,15 +160,24 @@ fn emit<const M: usize, F: FnMut(&LocalHessian)>(
 }
 
 impl Model {
-    /// Calls `f` with every local piece of the energy, its exact gradient and Hessian.
-    pub fn for_each_local_hessian<F: FnMut(&LocalHessian)>(&self, x: &[f64], lx: f64, mut f: F) {
+    /// Calls `f` with every local piece of the energy, its gradient and Hessian
+    /// by num-dual (the tests' reference for [`Model::for_each_local_hessian`]).
+    #[cfg(test)]
+    pub(crate) fn for_each_local_hessian_by_duals<F: FnMut(&LocalHessian)>(
+        &self,
+        x: &[f64],
+        lx: f64,
+        mut f: F,
+    ) {
         for i in 0..x.len() / 4 {
-            self.for_site(x, Coordinates::absolute(lx), i, &mut f);
+            self.for_site_by_duals(x, Coordinates::absolute(lx), i, &mut f);
         }
     }
 
-    /// The local pieces of site i only (O(1) work: the Bloch blocks need one site).
-    pub fn for_site<F: FnMut(&LocalHessian)>(
+    /// The local pieces of site i by num-dual (the tests' reference for
+    /// [`Model::for_site`]).
+    #[cfg(test)]
+    pub(crate) fn for_site_by_duals<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
         fr: Coordinates<f64>,
@@ -184,21 +204,23 @@ impl Model {
         }
     }
 
-    /// Like [`Model::for_each_local_hessian`], the fast path: every piece by
-    /// hand-written second derivatives (checked against the dual numbers in the tests).
-    pub fn for_each_local_hessian_fast<F: FnMut(&LocalHessian)>(
+    /// Calls `f` with every local piece of the energy, its exact gradient and
+    /// Hessian, by the hand-written second derivatives (checked against the dual
+    /// numbers in the tests).
+    pub fn for_each_local_hessian<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
         fr: Coordinates<f64>,
         mut f: F,
     ) {
         for i in 0..x.len() / 4 {
-            self.for_site_fast(x, fr, i, &mut f);
+            self.for_site(x, fr, i, &mut f);
         }
     }
 
-    /// Like [`Model::for_site`], by the hand-written second derivatives.
-    pub fn for_site_fast<F: FnMut(&LocalHessian)>(
+    /// The local pieces of site i only (O(1) work: the Bloch blocks need one
+    /// site), by the hand-written second derivatives.
+    pub fn for_site<F: FnMut(&LocalHessian)>(
         &self,
         x: &[f64],
         fr: Coordinates<f64>,
@@ -249,18 +271,15 @@ impl Model {
         fr: Coordinates<f64>,
         mut put: impl FnMut(usize, usize, f64),
     ) {
-        let n = (x.len() / 4) as isize;
-        let dof = |i: usize, (off, comp): (isize, usize)| {
-            4 * (i as isize + off).rem_euclid(n) as usize + comp
-        };
-        self.for_each_local_hessian_fast(x, fr, |lh| {
+        let n = x.len() / 4;
+        self.for_each_local_hessian(x, fr, |lh| {
             let m = lh.vars.len();
             for r in 0..m {
-                let gr = dof(lh.site, lh.vars[r]);
+                let gr = dof_index(n, lh.site, lh.vars[r]);
                 // zeros too: the sparsity pattern must not depend on the values, so
                 // Newton can reuse one symbolic factorisation
                 for c in 0..m {
-                    put(gr, dof(lh.site, lh.vars[c]), lh.hess[r * m + c]);
+                    put(gr, dof_index(n, lh.site, lh.vars[c]), lh.hess[r * m + c]);
                 }
             }
         });
@@ -270,9 +289,7 @@ impl Model {
     /// its order, for a chain of n cells: the sparsity pattern without computing a
     /// Hessian.
     pub fn hessian_structure(&self, n: usize, mut put: impl FnMut(usize, usize)) {
-        let dof = |i: usize, (off, comp): (isize, usize)| {
-            4 * (i as isize + off).rem_euclid(n as isize) as usize + comp
-        };
+        let dof = |i: usize, v: (isize, usize)| dof_index(n, i, v);
         let bending = self.coef.bm_rigidity != 0.0;
         for i in 0..n {
             let pieces: [&[(isize, usize)]; 3] = [&CELL_VARS, &LATERAL_VARS, &BENDING_VARS];
@@ -286,14 +303,8 @@ impl Model {
         }
     }
 
-    /// The values of [`Model::hessian_entries_in`], in its order, into `out` (cleared):
-    /// each local piece's Hessian row by row, without the indices.
-    pub fn hessian_values_in(&self, x: &[f64], fr: Coordinates<f64>, out: &mut Vec<f64>) {
-        out.clear();
-        self.for_each_local_hessian_fast(x, fr, |lh| out.extend_from_slice(lh.hess));
-    }
-
-    /// Exact Hessian as a dense matrix (for tests and small N only).
+    /// Exact Hessian as a dense matrix, O(N^2) memory: for small problems (the
+    /// nonlinear infer's implicit derivatives, tests).
     pub fn hessian_dense(&self, x: &[f64], lx: f64) -> DMatrix<f64> {
         let n = x.len();
         let mut h = DMatrix::zeros(n, n);

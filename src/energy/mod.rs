@@ -8,13 +8,13 @@
 //! it gives exact gradients and Hessians. [`Model::energy_gradient`] is the
 //! hand-written analytic gradient, the fast path, tested against both.
 
-pub mod area;
-pub mod bending;
+pub(crate) mod area;
+pub(crate) mod bending;
 mod hessian;
-pub mod stroma;
-pub mod tension;
+pub(crate) mod stroma;
+pub(crate) mod tension;
 
-pub use hessian::{LocalHessian, TermKind, dof_index, gather_into};
+pub(crate) use hessian::{dof_index, gather_into};
 
 use crate::error::Result;
 use crate::geometry::{self, inverse_length};
@@ -215,8 +215,8 @@ impl Coefficients {
             self.cell_area,
             geometry::cell_area(s.b, s.bn, s.an, s.a),
         );
-        let apical = geometry::length(s.a, s.an) * self.apical;
-        let basal = geometry::length(s.b, s.bn) * self.basal;
+        let apical = tension::tension_energy(self.apical, s.a, s.an);
+        let basal = tension::tension_energy(self.basal, s.b, s.bn);
         let lateral = geometry::length(s.b, s.a);
         let bending = if self.bm_rigidity != 0.0 {
             bending::bending_energy(self.bm_rigidity, s.bp, s.b, s.bn)
@@ -274,7 +274,7 @@ impl Model {
 
     /// The non-local stroma term (half-space, layer with K > 0); None for the
     /// Winkler stroma, a local term of the cells.
-    pub fn spectral(&self) -> Option<&stroma::Spectral> {
+    pub(crate) fn spectral(&self) -> Option<&stroma::Spectral> {
         self.spectral.as_deref()
     }
 
@@ -527,7 +527,7 @@ impl Model {
     }
 
     /// In-plane load mu = -dE/dLx under an affine stretch of the box (x -> x (1+s),
-    /// Lx -> Lx (1+s)); at equilibrium this is the total derivative (MODEL.md, "Strain").
+    /// Lx -> Lx (1+s)); at equilibrium this is the total derivative (docs/model.md, "Stress-free reference and strain").
     pub fn load(&self, t: &Tissue) -> f64 {
         let s = Dual64::from(0.0).derivative();
         let scale = s + 1.0;

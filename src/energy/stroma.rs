@@ -1,7 +1,6 @@
 //! Stroma: K_bar/2 (yb_i)^2 lb_i with K_bar = K q1 (docs/model.md, "Energy"; Winkler
 //! foundation after Brau 2011, evaluated at the basal vertex as the spec says).
 
-use super::tension::length_grad;
 use crate::geometry::length;
 use crate::numeric::Real;
 
@@ -11,24 +10,19 @@ pub fn stroma_energy<D: Real>(k_bar: f64, b0: [D; 2], b1: [D; 2]) -> D {
     b0[1] * b0[1] * length(b0, b1) * (0.5 * k_bar)
 }
 
-/// Stroma energy and its gradient with respect to (b0, b1).
-#[inline]
+/// Stroma energy and its gradient with respect to (b0, b1) (the fast path
+/// [`super::Model::energy_gradient`] has it inline, on the basal edge it shares
+/// with the tension and bending terms; the tests check both).
+#[cfg(test)]
 pub fn stroma_grad(k_bar: f64, b0: [f64; 2], b1: [f64; 2]) -> (f64, [[f64; 2]; 2]) {
-    let (l, u) = length_grad(b0, b1);
-    stroma_grad_edge(k_bar, b0[1], l, u)
-}
-
-/// Stroma energy and its gradient from the basal height y = yb_i and the basal
-/// edge's length l and unit vector u (the fast path reuses the edge).
-#[inline]
-pub fn stroma_grad_edge(k_bar: f64, y: f64, l: f64, u: [f64; 2]) -> (f64, [[f64; 2]; 2]) {
-    let c = 0.5 * k_bar * y * y;
+    let (l, u) = super::tension::length_grad(b0, b1);
+    let c = 0.5 * k_bar * b0[1] * b0[1];
     let g1 = [c * u[0], c * u[1]];
-    let g0 = [-g1[0], -g1[1] + k_bar * y * l];
+    let g0 = [-g1[0], -g1[1] + k_bar * b0[1] * l];
     (c * l, [g0, g1])
 }
 
-/// The non-local stroma (half-space or layer, MODEL.md "Half-space stroma") on
+/// The non-local stroma (half-space or layer, docs/model.md, "Half-space stroma") on
 /// the basal heights yb_j:
 ///
 ///   E_s = (K/2) Lx sum_m k(m) |Y_m|^2 = Lx / (2 N^2) sum_m kappa_m |Yhat_m|^2,
@@ -107,7 +101,8 @@ impl Spectral {
         self.energy_gradient(lx, v, Some(out));
     }
 
-    /// E_s on any number type, by the O(N^2) sum (tests and dual numbers).
+    /// E_s on any number type, by the O(N^2) sum (the tests' reference for the FFT).
+    #[cfg(test)]
     pub fn energy_generic<D: Real>(&self, lx: D, yb: &[D]) -> D {
         let n = yb.len();
         let mut e = D::from(0.0);

@@ -2,14 +2,24 @@
 //! (docs/model.md, "Energy"; paper, Materials and Methods): each a coefficient
 //! times [`crate::geometry::length`].
 
-use crate::geometry::inverse_length;
+use crate::geometry::length;
+use crate::numeric::Real;
 
-/// Edge length and its gradient with respect to q (the gradient with respect to p is minus it).
+/// The tension energy of an edge from p to q: `tension` times its length
+/// (Gamma_a for apical edges, Gamma_b for basal, 1 for lateral).
 #[inline]
+pub fn tension_energy<D: Real>(tension: f64, p: [D; 2], q: [D; 2]) -> D {
+    length(p, q) * tension
+}
+
+/// Edge length and its gradient with respect to q (the gradient with respect
+/// to p is minus it): the tests' view of the tension term's gradient, which
+/// the fast path has inline.
+#[cfg(test)]
 pub fn length_grad(p: [f64; 2], q: [f64; 2]) -> (f64, [f64; 2]) {
     let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
     let l = (dx * dx + dy * dy).sqrt();
-    let inv = inverse_length(l);
+    let inv = crate::geometry::inverse_length(l);
     (l, [dx * inv, dy * inv])
 }
 

@@ -1,6 +1,6 @@
 //! Property tests of the energy: analytic gradients against central finite
 //! differences and dual numbers, the Hessian against finite differences of the
-//! gradient, and the flat-state identities of MODEL.md.
+//! gradient, and the flat-state identities of docs/model.md.
 
 use super::*;
 use crate::params::Params;
@@ -76,7 +76,7 @@ proptest! {
         // gradient assembled from the exact (dual-number) local pieces
         let mut gd = vec![0.0; n];
         let nc = (n / 4) as isize;
-        model.for_each_local_hessian(&t.dofs, t.box_length, |lh| {
+        model.for_each_local_hessian_by_duals(&t.dofs, t.box_length, |lh| {
             for (k, &(off, comp)) in lh.vars.iter().enumerate() {
                 gd[4 * (lh.site as isize + off).rem_euclid(nc) as usize + comp] += lh.grad[k];
             }
@@ -117,9 +117,9 @@ proptest! {
         let model = Model::new(&p).unwrap();
         let t = random_state(&p, 0.08, seed, shift);
         let mut dual = Vec::new();
-        model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
+        model.for_each_local_hessian_by_duals(&t.dofs, t.box_length, |lh| dual.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
         let mut fast = Vec::new();
-        model.for_each_local_hessian_fast(&t.dofs, Coordinates::absolute(t.box_length), |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
+        model.for_each_local_hessian(&t.dofs, Coordinates::absolute(t.box_length), |lh| fast.push((lh.value, lh.grad.to_vec(), lh.hess.to_vec())));
         prop_assert_eq!(dual.len(), fast.len());
         for ((v1, g1, h1), (v2, g2, h2)) in dual.iter().zip(&fast) {
             prop_assert!((v1 - v2).abs() <= 1e-12 * (1.0 + v1.abs()));
@@ -283,9 +283,9 @@ fn the_hand_written_bending_hessian_holds_on_a_straight_chain() {
     let model = Model::new(&p).unwrap();
     let t = Tissue::flat(&p).unwrap();
     let mut dual = Vec::new();
-    model.for_each_local_hessian(&t.dofs, t.box_length, |lh| dual.push(lh.hess.to_vec()));
+    model.for_each_local_hessian_by_duals(&t.dofs, t.box_length, |lh| dual.push(lh.hess.to_vec()));
     let mut fast = Vec::new();
-    model.for_each_local_hessian_fast(&t.dofs, Coordinates::absolute(t.box_length), |lh| {
+    model.for_each_local_hessian(&t.dofs, Coordinates::absolute(t.box_length), |lh| {
         fast.push(lh.hess.to_vec())
     });
     for (a, b) in dual.iter().flatten().zip(fast.iter().flatten()) {

@@ -114,7 +114,7 @@ pub(crate) fn draw(b: &mut Builder, spec: &BranchesSpec, o: &Options) -> Result<
                 2,
             )
         } else {
-            // the flat state's load (closed form of docs/model.md, "Strain"), drawn while it
+            // the flat state's load (closed form of docs/model.md, "Stress-free reference and strain"), drawn while it
             // stays within a third of mu_c (beyond, it would hide the branches)
             let flat: Vec<(f64, f64)> = curve(1e-3, hi, 60, true, |x| {
                 p.with_strain(ec + x * ec.abs()).flat_load() / mc

@@ -121,7 +121,7 @@ fn grid(s: &SeriesSpec, name: &str, o: &Options) -> Result<Plan> {
 }
 
 /// A built model series: its points and how its y is valued.
-struct Model<'a> {
+struct ModelSeries<'a> {
     label: &'a str,
     spec: &'a SeriesSpec,
     task: TaskSpec,
@@ -146,7 +146,7 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: &Options) -> Result<Pan
     }
     // the sweeps, each run once however many series read it
     let mut sweeps: BTreeMap<String, (TaskSpec, Vec<Point>)> = BTreeMap::new();
-    let mut models: Vec<Model> = Vec::new();
+    let mut models: Vec<ModelSeries> = Vec::new();
     for s in &spec.series {
         let color = PALETTE[s.color % PALETTE.len()];
         if let Some(name) = &s.sweep {
@@ -173,7 +173,7 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: &Options) -> Result<Pan
             if !s.legend {
                 series.label = None;
             }
-            models.push(Model {
+            models.push(ModelSeries {
                 label: &s.label,
                 spec: s,
                 task: task.clone(),
@@ -363,7 +363,7 @@ fn side(edge: &[(f64, f64)], side: &str) -> Vec<(f64, f64)> {
 }
 
 /// One comparison: the series' points in the range, model against the form.
-fn compare(b: &mut Builder, c: &CompareSpec, m: &Model) -> Result<()> {
+fn compare(b: &mut Builder, c: &CompareSpec, m: &ModelSeries) -> Result<()> {
     let f = forms::form(c.theory.get_ref()).expect("checked");
     let pts: Points = m
         .pts

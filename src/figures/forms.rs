@@ -1,7 +1,7 @@
 //! The names a panel config (`figures/panels/*.toml`) uses: the continuum
 //! theory's closed forms, the error models' paths toward a theory's regime, and
 //! the texts of what the forms neglect. Each closed form is the theory module's
-//! (MODEL.md, "Theory"); this file only names them.
+//! (docs/model.md, "Analytic results of the paper"); this file only names them.
 
 use super::justify::{self, Path};
 use crate::params::Params;

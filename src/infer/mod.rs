@@ -20,8 +20,8 @@
 //! model = "linear"
 //! ```
 
-pub mod forward;
-pub mod nonlinear;
+pub(crate) mod forward;
+pub(crate) mod nonlinear;
 mod observables;
 pub mod pictures;
 
@@ -105,7 +105,7 @@ fn estimable() -> impl Iterator<Item = &'static str> {
 }
 
 /// The width w of a flat cell of thickness h at the cells' stress-free area:
-/// H = a/w - 1/(2 kappa_A w^2) (MODEL.md's flat state) solved for w, the larger
+/// H = a/w - 1/(2 kappa_A w^2) (the model document's flat state) solved for w, the larger
 /// root. Independent of Gamma: the measured thickness gives the cell width.
 fn width_of_thickness(p: &Params, h: f64) -> f64 {
     let (a, k) = (p.cell_area, p.area_modulus);

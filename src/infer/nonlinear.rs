@@ -20,6 +20,7 @@ use crate::params::Params;
 use crate::tissue::Tissue;
 
 /// The observables of a relaxed shape (eps_c is the flat state's).
+#[cfg(test)]
 pub const OBSERVED: [Observable; 4] = [
     Observable::Wavelength,
     Observable::Thickness,

@@ -455,7 +455,7 @@ fn nonlinear_round_trips_far_past_threshold_in_other_boxes_and_far_from_the_star
 
 #[test]
 fn an_images_amplitude_is_the_amplitude_relax_reports() {
-    // MODEL.md: the image's |Y| and the relaxed shape's are one observable (a
+    // docs/model.md: the image's |Y| and the relaxed shape's are one observable (a
     // first version of measure reported half of relax's: the complex Fourier
     // coefficient of A cos, A / 2)
     for past in [3.0, 20.0] {

@@ -1,5 +1,5 @@
-//! Observables of an image of a cross-section (MODEL.md, "Observables of an
-//! image"), each with an uncertainty from its fit's residuals:
+//! Observables of an image of a cross-section (docs/model.md, "Observables
+//! of an image"), each with an uncertainty from its fit's residuals:
 //!
 //! - **wavelength** lambda = 2 pi / q: least squares of the basal height
 //!   yb(x) = c0 + c1 (x - xm) + sum_{k=1..3} [a_k cos(k q x) + b_k sin(k q x)]

@@ -6,6 +6,7 @@ use super::{
     stiffness_bound,
 };
 use crate::error::Result;
+use crate::numeric::dot;
 
 /// FIRE with Bitzek et al.'s parameters; the time step is set from a Gershgorin
 /// bound on the initial Hessian (dt_max = 1/sqrt(lambda_max), half the MD limit).
@@ -64,7 +65,7 @@ impl Minimizer for Fire {
                 return finish_first_order(self.name(), f, x, e, &g, it, s);
             }
             // F = -g; P = F.v
-            let p: f64 = -v.iter().zip(&g).map(|(a, b)| a * b).sum::<f64>();
+            let p: f64 = -dot(&v, &g);
             if p > 0.0 {
                 let vn = v.iter().map(|a| a * a).sum::<f64>().sqrt();
                 let fn_ = g.iter().map(|a| a * a).sum::<f64>().sqrt();

@@ -3,7 +3,7 @@
 //! Hessian; a [`Minimizer`] knows only how to walk downhill; an [`Observer`]
 //! sees every iteration (progress bars, logs) without living in the solver loop.
 //!
-//! A minimiser stops at a *certified* minimum (MODEL.md, "Certified minimum"):
+//! A minimiser stops at a *certified* minimum (docs/model.md, "Certified minimum"):
 //! the largest per-vertex force is <= `tol`, every component of the Newton step
 //! -H^-1 g is <= `step_tol` (the distance to the minimum, which a small force
 //! alone does not bound near a threshold), and the Hessian with the pinned and
@@ -21,7 +21,7 @@ pub use gd::GradientDescent;
 pub use newton::Newton;
 
 use crate::error::{Error, Result};
-use linalg::{Cholesky, Hessian, Pattern};
+use linalg::{SymbolicCholesky, Hessian, Pattern};
 use crate::schema::Columns;
 use serde::{Deserialize, Serialize};
 
@@ -283,13 +283,16 @@ pub struct Outcome {
     pub certificate: Certificate,
 }
 
-/// The Hessian of an objective assembled into one sparsity analysis, reused for every point.
-pub struct HessianCache {
+/// Where an objective's Hessian lives: its sparsity pattern (with the pinned
+/// and tied variables) and the symbolic factorisation of it, found once and
+/// reused at every point (no values are kept: [`HessianLayout::matrix`]
+/// assembles them at a point).
+pub struct HessianLayout {
     pattern: Pattern,
-    chol: Cholesky,
+    chol: SymbolicCholesky,
 }
 
-impl HessianCache {
+impl HessianLayout {
     /// The pattern of f's Hessian at x, with f's pinned and tied variables.
     pub fn new(f: &dyn Objective, x: &[f64]) -> Result<Self> {
         let pattern = Pattern::from_structure(
@@ -298,9 +301,9 @@ impl HessianCache {
             &f.pinned(),
             &f.ties(),
         );
-        let chol = Cholesky::new(&pattern)
-            .ok_or_else(|| Error::Singular("the symbolic Cholesky factorisation failed".into()))?;
-        Ok(HessianCache { pattern, chol })
+        let chol = SymbolicCholesky::new(&pattern)
+            .ok_or_else(|| Error::Singular("the symbolic SymbolicCholesky factorisation failed".into()))?;
+        Ok(HessianLayout { pattern, chol })
     }
 
     /// The pattern.
@@ -308,8 +311,8 @@ impl HessianCache {
         &self.pattern
     }
 
-    /// The Cholesky factorisations of the pattern.
-    pub fn cholesky(&self) -> &Cholesky {
+    /// The symbolic factorisation of the pattern.
+    pub fn cholesky(&self) -> &SymbolicCholesky {
         &self.chol
     }
 
@@ -319,12 +322,12 @@ impl HessianCache {
     }
 }
 
-/// The certificate of x with gradient g (MODEL.md, "Certified minimum").
+/// The certificate of x with gradient g (docs/model.md, "Certified minimum").
 pub fn certify(
     f: &dyn Objective,
     x: &[f64],
     g: &[f64],
-    cache: &HessianCache,
+    cache: &HessianLayout,
     s: &Settings,
 ) -> Certificate {
     let p = cache.pattern();
@@ -337,7 +340,7 @@ pub fn certify(
             let gr = p.reduce(g);
             let mut step: Vec<f64> = gr.iter().map(|v| -v).collect();
             fac.solve(&mut step);
-            let decrement = -0.5 * gr.iter().zip(&step).map(|(a, b)| a * b).sum::<f64>();
+            let decrement = -0.5 * crate::numeric::dot(&gr, &step);
             let step = p.expand(&step);
             let newton_step = step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let noise = match noise {
@@ -503,7 +506,7 @@ pub(crate) fn finish_first_order(
     it: usize,
     s: &Settings,
 ) -> Result<Outcome> {
-    let cache = HessianCache::new(f, &x)?;
+    let cache = HessianLayout::new(f, &x)?;
     let c = match f.nonlocal() {
         Some(nl) => pcg::certify(f, nl, &x, g, &cache, s)?,
         None => certify(f, &x, g, &cache, s),

@@ -7,7 +7,7 @@
 
 use super::linalg::{Factor, Hessian, Pattern};
 use super::{
-    HessianCache, Minimizer, Objective, Observer, Outcome, Point, Settings, certify, checkpoint,
+    HessianLayout, Minimizer, Objective, Observer, Outcome, Point, Settings, certify, checkpoint,
     conclude, not_certified,
 };
 use crate::error::Result;
@@ -53,7 +53,7 @@ fn rms(p: &Pattern, v: &[f64]) -> f64 {
 /// whether it lies on the boundary. `pd` is the factorisation of H itself, if it is
 /// positive definite.
 fn tr_step(
-    cache: &HessianCache,
+    cache: &HessianLayout,
     h: &Hessian,
     g: &[f64],
     pd: Option<&Factor>,
@@ -211,7 +211,7 @@ impl Minimizer for Newton {
             return super::pcg::minimize(self.name(), f, nl, x0, s, obs);
         }
         let n = f.dim();
-        let cache = HessianCache::new(f, &x0)?;
+        let cache = HessianLayout::new(f, &x0)?;
         let pat = cache.pattern();
         let mut x = x0;
         let mut g = vec![0.0; n];

@@ -6,7 +6,7 @@
 //! Winkler foundation for the stroma). No dense matrix is formed; each product
 //! is O(N log N), each preconditioning O(N).
 //!
-//! The certificate is the same as for the sparse Newton (MODEL.md, "Certified
+//! The certificate is the same as for the sparse Newton (docs/model.md, "Certified
 //! minimum"): force, Newton step and noise step within their tolerances and the
 //! Hessian positive definite, which conjugate gradients test as they go (a
 //! direction of non-positive curvature ends them) and inverse iteration confirms
@@ -14,7 +14,7 @@
 
 use super::linalg::{Factor, Hessian, Pattern};
 use super::{
-    Certificate, HessianCache, NonLocal, Objective, Observer, Outcome, Point, Settings, checkpoint,
+    Certificate, HessianLayout, NonLocal, Objective, Observer, Outcome, Point, Settings, checkpoint,
     conclude,
 };
 use crate::error::{Error, Result};
@@ -136,7 +136,7 @@ const RTOL: f64 = 1e-12;
 pub(crate) fn solve(
     f: &dyn Objective,
     nl: &dyn NonLocal,
-    cache: &HessianCache,
+    cache: &HessianLayout,
     x: &[f64],
     b: &[f64],
 ) -> Result<Option<Vec<f64>>> {
@@ -153,7 +153,7 @@ pub(crate) fn certify(
     nl: &dyn NonLocal,
     x: &[f64],
     g: &[f64],
-    cache: &HessianCache,
+    cache: &HessianLayout,
     s: &Settings,
 ) -> Result<Certificate> {
     let pat = cache.pattern();
@@ -238,7 +238,7 @@ pub(crate) fn minimize(
     s: &Settings,
     obs: &mut dyn Observer,
 ) -> Result<Outcome> {
-    let cache = HessianCache::new(f, &x0)?;
+    let cache = HessianLayout::new(f, &x0)?;
     let pat = cache.pattern();
     let mut x = x0;
     let mut g = vec![0.0; f.dim()];

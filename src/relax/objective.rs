@@ -194,7 +194,7 @@ impl Objective for TissueObjective<'_> {
     }
     fn hessian_blocks(&self, u: &[f64], block: &mut dyn FnMut(&[f64])) {
         self.model
-            .for_each_local_hessian_fast(u, self.frame, |lh| block(lh.hess))
+            .for_each_local_hessian(u, self.frame, |lh| block(lh.hess))
     }
     fn nonlocal(&self) -> Option<&dyn NonLocal> {
         self.model

@@ -178,6 +178,6 @@ pub fn sliding_stiffness(model: &Model, t: &Tissue) -> f64 {
     if ss <= 1e-300 {
         return 0.0;
     }
-    s.iter().zip(&hs).map(|(a, b)| a * b).sum::<f64>() / ss
+    crate::numeric::dot(&s, &hs) / ss
 }
 

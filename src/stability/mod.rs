@@ -46,7 +46,7 @@ impl FlatPieces {
         let w = p.flat_width();
         let stencil = Tissue::flat_in_box(&Params { n_cells: 3, ..*p }, 3.0 * w);
         let mut by_offset = [Matrix4::<f64>::zeros(); 5];
-        model.for_site_fast(
+        model.for_site(
             &stencil.dofs,
             crate::energy::Coordinates::absolute(stencil.box_length),
             0,
@@ -166,7 +166,7 @@ pub struct Threshold {
     pub eps_c: f64,
     /// Load of the flat state at threshold, mu_c = -dE/dLx.
     pub mu_c: f64,
-    /// 2 h^2 eps_c, the theory's leading-order relation (MODEL.md).
+    /// 2 h^2 eps_c, the theory's leading-order relation (docs/model.md).
     pub mu_c_from_strain: f64,
     /// Wavenumber q = 2 pi m / (N w0).
     pub q: f64,

@@ -338,7 +338,7 @@ fn the_half_space_threshold_of_the_fundamental_mode_is_winkler_s() {
 fn in_a_long_box_on_a_half_space_the_first_mode_has_the_optimal_wavelength() {
     use crate::params::Stroma;
     // K = 0.01: N_opt = 47. A box of 3 x 47 cells goes unstable first in m = 3,
-    // at the eps_c of 47 cells and m = 1 (MODEL.md: the Winkler stroma, tuned to
+    // at the eps_c of 47 cells and m = 1 (docs/model.md: the Winkler stroma, tuned to
     // the box's fundamental mode, gets this wrong)
     let p = Params {
         stroma_modulus: 0.01,

@@ -103,13 +103,13 @@ impl Scalar {
 
 /// One axis of the grid: a single swept name, or the zipped names varied together.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Axis {
+pub struct GridAxis {
     pub names: Vec<String>,
     /// `values[k]` holds one value per name.
     pub values: Vec<Vec<Scalar>>,
 }
 
-impl Axis {
+impl GridAxis {
     /// Keeps every `every`-th value and the last.
     fn thin(&mut self, every: usize) {
         let every = every.max(1);
@@ -135,7 +135,7 @@ pub struct Config {
     /// Fixed parameters, in the file's order.
     pub fixed: Vec<(String, Scalar)>,
     /// The grid's axes, the first the slowest.
-    pub axes: Vec<Axis>,
+    pub axes: Vec<GridAxis>,
     /// The task's options, in the file's order (checked by the task).
     pub options: Vec<(String, Scalar, Location)>,
     /// Fits after the sweep.
@@ -285,12 +285,12 @@ impl Config {
             once(k)?;
             let values = axis_values(v.get_ref())
                 .map_err(|m| error_at(source, text, v.span().start, k.get_ref(), m))?;
-            axes.push(Axis {
+            axes.push(GridAxis {
                 names: vec![k.get_ref().clone()],
                 values: values.into_iter().map(|s| vec![s]).collect(),
             });
         }
-        let mut zip = Axis {
+        let mut zip = GridAxis {
             names: Vec::new(),
             values: Vec::new(),
         };

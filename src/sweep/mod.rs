@@ -35,7 +35,7 @@ mod tests;
 
 pub use boundary::{BoundaryResult, BoundarySearch};
 pub use cells::{cell, leaves};
-pub use config::{Axis, Config, FitSpec, Scalar, params_of};
+pub use config::{Config, FitSpec, GridAxis, Scalar, params_of};
 pub use plan::Plan;
 pub use task::{AboveThreshold, Inversion, Task, TaskSpec, ThresholdRow};
 pub(crate) use task::{above_threshold, inversion};

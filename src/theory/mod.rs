@@ -1,5 +1,5 @@
 //! The continuum theory of the paper: mu(q) three ways, the optimal wavenumber,
-//! and every closed form of MODEL.md's table, each with its regime of validity.
+//! and every closed form of the model document's table, each with its regime of validity.
 //!
 //! Which form each result uses:
 //! - [`MuForm::Series`]: the small-q series of the main text (eq. critical_mu); for
@@ -257,7 +257,7 @@ impl Theory {
         brent(dmu, qs[k - 1], qs[k + 1], 1e-14, 200).map(Some)
     }
 
-    // ---- closed forms (MODEL.md table; equations named as in the paper) ----
+    // ---- closed forms (docs/model.md table; equations named as in the paper) ----
 
     /// mu_0 = pi^2 / L^2 (K = B = Delta = 0, buckling).
     pub fn mu_0(&self, l: f64) -> f64 {
@@ -500,7 +500,7 @@ impl Theory {
         }
     }
 
-    /// Every closed form of MODEL.md's table for a tissue of length `l`, flagged.
+    /// Every closed form of the model document's table for a tissue of length `l`, flagged.
     pub fn closed_forms(&self, l: f64) -> Vec<ClosedForm> {
         let (d, b, k) = (self.delta, self.b, self.k);
         let zero = |x: f64| x == 0.0;

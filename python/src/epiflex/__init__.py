@@ -4,7 +4,7 @@ continuum theory, from Python.
 Every function mirrors an ``epiflex`` command and returns the same numbers as
 its ``--json`` (the Rust core computes them; nothing of the physics is in
 Python). Lengths are in units of sqrt(A0), energies in Gamma_l sqrt(A0)
-(MODEL.md).
+(docs/model.md).
 
 >>> import epiflex
 >>> p = epiflex.Params(gamma=4.0, delta=0.5)

@@ -16,7 +16,7 @@ class ConvergenceError(RuntimeError):
     """A computation that found no result (no certified minimum, an inverted cell, no convergence)."""
 
 class Params:
-    """Material parameters, validated by the library (MODEL.md's ranges).
+    """Material parameters, validated by the library (the model document's ranges).
 
     >>> Params(gamma=4.0, delta=0.5) == Params(delta=0.5)
     True

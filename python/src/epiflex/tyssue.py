@@ -1,6 +1,6 @@
 """A state as a periodic planar tyssue ``Sheet``, and back.
 
-The mapping (MODEL.md's energy, tyssue's effectors):
+The mapping (the model document's energy, tyssue's effectors):
 
 * vertices: basal b_i (``surface`` "basal") and apical a_i ("apical"), ``index`` i;
 * face i is the quad (b_i, b_{i+1}, a_{i+1}, a_i), counter-clockwise, with

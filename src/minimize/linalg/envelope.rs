@@ -9,6 +9,7 @@
 //! supernodal LLT, nalgebra-sparse's CscCholesky) pay for a generality this
 //! structure does not need: BENCHMARKS.md has the three side by side.
 
+use crate::numeric::dot;
 use std::sync::{Arc, Mutex};
 
 /// The ordering and the envelope of one sparsity pattern (lower triangle, CSC).
@@ -248,7 +249,7 @@ impl Envelope {
 }
 
 /// A symmetric matrix stored as the lower triangle of its envelope, in the
-/// envelope's ordering: the reduced Hessian (see [`super::Cholesky::assemble`]).
+/// envelope's ordering: the reduced Hessian (see [`super::SymbolicCholesky::assemble`]).
 #[derive(Debug, Clone)]
 pub struct Hessian {
     pub(super) env: Arc<Envelope>,
@@ -344,13 +345,6 @@ const FLUSH: f64 = 1e-200;
 #[inline(always)]
 fn flushed(v: f64) -> f64 {
     if v.abs() < FLUSH { 0.0 } else { v }
-}
-
-/// Sum of products, in order (deterministic; the rows here are short, where
-/// a plain loop beats split accumulators).
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).fold(0.0, |s, (x, y)| s + x * y)
 }
 
 /// Sum of products weighted by signs.

@@ -1,6 +1,7 @@
 //! The lowest eigenvalues of a positive definite matrix from its factorisation.
 
 use super::{Factor, Pattern};
+use crate::numeric::dot;
 
 /// The number of eigenvalues of the symmetric tridiagonal (alpha, beta) below x
 /// (Sturm count from the pivots of T - x I).
@@ -79,7 +80,6 @@ pub fn lowest_eigenvalues(p: &Pattern, f: &Factor, k: usize) -> Vec<f64> {
             }
         })
         .collect();
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let nq = dot(&q, &q).sqrt();
     q.iter_mut().for_each(|x| *x /= nq);
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(m);

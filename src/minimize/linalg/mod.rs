@@ -246,7 +246,7 @@ impl Pattern {
 
 /// The symbolic analysis of one pattern: the ordering and envelope, found once,
 /// and where each Hessian contribution goes in it.
-pub struct Cholesky {
+pub struct SymbolicCholesky {
     env: Arc<Envelope>,
     /// Envelope position of each contribution (in the objective's order), or
     /// u32::MAX where it is dropped; 32 bits, since at N = 1e5 these are 8 million
@@ -259,7 +259,7 @@ pub struct Cholesky {
 /// A numeric factorisation L L^T of A + shift I.
 pub type Factor = EnvelopeFactor;
 
-impl Cholesky {
+impl SymbolicCholesky {
     /// The symbolic analysis of a pattern.
     pub fn new(p: &Pattern) -> Option<Self> {
         let env = Envelope::new(p.n, &p.col_ptr, &p.row_idx);
@@ -281,7 +281,7 @@ impl Cholesky {
             .filter(|&i| !p.free[i])
             .map(|i| env.place(p.diag[i]))
             .collect();
-        Some(Cholesky {
+        Some(SymbolicCholesky {
             env: Arc::new(env),
             to_env,
             fixed,

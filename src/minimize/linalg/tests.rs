@@ -37,8 +37,8 @@ fn dense(n: usize, e: &[(usize, usize)], v: &[f64]) -> DMatrix<f64> {
     d
 }
 
-fn matrix(p: &Pattern, v: &[f64]) -> (Cholesky, Hessian) {
-    let chol = Cholesky::new(p).unwrap();
+fn matrix(p: &Pattern, v: &[f64]) -> (SymbolicCholesky, Hessian) {
+    let chol = SymbolicCholesky::new(p).unwrap();
     let h = chol.assemble(|block| block(v));
     (chol, h)
 }
@@ -109,7 +109,7 @@ fn a_scrambled_ring_is_reordered_into_a_narrow_envelope() {
     let e = relabelled(&e, &perm);
     check_against_dense(n, &e, &v);
     let p = Pattern::new(n, &e, &[], &[]);
-    let chol = Cholesky::new(&p).unwrap();
+    let chol = SymbolicCholesky::new(&p).unwrap();
     // the ring in a good order: a few entries a row, not the n^2 / 2 of its natural one
     assert!(chol.factor_len() < 4 * n, "{}", chol.factor_len());
 }

@@ -1,0 +1,50 @@
+//! The `energy` subcommand: a state file's energy, its terms and gradient.
+
+use super::args::Reference;
+use super::{print_json, to_json};
+use anyhow::Result;
+use epiflex::io::read_state;
+use epiflex::{Model, commands};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct EnergyArgs {
+    /// State file (JSON: params, box_length, basal, apical).
+    #[arg(long)]
+    state: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Length the strain is measured from: stress-free L* = N w* (docs/model.md) or the paper's N w0.
+    #[arg(long, value_enum, default_value = "stress-free")]
+    strain_reference: Reference,
+}
+
+pub fn energy(a: EnergyArgs) -> Result<()> {
+    let (p, t) = read_state(&a.state, a.strain_reference.into())?;
+    let v = to_json(&commands::energy(&p, &t)?);
+    // the table prints the same numbers as the JSON
+    let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    let (e, mf, load) = (num("energy"), num("max_force"), num("load"));
+    let terms = Model::new(&p)?.terms(&t);
+    if a.json {
+        print_json(&v);
+    } else {
+        println!("energy      {e:.12}");
+        for (name, v) in [
+            ("area", terms.area),
+            ("apical", terms.apical),
+            ("basal", terms.basal),
+            ("lateral", terms.lateral),
+            ("bending", terms.bending),
+            ("stroma", terms.stroma),
+        ] {
+            println!("  {name:<9} {v:.12}");
+        }
+        println!("max force   {mf:.3e}");
+        println!("load mu     {load:.6e}   (-dE/dLx)");
+        println!("strain      {:.6e}", p.strain);
+    }
+    Ok(())
+}
+
