@@ -6,8 +6,8 @@
 //!     bash scripts/bench.sh
 
 use epiflex::Params;
-use epiflex::minimize::Settings;
 use epiflex::continuation::relax_from_flat;
+use epiflex::minimize::Settings;
 use epiflex::stability::threshold;
 use std::path::Path;
 use std::process::Command;
@@ -227,8 +227,8 @@ fn processes() {
 /// and whether the exit is certified (gradient descent takes tens of seconds, too
 /// long for criterion's ten samples).
 fn methods() {
-    use epiflex::minimize::{Method, Silent};
     use epiflex::continuation::relax;
+    use epiflex::minimize::{Method, Silent};
     use epiflex::relax::START_AMPLITUDE;
     use epiflex::{Model, Tissue};
     println!(

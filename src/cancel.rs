@@ -96,7 +96,9 @@ mod tests {
         let t = Token::new();
         t.cancel();
         let handed = Some(t.clone());
-        let r = std::thread::spawn(move || scoped(&handed, check)).join().unwrap();
+        let r = std::thread::spawn(move || scoped(&handed, check))
+            .join()
+            .unwrap();
         assert!(matches!(r, Err(Error::Cancelled)));
     }
 }

@@ -64,15 +64,17 @@ mod tests {
 
     #[test]
     fn the_location_example() {
-        use crate::diagnostics::{Location, location};
-        assert_eq!(location("a = 1\nbc = 2\n", 8), Location { line: 2, column: 3 });
+        assert_eq!(
+            location("a = 1\nbc = 2\n", 8),
+            Location { line: 2, column: 3 }
+        );
     }
 
     #[test]
     fn the_toml_error_example() {
         let text = "task = \"threshold\"\n[sweep]\ndelta = [0.0,\n";
         let e = toml::from_str::<toml::Table>(text).unwrap_err();
-        let e = crate::diagnostics::toml_error(&e, "s.toml", text);
+        let e = toml_error(&e, "s.toml", text);
         assert!(e.to_string().starts_with("s.toml:"), "{e}");
     }
 }

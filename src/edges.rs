@@ -116,14 +116,12 @@ mod tests {
 
     #[test]
     fn the_vertices_example() {
-        use crate::edges::Edge;
         assert_eq!(Edge::Apical(4).vertices(5), [9, 1]);
         assert_eq!(Edge::Lateral(2).vertices(5), [4, 5]);
     }
 
     #[test]
     fn the_new_example() {
-        use crate::edges::{Edge, Merged};
         let m = Merged::new(4, [Edge::Apical(0), Edge::Lateral(1)]);
         assert_eq!(m.group(1), vec![1, 2, 3]); // a_0, b_1 and a_1 are one point
         assert_eq!(m.group(0), vec![0]);

@@ -102,18 +102,18 @@ mod tests {
 
     #[test]
     fn the_length_example() {
-        assert_eq!(crate::geometry::length([0.0, 0.0], [3.0, 4.0]), 5.0);
+        assert_eq!(length([0.0, 0.0], [3.0, 4.0]), 5.0);
     }
 
     #[test]
     fn the_cell_area_example() {
-        let a: f64 = crate::geometry::cell_area([0.0, 0.0], [0.5, 0.0], [0.5, 2.0], [0.0, 2.0]);
+        let a: f64 = cell_area([0.0, 0.0], [0.5, 0.0], [0.5, 2.0], [0.0, 2.0]);
         assert!((a - 1.0).abs() < 1e-15);
     }
 
     #[test]
     fn the_curvature_sq_example() {
-        assert_eq!(crate::geometry::curvature_sq([0.0, 0.0], [1.0, 0.0], [2.0, 0.0]), 0.0);
+        assert_eq!(curvature_sq([0.0, 0.0], [1.0, 0.0], [2.0, 0.0]), 0.0);
     }
 
     #[test]
@@ -153,6 +153,9 @@ mod tests {
         let s = ([0.0, 0.0], [2.0, 0.0]);
         assert_eq!(point_segment_distance_sq([1.0, 3.0], s), 9.0);
         assert_eq!(point_segment_distance_sq([5.0, 0.0], s), 9.0);
-        assert_eq!(point_segment_distance_sq([1.0, 1.0], ([1.0, 0.0], [1.0, 0.0])), 1.0);
+        assert_eq!(
+            point_segment_distance_sq([1.0, 1.0], ([1.0, 0.0], [1.0, 0.0])),
+            1.0
+        );
     }
 }

@@ -128,7 +128,6 @@ impl ModeShape {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,10 +155,15 @@ mod tests {
 
     #[test]
     fn the_fft_harmonics_are_the_single_sums() {
-        let v: Vec<f64> = (0..12).map(|j| (0.7 * j as f64).sin() + 0.1 * j as f64).collect();
+        let v: Vec<f64> = (0..12)
+            .map(|j| (0.7 * j as f64).sin() + 0.1 * j as f64)
+            .collect();
         for (m, c) in harmonics(&v).iter().enumerate() {
             let d = fourier_m(&v, m);
-            assert!((c[0] - d[0]).abs() < 1e-13 && (c[1] - d[1]).abs() < 1e-13, "mode {m}");
+            assert!(
+                (c[0] - d[0]).abs() < 1e-13 && (c[1] - d[1]).abs() < 1e-13,
+                "mode {m}"
+            );
         }
         assert_eq!(dominant_mode(&v, 1), 1);
     }

@@ -141,9 +141,7 @@ pub fn minimize(
     let (mut w, mut v) = (x, x);
     let mut fx = f(x);
     if !fx.is_finite() {
-        return Err(Error::NoRoot(format!(
-            "minimize: f is not finite at {x}"
-        )));
+        return Err(Error::NoRoot(format!("minimize: f is not finite at {x}")));
     }
     let (mut fw, mut fv) = (fx, fx);
     let (mut d, mut e) = (0.0f64, 0.0f64);
@@ -186,9 +184,7 @@ pub fn minimize(
         };
         let fu = f(u);
         if !fu.is_finite() {
-            return Err(Error::NoRoot(format!(
-                "minimize: f is not finite at {u}"
-            )));
+            return Err(Error::NoRoot(format!("minimize: f is not finite at {u}")));
         }
         if fu <= fx {
             if u < x {
@@ -248,38 +244,39 @@ mod tests {
 
     #[test]
     fn the_real_example() {
-        use crate::numeric::Real;
-        fn square<D: Real>(x: D) -> D { x * x }
+        fn square<D: Real>(x: D) -> D {
+            x * x
+        }
         let (f, df) = num_dual::first_derivative(square, 3.0);
         assert_eq!((f, df), (9.0, 6.0));
     }
 
     #[test]
     fn the_bisect_example() {
-        let (x, n) = crate::numeric::bisect(|x| Ok(1.0 - x), 0.0, 4.0, 1e-9, 100).unwrap();
+        let (x, n) = bisect(|x| Ok(1.0 - x), 0.0, 4.0, 1e-9, 100).unwrap();
         assert!((x - 1.0).abs() < 1e-9 && n == 32);
     }
 
     #[test]
     fn the_brent_example() {
-        let r = crate::numeric::brent(|x| x * x - 2.0, 0.0, 2.0, 1e-14, 100).unwrap();
+        let r = brent(|x| x * x - 2.0, 0.0, 2.0, 1e-14, 100).unwrap();
         assert!((r - 2f64.sqrt()).abs() < 1e-13);
     }
 
     #[test]
     fn the_minimize_example() {
-        let (x, y) = crate::numeric::minimize(|x| (x - 0.3f64).powi(2) + 1.0, 0.0, 1.0, 1e-10, 100).unwrap();
+        let (x, y) = minimize(|x| (x - 0.3f64).powi(2) + 1.0, 0.0, 1.0, 1e-10, 100).unwrap();
         assert!((x - 0.3).abs() < 1e-8 && (y - 1.0).abs() < 1e-15);
     }
 
     #[test]
     fn the_dot_example() {
-        assert_eq!(crate::numeric::dot(&[1.0, 2.0], &[3.0, 4.0, 5.0]), 11.0);
+        assert_eq!(dot(&[1.0, 2.0], &[3.0, 4.0, 5.0]), 11.0);
     }
 
     #[test]
     fn the_line_fit_example() {
-        let (a, b, e) = crate::numeric::line_fit(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]);
+        let (a, b, e) = line_fit(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]);
         assert!((a - 2.0).abs() < 1e-15 && (b - 1.0).abs() < 1e-15 && e.unwrap() < 1e-15);
     }
 

@@ -2,9 +2,9 @@
 //! stroma (drawn only when the model has one, K > 0), at equal scales on both
 //! axes, as SVG (and PNG through [`crate::plot::save`]).
 
+use crate::modes::Phase;
 use crate::plot::svg::{Anchor, Rgb, Stroke, Svg, TextStyle};
 use crate::plot::{ColorBar, Figure, text, ticks};
-use crate::modes::Phase;
 use crate::tissue::Tissue;
 
 /// Colour of in-phase cells (the paper's blue).

@@ -208,13 +208,7 @@ impl Tissue {
     /// Squared BM curvature rho_i^-2 at every basal vertex (docs/model.md, "Energy").
     pub fn bm_curvature_sq(&self) -> Vec<f64> {
         (0..self.n_cells() as isize)
-            .map(|i| {
-                geometry::curvature_sq(
-                    self.basal(i - 1),
-                    self.basal(i),
-                    self.basal(i + 1),
-                )
-            })
+            .map(|i| geometry::curvature_sq(self.basal(i - 1), self.basal(i), self.basal(i + 1)))
             .collect()
     }
 

@@ -54,7 +54,7 @@ fn hessian_and_newton_step(c: &mut Criterion) {
         // numerical factorisation (the symbolic one is reused), one solve
         let p = Params {
             strain: -0.01,
-            ..model.params
+            ..*model.params()
         };
         let stretched = Model::new(&p).unwrap();
         let start = Tissue::flat(&p).unwrap().with_noise(1e-3, 2);

@@ -1,8 +1,8 @@
 //! Relaxation and stability: the reference problems of BENCHMARKS.md, methods side by side.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use epiflex::minimize::{Method, Settings, Silent};
 use epiflex::continuation::{relax, threshold_by_relaxation};
+use epiflex::minimize::{Method, Settings, Silent};
 use epiflex::stability::{optimum, optimum_scan, threshold};
 use epiflex::{Model, Params, Tissue};
 use std::hint::black_box;
@@ -140,13 +140,20 @@ fn half_space(c: &mut Criterion) {
         .with_strain(1.002 * ec);
         let model = Model::new(&p).unwrap();
         let start = Tissue::flat(&p).unwrap().with_harmonic(0.25, m);
-        assert!(
-            relax_directly(&model, &start, &Settings::default())
-                .unwrap()
-                .certified
-        );
+        let run = |model: &Model| {
+            relax_directly(
+                model,
+                &start,
+                Method::Newton,
+                &Settings::default(),
+                &mut Silent,
+            )
+            .unwrap()
+        };
+        // a result is certified (an uncertified relaxation is an error)
+        assert!(run(&model).min_eigenvalue > 0.0);
         g.bench_function(format!("relax_{}_cells_{m}_wrinkles", 47 * m), |b| {
-            b.iter(|| relax_directly(black_box(&model), &start, &Settings::default()).unwrap())
+            b.iter(|| run(black_box(&model)))
         });
     }
     g.finish();

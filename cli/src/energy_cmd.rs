@@ -47,4 +47,3 @@ pub fn energy(a: EnergyArgs) -> Result<()> {
     }
     Ok(())
 }
-

@@ -3,12 +3,12 @@
 use super::args::{Material, Usage, count, finite};
 use super::{out_dir, print_json, print_written, to_json};
 use anyhow::Result;
+use epiflex::commands;
 use epiflex::files::write_atomic;
 use epiflex::io::write_state;
 use epiflex::plot;
 use epiflex::render::{Coloring, TissuePicture, phase_label};
 use epiflex::stability::{self, Threshold};
-use epiflex::commands;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]

@@ -740,11 +740,7 @@ fn branch(
             tissue: q.tissue.clone(),
         })
         .collect();
-    Ok((
-        text(&b),
-        b.to_csv(),
-        states,
-    ))
+    Ok((text(&b), b.to_csv(), states))
 }
 
 /// `epiflex measure --json` (as text) and the measurements file (`--out`) of

@@ -16,15 +16,15 @@
 //! strain ([`crate::relax::relax_directly`], which merges and reopens edges), a natural
 //! continuation in strain.
 
+use crate::edges;
 use crate::energy::Model;
 use crate::error::{Error, Result};
+use crate::minimize::Silent;
 use crate::minimize::linalg::{Factor, Pattern, lowest_eigenvalues};
 use crate::minimize::{DEFAULT_STEP_TOL, DEFAULT_TOL, HessianLayout, Method, Objective, Settings};
+use crate::modes::{Phase, dominant_mode, fourier_m};
 use crate::numeric::dot;
 use crate::params::Params;
-use crate::edges;
-use crate::minimize::Silent;
-use crate::modes::{Phase, dominant_mode, fourier_m};
 use crate::relax::{COLLAPSE, TissueObjective, relax_directly};
 use crate::schema::Columns;
 use crate::stability::{Bifurcation, threshold, weakly_nonlinear};
@@ -225,13 +225,11 @@ pub fn branch(
     let mut points = Vec::new();
     for k in 1..=2 {
         let eps = th.eps_c + dir * k as f64 * d0;
-        let start = w
-            .state(&p.with_strain(eps), th.eps_c)?
-            .ok_or_else(|| {
-                Error::NotApplicable(format!(
-                    "no weakly nonlinear state at strain {eps:.6e}, the branch's start"
-                ))
-            })?;
+        let start = w.state(&p.with_strain(eps), th.eps_c)?.ok_or_else(|| {
+            Error::NotApplicable(format!(
+                "no weakly nonlinear state at strain {eps:.6e}, the branch's start"
+            ))
+        })?;
         let u0 = c.variables(&mirrored(&start), eps);
         // the mode's amplitude held, the strain free: well posed next to the
         // bifurcation, where the Hessian at fixed strain is nearly singular along phi

@@ -1,8 +1,8 @@
 //! The branch against the weakly nonlinear slope and certified relaxations.
 
 use super::*;
-use crate::minimize::Settings;
 use crate::continuation::relax_from_flat;
+use crate::minimize::Settings;
 
 #[test]
 fn near_threshold_the_branch_has_the_weakly_nonlinear_slope() {

@@ -95,8 +95,8 @@ impl<'a> Relaxer<'a> {
                 && target > 4.0 * e
                 && start.mode_shape().amplitude < 0.5 * start.box_length / PI * (target - e).sqrt()
         });
-        let direct = (method != Method::Newton || !far)
-            .then(|| solve(model, start, method, settings, obs));
+        let direct =
+            (method != Method::Newton || !far).then(|| solve(model, start, method, settings, obs));
         let (sol, strains) = match direct {
             Some(Ok(sol)) => (sol, vec![target]),
             Some(Err(e)) if method != Method::Newton || !strain::recoverable(&e) => {

@@ -90,7 +90,9 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
         taus.push(r.tau.unwrap_or(0.0));
         prev = Some(r.tissue);
     }
-    let pairs = |x: &[f64], y: &[f64]| -> Vec<(f64, f64)> { x.iter().copied().zip(y.iter().copied()).collect() };
+    let pairs = |x: &[f64], y: &[f64]| -> Vec<(f64, f64)> {
+        x.iter().copied().zip(y.iter().copied()).collect()
+    };
     let (slope, icpt, _) = line_fit(&pairs(&eps, &amp2));
     let eps_c = -icpt / slope;
     let (_, tau0, _) = line_fit(&pairs(&amp2, &taus));

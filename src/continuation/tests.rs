@@ -301,7 +301,13 @@ fn first_order_methods_are_certified_at_exit_or_say_why_not() {
         )
     };
     let r = run(1e-10, 1e-6).unwrap();
-    assert_certified(&r, &Settings { tol: 1e-10, ..Settings::default() });
+    assert_certified(
+        &r,
+        &Settings {
+            tol: 1e-10,
+            ..Settings::default()
+        },
+    );
     // a loose force tolerance stops FIRE where the forces are small but the state is
     // not a minimum (near the flat saddle, or far along the soft mode, whose
     // stiffness is ~ (eps - eps_c) q^2): the certificate refuses it
@@ -358,8 +364,14 @@ fn five_wrinkles_on_a_half_space_are_a_certified_minimum() {
     let q = p.with_strain(1.2 * ec);
     let model = Model::new(&q).unwrap();
     let start = Tissue::flat(&q).unwrap().with_harmonic(0.25, 5);
-    let r = crate::relax::relax_directly(&model, &start, Method::Newton, &Settings::default(), &mut Silent)
-        .unwrap();
+    let r = crate::relax::relax_directly(
+        &model,
+        &start,
+        Method::Newton,
+        &Settings::default(),
+        &mut Silent,
+    )
+    .unwrap();
     assert_certified(&r, &Settings::default());
     assert!(r.min_eigenvalue > 1e-6, "{}", r.min_eigenvalue);
     let yb = r.tissue.basal_heights();
@@ -371,4 +383,3 @@ fn five_wrinkles_on_a_half_space_are_a_certified_minimum() {
         r.amplitude
     );
 }
-

@@ -74,7 +74,13 @@ fn gather<const M: usize>(
 
 /// Unwrapped values of `vars` (a piece's variables, [`Coefficients::pieces`])
 /// around site i of stored coordinates in a frame, written into `out`.
-pub fn gather_into(x: &[f64], fr: Coordinates<f64>, i: usize, vars: &[(isize, usize)], out: &mut [f64]) {
+pub fn gather_into(
+    x: &[f64],
+    fr: Coordinates<f64>,
+    i: usize,
+    vars: &[(isize, usize)],
+    out: &mut [f64],
+) {
     let n = (x.len() / 4) as isize;
     for (o, &(off, comp)) in out.iter_mut().zip(vars) {
         let j = i as isize + off;

@@ -4,7 +4,7 @@
 //!           + B/2 rho_i^-2 (lb_{i-1} + lb_i)/2 + K_bar/2 yb_i^2 lb_i ]
 //!
 //! Each term lives in its own module, written once generic over the number
-//! type ([`Real`]): with `f64` it is the energy, with num-dual's dual numbers
+//! type ([`crate::Real`]): with `f64` it is the energy, with num-dual's dual numbers
 //! it gives exact gradients and Hessians. [`Model::energy_gradient`] is the
 //! hand-written analytic gradient, the fast path, tested against both.
 
@@ -292,8 +292,10 @@ impl Model {
     }
 
     /// Checks that a tissue is a valid state of this model: the right N, finite
-    /// coordinates, no inverted cell, no coincident vertices, a finite energy and
-    /// force. The error says what is wrong and where.
+    /// coordinates, no inverted cell and no self-contact
+    /// ([`Model::geometry_problem`]), a finite energy and force. The error says
+    /// what is wrong and where. Coincident vertices (a triangular cell's vanished
+    /// edge) are valid, but where the BM bends.
     pub fn check_state(&self, t: &Tissue) -> Result<()> {
         self.check(t)?;
         if let Some(problem) = self.geometry_problem(t) {

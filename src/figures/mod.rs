@@ -164,4 +164,3 @@ pub fn reproduce(
     write_reports(dir, &report)?;
     Ok(Run { ran, report })
 }
-

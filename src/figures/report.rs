@@ -131,7 +131,8 @@ pub fn write_reports(dir: &Path, records: &[PanelRecord]) -> Result<()> {
         for name in r.files.iter().filter(|f| f.ends_with(".png")) {
             let _ = writeln!(md, "![{name}]({name})\n");
             let path = dir.join(name);
-            let bytes = std::fs::read(&path).map_err(|cause| crate::Error::Read { path: path.clone(),
+            let bytes = std::fs::read(&path).map_err(|cause| crate::Error::Read {
+                path: path.clone(),
                 cause,
             })?;
             let b64 = base64::engine::general_purpose::STANDARD.encode(bytes);

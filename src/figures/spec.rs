@@ -531,12 +531,7 @@ impl PanelSpec {
         }
         // names of computations in figures/notes.rs
         for (items, key, what, names) in [
-            (
-                &self.explain,
-                "explain",
-                "explanation",
-                notes::names(),
-            ),
+            (&self.explain, "explain", "explanation", notes::names()),
             (&self.checks, "checks", "check", notes::check_names()),
         ] {
             for e in items {

@@ -115,9 +115,7 @@ pub fn jacobian(
     // what sets q: the minimum of eps_c(q) or the measured length
     let g = |r: &Params, q: f64, v: &Values| -> f64 {
         match length {
-            Some(l) => {
-                q * l * r.w0() / r.with_strain(v[Observable::EpsC]).flat_width() - 2.0 * PI
-            }
+            Some(l) => q * l * r.w0() / r.with_strain(v[Observable::EpsC]).flat_width() - 2.0 * PI,
             None => 0.0,
         }
     };

@@ -1,6 +1,6 @@
 //! Parameters from an image's observables (`epiflex infer`): weighted least
-//! squares of the linear model's predictions ([`forward`]), or of the relaxed
-//! shape measured as an image is ([`nonlinear`]), against the
+//! squares of the linear model's predictions (forward.rs), or of the relaxed
+//! shape measured as an image is (nonlinear.rs), against the
 //! measurements of `epiflex measure` (or any subset given by hand), with the
 //! standard errors and correlations from the Jacobian at the estimate, the rank
 //! of the Jacobian and, in words, the combinations the data do not determine,
@@ -35,9 +35,9 @@ use forward::{Prediction, jacobian, predict};
 /// Which model predicts the observables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
-    /// The flat state's instability ([`forward`]).
+    /// The flat state's instability (forward.rs).
     Linear,
-    /// The relaxed shape measured as an image ([`nonlinear`]).
+    /// The relaxed shape measured as an image (nonlinear.rs).
     Nonlinear,
 }
 
@@ -517,8 +517,8 @@ impl Problem {
     /// is a parameter too: from the start's box, the neighbouring boxes are fitted
     /// in turn, each from the best estimate so far, for as long as chi^2 falls
     /// (at most 6 cells either way); the best fit is the result. The box chosen
-    /// at the start's Gamma is right only near it (a first version failed at
-    /// Gamma = 6 and 8: "cannot produce the measured wavelength", 550 sigma).
+    /// at the start's Gamma is right only near it: held fixed, the fit at
+    /// Gamma = 6 or 8 cannot produce the measured wavelength (550 sigma off).
     pub fn solve(&self) -> Result<Inference> {
         let first = self.minimise();
         if self.kind != Kind::Nonlinear {
@@ -852,13 +852,11 @@ impl Problem {
                 json!({"value": h * h / self.base.cell_area, "form": "h = sqrt(Gamma a) (incompressible flat cells)"}),
             );
         }
-        if let (Some(l), Some(tau), crate::stability::Regime::Buckling) =
-            (
-                get(Observable::Wavelength).or(self.length),
-                get(Observable::Tau),
-                regime,
-            )
-        {
+        if let (Some(l), Some(tau), crate::stability::Regime::Buckling) = (
+            get(Observable::Wavelength).or(self.length),
+            get(Observable::Tau),
+            regime,
+        ) {
             out.insert(
                 "bm_rigidity".into(),
                 json!({"value": tau * l.powi(4) / (4.0 * pi.powi(4)), "form": "tau^[B] = 4 pi^4 B / L^4 (K = Delta = 0)"}),
@@ -868,7 +866,9 @@ impl Problem {
                 json!({"value": -tau * l * l / (pi * pi), "form": "tau = -pi^2 Delta / L^2 (leading order, K = B = 0)"}),
             );
         }
-        if let (Some(l), crate::stability::Regime::Wrinkling) = (get(Observable::Wavelength), regime) {
+        if let (Some(l), crate::stability::Regime::Wrinkling) =
+            (get(Observable::Wavelength), regime)
+        {
             let q = 2.0 * pi / l;
             out.insert(
                 "stroma_modulus".into(),

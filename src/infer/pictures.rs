@@ -19,7 +19,8 @@ pub fn write(
     contours: Option<&Contours>,
     unit: f64,
 ) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|cause| crate::Error::Write { path: dir.to_path_buf(),
+    std::fs::create_dir_all(dir).map_err(|cause| crate::Error::Write {
+        path: dir.to_path_buf(),
         cause,
     })?;
     let mut files = plot::save(&dir.join("residuals"), &residuals(r))?;
@@ -206,9 +207,12 @@ fn confidence(pb: &Problem, r: &Inference) -> Result<Chart> {
                 let mut sub = pb.clone();
                 sub.base = r.params;
                 sub.fit.retain(|f| f.0 != na && f.0 != nb);
-                let chi2 = (sub.base.set_real(na, x).and_then(|_| sub.base.set_real(nb, y)))
-                    .and_then(|_| sub.solve_chi2())
-                    .ok();
+                let chi2 = (sub
+                    .base
+                    .set_real(na, x)
+                    .and_then(|_| sub.base.set_real(nb, y)))
+                .and_then(|_| sub.solve_chi2())
+                .ok();
                 (x, y, chi2)
             })
             .collect();

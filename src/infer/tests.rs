@@ -413,9 +413,9 @@ fn the_linear_model_leaves_a_measured_amplitude_aside_and_says_so() {
 fn nonlinear_round_trips_far_past_threshold_in_other_boxes_and_far_from_the_start() {
     // (Gamma, Delta, N, strain in units of |eps_c| past eps_c, Delta's bounds); the
     // fit starts at Gamma from the thickness and the box of its cells, so Gamma = 6,
-    // 8 or 2.5 (a first version, its box fixed at the start: 550 sigma off in the
-    // wavelength) and 20 eps_c (it had ended at a box of 17 cells for 20) need the
-    // box fitted as well
+    // 8 or 2.5 and 20 eps_c need the box fitted as well: with the box fixed at the
+    // start's, the wavelength is 550 sigma off, and the 20 eps_c case ends at a
+    // box of 17 cells for 20
     for (gamma, delta, n, past, lo, hi) in [
         (4.0, 0.5, 20, 9.0, 0.0, 1.2),
         (4.0, 1.6, 12, 2.0, 1.0, 2.5),

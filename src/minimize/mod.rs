@@ -21,8 +21,8 @@ pub use gd::GradientDescent;
 pub use newton::Newton;
 
 use crate::error::{Error, Result};
-use linalg::{SymbolicCholesky, Hessian, Pattern};
 use crate::schema::Columns;
+use linalg::{Hessian, Pattern, SymbolicCholesky};
 use serde::{Deserialize, Serialize};
 
 /// A smooth function to minimise.
@@ -301,8 +301,9 @@ impl HessianLayout {
             &f.pinned(),
             &f.ties(),
         );
-        let chol = SymbolicCholesky::new(&pattern)
-            .ok_or_else(|| Error::Singular("the symbolic SymbolicCholesky factorisation failed".into()))?;
+        let chol = SymbolicCholesky::new(&pattern).ok_or_else(|| {
+            Error::Singular("the symbolic SymbolicCholesky factorisation failed".into())
+        })?;
         Ok(HessianLayout { pattern, chol })
     }
 

@@ -14,8 +14,8 @@
 
 use super::linalg::{Factor, Hessian, Pattern};
 use super::{
-    Certificate, HessianLayout, NonLocal, Objective, Observer, Outcome, Point, Settings, checkpoint,
-    conclude,
+    Certificate, HessianLayout, NonLocal, Objective, Observer, Outcome, Point, Settings,
+    checkpoint, conclude,
 };
 use crate::error::{Error, Result};
 use crate::numeric::dot;

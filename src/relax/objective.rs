@@ -70,8 +70,7 @@ impl<'a> TissueObjective<'a> {
     pub(super) fn reopening(&self, x: &[f64]) -> Option<Reopen> {
         let mut g = vec![0.0; x.len()];
         self.gradient(x, &mut g);
-        self.collapsed
-            .reopening(x, &g, self.model.coefficients())
+        self.collapsed.reopening(x, &g, self.model.coefficients())
     }
 
     /// The edge whose collapse interrupted the last minimisation, and the point.
@@ -197,9 +196,7 @@ impl Objective for TissueObjective<'_> {
             .for_each_local_hessian(u, self.frame, |lh| block(lh.hess))
     }
     fn nonlocal(&self) -> Option<&dyn NonLocal> {
-        self.model
-            .spectral()
-            .map(|_| self as &dyn NonLocal)
+        self.model.spectral().map(|_| self as &dyn NonLocal)
     }
     /// x of b_j0 always (x translation); y of b_j0 too when the stroma does not
     /// hold the tissue's height (K = 0, or a half-space: y translation).
@@ -337,4 +334,3 @@ impl TissueObjective<'_> {
                 if self.model.params().stroma_modulus > 0.0)
     }
 }
-

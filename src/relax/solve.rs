@@ -47,22 +47,29 @@ fn with_cause(e: Error, f: &TissueObjective) -> Error {
     }
 }
 
+/// How one minimisation of an objective ended: at a minimum, or stopped where
+/// an edge collapses (variables u of the same frame).
+enum Step {
+    Done(Outcome),
+    Collapse(Edge, Vec<f64>),
+}
+
 /// One minimisation of `f` from u: done, stopped where an edge collapses (the
 /// objective's interruption, [`TissueObjective::take_collapsing`]), or failed.
-fn minimize_once<'a>(
-    f: TissueObjective<'a>,
+fn minimize_once(
+    f: &TissueObjective,
     u: Vec<f64>,
     method: Method,
     settings: &Settings,
     obs: &mut dyn Observer,
-) -> std::result::Result<Attempt<'a>, (Error, TissueObjective<'a>)> {
-    match method.minimizer().minimize(&f, u, settings, obs) {
-        Ok(out) => Ok(Attempt::Done(Box::new((f, out)))),
+) -> Result<Step> {
+    match method.minimizer().minimize(f, u, settings, obs) {
+        Ok(out) => Ok(Step::Done(out)),
         Err(e @ Error::Interrupted { .. }) => match f.take_collapsing() {
-            Some((edge, x)) => Ok(Attempt::Collapse(edge, x)),
-            None => Err((e, f)),
+            Some((edge, x)) => Ok(Step::Collapse(edge, x)),
+            None => Err(e),
         },
-        Err(e) => Err((e, f)),
+        Err(e) => Err(e),
     }
 }
 
@@ -80,17 +87,22 @@ fn attempt<'a>(
 ) -> Result<Attempt<'a>> {
     let at = TissueObjective::new(model, lx).tissue(u);
     let tied = TissueObjective::pinned_at(model, &at).with_collapsed(collapsed, released);
-    let start = tied.symmetrized(u.to_vec());
-    match minimize_once(tied, start, method, settings, obs) {
-        Ok(a) => Ok(a),
-        Err((Error::NotCertified { .. } | Error::NotConverged { .. }, _)) => {
+    let ended = |f: TissueObjective<'a>, step: Step| match step {
+        Step::Done(out) => Attempt::Done(Box::new((f, out))),
+        Step::Collapse(edge, x) => Attempt::Collapse(edge, x),
+    };
+    match minimize_once(&tied, tied.symmetrized(u.to_vec()), method, settings, obs) {
+        Ok(step) => Ok(ended(tied, step)),
+        Err(Error::NotCertified { .. } | Error::NotConverged { .. }) => {
             let free = TissueObjective::pinned_at(model, &at)
                 .untied()
                 .with_collapsed(collapsed, released);
-            minimize_once(free, u.to_vec(), method, settings, obs)
-                .map_err(|(e, f)| with_cause(e, &f))
+            match minimize_once(&free, u.to_vec(), method, settings, obs) {
+                Ok(step) => Ok(ended(free, step)),
+                Err(e) => Err(with_cause(e, &free)),
+            }
         }
-        Err((e, f)) => Err(with_cause(e, &f)),
+        Err(e) => Err(with_cause(e, &tied)),
     }
 }
 

@@ -180,4 +180,3 @@ pub fn sliding_stiffness(model: &Model, t: &Tissue) -> f64 {
     }
     crate::numeric::dot(&s, &hs) / ss
 }
-

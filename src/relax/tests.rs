@@ -10,10 +10,23 @@ use crate::params::Params;
 /// The certificate's numbers within the settings' tolerances (what a relaxation
 /// returned as a result promises).
 pub(crate) fn assert_certified(r: &Relaxed, s: &Settings) {
-    assert!(r.max_force <= s.tol, "max force {:e} > tol {:e}", r.max_force, s.tol);
-    assert!(r.newton_step <= s.step_tol, "Newton step {:e}", r.newton_step);
+    assert!(
+        r.max_force <= s.tol,
+        "max force {:e} > tol {:e}",
+        r.max_force,
+        s.tol
+    );
+    assert!(
+        r.newton_step <= s.step_tol,
+        "Newton step {:e}",
+        r.newton_step
+    );
     assert!(r.noise_step <= s.step_tol, "noise step {:e}", r.noise_step);
-    assert!(r.min_eigenvalue > 0.0, "lowest eigenvalue {:e}", r.min_eigenvalue);
+    assert!(
+        r.min_eigenvalue > 0.0,
+        "lowest eigenvalue {:e}",
+        r.min_eigenvalue
+    );
 }
 
 /// eps_0 = pi^2 / (2 h^2 L^2) with L = N w0 (docs/model.md), the scale of the threshold.

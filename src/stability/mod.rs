@@ -11,13 +11,13 @@ pub use weakly::{Bifurcation, WeaklyNonlinear, weakly_nonlinear};
 
 use crate::energy::Model;
 use crate::error::{Error, Result};
+use crate::modes::{ModeShape, Phase};
 use crate::numeric::brent;
 use crate::params::Params;
-use crate::modes::{ModeShape, Phase};
+use crate::schema::Columns;
 use crate::tissue::{AX, AY, BX, BY, Tissue};
 use nalgebra::{Complex, Matrix4, Vector4};
 use rayon::prelude::*;
-use crate::schema::Columns;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -777,10 +777,12 @@ pub fn mode_state(p: &Params, t: &Threshold, amplitude: f64) -> Result<Tissue> {
 }
 
 /// The largest drawing amplitude (as [`mode_state`] takes it) below `limit` at which
-/// the drawn mode keeps every cell valid (no inversion, no coincident vertices),
-/// found by bisection to 0.1 %.
+/// the drawn mode is a valid tissue (no inverted cell, no self-contact:
+/// [`crate::contact::geometry_problem`]), found by bisection to 0.1 %.
 pub fn max_mode_amplitude(p: &Params, t: &Threshold, limit: f64) -> Result<f64> {
-    let ok = |a: f64| -> Result<bool> { Ok(crate::contact::geometry_problem(&mode_state(p, t, a)?).is_none()) };
+    let ok = |a: f64| -> Result<bool> {
+        Ok(crate::contact::geometry_problem(&mode_state(p, t, a)?).is_none())
+    };
     if ok(limit)? {
         return Ok(limit);
     }

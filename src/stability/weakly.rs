@@ -20,10 +20,10 @@ use super::{C64, FlatPieces, Threshold, lowest_eigenvalue};
 use crate::energy::{Coordinates, Model, dof_index, gather_into};
 use crate::error::{Error, Result};
 use crate::params::Params;
+use crate::schema::Columns;
 use crate::tissue::{BY, Tissue};
 use nalgebra::{Matrix4, Vector4};
 use num_dual::{Dual2, Dual64};
-use crate::schema::Columns;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -329,10 +329,12 @@ mod tests {
             ..Settings::default()
         };
         let q = p.with_strain(eps_c + d);
-        let start = Tissue::flat(&q).unwrap().with_mode(crate::relax::START_AMPLITUDE);
+        let start = Tissue::flat(&q)
+            .unwrap()
+            .with_mode(crate::relax::START_AMPLITUDE);
         let model = Model::new(&q).unwrap();
-        let r = crate::relax::relax_directly(&model, &start, Method::Newton, &s, &mut Silent)
-            .unwrap();
+        let r =
+            crate::relax::relax_directly(&model, &start, Method::Newton, &s, &mut Silent).unwrap();
         assert!(r.max_force <= s.tol && r.newton_step <= s.step_tol);
         assert!(
             r.amplitude_error < 1e-5 * r.amplitude,

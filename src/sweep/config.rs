@@ -382,7 +382,10 @@ impl Config {
                 y: f.y.get_ref().clone(),
                 loglog,
                 by,
-                at: (location(text, f.x.span().start), location(text, f.y.span().start)),
+                at: (
+                    location(text, f.x.span().start),
+                    location(text, f.y.span().start),
+                ),
             });
         }
         Ok(Config { fits, ..c })

@@ -311,7 +311,7 @@ pub fn run(
     let file = std::fs::OpenOptions::new()
         .append(true)
         .open(&o.out)
-        .map_err(|e| io(e))?;
+        .map_err(io)?;
     let sink = Mutex::new((file, skipped, 0usize, None::<Error>));
     let total = mine.len();
     let work = || {
@@ -325,11 +325,8 @@ pub fn run(
             if err.is_some() {
                 return;
             }
-            let written = text.and_then(|t| {
-                file.write_all(&t)
-                    .and_then(|_| file.flush())
-                    .map_err(|e| io(e))
-            });
+            let written =
+                text.and_then(|t| file.write_all(&t).and_then(|_| file.flush()).map_err(io));
             match written {
                 Ok(()) => {
                     *count += 1;

@@ -117,7 +117,10 @@ impl<'a> Opts<'a> {
                 .ok_or_else(|| self.bad(name, l, s, range)),
             None => Err(self.err(
                 name,
-                format!("task {} needs [options] {name} ({range})", self.c.task.name()),
+                format!(
+                    "task {} needs [options] {name} ({range})",
+                    self.c.task.name()
+                ),
             )),
         }
     }
@@ -177,8 +180,7 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
             let o = Opts::new(
                 c,
                 &[
-                    "perturb", "harmonic", "noise", "seed", "method", "tol", "step_tol",
-                    "max_iter",
+                    "perturb", "harmonic", "noise", "seed", "method", "tol", "step_tol", "max_iter",
                 ],
             )?;
             let m = method(&o.string("method", "newton", &["newton", "fire", "gd"])?);

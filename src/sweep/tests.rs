@@ -23,7 +23,8 @@ fn the_grid_is_the_outer_product_with_zip_as_one_axis_the_first_axis_slowest() {
         c.config().input_names(),
         ["gamma", "delta", "bm_rigidity", "n_cells", "stroma_modulus"]
     );
-    let cells = |i: usize| -> Vec<String> { c.config().point(i).iter().map(|(_, s)| s.cell()).collect() };
+    let cells =
+        |i: usize| -> Vec<String> { c.config().point(i).iter().map(|(_, s)| s.cell()).collect() };
     assert_eq!(cells(0), ["4", "0", "0", "20", "0"]);
     assert_eq!(cells(1), ["4", "0", "0", "30", "0.1"]);
     assert_eq!(cells(2), ["4", "0", "0.5", "20", "0"]);
@@ -149,7 +150,10 @@ fn each_config_error_names_the_line_and_the_key() {
 #[test]
 fn the_columns_hold_every_output_of_the_commands_json() {
     let p = crate::Params::new(20);
-    let inputs: Vec<String> = crate::params::PARAMETERS.iter().map(|s| s.to_string()).collect();
+    let inputs: Vec<String> = crate::params::PARAMETERS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     for (task, options) in [
         ("threshold", ""),
         ("threshold", "[options]\nall_modes = true\n"),
@@ -398,50 +402,50 @@ fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
     assert_eq!(all.iter().filter(|e| e.result.is_ok()).count(), 2);
 }
 
-    #[test]
-    fn a_cancelled_token_stops_a_relaxation_and_a_sweep_and_leaves_others_alone() {
-        let p = crate::Params::new(20).with_strain(0.05);
-        let model = crate::Model::new(&p).unwrap();
-        let start = crate::Tissue::flat(&p).unwrap().with_harmonic(0.05, 1);
-        let relax = || {
-            crate::continuation::relax(
-                &model,
-                &start,
-                crate::minimize::Method::Gd,
-                &Default::default(),
-                &mut crate::minimize::Silent,
-            )
-        };
-        let t = crate::cancel::Token::new();
-        t.cancel();
-        assert!(matches!(t.scope(relax), Err(crate::Error::Cancelled)));
-        let k = crate::Params {
-            stroma_modulus: 0.01,
-            ..crate::Params::new(20)
-        };
-        assert!(matches!(
-            t.scope(|| crate::stability::optimum(&k, None)),
-            Err(crate::Error::Cancelled)
-        ));
-        // a token on another thread, not cancelled, does not stop this one
-        let other = crate::cancel::Token::new();
-        let n = other.scope(|| {
-            let c = crate::sweep::Plan::parse(
-                "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
-                "t.toml",
-            )
-            .unwrap();
-            crate::sweep::rows(&c, None, None).map(|(_, r)| r.len())
-        });
-        assert_eq!(n.unwrap(), 3);
+#[test]
+fn a_cancelled_token_stops_a_relaxation_and_a_sweep_and_leaves_others_alone() {
+    let p = crate::Params::new(20).with_strain(0.05);
+    let model = crate::Model::new(&p).unwrap();
+    let start = crate::Tissue::flat(&p).unwrap().with_harmonic(0.05, 1);
+    let relax = || {
+        crate::continuation::relax(
+            &model,
+            &start,
+            crate::minimize::Method::Gd,
+            &Default::default(),
+            &mut crate::minimize::Silent,
+        )
+    };
+    let t = crate::cancel::Token::new();
+    t.cancel();
+    assert!(matches!(t.scope(relax), Err(crate::Error::Cancelled)));
+    let k = crate::Params {
+        stroma_modulus: 0.01,
+        ..crate::Params::new(20)
+    };
+    assert!(matches!(
+        t.scope(|| crate::stability::optimum(&k, None)),
+        Err(crate::Error::Cancelled)
+    ));
+    // a token on another thread, not cancelled, does not stop this one
+    let other = crate::cancel::Token::new();
+    let n = other.scope(|| {
         let c = crate::sweep::Plan::parse(
             "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
             "t.toml",
         )
         .unwrap();
-        assert!(matches!(
-            t.scope(|| crate::sweep::rows(&c, None, None)),
-            Err(crate::Error::Cancelled)
-        ));
-        assert!(crate::cancel::current().is_none());
-    }
+        crate::sweep::rows(&c, None, None).map(|(_, r)| r.len())
+    });
+    assert_eq!(n.unwrap(), 3);
+    let c = crate::sweep::Plan::parse(
+        "task = \"threshold\"\n[sweep]\ndelta = [0.0, 0.5, 1.0]\n",
+        "t.toml",
+    )
+    .unwrap();
+    assert!(matches!(
+        t.scope(|| crate::sweep::rows(&c, None, None)),
+        Err(crate::Error::Cancelled)
+    ));
+    assert!(crate::cancel::current().is_none());
+}

@@ -282,13 +282,20 @@ fn relax_s_default_tolerances_are_the_library_s() {
     // strings of the flags must stay equal to the library's constants
     let help = String::from_utf8_lossy(&epiflex(&["relax", "--help"]).stdout).into_owned();
     let default_of = |flag: &str| -> f64 {
-        let at = help.find(flag).unwrap_or_else(|| panic!("{flag} in relax --help"));
+        let at = help
+            .find(flag)
+            .unwrap_or_else(|| panic!("{flag} in relax --help"));
         let rest = &help[at..];
         let d = rest.find("[default: ").expect("a default") + "[default: ".len();
-        rest[d..d + rest[d..].find(']').expect("]")].parse().expect("a number")
+        rest[d..d + rest[d..].find(']').expect("]")]
+            .parse()
+            .expect("a number")
     };
     assert_eq!(default_of("--tol "), epiflex::minimize::DEFAULT_TOL);
-    assert_eq!(default_of("--step-tol "), epiflex::minimize::DEFAULT_STEP_TOL);
+    assert_eq!(
+        default_of("--step-tol "),
+        epiflex::minimize::DEFAULT_STEP_TOL
+    );
 }
 
 #[test]
