@@ -1,6 +1,6 @@
 //! Reads criterion's estimates (target/criterion/**/new/estimates.json) and prints
-//! the tables BENCHMARKS.md reports, with ratios; runs the iteration grid
-//! once (iterations, certificate) and times the `epiflex` process against
+//! the tables docs/benchmarks.md reports, with ratios; runs the Newton iteration grid
+//! (N x multiples of eps_c) once (iterations, certificate) and times the `epiflex` process against
 //! `epiflex --version`, interleaved.
 //!
 //!     bash scripts/bench.sh
@@ -127,7 +127,7 @@ fn relax_tables() {
     }
 }
 
-/// The grid: iterations (over the continuation), certificate and time of
+/// The Newton grid (N x multiples of eps_c): iterations (over the continuation), certificate and time of
 /// one run each.
 fn grid() {
     println!(

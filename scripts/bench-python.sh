@@ -4,15 +4,17 @@
 # the whole `threshold` task with its JSON text, what the Python call runs in
 # Rust), then timeit in Python of the extension's function (the JSON text) and
 # of epiflex.threshold (JSON parsed into a ThresholdResult), and the CLI as a
-# process. Needs the venv `cargo test --release` makes (tests/python.rs; or EPIFLEX_VENV).
+# process. Needs the venv and the package `cargo test --release` lays out
+# (scripts/test-python.sh: target/python-venv, or EPIFLEX_VENV, with
+# target/python-pkg on its path): the extension of that build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=$(realpath -m "${EPIFLEX_VENV:-target/python-venv}")
 [[ -x "$venv/bin/python" ]] || { echo "no venv at $venv: run cargo test --release first" >&2; exit 1; }
+[[ -f target/python-pkg/epiflex/_epiflex.abi3.so ]] ||
+  { echo "no package in target/python-pkg: run cargo test --release first" >&2; exit 1; }
 cargo build --release --bin epiflex
-CARGO_TARGET_DIR=$(realpath -m target/python-build) \
-  "$venv/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps ./python
-cargo bench --bench relax -- 'stability/threshold_(bloch|task_json)_n40'
+cargo bench -p epiflex-bench --bench relax -- 'stability/threshold_(bloch|task_json)_n40'
 cd target && "$venv/bin/python" - <<'PY'
 import json, statistics, subprocess, timeit
 import epiflex

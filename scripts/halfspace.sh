@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Wrinkles on a half-space stroma (K = 0.01), boxes of m wrinkles of the optimal
 # 47 cells: certified Newton-CG relaxation time and lowest eigenvalue, the table
-# of BENCHMARKS.md "Wrinkles on a half-space stroma". Usage: scripts/halfspace.sh
+# of docs/benchmarks.md "Wrinkles on a half-space stroma". Usage: scripts/halfspace.sh
 # [factor ...] (multiples of eps_c; default 1.2 1.002).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,4 +1,4 @@
-//! Relaxation and stability: the reference problems of BENCHMARKS.md, methods side by side.
+//! Relaxation and stability: the reference problems of docs/benchmarks.md, methods side by side.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use epiflex::continuation::{relax, threshold_by_relaxation};
@@ -39,9 +39,9 @@ fn relax_methods(c: &mut Criterion) {
     g.finish();
 }
 
-/// The iteration grid, bare tissue: N x (multiple of eps_c), Newton from
-/// the default start (BENCHMARKS.md has the whole grid's iterations, from
-/// `cargo run --release --example bench_report`).
+/// The Newton iteration grid, bare tissue: N x (multiple of eps_c), Newton from
+/// the default start (docs/benchmarks.md has the whole grid's iterations, from
+/// `cargo run --release -p epiflex-bench --bin bench_report`).
 fn grid(c: &mut Criterion) {
     let mut g = c.benchmark_group("grid");
     g.sample_size(10)
@@ -120,7 +120,7 @@ fn branches(c: &mut Criterion) {
 
 /// Periodic wrinkles on a half-space (K = 0.01) at 1.002 eps_c of N_opt = 47,
 /// relaxed to a certified minimum by Newton-CG, boxes of 10 and 50 wrinkles (the
-/// long boxes of BENCHMARKS.md are minutes: scripts/halfspace.sh).
+/// long boxes of docs/benchmarks.md are minutes: scripts/halfspace.sh).
 fn half_space(c: &mut Criterion) {
     use epiflex::params::Stroma;
     use epiflex::relax::relax_directly;

@@ -10,7 +10,7 @@ use std::sync::Mutex;
 
 #[derive(clap::Args)]
 pub struct SweepArgs {
-    /// The sweep's TOML: task, [params], [sweep], [zip], [options] (README, "Sweeps").
+    /// The sweep's TOML: task, [params], [sweep], [zip], [options] (docs/sweep-format.md).
     config: PathBuf,
     /// The CSV written, one row per point [default: the config's name with .csv, here].
     #[arg(long)]

@@ -191,7 +191,7 @@ fn on_a_half_space_the_branch_goes_by_conjugate_gradients_and_meets_relax() {
     assert!((c / b.start.amplitude_slope - 1.0).abs() < 5e-3);
     // the load falls as the wrinkles grow (d mu / d eps ~ -0.12): stable at fixed
     // box length, but a negative tangent stiffness, so in a long box the periodic
-    // wrinkles lose stability to a slow modulation of the strain (BENCHMARKS.md)
+    // wrinkles lose stability to a slow modulation of the strain (docs/benchmarks.md)
     assert!(
         b.points.windows(2).all(|w| w[1].load < w[0].load),
         "the load falls along the branch"

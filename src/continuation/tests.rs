@@ -67,7 +67,7 @@ fn near_threshold_at_n400_the_certificate_holds_the_amplitude_to_3e5() {
 
 #[test]
 fn newton_takes_at_most_40_iterations_over_the_grid() {
-    // the grid of BENCHMARKS.md, reduced to N = 20 and 100 (N = 400 and 1000 there);
+    // the grid of docs/benchmarks.md, reduced to N = 20 and 100 (N = 400 and 1000 there);
     // the wrinkling and stroma cases at their own N
     let cases = [
         (0.0, 0.0, 0.0, None),

@@ -30,6 +30,16 @@ pub enum Boundary {
     DeltaI,
 }
 
+impl Boundary {
+    /// The CLI's name: "delta-c" or "delta-i".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Boundary::DeltaC => "delta-c",
+            Boundary::DeltaI => "delta-i",
+        }
+    }
+}
+
 /// What to draw.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotSpec {
@@ -329,7 +339,7 @@ pub fn chart(header: &[String], rows: &Rows, spec: &PlotSpec) -> Result<Chart> {
             (b, _) => {
                 return Err(Error::InvalidParameter {
                     name: "theory",
-                    value: format!("{b:?} on axes {} and {}", spec.x, spec.y),
+                    value: format!("{} on axes {} and {}", b.name(), spec.x, spec.y),
                     range: "delta-c with axes delta and bm_rigidity; delta-i with axes delta and stroma_modulus".into(),
                 });
             }

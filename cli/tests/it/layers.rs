@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The library's modules, lowest first: a module may name only modules
-/// before it (docs/architecture.md draws them).
+/// before it (docs/layout.md draws them).
 const LAYERS: &[&str] = &[
     "error",
     "numeric",

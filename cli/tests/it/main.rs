@@ -1,8 +1,10 @@
 //! The integration tests, one binary of modules (the library and the binary
 //! link once): the CLI's outputs, exit codes and messages, the figures and the
-//! report of `reproduce`, sweeps, pipes, and the Python package's suite.
+//! report of `reproduce`, sweeps, pipes, the documentation's links and
+//! examples, the layering of the library, and the Python package's suite.
 
 mod cli;
+mod docs;
 mod figures;
 mod layers;
 mod pipe;

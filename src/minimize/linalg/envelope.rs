@@ -7,7 +7,7 @@
 //! products over contiguous slices: O(n w^2) for half-bandwidth w, linear in N,
 //! with no per-column symbolic work. General sparse codes (faer's simplicial and
 //! supernodal LLT, nalgebra-sparse's CscCholesky) pay for a generality this
-//! structure does not need: BENCHMARKS.md has the three side by side.
+//! structure does not need: docs/benchmarks.md has the three side by side.
 
 use crate::numeric::dot;
 use std::sync::{Arc, Mutex};
