@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Python package's tests, run by `cargo test --release` (cli/tests/it/python.rs)
+# The Python package's tests, run by `cargo test --release` (cli/tests/it/bindings.rs)
 # against the extension and the CLI that same build made: a venv
 # (target/python-venv, reused) with what the tests need
 # (python/requirements-test.txt, installed by uv), the package laid out as its
@@ -10,8 +10,8 @@
 # against) and EPIFLEX_EXTENSION (the built lib_epiflex.so).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-: "${EPIFLEX_EXE:?the CLI to compare against (cli/tests/it/python.rs sets it)}"
-: "${EPIFLEX_EXTENSION:?the built extension, lib_epiflex.so (cli/tests/it/python.rs sets it)}"
+: "${EPIFLEX_EXE:?the CLI to compare against (cli/tests/it/bindings.rs sets it)}"
+: "${EPIFLEX_EXTENSION:?the built extension, lib_epiflex.so (cli/tests/it/bindings.rs sets it)}"
 
 py=${PYTHON:-python3}
 if ! command -v "$py" >/dev/null 2>&1; then

@@ -1,14 +1,16 @@
 //! The integration tests, one binary of modules (the library and the binary
-//! link once): the CLI's outputs, exit codes and messages, the figures and the
-//! report of `reproduce`, sweeps, pipes, the documentation's links and
-//! examples, the layering of the library, and the Python package's suite.
+//! link once): the Python package's suite (`bindings`: the longest, named to
+//! sort first, so that the harness starts it before the others), the CLI's
+//! outputs, exit codes and messages, the documentation's links and examples,
+//! the figures and the report of `reproduce`, the layering of the library,
+//! pipes and sweeps.
 
+mod bindings;
 mod cli;
 mod docs;
 mod figures;
 mod layers;
 mod pipe;
-mod python;
 mod reproduce;
 mod sweep;
 
