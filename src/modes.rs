@@ -74,12 +74,10 @@ pub fn fourier_m1(values: &[f64]) -> [f64; 2] {
 /// sequence, normalised as [`fourier_m`], by one FFT (where many modes are
 /// wanted: N single sums would cost O(N^2)).
 pub fn harmonics(values: &[f64]) -> Vec<[f64; 2]> {
-    use rustfft::num_complex::Complex;
+    use epiflex_fft::{Complex64, Plan};
     let n = values.len();
-    let mut z: Vec<Complex<f64>> = values.iter().map(|&v| Complex::new(v, 0.0)).collect();
-    rustfft::FftPlanner::new()
-        .plan_fft_forward(n)
-        .process(&mut z);
+    let mut z: Vec<Complex64> = values.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    Plan::forward(n).process(&mut z);
     let f = 2.0 / n as f64;
     z[..=n / 2].iter().map(|c| [f * c.re, f * c.im]).collect()
 }

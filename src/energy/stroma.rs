@@ -33,8 +33,8 @@ pub fn stroma_grad(k_bar: f64, b0: [f64; 2], b1: [f64; 2]) -> (f64, [[f64; 2]; 2
 /// circulant in the basal heights, dense; it is diagonal in the Bloch blocks.
 pub struct Spectral {
     kernel: Vec<f64>,
-    fwd: std::sync::Arc<dyn rustfft::Fft<f64>>,
-    inv: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    fwd: epiflex_fft::Plan,
+    inv: epiflex_fft::Plan,
 }
 
 impl std::fmt::Debug for Spectral {
@@ -51,16 +51,15 @@ impl PartialEq for Spectral {
     }
 }
 
-type C64 = rustfft::num_complex::Complex<f64>;
+use epiflex_fft::Complex64 as C64;
 
 impl Spectral {
     /// The term for the stiffness kappa_m of each mode m = 0..N.
     pub fn new(kernel: Vec<f64>) -> Self {
-        let mut planner = rustfft::FftPlanner::new();
         let n = kernel.len();
         Spectral {
-            fwd: planner.plan_fft_forward(n),
-            inv: planner.plan_fft_inverse(n),
+            fwd: epiflex_fft::Plan::forward(n),
+            inv: epiflex_fft::Plan::inverse(n),
             kernel,
         }
     }
