@@ -217,7 +217,7 @@ impl Default for RelaxOptions {
 }
 
 /// The flat state of `p` with the options' undulation and noise.
-pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::Tissue> {
+pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::tissue::Tissue> {
     if o.harmonic < 1 || o.harmonic > p.n_cells / 2 {
         return Err(Error::InvalidParameter {
             name: "harmonic",
@@ -225,7 +225,7 @@ pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::Tissue> {
             range: format!("1 <= m <= n_cells / 2 = {}", p.n_cells / 2),
         });
     }
-    Ok(crate::Tissue::flat(p)?
+    Ok(crate::tissue::Tissue::flat(p)?
         .with_harmonic(o.perturb, o.harmonic)
         .with_noise(o.noise, o.seed))
 }
@@ -242,7 +242,7 @@ pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
         }
     }
     let start = relax_start(p, o)?;
-    let model = crate::Model::new(p)?;
+    let model = crate::energy::Model::new(p)?;
     crate::continuation::relax(
         &model,
         &start,
@@ -281,8 +281,8 @@ pub struct Gradient {
 
 /// The `energy` command of a state (checked first: a state that is no tissue
 /// is an error).
-pub fn energy(p: &Params, t: &crate::Tissue) -> Result<EnergyReport> {
-    let model = crate::Model::new(p)?;
+pub fn energy(p: &Params, t: &crate::tissue::Tissue) -> Result<EnergyReport> {
+    let model = crate::energy::Model::new(p)?;
     model.check_state(t)?;
     let mut g = vec![0.0; t.dofs.len()];
     let e = model.energy_gradient(&t.dofs, t.box_length, &mut g);

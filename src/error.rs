@@ -111,17 +111,6 @@ pub enum Error {
         after: Option<f64>,
         cause: Box<Error>,
     },
-    /// Neither a direct relaxation nor a continuation in strain found a certified
-    /// minimum (the direct one not tried where the start is too far from it).
-    #[error(
-        "no certified minimum at strain {strain:.6}: {}by continuation in strain, {continuation}",
-        direct.as_ref().map(|d| format!("directly, {d}; ")).unwrap_or_default()
-    )]
-    NoMinimum {
-        strain: f64,
-        direct: Option<Box<Error>>,
-        continuation: Box<Error>,
-    },
     /// A relaxation whose edges kept collapsing and reopening.
     #[error("edges kept collapsing and reopening ({collapsed} collapsed, {reopened} reopened)")]
     CollapseCycle { collapsed: usize, reopened: usize },

@@ -4,7 +4,7 @@
 //!           + B/2 rho_i^-2 (lb_{i-1} + lb_i)/2 + K_bar/2 yb_i^2 lb_i ]
 //!
 //! Each term lives in its own module, written once generic over the number
-//! type ([`crate::Real`]): with `f64` it is the energy, with num-dual's dual numbers
+//! type ([`crate::numeric::Real`]): with `f64` it is the energy, with num-dual's dual numbers
 //! it gives exact gradients and Hessians. [`Model::energy_gradient`] is the
 //! hand-written analytic gradient, the fast path, tested against both.
 
@@ -282,7 +282,7 @@ impl Model {
     pub fn check(&self, t: &Tissue) -> Result<()> {
         t.check()?;
         if t.n_cells() != self.params.n_cells {
-            return Err(crate::Error::state(format!(
+            return Err(crate::error::Error::state(format!(
                 "tissue has {} cells but the parameters say n_cells = {}",
                 t.n_cells(),
                 self.params.n_cells
@@ -299,7 +299,7 @@ impl Model {
     pub fn check_state(&self, t: &Tissue) -> Result<()> {
         self.check(t)?;
         if let Some(problem) = self.geometry_problem(t) {
-            return Err(crate::Error::state(problem));
+            return Err(crate::error::Error::state(problem));
         }
         let mut g = vec![0.0; t.dofs.len()];
         let e = self.energy_gradient(&t.dofs, t.box_length, &mut g);
@@ -308,7 +308,7 @@ impl Model {
                 if v.abs() > b.1.abs() { (k, v) } else { b }
             });
             let what = ["x of basal", "y of basal", "x of apical", "y of apical"][k % 4];
-            return Err(crate::Error::state(format!(
+            return Err(crate::error::Error::state(format!(
                 "the energy or force is not finite; the largest coordinate is {what} vertex {} = {v:e}",
                 k / 4
             )));

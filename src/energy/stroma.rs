@@ -28,7 +28,7 @@ pub fn stroma_grad(k_bar: f64, b0: [f64; 2], b1: [f64; 2]) -> (f64, [[f64; 2]; 2
 ///   E_s = (K/2) Lx sum_m k(m) |Y_m|^2 = Lx / (2 N^2) sum_m kappa_m |Yhat_m|^2,
 ///
 /// with Yhat_m = sum_j yb_j e^{-2 pi i m j / N} and kappa_m = K k(m) the stiffness
-/// of mode m ([`crate::Params::spectral_stroma`]). Its gradient is the circulant
+/// of mode m ([`crate::params::Params::spectral_stroma`]). Its gradient is the circulant
 /// (Lx / N^2) IDFT(kappa Yhat): two FFTs, O(N log N). The Hessian is that
 /// circulant in the basal heights, dense; it is diagonal in the Bloch blocks.
 pub struct Spectral {

@@ -131,7 +131,7 @@ pub fn write_reports(dir: &Path, records: &[PanelRecord]) -> Result<()> {
         for name in r.files.iter().filter(|f| f.ends_with(".png")) {
             let _ = writeln!(md, "![{name}]({name})\n");
             let path = dir.join(name);
-            let bytes = std::fs::read(&path).map_err(|cause| crate::Error::Read {
+            let bytes = std::fs::read(&path).map_err(|cause| crate::error::Error::Read {
                 path: path.clone(),
                 cause,
             })?;

@@ -68,25 +68,25 @@ pub fn relaxed(p: &Params) -> Result<Tissue> {
 
 /// d obs / d theta_i at the relaxed state `t` of `p`, for each (setter, value, step).
 pub fn jacobian(p: &Params, t: &Tissue, params: &[(&str, f64, f64)]) -> Result<Vec<Values>> {
-    let model = crate::Model::new(p)?;
+    let model = crate::energy::Model::new(p)?;
     let (x, lx) = (&t.dofs, t.box_length);
     let n = x.len();
     let h = model.hessian_dense(x, lx);
     let svd = h.svd(true, true);
     let smax = svd.singular_values.iter().fold(0.0f64, |m, &s| m.max(s));
-    let grad = |m: &crate::Model, lx: f64| -> Vec<f64> {
+    let grad = |m: &crate::energy::Model, lx: f64| -> Vec<f64> {
         let mut g = vec![0.0; n];
         m.energy_gradient(x, lx, &mut g);
         g
     };
     let mut out = Vec::with_capacity(params.len());
     for &(name, v, step) in params {
-        let at = |v: f64| -> Result<(crate::Model, f64)> {
+        let at = |v: f64| -> Result<(crate::energy::Model, f64)> {
             let mut q = *p;
             q.set_real(name, v)?;
             q.validate()?;
             // the box follows the parameter: Lx = (1 - eps) N w*(p)
-            Ok((crate::Model::new(&q)?, q.box_length()))
+            Ok((crate::energy::Model::new(&q)?, q.box_length()))
         };
         let ((mp, lp), (mm, lm)) = (at(v + step)?, at(v - step)?);
         let dl = (lp - lm) / (2.0 * step);

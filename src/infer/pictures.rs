@@ -19,7 +19,7 @@ pub fn write(
     contours: Option<&Contours>,
     unit: f64,
 ) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|cause| crate::Error::Write {
+    std::fs::create_dir_all(dir).map_err(|cause| crate::error::Error::Write {
         path: dir.to_path_buf(),
         cause,
     })?;

@@ -299,7 +299,10 @@ fn a_threshold_below_the_eigenvalues_round_off_is_refused_not_reported() {
     // at N = 1e4 the soft eigenvalue (~q^4 ~ 1e-13) is below the round-off of the
     // stiff ones (~1e-14 with kA = 100): the root is noise
     let e = crate::stability::critical_strain(&Params::new(10_000), 1, 4.96e-8).unwrap_err();
-    assert!(matches!(e, crate::Error::ThresholdUnresolved { .. }), "{e}");
+    assert!(
+        matches!(e, crate::error::Error::ThresholdUnresolved { .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("not resolved"), "{e}");
     // at N = 1000 it is resolved, and agrees with eps_c N^2 -> 4.959
     let ok = crate::stability::critical_strain(&Params::new(1000), 1, 4.96e-6).unwrap();

@@ -192,7 +192,7 @@ pub struct Evaluated {
     pub point: usize,
     pub inputs: Vec<(String, Scalar)>,
     /// The point's parameters and the task's JSON there.
-    pub result: Result<(crate::Params, serde_json::Value)>,
+    pub result: Result<(crate::params::Params, serde_json::Value)>,
 }
 
 /// Every point of a plan in memory, in parallel, in the order of the points

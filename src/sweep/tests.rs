@@ -149,7 +149,7 @@ fn each_config_error_names_the_line_and_the_key() {
 
 #[test]
 fn the_columns_hold_every_output_of_the_commands_json() {
-    let p = crate::Params::new(20);
+    let p = crate::params::Params::new(20);
     let inputs: Vec<String> = crate::params::PARAMETERS
         .iter()
         .map(|s| s.to_string())
@@ -324,7 +324,7 @@ fn the_inversion_task_finds_where_tau_changes_sign_and_approaches_delta_i() {
         let (di, q0) = (v["delta_i"].as_f64().unwrap(), v["q0"].as_f64().unwrap());
         // tau at the wavenumber q0 of Delta = 0: in phase below delta_i, anti-phase above
         let tau = |d: f64| {
-            crate::stability::at_wavenumber(&crate::Params { delta: d, ..p }, q0)
+            crate::stability::at_wavenumber(&crate::params::Params { delta: d, ..p }, q0)
                 .unwrap()
                 .tau
                 .unwrap()
@@ -379,7 +379,7 @@ fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
                 // eps_c of the box of 200 cells changes sign at delta_c
                 let eps = |d: f64| {
                     crate::stability::threshold(
-                        &crate::Params {
+                        &crate::params::Params {
                             delta: d,
                             n_cells: 200,
                             ..params_of(&e.inputs).unwrap()
@@ -404,9 +404,11 @@ fn delta_above_threshold_sweeps_the_distance_from_the_models_own_delta_c() {
 
 #[test]
 fn a_cancelled_token_stops_a_relaxation_and_a_sweep_and_leaves_others_alone() {
-    let p = crate::Params::new(20).with_strain(0.05);
-    let model = crate::Model::new(&p).unwrap();
-    let start = crate::Tissue::flat(&p).unwrap().with_harmonic(0.05, 1);
+    let p = crate::params::Params::new(20).with_strain(0.05);
+    let model = crate::energy::Model::new(&p).unwrap();
+    let start = crate::tissue::Tissue::flat(&p)
+        .unwrap()
+        .with_harmonic(0.05, 1);
     let relax = || {
         crate::continuation::relax(
             &model,
@@ -418,14 +420,17 @@ fn a_cancelled_token_stops_a_relaxation_and_a_sweep_and_leaves_others_alone() {
     };
     let t = crate::cancel::Token::new();
     t.cancel();
-    assert!(matches!(t.scope(relax), Err(crate::Error::Cancelled)));
-    let k = crate::Params {
+    assert!(matches!(
+        t.scope(relax),
+        Err(crate::error::Error::Cancelled)
+    ));
+    let k = crate::params::Params {
         stroma_modulus: 0.01,
-        ..crate::Params::new(20)
+        ..crate::params::Params::new(20)
     };
     assert!(matches!(
         t.scope(|| crate::stability::optimum(&k, None)),
-        Err(crate::Error::Cancelled)
+        Err(crate::error::Error::Cancelled)
     ));
     // a token on another thread, not cancelled, does not stop this one
     let other = crate::cancel::Token::new();
@@ -445,7 +450,7 @@ fn a_cancelled_token_stops_a_relaxation_and_a_sweep_and_leaves_others_alone() {
     .unwrap();
     assert!(matches!(
         t.scope(|| crate::sweep::rows(&c, None, None)),
-        Err(crate::Error::Cancelled)
+        Err(crate::error::Error::Cancelled)
     ));
     assert!(crate::cancel::current().is_none());
 }

@@ -1,6 +1,7 @@
 //! The library's layers point down and its modules import no cycle, read from
 //! the code itself: every `crate::module` a file names (its `use` lines and its
-//! paths, comments left out), against the order of the layers below; and
+//! paths, comments left out), against the order of the layers below (a name of
+//! the crate root's re-exports, `crate::Model`, hides its layer: refused); and
 //! within a module's folder, the files' `super::file` and `crate::module::file`
 //! names, which must form no cycle. Tests beside a module obey the same order.
 
@@ -147,6 +148,11 @@ fn no_module_names_one_above_it_and_no_folder_has_a_cycle() {
             match rank(&m) {
                 Some(rm) if rm > r => wrong.push(format!(
                     "{}: {top} names crate::{m}, a layer above it",
+                    f.display()
+                )),
+                // the crate root's re-exports hide which layer a name is from
+                None => wrong.push(format!(
+                    "{}: {top} names crate::{m}, not a module: name the module it is from",
                     f.display()
                 )),
                 _ => {}
