@@ -5,6 +5,7 @@ import re
 import json
 import os
 import pickle
+import signal
 import threading
 import time
 
@@ -375,6 +376,9 @@ def test_calls_release_the_gil():
 
 
 def _interrupt_after(seconds):
+    # A shell that starts a job in the background (CI under nohup, `cmd &`)
+    # ignores SIGINT, and interrupt_main then does nothing: handle it here.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     threading.Timer(seconds, _thread.interrupt_main).start()
 
 
