@@ -13,9 +13,11 @@
 
 use crate::energy::Terms;
 use crate::error::{Error, Result};
-use crate::minimize::{Method, Settings};
-use crate::params::{Params, Stroma};
+use crate::minimize::{Method, Observer, Settings};
+use crate::params::{Params, RingParams, Stroma};
 use crate::relax::Relaxed;
+use crate::relax::ring::RelaxedRing;
+use crate::ring::Ring;
 use crate::schema::Columns;
 use crate::stability::{self, Bifurcation, Optimum, Threshold};
 use crate::theory::{ClosedForm, MuForm, Prediction, Theory};
@@ -230,8 +232,7 @@ pub fn relax_start(p: &Params, o: &RelaxOptions) -> Result<crate::tissue::Tissue
         .with_noise(o.noise, o.seed))
 }
 
-/// The `relax` command without its pictures: a certified minimum or the error.
-pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
+fn check_settings(o: &RelaxOptions) -> Result<()> {
     for (name, v) in [("tol", o.settings.tol), ("step_tol", o.settings.step_tol)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(Error::InvalidParameter {
@@ -241,6 +242,37 @@ pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
             });
         }
     }
+    Ok(())
+}
+
+/// The circle of least energy of a ring with the options' angular mode n =
+/// `harmonic` (amplitude `perturb`, along the radius) and noise.
+pub fn ring_start(r: &RingParams, o: &RelaxOptions) -> Result<Ring> {
+    let n = r.cells.n_cells;
+    if o.harmonic > n / 2 {
+        return Err(Error::InvalidParameter {
+            name: "harmonic",
+            value: o.harmonic.to_string(),
+            range: format!("0 <= n <= n_cells / 2 = {}", n / 2),
+        });
+    }
+    Ok(Ring::stress_free(r)?
+        .with_mode(o.perturb, o.harmonic)
+        .with_noise(o.noise, o.seed))
+}
+
+/// `relax --geometry ring`: the ring relaxed from [`ring_start`] to a certified
+/// minimum, or the error.
+pub fn relax_ring(r: &RingParams, o: &RelaxOptions, obs: &mut dyn Observer) -> Result<RelaxedRing> {
+    check_settings(o)?;
+    let start = ring_start(r, o)?;
+    let model = crate::energy::RingModel::new(r)?;
+    crate::relax::ring::relax_ring(&model, &start, o.method, &o.settings, obs)
+}
+
+/// The `relax` command without its pictures: a certified minimum or the error.
+pub fn relax(p: &Params, o: &RelaxOptions) -> Result<Relaxed> {
+    check_settings(o)?;
     let start = relax_start(p, o)?;
     let model = crate::energy::Model::new(p)?;
     crate::continuation::relax(

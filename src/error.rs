@@ -126,6 +126,10 @@ pub enum Error {
     /// A search for a root, a bracket or a minimum that found none.
     #[error("no root found: {0}")]
     NoRoot(String),
+    /// No circle of a ring's cells is a minimum among circles: the ring's
+    /// reference state does not exist at these parameters.
+    #[error("no circular ring: {0}")]
+    NoCircle(String),
     /// The flat state has no instability where one was sought.
     #[error("no threshold: {0}")]
     NoThreshold(String),

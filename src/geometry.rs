@@ -44,6 +44,19 @@ pub fn cell_area<D: Real>(b0: [D; 2], b1: [D; 2], a1: [D; 2], a0: [D; 2]) -> D {
     (d02[0] * d13[1] - d02[1] * d13[0]) * 0.5
 }
 
+/// Shoelace area of the closed polygon through one vertex of each lateral edge
+/// (the coordinates at `off`, `off + 1` of every four dofs: basal or apical),
+/// positive counter-clockwise: 1/2 sum_i (x_i y_{i+1} - x_{i+1} y_i).
+pub fn polygon_area<D: Real>(x: &[D], off: usize) -> D {
+    let n = x.len() / 4;
+    let mut twice = D::from(0.0);
+    for i in 0..n {
+        let j = if i + 1 == n { 0 } else { i + 1 };
+        twice += x[4 * i + off] * x[4 * j + off + 1] - x[4 * j + off] * x[4 * i + off + 1];
+    }
+    twice * 0.5
+}
+
 /// 1 + cos theta for u = b_i - b_{i-1}, v = b_{i+1} - b_i, with cos theta =
 /// -u.v/(|u||v|), and |u|, |v|.
 ///

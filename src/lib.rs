@@ -42,6 +42,7 @@ pub mod params;
 pub mod plot;
 pub mod relax;
 pub mod render;
+pub mod ring;
 pub mod schema;
 pub mod stability;
 pub mod sweep;

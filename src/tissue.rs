@@ -43,6 +43,17 @@ fn norm(d: [f64; 2]) -> f64 {
     d[0].hypot(d[1])
 }
 
+/// Adds seeded uniform noise in [-amplitude, amplitude] to every coordinate
+/// (ChaCha8: the same numbers on every machine).
+pub(crate) fn uniform_noise(x: &mut [f64], amplitude: f64, seed: u64) {
+    if amplitude != 0.0 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        for v in x {
+            *v += amplitude * (2.0 * rng.random::<f64>() - 1.0);
+        }
+    }
+}
+
 impl Tissue {
     /// Flat state at the strain of `p`: cells of width w = Lx/N and height
     /// H = a/w - 1/(2 kA w^2), basal vertices on y = 0.
@@ -133,12 +144,7 @@ impl Tissue {
 
     /// Adds seeded uniform noise in [-amplitude, amplitude] to every coordinate.
     pub fn with_noise(mut self, amplitude: f64, seed: u64) -> Self {
-        if amplitude != 0.0 {
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            for x in &mut self.dofs {
-                *x += amplitude * (2.0 * rng.random::<f64>() - 1.0);
-            }
-        }
+        uniform_noise(&mut self.dofs, amplitude, seed);
         self
     }
 

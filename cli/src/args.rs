@@ -2,6 +2,7 @@
 //! that name the allowed range.
 
 use epiflex::minimize::Method;
+use epiflex::params::{Apical, RingParams};
 use epiflex::{Params, StrainReference, Stroma};
 
 /// A usage error of the CLI (exit code 2).
@@ -221,5 +222,69 @@ impl Material {
         };
         p.validate()?;
         Ok(p)
+    }
+}
+
+/// The tissue's geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GeometryArg {
+    /// The paper's chain of cells in a periodic box.
+    Strip,
+    /// A closed ring of N cells around a lumen (docs/model.md, "Rings").
+    Ring,
+}
+
+/// Which surface of a ring lines its lumen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ApicalArg {
+    /// The apical surface (cysts, organoids).
+    Inside,
+    /// The basal surface (a tissue wrapping a core).
+    Outside,
+}
+
+/// The flags of a ring: its geometry, its orientation and its lumen.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RingFlags {
+    /// strip (the paper's periodic box) or ring (closed around a lumen, docs/model.md, "Rings").
+    #[arg(long, value_enum, default_value = "strip")]
+    pub geometry: GeometryArg,
+    /// Which surface of a ring lines the lumen [default: inside] (with --geometry ring).
+    #[arg(long, value_enum)]
+    pub apical: Option<ApicalArg>,
+    /// P, the lumen's pressure in Gamma_l / sqrt(A0): the energy gains -P A_lumen,
+    /// P > 0 inflates [default: 0] (with --geometry ring).
+    #[arg(long, allow_negative_numbers = true)]
+    pub lumen_pressure: Option<f64>,
+}
+
+impl RingFlags {
+    /// The ring's validated parameters with the cells `cells`, or None for the
+    /// strip; a ring's flag without `--geometry ring` is a usage error.
+    pub fn resolve(&self, cells: Params) -> anyhow::Result<Option<RingParams>> {
+        if self.geometry == GeometryArg::Strip {
+            for (given, name) in [
+                (self.apical.is_some(), "--apical"),
+                (self.lumen_pressure.is_some(), "--lumen-pressure"),
+            ] {
+                if given {
+                    return Err(Usage::new(format!(
+                        "{name} is a ring's flag: add --geometry ring"
+                    ))
+                    .into());
+                }
+            }
+            return Ok(None);
+        }
+        let r = RingParams {
+            cells,
+            apical: match self.apical.unwrap_or(ApicalArg::Inside) {
+                ApicalArg::Inside => Apical::Inside,
+                ApicalArg::Outside => Apical::Outside,
+            },
+            lumen_pressure: self.lumen_pressure.unwrap_or(0.0),
+        };
+        r.validate()?;
+        Ok(Some(r))
     }
 }

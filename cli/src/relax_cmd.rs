@@ -1,20 +1,22 @@
 //! The `relax` subcommand.
 
-use super::args::{Material, MethodArg, Usage, count, finite};
+use super::args::{Material, MethodArg, RingFlags, Usage, count, finite};
 use super::{out_dir, print_json, progress, to_json};
 use anyhow::Result;
 use epiflex::files::write_atomic;
 use epiflex::io::{read_state, write_state};
 use epiflex::minimize::{Method, Settings};
 use epiflex::render::{Coloring, TissuePicture};
-use epiflex::{Model, commands, plot};
+use epiflex::{Model, Params, commands, plot};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct RelaxArgs {
     #[command(flatten)]
     material: Material,
-    /// N, cells in the periodic box (= cells per wavelength), integer >= 3 [default: 20]
+    #[command(flatten)]
+    ring: RingFlags,
+    /// N, cells in the periodic box (= cells per wavelength) or in the ring, integer >= 3 [default: 20]
     #[arg(long, allow_negative_numbers = true, conflicts_with = "from_state")]
     n_cells: Option<i64>,
     /// eps, compressive strain from the reference length, -1 < eps < 1 [default: 0]
@@ -26,7 +28,8 @@ pub struct RelaxArgs {
     perturb: f64,
     /// Number of wavelengths m of the start's undulation A cos(2 pi m i / N): m > 1
     /// for a long box on a half-space or layer stroma (every mode physical there).
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = count::<1>, conflicts_with = "from_state")]
+    /// On a ring: the angular mode n of the start's radial displacement (0 <= n <= N/2).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = count::<0>, conflicts_with = "from_state")]
     harmonic: usize,
     /// Amplitude of seeded uniform noise added to every coordinate of the flat start.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite, conflicts_with = "from_state")]
@@ -73,6 +76,10 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         out_dir("--out", dir)?;
     }
+    if a.ring.geometry == super::args::GeometryArg::Ring {
+        return relax_ring(a);
+    }
+    a.ring.resolve(Params::new(20))?; // a ring's flags without --geometry ring
     let (params, start) = match &a.from_state {
         Some(path) => {
             let (p, t) = read_state(path, a.material.reference())?;
@@ -180,5 +187,68 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         println!("load mu      {:.6e}", r.load);
         super::print_written(&written);
     }
+    Ok(())
+}
+
+/// `relax --geometry ring`: from the circle of least energy with the start's
+/// mode and noise to a certified minimum.
+fn relax_ring(a: RelaxArgs) -> Result<()> {
+    for (given, name) in [
+        (a.from_state.is_some(), "--from-state"),
+        (a.out.is_some(), "--out"),
+    ] {
+        if given {
+            return Err(Usage::new(format!(
+                "{name} is not available for rings yet (no ring state files or pictures)"
+            ))
+            .into());
+        }
+    }
+    let cells = a.material.resolve(a.n_cells, a.strain, None)?;
+    let ring = a
+        .ring
+        .resolve(cells)?
+        .ok_or_else(|| anyhow::anyhow!("--geometry ring resolved to a strip"))?;
+    let method: Method = a.method.into();
+    let options = commands::RelaxOptions {
+        method,
+        settings: Settings {
+            tol: a.tol,
+            step_tol: a.step_tol,
+            max_iter: a.max_iter.unwrap_or(method.default_max_iter()),
+        },
+        ..start_options(&a)
+    };
+    let mut obs = progress::Spinner::new(method.as_str());
+    let r = commands::relax_ring(&ring, &options, &mut obs);
+    obs.finish();
+    let r = r?;
+    if a.json {
+        print_json(&to_json(&r));
+        return Ok(());
+    }
+    let c = &r.certificate;
+    println!(
+        "geometry     ring of {} cells, apical {}",
+        ring.cells.n_cells,
+        ring.apical.name()
+    );
+    println!("method       {}", method.as_str());
+    println!("iterations   {}", r.iterations);
+    println!("max force    {:.3e}", c.max_force);
+    println!(
+        "certified    yes: Newton step {:.3e}, lowest eigenvalue {:.3e} (the three rigid motions pinned)",
+        c.newton_step, c.min_eigenvalue
+    );
+    println!("energy       {:.12}", r.energy);
+    println!(
+        "radii        basal {:.9}, apical {:.9} (largest deviation from a circle {:.1e})",
+        r.radii.basal, r.radii.apical, r.radii.roundness
+    );
+    println!("lumen area   {:.9}", r.lumen_area);
+    println!(
+        "cell areas   {:.9} to {:.9}",
+        r.cell_area_range[0], r.cell_area_range[1]
+    );
     Ok(())
 }

@@ -11,10 +11,13 @@
 pub(crate) mod area;
 pub(crate) mod bending;
 mod hessian;
+pub(crate) mod lumen;
+mod ring;
 pub(crate) mod stroma;
 pub(crate) mod tension;
 
 pub(crate) use hessian::{dof_index, gather_into};
+pub use ring::{RingModel, RingTerms};
 
 use crate::error::Result;
 use crate::geometry::{self, inverse_length};
@@ -123,6 +126,14 @@ impl<D: Real> Coordinates<D> {
 }
 
 impl Coordinates<f64> {
+    /// A closed chain, a ring: vertex N is vertex 0, no neighbour shifted.
+    pub fn closed() -> Self {
+        Coordinates {
+            step: 0.0,
+            wrap: 0.0,
+        }
+    }
+
     /// Displacements from the lattice of spacing lx / n.
     pub fn lattice(lx: f64, n: usize) -> Self {
         Coordinates {
@@ -354,13 +365,16 @@ impl Model {
 
     /// Energy per term.
     pub fn terms(&self, t: &Tissue) -> Terms {
+        let mut terms = self.local_terms_in(&t.dofs, Coordinates::absolute(t.box_length));
+        terms.stroma += self.spectral_energy(&t.dofs, t.box_length);
+        terms
+    }
+
+    /// The local terms of stored coordinates in a frame (the non-local stroma left out).
+    pub fn local_terms_in(&self, x: &[f64], fr: Coordinates<f64>) -> Terms {
         let mut s = [0.0; 6];
-        for i in 0..t.n_cells() {
-            for (acc, v) in s.iter_mut().zip(self.coef.site_terms(&site(
-                &t.dofs,
-                Coordinates::absolute(t.box_length),
-                i,
-            ))) {
+        for i in 0..x.len() / 4 {
+            for (acc, v) in s.iter_mut().zip(self.coef.site_terms(&site(x, fr, i))) {
                 *acc += v;
             }
         }
@@ -370,7 +384,7 @@ impl Model {
             basal: s[2],
             lateral: s[3],
             bending: s[4],
-            stroma: s[5] + self.spectral_energy(&t.dofs, t.box_length),
+            stroma: s[5],
         }
     }
 

@@ -11,6 +11,7 @@
 
 mod collapse;
 mod objective;
+pub mod ring;
 mod solve;
 mod summary;
 #[cfg(test)]

@@ -721,5 +721,6 @@ pub fn eps_c_estimate(p: &Params, m: usize) -> f64 {
     }
 }
 
+pub mod ring;
 #[cfg(test)]
 mod tests;

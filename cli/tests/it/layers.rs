@@ -22,6 +22,7 @@ const LAYERS: &[&str] = &[
     "geometry",
     "theory",
     "tissue",
+    "ring",
     "edges",
     "contact",
     "energy",

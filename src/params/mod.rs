@@ -11,6 +11,9 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+mod ring;
+pub use ring::{Apical, RingParams};
+
 /// Which length the strain is measured from (docs/model.md, "Stress-free reference and strain").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -1,0 +1,225 @@
+//! The energy of a ring (docs/model.md, "Rings"): the strip's cell terms on a
+//! closed chain ([`Coordinates::closed`]) and the lumen's pressure term.
+
+use super::{Coordinates, Model, Terms, lumen};
+use crate::error::Result;
+use crate::params::RingParams;
+use crate::ring::Ring;
+use serde::Serialize;
+
+/// The energy of a ring per term.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RingTerms {
+    /// The cells' terms, as on the strip (no stroma: 0).
+    #[serde(flatten)]
+    pub cells: Terms,
+    /// -P A_lumen.
+    pub lumen: f64,
+}
+
+impl RingTerms {
+    /// Sum of all terms.
+    pub fn total(&self) -> f64 {
+        self.cells.total() + self.lumen
+    }
+}
+
+/// The vertex model of a ring for one parameter set: energy, gradient, Hessian.
+///
+/// ```
+/// use epiflex::energy::RingModel;
+/// use epiflex::params::{Apical, RingParams};
+/// use epiflex::ring::Ring;
+/// use epiflex::Params;
+/// let r = RingParams::new(Params::new(20), Apical::Inside);
+/// let model = RingModel::new(&r).unwrap();
+/// let ring = Ring::stress_free(&r).unwrap();
+/// let mut g = vec![0.0; ring.dofs.len()];
+/// let e = model.energy_gradient(&ring.dofs, &mut g);
+/// assert!((e - model.energy(&ring)).abs() < 1e-12);
+/// assert!(g.iter().all(|v| v.abs() < 1e-9)); // the circle of least energy is in equilibrium
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct RingModel {
+    cells: Model,
+    ring: RingParams,
+}
+
+impl RingModel {
+    /// Validates the ring's parameters ([`RingParams::validate`]).
+    pub fn new(r: &RingParams) -> Result<Self> {
+        r.validate()?;
+        Ok(RingModel {
+            cells: Model::new(&r.cells)?,
+            ring: *r,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RingParams {
+        &self.ring
+    }
+
+    /// The cells' model (the strip's terms).
+    pub fn cells(&self) -> &Model {
+        &self.cells
+    }
+
+    fn inner(&self) -> (usize, f64) {
+        let off = match self.ring.apical {
+            crate::params::Apical::Inside => crate::tissue::AX,
+            crate::params::Apical::Outside => crate::tissue::BX,
+        };
+        (off, self.ring.apical.sign())
+    }
+
+    /// Total energy of a ring.
+    pub fn energy(&self, r: &Ring) -> f64 {
+        self.terms(r).total()
+    }
+
+    /// Energy per term.
+    pub fn terms(&self, r: &Ring) -> RingTerms {
+        let (off, orientation) = self.inner();
+        RingTerms {
+            cells: self.cells.local_terms_in(&r.dofs, Coordinates::closed()),
+            lumen: lumen::lumen_energy(self.ring.lumen_pressure, &r.dofs, off, orientation),
+        }
+    }
+
+    /// Energy and its analytic gradient (written into `g`, the length of `x`).
+    pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
+        let (off, orientation) = self.inner();
+        let e = self.cells.energy_gradient_in(x, Coordinates::closed(), g);
+        e + lumen::lumen_grad(self.ring.lumen_pressure, x, off, orientation, g)
+    }
+
+    /// Every contribution (row, column, value) of the exact Hessian, both orders
+    /// off the diagonal, in an order fixed by N.
+    pub fn hessian_entries(&self, x: &[f64], mut put: impl FnMut(usize, usize, f64)) {
+        let (off, orientation) = self.inner();
+        self.cells
+            .hessian_entries_in(x, Coordinates::closed(), &mut put);
+        lumen::lumen_hessian_entries(
+            self.ring.lumen_pressure,
+            x.len() / 4,
+            off,
+            orientation,
+            &mut put,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Apical, Params};
+    use proptest::prelude::*;
+
+    /// A ring's parameters inside the valid range: sin(pi/N) (Gamma + sigma Delta) < 1.
+    fn ring_strategy() -> impl Strategy<Value = RingParams> {
+        (
+            16usize..40,
+            1.0..4.0f64,
+            -1.0..1.0f64,
+            0.0..1.0f64,
+            -0.5..0.5f64,
+            prop::bool::ANY,
+        )
+            .prop_map(|(n, gamma, delta, b, pressure, inside)| RingParams {
+                cells: Params {
+                    gamma,
+                    delta,
+                    bm_rigidity: b,
+                    ..Params::new(n)
+                },
+                apical: if inside {
+                    Apical::Inside
+                } else {
+                    Apical::Outside
+                },
+                lumen_pressure: pressure,
+            })
+    }
+
+    fn random_ring(r: &RingParams, seed: u64) -> Ring {
+        // the incompressible closed form: a circle at every pressure
+        let circle = crate::theory::ring::incompressible_radii(r);
+        Ring::circle(circle, r.cells.n_cells, r.apical)
+            .with_mode(0.1, 2)
+            .with_noise(0.05, seed)
+    }
+
+    fn energy_of(model: &RingModel, x: &[f64]) -> f64 {
+        model.energy(&Ring {
+            dofs: x.to_vec(),
+            apical: model.params().apical,
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        #[test]
+        fn the_gradient_is_the_energy_s_central_differences(r in ring_strategy(), seed in 0u64..1000) {
+            let model = RingModel::new(&r).unwrap();
+            let ring = random_ring(&r, seed);
+            let mut g = vec![0.0; ring.dofs.len()];
+            let e = model.energy_gradient(&ring.dofs, &mut g);
+            prop_assert!((e - model.energy(&ring)).abs() <= 1e-11 * e.abs().max(1.0));
+            let h = 1e-6;
+            for k in 0..ring.dofs.len() {
+                let (mut p, mut m) = (ring.dofs.clone(), ring.dofs.clone());
+                p[k] += h;
+                m[k] -= h;
+                let fd = (energy_of(&model, &p) - energy_of(&model, &m)) / (2.0 * h);
+                // central differences: O(h^2) truncation, O(eps E / h) round-off
+                prop_assert!((fd - g[k]).abs() <= 1e-6 * (1.0 + g[k].abs()), "dof {k}: {fd} vs {}", g[k]);
+            }
+        }
+
+        #[test]
+        fn the_hessian_is_the_gradient_s_central_differences(r in ring_strategy(), seed in 0u64..1000) {
+            let model = RingModel::new(&r).unwrap();
+            let ring = random_ring(&r, seed);
+            let n = ring.dofs.len();
+            let mut hess = vec![0.0; n * n];
+            model.hessian_entries(&ring.dofs, |i, j, v| hess[i * n + j] += v);
+            let h = 1e-6;
+            for k in 0..n {
+                let (mut p, mut m) = (ring.dofs.clone(), ring.dofs.clone());
+                p[k] += h;
+                m[k] -= h;
+                let (mut gp, mut gm) = (vec![0.0; n], vec![0.0; n]);
+                model.energy_gradient(&p, &mut gp);
+                model.energy_gradient(&m, &mut gm);
+                for i in 0..n {
+                    let fd = (gp[i] - gm[i]) / (2.0 * h);
+                    let v = hess[i * n + k];
+                    prop_assert!((fd - v).abs() <= 1e-5 * (1.0 + v.abs()), "({i}, {k}): {fd} vs {v}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rigid_motions_cost_nothing_and_pressure_pays_for_the_lumen() {
+        let r = RingParams {
+            lumen_pressure: 0.3,
+            ..RingParams::new(Params::new(20), Apical::Outside)
+        };
+        let model = RingModel::new(&r).unwrap();
+        let ring = random_ring(&r, 7);
+        let e = model.energy(&ring);
+        let (s, c) = 0.7f64.sin_cos();
+        let moved: Vec<f64> = ring
+            .dofs
+            .chunks_exact(2)
+            .flat_map(|p| [c * p[0] - s * p[1] + 3.0, s * p[0] + c * p[1] - 1.0])
+            .collect();
+        assert!((energy_of(&model, &moved) - e).abs() < 1e-11 * e.abs());
+        let t = model.terms(&ring);
+        assert!((t.lumen + 0.3 * ring.lumen_area()).abs() < 1e-12);
+        assert_eq!(t.cells.stroma, 0.0);
+    }
+}

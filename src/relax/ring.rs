@@ -1,0 +1,305 @@
+//! A ring relaxed to a certified minimum (docs/model.md, "Rings" and
+//! "Certified minimum"): the ring as an [`Objective`] of the minimisers, its
+//! three rigid motions (two translations, one rotation) pinned, every state it
+//! accepts upright with a lumen.
+
+use crate::energy::{RingModel, RingTerms};
+use crate::error::{Error, Result};
+use crate::minimize::{Certificate, Method, Objective, Observer, Settings};
+use crate::params::RingParams;
+use crate::ring::{MeanRadii, Ring};
+use serde::Serialize;
+
+/// The energy of a ring as a function of its coordinates, with b_0 pinned (the
+/// translations) and one coordinate of the opposite basal vertex b_{N/2} (the
+/// rotation about b_0 moves it most along that axis).
+pub struct RingObjective<'a> {
+    model: &'a RingModel,
+    n: usize,
+    pinned: Vec<usize>,
+}
+
+impl<'a> RingObjective<'a> {
+    /// The objective of `model`, its rigid motions pinned at the state `start`.
+    pub fn new(model: &'a RingModel, start: &Ring) -> Self {
+        let n = start.n_cells();
+        let k = n / 2;
+        let (b0, bk) = (start.basal(0), start.basal(k));
+        // the rotation about b_0 moves b_k along (-dy, dx)
+        let (dx, dy) = (bk[0] - b0[0], bk[1] - b0[1]);
+        let rot = if dy.abs() >= dx.abs() {
+            4 * k
+        } else {
+            4 * k + 1
+        };
+        RingObjective {
+            model,
+            n,
+            pinned: vec![0, 1, rot],
+        }
+    }
+
+    fn ring(&self, x: &[f64]) -> Ring {
+        Ring {
+            dofs: x.to_vec(),
+            apical: self.model.params().apical,
+        }
+    }
+}
+
+impl Objective for RingObjective<'_> {
+    fn dim(&self) -> usize {
+        4 * self.n
+    }
+    fn gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
+        self.model.energy_gradient(x, g)
+    }
+    fn hessian_entries(&self, x: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
+        self.model.hessian_entries(x, put);
+    }
+    fn pinned(&self) -> Vec<usize> {
+        self.pinned.clone()
+    }
+    fn admissible(&self, x: &[f64]) -> bool {
+        self.ring(x).check().is_ok()
+    }
+    fn value_noise(&self, x: &[f64]) -> f64 {
+        // each site's energy carries a round-off of a few eps |e_site|, summed at
+        // random; the lumen's shoelace sum as many of its products x_i y_j
+        let mut g = vec![0.0; x.len()];
+        let e = self.model.energy_gradient(x, &mut g);
+        let r2 = x.iter().fold(0.0f64, |m, v| m.max(v * v));
+        let n = self.n as f64;
+        4.0 * f64::EPSILON
+            * n.sqrt()
+            * (e.abs() / n + 1.0 + self.model.params().lumen_pressure.abs() * r2)
+    }
+    /// The gradient of the ring turned by 0.37 of a cell's angle and turned back,
+    /// minus the gradient itself: the same forces (the energy is invariant under
+    /// rotations), rounded differently.
+    fn gradient_noise(&self, x: &[f64], g: &[f64]) -> Option<Vec<f64>> {
+        let t = 0.37 * 2.0 * std::f64::consts::PI / self.n as f64;
+        let (s, c) = t.sin_cos();
+        let turn = |v: &[f64], s: f64| -> Vec<f64> {
+            v.chunks_exact(2)
+                .flat_map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+                .collect()
+        };
+        let moved = turn(x, s);
+        let mut g2 = vec![0.0; x.len()];
+        self.model.energy_gradient(&moved, &mut g2);
+        let back = turn(&g2, -s);
+        Some(back.iter().zip(g).map(|(a, b)| a - b).collect())
+    }
+}
+
+/// A ring at a certified minimum, with what a user asks of it.
+#[derive(Debug, Clone, Serialize)]
+pub struct RelaxedRing {
+    /// Total energy, Gamma_l sqrt(A0).
+    pub energy: f64,
+    /// The energy per term.
+    pub terms: RingTerms,
+    /// Mean radii of both surfaces and the largest deviation from a circle.
+    pub radii: MeanRadii,
+    /// Area of the lumen.
+    pub lumen_area: f64,
+    /// Smallest and largest cell area.
+    pub cell_area_range: [f64; 2],
+    /// The minimiser used.
+    pub method: Method,
+    /// Iterations it took.
+    pub iterations: usize,
+    /// The certificate: force, Newton step, lowest eigenvalues with the rigid
+    /// motions pinned.
+    pub certificate: Certificate,
+    /// The inputs.
+    pub params: RingParams,
+    /// The relaxed state.
+    #[serde(skip)]
+    pub ring: Ring,
+}
+
+/// Relaxes `start` to a certified minimum of `model` with `method`: an error
+/// when the minimiser does not converge or cannot certify the point (a saddle,
+/// a step the round-off does not resolve), or when the start is not a valid ring.
+///
+/// ```
+/// use epiflex::energy::RingModel;
+/// use epiflex::minimize::{Method, Silent, Settings};
+/// use epiflex::params::{Apical, RingParams};
+/// use epiflex::relax::ring::relax_ring;
+/// use epiflex::ring::Ring;
+/// use epiflex::Params;
+/// let r = RingParams::new(Params::new(16), Apical::Inside);
+/// let model = RingModel::new(&r).unwrap();
+/// let start = Ring::stress_free(&r).unwrap().with_noise(0.02, 1);
+/// let done = relax_ring(&model, &start, Method::Newton, &Settings::default(), &mut Silent).unwrap();
+/// assert!(done.radii.roundness < 1e-6); // back to the circle
+/// ```
+pub fn relax_ring(
+    model: &RingModel,
+    start: &Ring,
+    method: Method,
+    settings: &Settings,
+    obs: &mut dyn Observer,
+) -> Result<RelaxedRing> {
+    start.check()?;
+    if start.apical != model.params().apical || start.n_cells() != model.params().cells.n_cells {
+        return Err(Error::state(format!(
+            "the ring has {} cells with apical {}, the model {} with apical {}",
+            start.n_cells(),
+            start.apical.name(),
+            model.params().cells.n_cells,
+            model.params().apical.name()
+        )));
+    }
+    let f = RingObjective::new(model, start);
+    let out = method
+        .minimizer()
+        .minimize(&f, start.dofs.clone(), settings, obs)?;
+    let ring = f.ring(&out.x);
+    let areas = ring.areas();
+    let range = areas
+        .iter()
+        .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], &a| {
+            [lo.min(a), hi.max(a)]
+        });
+    let terms = model.terms(&ring);
+    Ok(RelaxedRing {
+        energy: terms.total(),
+        terms,
+        radii: ring.mean_radii(),
+        lumen_area: ring.lumen_area(),
+        cell_area_range: range,
+        method,
+        iterations: out.iterations,
+        certificate: out.certificate,
+        params: *model.params(),
+        ring,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::minimize::Silent;
+    use crate::params::{Apical, Params};
+    use crate::theory::ring::{circle_radii, incompressible_radii};
+
+    fn relaxed(r: &RingParams, noise: f64, seed: u64) -> Result<RelaxedRing> {
+        let model = RingModel::new(r)?;
+        let start = Ring::stress_free(r)?
+            .with_mode(0.05, 3)
+            .with_noise(noise, seed);
+        relax_ring(
+            &model,
+            &start,
+            Method::Newton,
+            &Settings::default(),
+            &mut Silent,
+        )
+    }
+
+    #[test]
+    fn noisy_circles_relax_to_the_circle_of_least_energy() {
+        for apical in [Apical::Inside, Apical::Outside] {
+            for (n, b, pressure) in [
+                (8, 0.0, 0.0),
+                (30, 0.5, 0.2),
+                (300, 0.1, 0.002),
+                (3000, 0.0, 0.0),
+            ] {
+                let r = RingParams {
+                    cells: Params {
+                        gamma: if n == 8 { 1.2 } else { 4.0 },
+                        delta: 0.5,
+                        bm_rigidity: b,
+                        ..Params::new(n)
+                    },
+                    apical,
+                    lumen_pressure: pressure,
+                };
+                let done = relaxed(&r, 0.03, n as u64)
+                    .unwrap_or_else(|e| panic!("{apical:?} N = {n}: {e}"));
+                let circle = circle_radii(&r).unwrap();
+                let m = done.radii;
+                let what = format!("{apical:?} N = {n}: {m:?} vs {circle:?}");
+                // the certificate puts the minimum within the step tolerance (1e-6)
+                // of the point: at N = 3000 the soft modes leave it 2.5e-7 from round
+                assert!(m.roundness < 2.0 * Settings::default().step_tol, "{what}");
+                assert!(
+                    (m.basal - circle.basal).abs() < 1e-7 * circle.basal,
+                    "{what}"
+                );
+                assert!(
+                    (m.apical - circle.apical).abs() < 1e-7 * circle.apical,
+                    "{what}"
+                );
+                assert!(done.certificate.certified && done.certificate.min_eigenvalue > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn nearly_incompressible_rings_approach_the_closed_form_as_one_over_kappa() {
+        for apical in [Apical::Inside, Apical::Outside] {
+            let dev = |k: f64| {
+                let r = RingParams::new(
+                    Params {
+                        gamma: 3.0,
+                        delta: -0.8,
+                        area_modulus: k,
+                        ..Params::new(24)
+                    },
+                    apical,
+                );
+                let done = relaxed(&r, 0.02, 5).unwrap();
+                let closed = incompressible_radii(&r);
+                (done.radii.basal - closed.basal).abs() + (done.radii.apical - closed.apical).abs()
+            };
+            let (d3, d4) = (dev(1e3), dev(1e4));
+            // the O(1/kappa_A) correction: ten times smaller at ten times kappa_A
+            assert!(
+                d4 < 2e-3 && (d3 / d4 - 10.0).abs() < 0.5,
+                "{apical:?}: {d3:e} {d4:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_circle_that_is_a_saddle_is_refused() {
+        // a strongly deflated circle: the circle stays an equilibrium (by symmetry)
+        // but an elliptic mode lowers the energy; started exactly on it, the
+        // minimiser meets a small force and must not call it a minimum
+        let r = RingParams {
+            lumen_pressure: -3.0,
+            ..RingParams::new(Params::new(40), Apical::Inside)
+        };
+        let model = RingModel::new(&r).unwrap();
+        let start = Ring::stress_free(&r).unwrap();
+        let e = relax_ring(
+            &model,
+            &start,
+            Method::Newton,
+            &Settings::default(),
+            &mut Silent,
+        );
+        assert!(matches!(e, Err(Error::NotCertified { .. })), "{e:?}");
+    }
+
+    #[test]
+    fn a_start_of_the_other_ring_is_refused() {
+        let r = RingParams::new(Params::new(16), Apical::Inside);
+        let model = RingModel::new(&r).unwrap();
+        let other = Ring::stress_free(&RingParams::new(Params::new(18), Apical::Inside)).unwrap();
+        let e = relax_ring(
+            &model,
+            &other,
+            Method::Newton,
+            &Settings::default(),
+            &mut Silent,
+        );
+        assert!(e.unwrap_err().to_string().contains("18 cells"));
+    }
+}
