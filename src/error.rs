@@ -144,6 +144,17 @@ pub enum Error {
         eps_c: f64,
         spread: f64,
     },
+    /// A ring's critical pressure double precision cannot resolve.
+    #[error(
+        "the ring's threshold is not resolved in double precision: pressure_c = {pressure_c:.4e} \
+         +- {spread:.1e} (the soft eigenvalue of mode {mode}, ~ D / R^4, is below the round-off \
+         of the stiff ones); Levy's -3 D / R^3 holds there (docs/model.md, \"Stability of the circle\")"
+    )]
+    RingThresholdUnresolved {
+        pressure_c: f64,
+        spread: f64,
+        mode: usize,
+    },
     /// A linear system that could not be solved (a singular matrix, a
     /// factorisation that failed).
     #[error("singular: {0}")]

@@ -1,6 +1,6 @@
 //! The `threshold`, `optimum` and `mode` subcommands.
 
-use super::args::{Material, Usage, count, finite};
+use super::args::{Material, RingFlags, Usage, count, finite};
 use super::{out_dir, print_json, print_written, to_json};
 use anyhow::Result;
 use epiflex::commands;
@@ -15,7 +15,9 @@ use std::path::PathBuf;
 pub struct ThresholdArgs {
     #[command(flatten)]
     material: Material,
-    /// N, cells in the periodic box, integer >= 3 [default: 20]
+    #[command(flatten)]
+    ring: RingFlags,
+    /// N, cells in the periodic box or in the ring, integer >= 3 [default: 20]
     #[arg(long, allow_negative_numbers = true)]
     n_cells: Option<i64>,
     /// Fourier mode m, 1 <= m < N (wavelength N/m cells).
@@ -96,6 +98,9 @@ fn print_threshold(t: &Threshold) {
 
 pub fn threshold(a: ThresholdArgs) -> Result<()> {
     let p = a.material.resolve(a.n_cells, None, None)?;
+    if let Some(ring) = a.ring.resolve(p)? {
+        return ring_threshold(&a, &ring);
+    }
     let o = commands::ThresholdOptions {
         mode: a.mode,
         all_modes: a.all_modes,
@@ -218,5 +223,37 @@ pub fn mode(a: ModeArgs) -> Result<()> {
     let mut files = vec![state, json_path];
     files.extend(plot::save(&a.out.join("mode"), &pic)?);
     print_written(&files);
+    Ok(())
+}
+
+/// `threshold --geometry ring`: the deflation threshold over every angular mode.
+fn ring_threshold(a: &ThresholdArgs, ring: &epiflex::params::RingParams) -> Result<()> {
+    if a.mode != 1 || a.all_modes || matches!(a.method, ThresholdMethod::Relax) {
+        return Err(Usage::new(
+            "a ring's threshold is over every angular mode n, by the Bloch blocks: no --mode, --all-modes or --method relax",
+        )
+        .into());
+    }
+    let t = epiflex::stability::ring::ring_threshold(ring)?;
+    if a.json {
+        print_json(&to_json(&t));
+    } else {
+        println!(
+            "ring         {} cells, apical {}, from lumen pressure {}",
+            ring.cells.n_cells,
+            ring.apical.name(),
+            ring.lumen_pressure
+        );
+        println!("pressure_c   {:.9e}", t.pressure_c);
+        println!("mode         n = {}", t.mode);
+        match t.tau {
+            Some(tau) => println!("tau          {tau:.6e}  (phase {})", t.phase.as_str()),
+            None => println!("tau          -"),
+        }
+        println!(
+            "radii        basal {:.9}, apical {:.9} at pressure_c",
+            t.radii.basal, t.radii.apical
+        );
+    }
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! h_{rs} e^{i theta (o_s - o_r)} (o the pieces' lateral-edge offsets). One site's
 //! pieces give every block in O(1) work; no 4N x 4N matrix is ever formed.
 
+pub mod ring;
 mod weakly;
 pub use weakly::{Bifurcation, WeaklyNonlinear, weakly_nonlinear};
 
@@ -380,7 +381,7 @@ fn resolved(
 /// quadratic fitted to seven samples within 5 % of the root, three times the
 /// residual's scatter over the slope. Near threshold at large N the eigenvalue
 /// ~ q^4 is a small difference of entries ~ kA, and its noise sets the limit.
-fn resolution(f: &mut impl FnMut(f64) -> f64, eps_c: f64) -> f64 {
+pub(crate) fn resolution(f: &mut impl FnMut(f64) -> f64, eps_c: f64) -> f64 {
     let d = 0.05 * eps_c.abs() + 1e-9;
     let pts: Vec<(f64, f64)> = (-3..=3)
         .map(|k| {

@@ -1,0 +1,428 @@
+//! Exact linear stability of the circular ring (docs/model.md, "Stability of
+//! the circle"). The circle is invariant under the turn by one cell, C_N, so
+//! its Hessian written in frames that turn with the cells (radial and
+//! tangential components at each vertex's angle) is block-circulant: angular
+//! mode n, u_j = U e^{i 2 pi n j / N}, sees the 4x4 Hermitian block
+//! H(n) = sum_d A_d e^{i 2 pi n d / N} of the site-0 pieces A_d coupling edge 0
+//! to edge d. One site's pieces give every block; no 4N matrix is formed.
+
+use super::C64;
+use crate::energy::{Coordinates, RingModel};
+use crate::error::{Error, Result};
+use crate::modes::{ModeShape, Phase};
+use crate::numeric::brent;
+use crate::params::RingParams;
+use crate::ring::Ring;
+use crate::theory::ring::{RingRadii, circle_radii};
+use crate::tissue::{AX, BX};
+use nalgebra::{Matrix2, Matrix4, Vector4};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// The Bloch pieces of a circular ring in the turning frames, component order
+/// (b_r, b_t, a_r, a_t): radial and tangential, basal and apical.
+#[derive(Debug, Clone)]
+pub struct RingPieces {
+    n_cells: usize,
+    /// A_d, d = -2..2.
+    by_offset: [Matrix4<f64>; 5],
+    /// +1 counter-clockwise (apical inside), -1 clockwise.
+    sigma: f64,
+    radii: RingRadii,
+}
+
+/// The rotation taking the frame (e_r, e_t) at angle theta to (x, y), for the
+/// two vertices of a lateral edge.
+fn frame(theta: f64) -> Matrix4<f64> {
+    let (s, c) = theta.sin_cos();
+    let r = Matrix2::new(c, -s, s, c);
+    let mut t = Matrix4::zeros();
+    t.fixed_view_mut::<2, 2>(0, 0).copy_from(&r);
+    t.fixed_view_mut::<2, 2>(2, 2).copy_from(&r);
+    t
+}
+
+impl RingPieces {
+    /// The pieces of the circle with radii `radii` of `model`'s ring.
+    pub fn new(model: &RingModel, radii: RingRadii) -> Self {
+        let r = model.params();
+        let n = r.cells.n_cells;
+        let sigma = r.apical.sign();
+        let circle = Ring::circle(radii, n, r.apical);
+        // global-frame couplings of edge o_r to edge o_s, o in -1..=1
+        let mut g = [[Matrix4::<f64>::zeros(); 3]; 3];
+        model
+            .cells()
+            .for_site(&circle.dofs, Coordinates::closed(), 0, &mut |lh| {
+                let k = lh.vars.len();
+                for (a, &(oa, ca)) in lh.vars.iter().enumerate() {
+                    for (b, &(ob, cb)) in lh.vars.iter().enumerate() {
+                        g[(oa + 1) as usize][(ob + 1) as usize][(ca, cb)] += lh.hess[a * k + b];
+                    }
+                }
+            });
+        // the lumen's pair (edge 0, edge 1) along its surface
+        let off = match r.apical {
+            crate::params::Apical::Inside => AX,
+            crate::params::Apical::Outside => BX,
+        };
+        let h = -r.lumen_pressure * sigma * 0.5;
+        g[1][2][(off, off + 1)] += h; // x_0, y_1
+        g[2][1][(off + 1, off)] += h;
+        g[1][2][(off + 1, off)] -= h; // y_0, x_1
+        g[2][1][(off, off + 1)] -= h;
+        let angle = |o: isize| sigma * 2.0 * PI * o as f64 / n as f64;
+        let mut by_offset = [Matrix4::<f64>::zeros(); 5];
+        for (i, row) in g.iter().enumerate() {
+            for (j, block) in row.iter().enumerate() {
+                let (oa, ob) = (i as isize - 1, j as isize - 1);
+                let local = frame(angle(oa)).transpose() * block * frame(angle(ob));
+                by_offset[(ob - oa + 2) as usize] += local;
+            }
+        }
+        RingPieces {
+            n_cells: n,
+            by_offset,
+            sigma,
+            radii,
+        }
+    }
+
+    /// The circle's radii.
+    pub fn radii(&self) -> RingRadii {
+        self.radii
+    }
+
+    /// The 4x4 Hermitian block H(n).
+    pub fn block(&self, n: usize) -> Matrix4<C64> {
+        let theta = 2.0 * PI * n as f64 / self.n_cells as f64;
+        let mut h = Matrix4::<C64>::zeros();
+        for (k, a) in self.by_offset.iter().enumerate() {
+            let e = C64::from_polar(1.0, theta * (k as f64 - 2.0));
+            h += a.map(|v| e * v);
+        }
+        h
+    }
+
+    /// The rigid motion in mode n, if any: the rotation (n = 0, tangential
+    /// displacement r_j) and a translation (n = 1 and n = N - 1, (1, i sigma) in
+    /// each vertex's (e_r, e_t)).
+    pub fn rigid(&self, n: usize) -> Option<Vector4<C64>> {
+        let (rb, ra) = (self.radii.basal, self.radii.apical);
+        let i = C64::new(0.0, 1.0);
+        if n == 0 {
+            Some(Vector4::new(
+                C64::from(0.0),
+                C64::from(rb),
+                C64::from(0.0),
+                C64::from(ra),
+            ))
+        } else if n == 1 || n + 1 == self.n_cells {
+            let s = if n == 1 { self.sigma } else { -self.sigma };
+            let one = C64::from(1.0);
+            Some(Vector4::new(one, i * s, one, i * s))
+        } else {
+            None
+        }
+    }
+
+    /// The eigenvalues of H(n) with its rigid motion removed (3 of them for
+    /// n = 0, 1, N - 1; 4 otherwise), ascending, and the eigenvector of the lowest.
+    pub fn spectrum(&self, n: usize) -> (Vec<f64>, Vector4<C64>) {
+        let h = self.block(n);
+        match self.rigid(n) {
+            None => {
+                let eig = h.symmetric_eigen();
+                let mut v: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+                let k = eig.eigenvalues.imin();
+                v.sort_by(f64::total_cmp);
+                (v, eig.eigenvectors.column(k).into_owned())
+            }
+            Some(rigid) => {
+                // an orthonormal basis of the rigid motion's complement (Gram-Schmidt
+                // of the unit vectors), and H restricted to it
+                let mut basis: Vec<Vector4<C64>> = vec![rigid.normalize()];
+                for k in 0..4 {
+                    let mut e = Vector4::<C64>::zeros();
+                    e[k] = C64::from(1.0);
+                    for b in &basis {
+                        e -= *b * b.dotc(&e);
+                    }
+                    if e.norm() > 1e-8 {
+                        basis.push(e.normalize());
+                    }
+                }
+                let q = nalgebra::Matrix4x3::from_columns(&basis[1..4]);
+                let reduced = q.adjoint() * h * q;
+                let eig = reduced.symmetric_eigen();
+                let mut v: Vec<f64> = eig.eigenvalues.iter().copied().collect();
+                let k = eig.eigenvalues.imin();
+                v.sort_by(f64::total_cmp);
+                (v, q * eig.eigenvectors.column(k))
+            }
+        }
+    }
+
+    /// The thickness modulation of mode n's softest deformation: Y the basal
+    /// vertices' radial displacement U_br, Lambda the lateral length's change
+    /// sign(R_a - R_b) (U_ar - U_br) (docs/model.md, "Rings").
+    pub fn mode_shape(&self, n: usize) -> ModeShape {
+        let u = self.spectrum(n).1;
+        let y = u[0];
+        let lam = (u[2] - u[0]) * (self.radii.apical - self.radii.basal).signum();
+        // the arbitrary complex phase of the eigenvector: Y real and positive
+        let ph = if y.norm() > 0.0 {
+            y.conj() / y.norm()
+        } else {
+            C64::from(1.0)
+        };
+        let (y, lam) = (y * ph, lam * ph);
+        ModeShape::from_amplitudes([y.re, y.im], [lam.re, lam.im])
+    }
+
+    /// The lowest eigenvalue over the modes n = 0..=N/2 (rigid motions removed)
+    /// and its mode.
+    pub fn lowest(&self) -> (f64, usize) {
+        (0..=self.n_cells / 2)
+            .map(|n| (self.spectrum(n).0[0], n))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+}
+
+/// The circle of `r` and its Bloch pieces.
+pub fn circle_pieces(r: &RingParams) -> Result<RingPieces> {
+    let model = RingModel::new(r)?;
+    Ok(RingPieces::new(&model, circle_radii(r)?))
+}
+
+/// The deflation threshold of a ring: the lumen pressure P_c < 0 below which
+/// the circle is no longer a minimum, the mode n that goes first, and the
+/// circle there (docs/model.md, "Stability of the circle").
+#[derive(Debug, Clone, Serialize)]
+pub struct RingThreshold {
+    /// The critical lumen pressure (negative: the lumen pulls the ring in).
+    pub pressure_c: f64,
+    /// The angular mode n that becomes unstable (2: an ellipse).
+    pub mode: usize,
+    /// tau = Lambda_n / Y_n of the critical mode: the lateral length's change over
+    /// the basal surface's outward displacement (tau > 0: thicker where the basal
+    /// surface moves out).
+    pub tau: Option<f64>,
+    /// Im(Lambda_n / Y_n), a check (0 for a clean mode).
+    pub tau_imag: Option<f64>,
+    /// sign(tau).
+    pub phase: Phase,
+    /// The circle's radii at P_c.
+    pub radii: RingRadii,
+    /// The inputs (their lumen pressure is the start of the search).
+    pub params: RingParams,
+}
+
+/// Lowers the lumen pressure from `r`'s until the circle's lowest eigenvalue
+/// (rigid motions removed) crosses zero, and finds the crossing by Brent's
+/// method: an error when the circle is already unstable at `r`'s pressure, or
+/// no circle exists before an instability is met.
+pub fn ring_threshold(r: &RingParams) -> Result<RingThreshold> {
+    let at = |p: f64| -> Result<(f64, usize)> {
+        let rp = RingParams {
+            lumen_pressure: p,
+            ..*r
+        };
+        Ok(circle_pieces(&rp)?.lowest())
+    };
+    let (l0, _) = at(r.lumen_pressure)?;
+    if l0 <= 0.0 {
+        return Err(Error::NoThreshold(format!(
+            "the circle is not stable at lumen pressure {}: lowest eigenvalue {l0:.3e}",
+            r.lumen_pressure
+        )));
+    }
+    // a pressure scale: the tensions over the radius
+    let radii = circle_radii(r)?;
+    let mut step = 1e-3 * r.cells.gamma / radii.basal.max(radii.apical);
+    let mut hi = r.lumen_pressure;
+    let lo = loop {
+        let p = hi - step;
+        let (l, _) = at(p)?;
+        if l <= 0.0 {
+            break p;
+        }
+        hi = p;
+        step *= 2.0;
+        if step > 1e6 {
+            return Err(Error::NoThreshold(
+                "the circle stays stable at every lumen pressure tried".into(),
+            ));
+        }
+    };
+    let f = |p: f64| at(p).map_or(f64::NAN, |(l, _)| l);
+    let scale = hi.abs().max(lo.abs());
+    let pressure_c = brent(f, lo, hi, 1e-13 * scale, 200)?;
+    let rp = RingParams {
+        lumen_pressure: pressure_c,
+        ..*r
+    };
+    // the mode just past the threshold, and the root's round-off in it
+    let (_, mode) = at(pressure_c - 1e-9 * scale)?;
+    let mut of_mode = |p: f64| {
+        circle_pieces(&RingParams {
+            lumen_pressure: p,
+            ..*r
+        })
+        .map_or(f64::NAN, |c| c.spectrum(mode).0[0])
+    };
+    let spread = super::resolution(&mut of_mode, pressure_c);
+    if spread.is_nan() || spread > 1e-2 * pressure_c.abs() {
+        return Err(Error::RingThresholdUnresolved {
+            pressure_c,
+            spread,
+            mode,
+        });
+    }
+    let pieces = circle_pieces(&rp)?;
+    let shape = pieces.mode_shape(mode);
+    Ok(RingThreshold {
+        pressure_c,
+        mode,
+        tau: shape.tau,
+        tau_imag: shape.tau_imag,
+        phase: shape.phase,
+        radii: pieces.radii(),
+        params: *r,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Apical, Params};
+    use nalgebra::DMatrix;
+
+    fn ring(n: usize, delta: f64, b: f64, pressure: f64, apical: Apical) -> RingParams {
+        RingParams {
+            cells: Params {
+                delta,
+                bm_rigidity: b,
+                ..Params::new(n)
+            },
+            apical,
+            lumen_pressure: pressure,
+        }
+    }
+
+    #[test]
+    fn the_blocks_hold_the_dense_hessian_s_eigenvalues_and_the_rigid_motions_are_zero() {
+        for apical in [Apical::Inside, Apical::Outside] {
+            let r = ring(16, 0.7, 0.3, 0.05, apical);
+            let model = RingModel::new(&r).unwrap();
+            let radii = circle_radii(&r).unwrap();
+            let pieces = RingPieces::new(&model, radii);
+            let circle = Ring::circle(radii, 16, apical);
+            let dim = circle.dofs.len();
+            let mut h = DMatrix::<f64>::zeros(dim, dim);
+            model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+            let mut dense: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
+            dense.sort_by(f64::total_cmp);
+            let mut blocks: Vec<f64> = (0..16)
+                .flat_map(|n| {
+                    let e = pieces.block(n).symmetric_eigenvalues();
+                    e.iter().copied().collect::<Vec<_>>()
+                })
+                .collect();
+            blocks.sort_by(f64::total_cmp);
+            let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in dense.iter().zip(&blocks) {
+                assert!((a - b).abs() < 1e-10 * scale, "{apical:?}: {a} vs {b}");
+            }
+            // exactly three zero modes, the rigid motions of blocks 0, 1 and N - 1
+            assert!(dense[..3].iter().all(|v| v.abs() < 1e-10 * scale));
+            assert!(dense[3] > 1e-6 * scale);
+            for n in [0, 1, 15] {
+                let v = pieces.rigid(n).unwrap();
+                let hv = pieces.block(n) * v;
+                assert!(hv.norm() < 1e-10 * scale * v.norm(), "{apical:?} n = {n}");
+            }
+        }
+    }
+
+    /// Levy (1884): a thin ring of bending rigidity D under a hydrostatic
+    /// pressure buckles into an ellipse at -P = 3 D / R^3, R the radius of the
+    /// bending's neutral line; the tissue's D is the BM's B plus its own
+    /// (2 - Delta^2) / 8, the q^2 coefficient of the strip's mu(q)
+    /// (docs/model.md, "Stability of the circle").
+    fn levy_deviation(n: usize, b: f64, delta: f64, area_modulus: f64) -> f64 {
+        let r = RingParams {
+            cells: Params {
+                delta,
+                bm_rigidity: b,
+                area_modulus,
+                ..Params::new(n)
+            },
+            apical: Apical::Inside,
+            lumen_pressure: 0.0,
+        };
+        let t = ring_threshold(&r).unwrap();
+        assert_eq!(t.mode, 2, "N = {n}, B = {b}");
+        // the BM's radius where it dominates, the mid-line where the tissue does
+        let radius = if b > 1.0 {
+            t.radii.basal
+        } else {
+            0.5 * (t.radii.basal + t.radii.apical)
+        };
+        let d = b + (2.0 - delta * delta) / 8.0;
+        -t.pressure_c * radius.powi(3) / (3.0 * d) - 1.0
+    }
+
+    #[test]
+    fn a_thin_ring_buckles_at_levy_s_pressure_into_an_ellipse() {
+        // where the BM dominates: the deviation falls as the ring thins (h / R ~ 1/N)
+        for (b, delta) in [(10.0, 0.0), (100.0, 0.0), (10.0, 0.8)] {
+            let devs: Vec<f64> = [250, 500, 1000, 2000]
+                .iter()
+                .map(|&n| levy_deviation(n, b, delta, 100.0).abs())
+                .collect();
+            assert!(devs.windows(2).all(|w| w[1] < w[0]), "B = {b}: {devs:?}");
+            assert!(devs[3] < 1e-3, "B = {b}, Delta = {delta}: {devs:?}");
+        }
+        // the tissue's own rigidity (B = 0): 1/4 - Delta^2/8 up to the cells'
+        // compliance, O(1/kappa_A): a tenth of it at ten times kappa_A
+        let (d2, d3) = (
+            levy_deviation(500, 0.0, 0.0, 1e2),
+            levy_deviation(500, 0.0, 0.0, 1e3),
+        );
+        assert!(
+            d2.abs() < 0.02 && (d2 / d3 - 10.0).abs() < 1.0,
+            "{d2:e} {d3:e}"
+        );
+        // with Delta the apico-basal asymmetry meets the ring's curvature: a
+        // correction ~ Delta h / R, odd in Delta, halving as N doubles
+        let devs: Vec<f64> = [250, 500, 1000]
+            .iter()
+            .map(|&n| levy_deviation(n, 0.0, 0.6, 1e4))
+            .collect();
+        assert!(
+            devs.windows(2).all(|w| (w[0] / w[1] - 2.0).abs() < 0.2),
+            "{devs:?}"
+        );
+        let flipped = levy_deviation(500, 0.0, -0.6, 1e4);
+        assert!(flipped * devs[1] < 0.0 && (flipped + devs[1]).abs() < 0.1 * flipped.abs());
+    }
+
+    #[test]
+    fn a_deflated_circle_is_the_saddle_the_threshold_says() {
+        let r = ring(40, 0.0, 0.0, 0.0, Apical::Inside);
+        let t = ring_threshold(&r).unwrap();
+        assert!(t.pressure_c < 0.0 && t.mode >= 2, "{t:?}");
+        let at = |p: f64| {
+            circle_pieces(&RingParams {
+                lumen_pressure: p,
+                ..r
+            })
+            .unwrap()
+            .lowest()
+        };
+        assert!(at(0.99 * t.pressure_c).0 > 0.0);
+        let (l, n) = at(1.01 * t.pressure_c);
+        assert!(l < 0.0 && n == t.mode);
+    }
+}
