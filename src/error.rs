@@ -144,14 +144,15 @@ pub enum Error {
         eps_c: f64,
         spread: f64,
     },
-    /// A ring's critical pressure double precision cannot resolve.
+    /// A ring's threshold double precision cannot resolve.
     #[error(
-        "the ring's threshold is not resolved in double precision: pressure_c = {pressure_c:.4e} \
+        "the ring's threshold in {control} is not resolved in double precision: {critical:.4e} \
          +- {spread:.1e} (the soft eigenvalue of mode {mode}, ~ D / R^4, is below the round-off \
-         of the stiff ones); Levy's -3 D / R^3 holds there (docs/model.md, \"Stability of the circle\")"
+         of the stiff ones); the thin-ring limits of docs/model.md, \"Stability of the circle\", hold there"
     )]
     RingThresholdUnresolved {
-        pressure_c: f64,
+        control: &'static str,
+        critical: f64,
         spread: f64,
         mode: usize,
     },

@@ -256,6 +256,11 @@ pub struct RingFlags {
     /// P > 0 inflates [default: 0] (with --geometry ring).
     #[arg(long, allow_negative_numbers = true)]
     pub lumen_pressure: Option<f64>,
+    /// k, stiffness of an elastic environment around the basal side (a gel, a
+    /// stroma, a core) in Gamma_l / A0: (k/2) (|b_i| - R_s)^2 per unit basal
+    /// length, rest radius R_s = (1 - strain) R_b* [default: 0, none] (with --geometry ring).
+    #[arg(long, allow_negative_numbers = true)]
+    pub environment_stiffness: Option<f64>,
 }
 
 impl RingFlags {
@@ -266,6 +271,10 @@ impl RingFlags {
             for (given, name) in [
                 (self.apical.is_some(), "--apical"),
                 (self.lumen_pressure.is_some(), "--lumen-pressure"),
+                (
+                    self.environment_stiffness.is_some(),
+                    "--environment-stiffness",
+                ),
             ] {
                 if given {
                     return Err(Usage::new(format!(
@@ -283,6 +292,7 @@ impl RingFlags {
                 ApicalArg::Outside => Apical::Outside,
             },
             lumen_pressure: self.lumen_pressure.unwrap_or(0.0),
+            environment_stiffness: self.environment_stiffness.unwrap_or(0.0),
         };
         r.validate()?;
         Ok(Some(r))

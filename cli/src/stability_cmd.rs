@@ -29,9 +29,19 @@ pub struct ThresholdArgs {
     /// bloch (exact linear stability) or relax (the paper's protocol: nonlinear relaxations).
     #[arg(long, value_enum, default_value = "bloch")]
     method: ThresholdMethod,
+    /// A ring's control: pressure (the lumen's, lowered) or strain (the
+    /// environment's, raised) [default: strain with --environment-stiffness, else pressure].
+    #[arg(long, value_enum)]
+    control: Option<ControlArg>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ControlArg {
+    Pressure,
+    Strain,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -100,6 +110,9 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
     let p = a.material.resolve(a.n_cells, None, None)?;
     if let Some(ring) = a.ring.resolve(p)? {
         return ring_threshold(&a, &ring);
+    }
+    if a.control.is_some() {
+        return Err(Usage::new("--control is a ring's flag: add --geometry ring").into());
     }
     let o = commands::ThresholdOptions {
         mode: a.mode,
@@ -234,24 +247,37 @@ fn ring_threshold(a: &ThresholdArgs, ring: &epiflex::params::RingParams) -> Resu
         )
         .into());
     }
-    let t = epiflex::stability::ring::ring_threshold(ring)?;
+    use epiflex::stability::ring::{RingControl, ring_threshold};
+    let control = match a.control {
+        Some(ControlArg::Pressure) => RingControl::Pressure,
+        Some(ControlArg::Strain) => RingControl::Strain,
+        None if ring.environment_stiffness > 0.0 => RingControl::Strain,
+        None => RingControl::Pressure,
+    };
+    let t = ring_threshold(ring, control)?;
     if a.json {
         print_json(&to_json(&t));
     } else {
         println!(
-            "ring         {} cells, apical {}, from lumen pressure {}",
+            "ring         {} cells, apical {}, from lumen pressure {}, strain {}",
             ring.cells.n_cells,
             ring.apical.name(),
-            ring.lumen_pressure
+            ring.lumen_pressure,
+            ring.cells.strain
         );
-        println!("pressure_c   {:.9e}", t.pressure_c);
+        if let Some(p) = t.pressure_c {
+            println!("pressure_c   {p:.9e}");
+        }
+        if let Some(e) = t.eps_c {
+            println!("eps_c        {e:.9e}");
+        }
         println!("mode         n = {}", t.mode);
         match t.tau {
             Some(tau) => println!("tau          {tau:.6e}  (phase {})", t.phase.as_str()),
             None => println!("tau          -"),
         }
         println!(
-            "radii        basal {:.9}, apical {:.9} at pressure_c",
+            "radii        basal {:.9}, apical {:.9} at the threshold",
             t.radii.basal, t.radii.apical
         );
     }

@@ -10,6 +10,7 @@
 
 pub(crate) mod area;
 pub(crate) mod bending;
+pub(crate) mod environment;
 mod hessian;
 pub(crate) mod lumen;
 mod ring;

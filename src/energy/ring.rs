@@ -1,10 +1,13 @@
 //! The energy of a ring (docs/model.md, "Rings"): the strip's cell terms on a
 //! closed chain ([`Coordinates::closed`]) and the lumen's pressure term.
 
-use super::{Coordinates, Model, Terms, lumen};
+use super::{Coordinates, Model, Terms, environment, lumen};
 use crate::error::Result;
 use crate::params::RingParams;
 use crate::ring::Ring;
+use crate::theory::ring::rest_radius;
+use nalgebra::SVector;
+use num_dual::{Dual2SVec64, hessian};
 use serde::Serialize;
 
 /// The energy of a ring per term.
@@ -15,12 +18,14 @@ pub struct RingTerms {
     pub cells: Terms,
     /// -P A_lumen.
     pub lumen: f64,
+    /// The environment's (k/2) (|b_i| - R_s)^2 lb_i.
+    pub environment: f64,
 }
 
 impl RingTerms {
     /// Sum of all terms.
     pub fn total(&self) -> f64 {
-        self.cells.total() + self.lumen
+        self.cells.total() + self.lumen + self.environment
     }
 }
 
@@ -43,6 +48,8 @@ impl RingTerms {
 pub struct RingModel {
     cells: Model,
     ring: RingParams,
+    /// The environment's rest radius R_s (0 without one).
+    rest: f64,
 }
 
 impl RingModel {
@@ -52,12 +59,18 @@ impl RingModel {
         Ok(RingModel {
             cells: Model::new(&r.cells)?,
             ring: *r,
+            rest: rest_radius(r)?,
         })
     }
 
     /// The parameters.
     pub fn params(&self) -> &RingParams {
         &self.ring
+    }
+
+    /// The environment's rest radius R_s = (1 - strain) R_b* (0 without one).
+    pub fn rest_radius(&self) -> f64 {
+        self.rest
     }
 
     /// The cells' model (the strip's terms).
@@ -84,14 +97,68 @@ impl RingModel {
         RingTerms {
             cells: self.cells.local_terms_in(&r.dofs, Coordinates::closed()),
             lumen: lumen::lumen_energy(self.ring.lumen_pressure, &r.dofs, off, orientation),
+            environment: self
+                .each_basal_edge(&r.dofs)
+                .map(|(_, b0, b1)| {
+                    environment::environment_energy(
+                        self.ring.environment_stiffness,
+                        self.rest,
+                        b0,
+                        b1,
+                    )
+                })
+                .sum(),
         }
     }
 
     /// Energy and its analytic gradient (written into `g`, the length of `x`).
     pub fn energy_gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
         let (off, orientation) = self.inner();
-        let e = self.cells.energy_gradient_in(x, Coordinates::closed(), g);
-        e + lumen::lumen_grad(self.ring.lumen_pressure, x, off, orientation, g)
+        let mut e = self.cells.energy_gradient_in(x, Coordinates::closed(), g);
+        e += lumen::lumen_grad(self.ring.lumen_pressure, x, off, orientation, g);
+        let k = self.ring.environment_stiffness;
+        if k != 0.0 {
+            let n = x.len() / 4;
+            for (i, b0, b1) in self.each_basal_edge(x) {
+                let (ei, [g0, g1]) = environment::environment_grad(k, self.rest, b0, b1);
+                let j = (i + 1) % n;
+                e += ei;
+                for c in 0..2 {
+                    g[4 * i + c] += g0[c];
+                    g[4 * j + c] += g1[c];
+                }
+            }
+        }
+        e
+    }
+
+    /// Each basal edge (i, b_i, b_{i+1}).
+    fn each_basal_edge<'a>(
+        &self,
+        x: &'a [f64],
+    ) -> impl Iterator<Item = (usize, [f64; 2], [f64; 2])> + 'a {
+        let n = x.len() / 4;
+        (0..n).map(move |i| {
+            let j = (i + 1) % n;
+            (i, [x[4 * i], x[4 * i + 1]], [x[4 * j], x[4 * j + 1]])
+        })
+    }
+
+    /// The environment's local Hessian of basal edge (b0, b1), variables
+    /// (b0x, b0y, b1x, b1y), by dual numbers (exact); zero without an environment.
+    pub fn environment_hessian(&self, b0: [f64; 2], b1: [f64; 2]) -> nalgebra::SMatrix<f64, 4, 4> {
+        let k = self.ring.environment_stiffness;
+        if k == 0.0 {
+            return nalgebra::SMatrix::zeros();
+        }
+        let rest = self.rest;
+        hessian(
+            |v: SVector<Dual2SVec64<4>, 4>| {
+                environment::environment_energy(k, rest, [v[0], v[1]], [v[2], v[3]])
+            },
+            &SVector::from([b0[0], b0[1], b1[0], b1[1]]),
+        )
+        .2
     }
 
     /// Every contribution (row, column, value) of the exact Hessian, both orders
@@ -107,6 +174,19 @@ impl RingModel {
             orientation,
             &mut put,
         );
+        // the environment's pieces (zeros too without one: the pattern must not
+        // depend on the values)
+        let n = x.len() / 4;
+        for (i, b0, b1) in self.each_basal_edge(x) {
+            let h = self.environment_hessian(b0, b1);
+            let j = (i + 1) % n;
+            let dof = [4 * i, 4 * i + 1, 4 * j, 4 * j + 1];
+            for (r, &dr) in dof.iter().enumerate() {
+                for (c, &dc) in dof.iter().enumerate() {
+                    put(dr, dc, h[(r, c)]);
+                }
+            }
+        }
     }
 }
 
@@ -125,21 +205,28 @@ mod tests {
             0.0..1.0f64,
             -0.5..0.5f64,
             prop::bool::ANY,
+            0.0..0.5f64,
+            -0.05..0.05f64,
         )
-            .prop_map(|(n, gamma, delta, b, pressure, inside)| RingParams {
-                cells: Params {
-                    gamma,
-                    delta,
-                    bm_rigidity: b,
-                    ..Params::new(n)
+            .prop_map(
+                |(n, gamma, delta, b, pressure, inside, k, eps)| RingParams {
+                    cells: Params {
+                        gamma,
+                        delta,
+                        bm_rigidity: b,
+                        strain: if k > 0.1 { eps } else { 0.0 },
+                        ..Params::new(n)
+                    },
+                    apical: if inside {
+                        Apical::Inside
+                    } else {
+                        Apical::Outside
+                    },
+                    lumen_pressure: pressure,
+                    // an environment in most cases, none in a fifth
+                    environment_stiffness: if k > 0.1 { k } else { 0.0 },
                 },
-                apical: if inside {
-                    Apical::Inside
-                } else {
-                    Apical::Outside
-                },
-                lumen_pressure: pressure,
-            })
+            )
     }
 
     fn random_ring(r: &RingParams, seed: u64) -> Ring {

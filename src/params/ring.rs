@@ -76,6 +76,11 @@ pub struct RingParams {
     pub apical: Apical,
     /// Lumen pressure P in Gamma_l / sqrt(A0): the energy gains -P A_lumen (P > 0 inflates).
     pub lumen_pressure: f64,
+    /// Stiffness k of an elastic environment around the basal side (a gel, a
+    /// stroma, a core), in Gamma_l / A0: (k/2) (|b_i| - R_s)^2 per unit basal
+    /// length, R_s = (1 - strain) R_b* its rest radius; 0 for none.
+    #[serde(default)]
+    pub environment_stiffness: f64,
 }
 
 impl RingParams {
@@ -85,6 +90,21 @@ impl RingParams {
             cells,
             apical,
             lumen_pressure: 0.0,
+            environment_stiffness: 0.0,
+        }
+    }
+
+    /// The same ring without lumen pressure, environment or strain: the one whose
+    /// circle of least energy is the stress-free ring.
+    pub fn stress_free(&self) -> RingParams {
+        RingParams {
+            cells: Params {
+                strain: 0.0,
+                ..self.cells
+            },
+            lumen_pressure: 0.0,
+            environment_stiffness: 0.0,
+            ..*self
         }
     }
 
@@ -105,11 +125,20 @@ impl RingParams {
             value,
             range,
         };
-        if p.strain != 0.0 {
+        let k = self.environment_stiffness;
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(bad(
+                "environment_stiffness",
+                k.to_string(),
+                "a finite environment_stiffness >= 0".into(),
+            ));
+        }
+        if p.strain != 0.0 && k == 0.0 {
             return Err(bad(
                 "strain",
                 p.strain.to_string(),
-                "strain = 0 for a ring (a ring has no box; its environment is not modelled yet)"
+                "strain = 0 for a ring without an environment (its strain is that of the \
+                 environment's rest radius: give environment_stiffness > 0)"
                     .into(),
             ));
         }

@@ -1,7 +1,7 @@
 //! A ring relaxed to a certified minimum (docs/model.md, "Rings" and
 //! "Certified minimum"): the ring as an [`Objective`] of the minimisers, its
-//! three rigid motions (two translations, one rotation) pinned, every state it
-//! accepts upright with a lumen.
+//! rigid motions pinned (two translations and the rotation; the rotation alone
+//! in an environment), every state it accepts upright with a lumen.
 
 use crate::energy::{RingModel, RingTerms};
 use crate::error::{Error, Result};
@@ -23,20 +23,24 @@ impl<'a> RingObjective<'a> {
     /// The objective of `model`, its rigid motions pinned at the state `start`.
     pub fn new(model: &'a RingModel, start: &Ring) -> Self {
         let n = start.n_cells();
-        let k = n / 2;
-        let (b0, bk) = (start.basal(0), start.basal(k));
-        // the rotation about b_0 moves b_k along (-dy, dx)
-        let (dx, dy) = (bk[0] - b0[0], bk[1] - b0[1]);
-        let rot = if dy.abs() >= dx.abs() {
-            4 * k
+        let pinned = if model.params().environment_stiffness > 0.0 {
+            // the environment, centred at the origin, holds the translations: only
+            // the rotation about the origin is free, and it moves b_0 along (-y, x)
+            let b0 = start.basal(0);
+            vec![if b0[1].abs() >= b0[0].abs() { 0 } else { 1 }]
         } else {
-            4 * k + 1
+            let k = n / 2;
+            let (b0, bk) = (start.basal(0), start.basal(k));
+            // the rotation about b_0 moves b_k along (-dy, dx)
+            let (dx, dy) = (bk[0] - b0[0], bk[1] - b0[1]);
+            let rot = if dy.abs() >= dx.abs() {
+                4 * k
+            } else {
+                4 * k + 1
+            };
+            vec![0, 1, rot]
         };
-        RingObjective {
-            model,
-            n,
-            pinned: vec![0, 1, rot],
-        }
+        RingObjective { model, n, pinned }
     }
 
     fn ring(&self, x: &[f64]) -> Ring {
@@ -219,6 +223,7 @@ mod tests {
                     },
                     apical,
                     lumen_pressure: pressure,
+                    environment_stiffness: 0.0,
                 };
                 let done = relaxed(&r, 0.03, n as u64)
                     .unwrap_or_else(|e| panic!("{apical:?} N = {n}: {e}"));
@@ -238,6 +243,28 @@ mod tests {
                 );
                 assert!(done.certificate.certified && done.certificate.min_eigenvalue > 0.0);
             }
+        }
+    }
+
+    #[test]
+    fn a_ring_in_an_environment_relaxes_to_its_circle_with_only_the_rotation_pinned() {
+        for apical in [Apical::Inside, Apical::Outside] {
+            let r = RingParams {
+                cells: Params {
+                    strain: 0.01,
+                    bm_rigidity: 0.2,
+                    ..Params::new(60)
+                },
+                environment_stiffness: 0.05,
+                ..RingParams::new(Params::new(60), apical)
+            };
+            let done = relaxed(&r, 0.03, 9).unwrap();
+            let circle = circle_radii(&r).unwrap();
+            assert!((done.radii.basal - circle.basal).abs() < 1e-7 * circle.basal);
+            // the environment is centred at the origin: so is the ring
+            let c = done.ring.centre();
+            assert!(c[0].hypot(c[1]) < 1e-6, "{c:?}");
+            assert!(done.terms.environment > 0.0 && done.certificate.min_eigenvalue > 0.0);
         }
     }
 

@@ -29,6 +29,8 @@ pub struct RingPieces {
     /// +1 counter-clockwise (apical inside), -1 clockwise.
     sigma: f64,
     radii: RingRadii,
+    /// Whether an environment holds the translations.
+    held: bool,
 }
 
 /// The rotation taking the frame (e_r, e_t) at angle theta to (x, y), for the
@@ -71,6 +73,14 @@ impl RingPieces {
         g[2][1][(off + 1, off)] += h;
         g[1][2][(off + 1, off)] -= h; // y_0, x_1
         g[2][1][(off, off + 1)] -= h;
+        // the environment's piece of basal edge 0 (b_0, b_1)
+        let he = model.environment_hessian(circle.basal(0), circle.basal(1));
+        let vars = [(1, BX), (1, BX + 1), (2, BX), (2, BX + 1)];
+        for (a, &(ea, ca)) in vars.iter().enumerate() {
+            for (b, &(eb, cb)) in vars.iter().enumerate() {
+                g[ea][eb][(ca, cb)] += he[(a, b)];
+            }
+        }
         let angle = |o: isize| sigma * 2.0 * PI * o as f64 / n as f64;
         let mut by_offset = [Matrix4::<f64>::zeros(); 5];
         for (i, row) in g.iter().enumerate() {
@@ -85,6 +95,7 @@ impl RingPieces {
             by_offset,
             sigma,
             radii,
+            held: r.environment_stiffness > 0.0,
         }
     }
 
@@ -105,8 +116,8 @@ impl RingPieces {
     }
 
     /// The rigid motion in mode n, if any: the rotation (n = 0, tangential
-    /// displacement r_j) and a translation (n = 1 and n = N - 1, (1, i sigma) in
-    /// each vertex's (e_r, e_t)).
+    /// displacement r_j) and, without an environment, a translation (n = 1 and
+    /// n = N - 1, (1, i sigma) in each vertex's (e_r, e_t)).
     pub fn rigid(&self, n: usize) -> Option<Vector4<C64>> {
         let (rb, ra) = (self.radii.basal, self.radii.apical);
         let i = C64::new(0.0, 1.0);
@@ -117,7 +128,7 @@ impl RingPieces {
                 C64::from(0.0),
                 C64::from(ra),
             ))
-        } else if n == 1 || n + 1 == self.n_cells {
+        } else if !self.held && (n == 1 || n + 1 == self.n_cells) {
             let s = if n == 1 { self.sigma } else { -self.sigma };
             let one = C64::from(1.0);
             Some(Vector4::new(one, i * s, one, i * s))
@@ -195,13 +206,60 @@ pub fn circle_pieces(r: &RingParams) -> Result<RingPieces> {
     Ok(RingPieces::new(&model, circle_radii(r)?))
 }
 
-/// The deflation threshold of a ring: the lumen pressure P_c < 0 below which
-/// the circle is no longer a minimum, the mode n that goes first, and the
-/// circle there (docs/model.md, "Stability of the circle").
+/// What a ring's threshold varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RingControl {
+    /// The lumen pressure, lowered (deflation).
+    Pressure,
+    /// The environment's strain 1 - R_s / R_b*, raised (confinement).
+    Strain,
+}
+
+impl RingControl {
+    fn name(&self) -> &'static str {
+        match self {
+            RingControl::Pressure => "lumen pressure",
+            RingControl::Strain => "strain",
+        }
+    }
+
+    fn value(&self, r: &RingParams) -> f64 {
+        match self {
+            RingControl::Pressure => r.lumen_pressure,
+            RingControl::Strain => r.cells.strain,
+        }
+    }
+
+    fn set(&self, r: &RingParams, v: f64) -> RingParams {
+        match self {
+            RingControl::Pressure => RingParams {
+                lumen_pressure: v,
+                ..*r
+            },
+            RingControl::Strain => RingParams {
+                cells: crate::params::Params {
+                    strain: v,
+                    ..r.cells
+                },
+                ..*r
+            },
+        }
+    }
+}
+
+/// The threshold of a ring: the value of the control (lumen pressure P_c < 0,
+/// or the environment's strain eps_c) past which the circle is no longer a
+/// minimum, the mode n that goes first, and the circle there (docs/model.md,
+/// "Stability of the circle").
 #[derive(Debug, Clone, Serialize)]
 pub struct RingThreshold {
     /// The critical lumen pressure (negative: the lumen pulls the ring in).
-    pub pressure_c: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pressure_c: Option<f64>,
+    /// The critical strain of the environment, 1 - R_s / R_b*.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eps_c: Option<f64>,
     /// The angular mode n that becomes unstable (2: an ellipse).
     pub mode: usize,
     /// tau = Lambda_n / Y_n of the critical mode: the lateral length's change over
@@ -212,77 +270,95 @@ pub struct RingThreshold {
     pub tau_imag: Option<f64>,
     /// sign(tau).
     pub phase: Phase,
-    /// The circle's radii at P_c.
+    /// The circle's radii at the threshold.
     pub radii: RingRadii,
-    /// The inputs (their lumen pressure is the start of the search).
+    /// The inputs (their control's value is the start of the search).
     pub params: RingParams,
 }
 
-/// Lowers the lumen pressure from `r`'s until the circle's lowest eigenvalue
-/// (rigid motions removed) crosses zero, and finds the crossing by Brent's
-/// method: an error when the circle is already unstable at `r`'s pressure, or
-/// no circle exists before an instability is met.
-pub fn ring_threshold(r: &RingParams) -> Result<RingThreshold> {
-    let at = |p: f64| -> Result<(f64, usize)> {
-        let rp = RingParams {
-            lumen_pressure: p,
-            ..*r
-        };
-        Ok(circle_pieces(&rp)?.lowest())
-    };
-    let (l0, _) = at(r.lumen_pressure)?;
+/// Moves the control from `r`'s value (the pressure down, the strain up) until
+/// the circle's lowest eigenvalue (rigid motions removed) crosses zero, and
+/// finds the crossing by Brent's method: an error when the circle is already
+/// unstable at the start, no circle exists before an instability is met, or
+/// the root is below double precision's resolution.
+pub fn ring_threshold(r: &RingParams, control: RingControl) -> Result<RingThreshold> {
+    if control == RingControl::Strain && r.environment_stiffness == 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "environment_stiffness",
+            value: "0".into(),
+            range: "environment_stiffness > 0 for a threshold in strain (the strain is the \
+                    environment's)"
+                .into(),
+        });
+    }
+    r.validate()?;
+    let at = |v: f64| -> Result<(f64, usize)> { Ok(circle_pieces(&control.set(r, v))?.lowest()) };
+    let start = control.value(r);
+    let (l0, _) = at(start)?;
     if l0 <= 0.0 {
         return Err(Error::NoThreshold(format!(
-            "the circle is not stable at lumen pressure {}: lowest eigenvalue {l0:.3e}",
-            r.lumen_pressure
+            "the circle is not stable at {} {start}: lowest eigenvalue {l0:.3e}",
+            control.name()
         )));
     }
-    // a pressure scale: the tensions over the radius
+    // the first step: a thousandth of the tensions over the radius in pressure,
+    // of the strain's unit in strain; doubled until the circle is unstable
     let radii = circle_radii(r)?;
-    let mut step = 1e-3 * r.cells.gamma / radii.basal.max(radii.apical);
-    let mut hi = r.lumen_pressure;
-    let lo = loop {
-        let p = hi - step;
-        let (l, _) = at(p)?;
-        if l <= 0.0 {
-            break p;
+    let (mut step, sign) = match control {
+        RingControl::Pressure => (1e-3 * r.cells.gamma / radii.basal.max(radii.apical), -1.0),
+        RingControl::Strain => (1e-4, 1.0),
+    };
+    let mut stable = start;
+    let unstable = loop {
+        let mut v = stable + sign * step;
+        if control == RingControl::Strain {
+            // the environment's rest radius stays positive
+            if stable >= 0.99 {
+                return Err(Error::NoThreshold(format!(
+                    "the circle stays stable up to strain {stable}"
+                )));
+            }
+            v = v.min(0.99);
         }
-        hi = p;
+        let (l, _) = at(v)?;
+        if l <= 0.0 {
+            break v;
+        }
+        stable = v;
         step *= 2.0;
         if step > 1e6 {
-            return Err(Error::NoThreshold(
-                "the circle stays stable at every lumen pressure tried".into(),
-            ));
+            return Err(Error::NoThreshold(format!(
+                "the circle stays stable at every {} tried",
+                control.name()
+            )));
         }
     };
-    let f = |p: f64| at(p).map_or(f64::NAN, |(l, _)| l);
-    let scale = hi.abs().max(lo.abs());
-    let pressure_c = brent(f, lo, hi, 1e-13 * scale, 200)?;
-    let rp = RingParams {
-        lumen_pressure: pressure_c,
-        ..*r
-    };
+    let f = |v: f64| at(v).map_or(f64::NAN, |(l, _)| l);
+    let scale = stable.abs().max(unstable.abs());
+    let (lo, hi) = (stable.min(unstable), stable.max(unstable));
+    let critical = brent(f, lo, hi, 1e-13 * scale, 200)?;
     // the mode just past the threshold, and the root's round-off in it
-    let (_, mode) = at(pressure_c - 1e-9 * scale)?;
-    let mut of_mode = |p: f64| {
-        circle_pieces(&RingParams {
-            lumen_pressure: p,
-            ..*r
-        })
-        .map_or(f64::NAN, |c| c.spectrum(mode).0[0])
-    };
-    let spread = super::resolution(&mut of_mode, pressure_c);
-    if spread.is_nan() || spread > 1e-2 * pressure_c.abs() {
+    let (_, mode) = at(critical + sign * 1e-9 * scale)?;
+    let mut of_mode =
+        |v: f64| circle_pieces(&control.set(r, v)).map_or(f64::NAN, |c| c.spectrum(mode).0[0]);
+    let spread = super::resolution(&mut of_mode, critical);
+    if spread.is_nan() || spread > 1e-2 * critical.abs() {
         return Err(Error::RingThresholdUnresolved {
-            pressure_c,
+            control: control.name(),
+            critical,
             spread,
             mode,
         });
     }
-    let pieces = circle_pieces(&rp)?;
+    let pieces = circle_pieces(&control.set(r, critical))?;
     let shape = pieces.mode_shape(mode);
+    let (pressure_c, eps_c) = match control {
+        RingControl::Pressure => (Some(critical), None),
+        RingControl::Strain => (None, Some(critical)),
+    };
     Ok(RingThreshold {
         pressure_c,
+        eps_c,
         mode,
         tau: shape.tau,
         tau_imag: shape.tau_imag,
@@ -307,40 +383,60 @@ mod tests {
             },
             apical,
             lumen_pressure: pressure,
+            environment_stiffness: 0.0,
         }
     }
 
     #[test]
     fn the_blocks_hold_the_dense_hessian_s_eigenvalues_and_the_rigid_motions_are_zero() {
         for apical in [Apical::Inside, Apical::Outside] {
-            let r = ring(16, 0.7, 0.3, 0.05, apical);
-            let model = RingModel::new(&r).unwrap();
-            let radii = circle_radii(&r).unwrap();
-            let pieces = RingPieces::new(&model, radii);
-            let circle = Ring::circle(radii, 16, apical);
-            let dim = circle.dofs.len();
-            let mut h = DMatrix::<f64>::zeros(dim, dim);
-            model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
-            let mut dense: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
-            dense.sort_by(f64::total_cmp);
-            let mut blocks: Vec<f64> = (0..16)
-                .flat_map(|n| {
-                    let e = pieces.block(n).symmetric_eigenvalues();
-                    e.iter().copied().collect::<Vec<_>>()
-                })
-                .collect();
-            blocks.sort_by(f64::total_cmp);
-            let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for (a, b) in dense.iter().zip(&blocks) {
-                assert!((a - b).abs() < 1e-10 * scale, "{apical:?}: {a} vs {b}");
-            }
-            // exactly three zero modes, the rigid motions of blocks 0, 1 and N - 1
-            assert!(dense[..3].iter().all(|v| v.abs() < 1e-10 * scale));
-            assert!(dense[3] > 1e-6 * scale);
-            for n in [0, 1, 15] {
-                let v = pieces.rigid(n).unwrap();
-                let hv = pieces.block(n) * v;
-                assert!(hv.norm() < 1e-10 * scale * v.norm(), "{apical:?} n = {n}");
+            for k in [0.0, 0.2] {
+                let r = RingParams {
+                    environment_stiffness: k,
+                    cells: Params {
+                        strain: if k > 0.0 { 0.01 } else { 0.0 },
+                        ..ring(16, 0.7, 0.3, 0.05, apical).cells
+                    },
+                    ..ring(16, 0.7, 0.3, 0.05, apical)
+                };
+                let model = RingModel::new(&r).unwrap();
+                let radii = circle_radii(&r).unwrap();
+                let pieces = RingPieces::new(&model, radii);
+                let circle = Ring::circle(radii, 16, apical);
+                let dim = circle.dofs.len();
+                let mut h = DMatrix::<f64>::zeros(dim, dim);
+                model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+                let mut dense: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
+                dense.sort_by(f64::total_cmp);
+                let mut blocks: Vec<f64> = (0..16)
+                    .flat_map(|n| {
+                        let e = pieces.block(n).symmetric_eigenvalues();
+                        e.iter().copied().collect::<Vec<_>>()
+                    })
+                    .collect();
+                blocks.sort_by(f64::total_cmp);
+                let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (a, b) in dense.iter().zip(&blocks) {
+                    assert!(
+                        (a - b).abs() < 1e-10 * scale,
+                        "{apical:?} k = {k}: {a} vs {b}"
+                    );
+                }
+                // the rigid motions are zero modes of blocks 0 (the rotation) and,
+                // without an environment, 1 and N - 1 (the translations): no others
+                let zeros = if k > 0.0 { 1 } else { 3 };
+                assert!(dense[..zeros].iter().all(|v| v.abs() < 1e-10 * scale));
+                assert!(
+                    dense[zeros].abs() > 1e-6 * scale,
+                    "{apical:?} k = {k}: {dense:?}"
+                );
+                let modes: &[usize] = if k > 0.0 { &[0] } else { &[0, 1, 15] };
+                for &n in modes {
+                    let v = pieces.rigid(n).unwrap();
+                    let hv = pieces.block(n) * v;
+                    assert!(hv.norm() < 1e-10 * scale * v.norm(), "{apical:?} n = {n}");
+                }
+                assert_eq!(pieces.rigid(1).is_some(), k == 0.0);
             }
         }
     }
@@ -360,8 +456,9 @@ mod tests {
             },
             apical: Apical::Inside,
             lumen_pressure: 0.0,
+            environment_stiffness: 0.0,
         };
-        let t = ring_threshold(&r).unwrap();
+        let t = ring_threshold(&r, RingControl::Pressure).unwrap();
         assert_eq!(t.mode, 2, "N = {n}, B = {b}");
         // the BM's radius where it dominates, the mid-line where the tissue does
         let radius = if b > 1.0 {
@@ -370,7 +467,7 @@ mod tests {
             0.5 * (t.radii.basal + t.radii.apical)
         };
         let d = b + (2.0 - delta * delta) / 8.0;
-        -t.pressure_c * radius.powi(3) / (3.0 * d) - 1.0
+        -t.pressure_c.unwrap() * radius.powi(3) / (3.0 * d) - 1.0
     }
 
     #[test]
@@ -408,11 +505,50 @@ mod tests {
         assert!(flipped * devs[1] < 0.0 && (flipped + devs[1]).abs() < 0.1 * flipped.abs());
     }
 
+    /// The strip's threshold over its modes m = 1..N/2 in a box of N cells whose
+    /// Winkler stroma has the ring environment's stiffness, K_bar = K q1 = k.
+    fn strip_threshold(n: usize, k: f64) -> (f64, usize) {
+        let mut p = Params::new(n);
+        p.stroma_modulus = k / p.q1();
+        let t = crate::stability::first_unstable_mode(&p).unwrap();
+        (t.eps_c, t.mode)
+    }
+
+    #[test]
+    fn a_large_ring_in_an_environment_tends_to_the_strip_on_its_foundation() {
+        // at fixed cell size the ring's radius grows as N: the curvature's share
+        // of its threshold falls as 1/R^2, a quarter for each doubling, and the
+        // mode that goes first has the strip's wavelength
+        let k = 0.01;
+        let devs: Vec<f64> = [320, 640, 1280]
+            .iter()
+            .map(|&n| {
+                let r = RingParams {
+                    environment_stiffness: k,
+                    ..ring(n, 0.0, 0.0, 0.0, Apical::Inside)
+                };
+                let t = ring_threshold(&r, RingControl::Strain).unwrap();
+                let (eps, m) = strip_threshold(n, k);
+                assert!(
+                    t.mode.abs_diff(m) <= 1,
+                    "N = {n}: ring n = {}, strip m = {m}",
+                    t.mode
+                );
+                t.eps_c.unwrap() / eps - 1.0
+            })
+            .collect();
+        assert!(devs.iter().all(|&d| d > 0.0), "{devs:?}");
+        for w in devs.windows(2) {
+            assert!((w[0] / w[1] - 4.0).abs() < 0.8, "{devs:?}");
+        }
+    }
+
     #[test]
     fn a_deflated_circle_is_the_saddle_the_threshold_says() {
         let r = ring(40, 0.0, 0.0, 0.0, Apical::Inside);
-        let t = ring_threshold(&r).unwrap();
-        assert!(t.pressure_c < 0.0 && t.mode >= 2, "{t:?}");
+        let t = ring_threshold(&r, RingControl::Pressure).unwrap();
+        let pc = t.pressure_c.unwrap();
+        assert!(pc < 0.0 && t.mode >= 2, "{t:?}");
         let at = |p: f64| {
             circle_pieces(&RingParams {
                 lumen_pressure: p,
@@ -421,8 +557,8 @@ mod tests {
             .unwrap()
             .lowest()
         };
-        assert!(at(0.99 * t.pressure_c).0 > 0.0);
-        let (l, n) = at(1.01 * t.pressure_c);
+        assert!(at(0.99 * pc).0 > 0.0);
+        let (l, n) = at(1.01 * pc);
         assert!(l < 0.0 && n == t.mode);
     }
 }

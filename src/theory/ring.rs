@@ -70,15 +70,26 @@ pub fn incompressible_radii(r: &RingParams) -> RingRadii {
     }
 }
 
+/// The rest radius R_s = (1 - strain) R_b* of a ring's environment, R_b* the
+/// basal radius of its stress-free circle; 0 without an environment.
+pub fn rest_radius(r: &RingParams) -> Result<f64> {
+    if r.environment_stiffness == 0.0 {
+        return Ok(0.0);
+    }
+    Ok((1.0 - r.cells.strain) * circle_radii(&r.stress_free())?.basal)
+}
+
 /// The energy of one cell of the circular ring with radii (R_a, R_b), the
-/// lumen's share -P A_lumen / N included (docs/model.md, "The stress-free ring"):
+/// lumen's share -P A_lumen / N and the environment's (rest radius `rest`)
+/// included (docs/model.md, "The stress-free ring"):
 ///
 ///   e = kA (A - a)^2 + 2 s (Gamma_a R_a + Gamma_b R_b) + |R_a - R_b|
-///       + B s / (c^2 R_b) - P s c R_in^2,   A = s c |R_a^2 - R_b^2|,
+///       + B s / (c^2 R_b) - P s c R_in^2 + k s R_b (R_b - R_s)^2,
+///   A = s c |R_a^2 - R_b^2|,
 ///
 /// the bending term being the model's B/2 rho^-2 lb with rho = R_b c, the circle
-/// through the basal edges' midpoints.
-pub fn cell_energy<D: Real>(r: &RingParams, apical: D, basal: D) -> D {
+/// through the basal edges' midpoints, and the environment's (k/2) (r - R_s)^2 lb.
+pub fn cell_energy<D: Real>(r: &RingParams, rest: f64, apical: D, basal: D) -> D {
     let p = &r.cells;
     let (s, c) = (PI / p.n_cells as f64).sin_cos();
     let sigma = r.apical.sign();
@@ -91,6 +102,7 @@ pub fn cell_energy<D: Real>(r: &RingParams, apical: D, basal: D) -> D {
         + (basal - apical) * sigma
         + basal.recip() * (p.bm_rigidity * s / (c * c))
         - inner * inner * (r.lumen_pressure * s * c)
+        + basal * (basal - rest) * (basal - rest) * (r.environment_stiffness * s)
 }
 
 /// The radii of the circle whose cells have area `area` and thickness
@@ -125,15 +137,16 @@ fn radii_of<D: Real>(r: &RingParams, area: D, thickness: D) -> (D, D) {
 pub fn circle_radii(r: &RingParams) -> Result<RingRadii> {
     r.validate()?;
     let p = &r.cells;
+    let rest = rest_radius(r)?;
     let start = incompressible_radii(r);
     let f = |v: SVector<Dual2SVec64<2>, 2>| {
         let (apical, basal) = radii_of(r, v[0], v[1]);
-        cell_energy(r, apical, basal)
+        cell_energy(r, rest, apical, basal)
     };
     let value = |v: &SVector<f64, 2>| {
         let (apical, basal) = radii_of(r, v[0], v[1]);
         (v[0] > 0.0 && v[1] > 0.0 && apical > 0.0 && basal > 0.0)
-            .then(|| cell_energy(r, apical, basal))
+            .then(|| cell_energy(r, rest, apical, basal))
     };
     let mut v = SVector::<f64, 2>::new(p.cell_area, start.thickness());
     let positive = |h: &nalgebra::SMatrix<f64, 2, 2>| {
