@@ -5,5 +5,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
-cargo bench -p epiflex-bench --bench energy --bench relax --bench linalg --bench sweep
+cargo bench -p epiflex-bench --bench energy --bench relax --bench linalg --bench sweep --bench ring
 cargo run --release -p epiflex-bench --bin bench_report
