@@ -7,6 +7,7 @@
 use epiflex::cancel::Token;
 use epiflex::io::{StateFile, StateParams};
 use epiflex::minimize::{Method, Settings};
+use epiflex::params::{Apical, RingParams};
 use epiflex::{StrainReference, Stroma, Tissue};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
@@ -111,7 +112,10 @@ fn text(x: &impl serde::Serialize) -> String {
 /// abs(delta) < gamma, bm_rigidity >= 0, stroma_modulus >= 0, area_modulus > 0,
 /// cell_area > 0, n_cells >= 3; strain_reference "stress-free" (L* = N w*) or
 /// "paper" (N w0); stroma_model "winkler", "half-space" or "layer" (with
-/// stroma_depth > 0 and stroma_poisson, 0 <= nu < 0.5, default 0.45).
+/// stroma_depth > 0 and stroma_poisson, 0 <= nu < 0.5, default 0.45);
+/// geometry "strip" or "ring" (a closed ring around a lumen, docs/model.md,
+/// "Rings"), with apical "inside" or "outside", lumen_pressure and
+/// environment_stiffness >= 0 (a ring's only).
 ///
 /// >>> p = Params(delta=0.5, n_cells=30)
 /// >>> p.delta, p.n_cells, p == Params(gamma=4.0, delta=0.5, n_cells=30)
@@ -124,6 +128,16 @@ fn text(x: &impl serde::Serialize) -> String {
 #[derive(Clone, PartialEq)]
 struct Params {
     inner: epiflex::Params,
+    /// A ring's own parameters; None for the strip.
+    ring: Option<RingExtra>,
+}
+
+/// What a ring adds to the cells' parameters (docs/model.md, "Rings").
+#[derive(Clone, Copy, PartialEq)]
+struct RingExtra {
+    apical: Apical,
+    lumen_pressure: f64,
+    environment_stiffness: f64,
 }
 
 fn reference_name(r: StrainReference) -> &'static str {
@@ -167,7 +181,7 @@ fn reference_of(name: &str) -> PyResult<StrainReference> {
 #[pymethods]
 impl Params {
     #[new]
-    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None))]
+    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         gamma: f64,
@@ -181,6 +195,10 @@ impl Params {
         stroma_model: &str,
         stroma_depth: Option<f64>,
         stroma_poisson: Option<f64>,
+        geometry: &str,
+        apical: Option<&str>,
+        lumen_pressure: Option<f64>,
+        environment_stiffness: Option<f64>,
     ) -> PyResult<Self> {
         let n_cells = cells_of(n_cells)?;
         let reference = reference_of(strain_reference)?;
@@ -196,7 +214,31 @@ impl Params {
             ..epiflex::Params::new(n_cells)
         };
         inner.validate().map_err(err)?;
-        Ok(Params { inner })
+        let ring = match geometry {
+            "strip" => {
+                for (given, name) in [
+                    (apical.is_some(), "apical"),
+                    (lumen_pressure.is_some(), "lumen_pressure"),
+                    (environment_stiffness.is_some(), "environment_stiffness"),
+                ] {
+                    if given {
+                        return Err(bad(name, "given", "only with geometry=\"ring\""));
+                    }
+                }
+                None
+            }
+            "ring" => {
+                let extra = RingExtra {
+                    apical: Apical::parse(apical.unwrap_or("inside")).map_err(err)?,
+                    lumen_pressure: lumen_pressure.unwrap_or(0.0),
+                    environment_stiffness: environment_stiffness.unwrap_or(0.0),
+                };
+                extra.of(inner, 0.0).validate().map_err(err)?;
+                Some(extra)
+            }
+            other => return Err(bad("geometry", other, "strip or ring")),
+        };
+        Ok(Params { inner, ring })
     }
 
     fn __repr__(&self) -> String {
@@ -215,6 +257,14 @@ impl Params {
         );
         if let Stroma::Layer { depth, poisson } = p.stroma {
             s += &format!(", stroma_depth={depth:?}, stroma_poisson={poisson:?}");
+        }
+        if let Some(r) = &self.ring {
+            s += &format!(
+                ", geometry='ring', apical={:?}, lumen_pressure={:?}, environment_stiffness={:?}",
+                r.apical.name(),
+                r.lumen_pressure,
+                r.environment_stiffness
+            );
         }
         s + ")"
     }
@@ -235,6 +285,12 @@ impl Params {
         if let Stroma::Layer { depth, poisson } = p.stroma {
             d.set_item("stroma_depth", depth)?;
             d.set_item("stroma_poisson", poisson)?;
+        }
+        if let Some(r) = &self.ring {
+            d.set_item("geometry", "ring")?;
+            d.set_item("apical", r.apical.name())?;
+            d.set_item("lumen_pressure", r.lumen_pressure)?;
+            d.set_item("environment_stiffness", r.environment_stiffness)?;
         }
         Ok(d)
     }
@@ -265,6 +321,26 @@ impl Params {
         Ok((partial, ()))
     }
 
+    /// "strip" or "ring".
+    #[getter]
+    fn geometry(&self) -> &'static str {
+        if self.ring.is_some() { "ring" } else { "strip" }
+    }
+    /// A ring's lumen side, "inside" or "outside"; None for the strip.
+    #[getter]
+    fn apical(&self) -> Option<&'static str> {
+        self.ring.map(|r| r.apical.name())
+    }
+    /// A ring's lumen pressure (0 for the strip).
+    #[getter]
+    fn lumen_pressure(&self) -> f64 {
+        self.ring.map_or(0.0, |r| r.lumen_pressure)
+    }
+    /// A ring's environment stiffness (0 for the strip).
+    #[getter]
+    fn environment_stiffness(&self) -> f64 {
+        self.ring.map_or(0.0, |r| r.environment_stiffness)
+    }
     #[getter]
     fn gamma(&self) -> f64 {
         self.inner.gamma
@@ -326,7 +402,31 @@ impl Params {
     fn of(p: &epiflex::Params) -> Params {
         Params {
             inner: epiflex::Params { strain: 0.0, ..*p },
+            ring: None,
         }
+    }
+
+    /// The ring's validated parameters with N cells and the environment's strain.
+    fn ring_of(&self, n_cells: Option<i64>, strain: f64) -> PyResult<Option<RingParams>> {
+        let Some(extra) = self.ring else {
+            return Ok(None);
+        };
+        let r = extra.of(self.with_cells(n_cells)?, strain);
+        r.validate().map_err(err)?;
+        Ok(Some(r))
+    }
+
+    /// The strip's parameters: an error for a ring, which only `relax` and
+    /// `threshold` take so far.
+    fn strip(&self) -> PyResult<epiflex::Params> {
+        if self.ring.is_some() {
+            return Err(bad(
+                "geometry",
+                "ring",
+                "strip here: only relax and threshold take a ring so far",
+            ));
+        }
+        Ok(self.inner)
     }
 
     /// The parameters with N replaced where given.
@@ -336,6 +436,17 @@ impl Params {
             p.n_cells = cells_of(n)?;
         }
         Ok(p)
+    }
+}
+
+impl RingExtra {
+    fn of(&self, cells: epiflex::Params, strain: f64) -> RingParams {
+        RingParams {
+            cells: epiflex::Params { strain, ..cells },
+            apical: self.apical,
+            lumen_pressure: self.lumen_pressure,
+            environment_stiffness: self.environment_stiffness,
+        }
     }
 }
 
@@ -389,7 +500,7 @@ impl State {
         apical: PyReadonlyArray2<'_, f64>,
         box_length: f64,
     ) -> PyResult<Self> {
-        let p = &params.inner;
+        let p = &params.strip()?;
         let (basal, apical) = (rows_of(&basal, "basal")?, rows_of(&apical, "apical")?);
         let file = StateFile {
             params: StateParams {
@@ -503,7 +614,7 @@ fn energy_json(state: &State) -> PyResult<String> {
 
 /// `epiflex threshold --json`, as text.
 #[pyfunction]
-#[pyo3(signature = (params, n_cells=None, mode=1, all_modes=false, method="bloch"))]
+#[pyo3(signature = (params, n_cells=None, mode=1, all_modes=false, method="bloch", control=None))]
 fn threshold_json(
     py: Python<'_>,
     params: &Params,
@@ -511,7 +622,31 @@ fn threshold_json(
     mode: i64,
     all_modes: bool,
     method: &str,
+    control: Option<&str>,
 ) -> PyResult<String> {
+    if let Some(r) = params.ring_of(n_cells, 0.0)? {
+        if mode != 1 || all_modes || method != "bloch" {
+            return Err(bad(
+                "mode",
+                mode,
+                "a ring's threshold is over every angular mode: no mode, all_modes or method",
+            ));
+        }
+        use epiflex::stability::ring::{RingControl, ring_threshold};
+        let control = match control {
+            Some("pressure") => RingControl::Pressure,
+            Some("strain") => RingControl::Strain,
+            None if r.environment_stiffness > 0.0 => RingControl::Strain,
+            None => RingControl::Pressure,
+            Some(other) => return Err(bad("control", other, "pressure or strain")),
+        };
+        return py
+            .detach(move || ring_threshold(&r, control).map(|t| text(&t)))
+            .map_err(err);
+    }
+    if let Some(c) = control {
+        return Err(bad("control", c, "only for a ring (geometry=\"ring\")"));
+    }
     let p = params.with_cells(n_cells)?;
     let by_relaxation = match method {
         "bloch" => false,
@@ -544,7 +679,7 @@ fn optimum_json(
     n_max: Option<i64>,
     box_cells: Option<i64>,
 ) -> PyResult<String> {
-    let p = params.inner;
+    let p = params.strip()?;
     let o = epiflex::commands::OptimumOptions {
         n_min: counts("n_min", n_min, 0)?,
         n_max: counts("n_max", n_max, 0)?,
@@ -559,7 +694,7 @@ fn optimum_json(
 #[pyfunction]
 #[pyo3(signature = (params, length=None))]
 fn theory_json(py: Python<'_>, params: &Params, length: Option<f64>) -> PyResult<String> {
-    let p = params.inner;
+    let p = params.strip()?;
     py.detach(|| epiflex::commands::theory(&p, length).map(|r| text(&r)))
         .map_err(err)
 }
@@ -599,7 +734,7 @@ fn relax(
     tol: f64,
     step_tol: f64,
     max_iter: Option<i64>,
-) -> PyResult<(String, State)> {
+) -> PyResult<(String, Option<State>)> {
     let method = method_of(method)?;
     let settings = Settings {
         tol: positive("tol", tol)?,
@@ -614,6 +749,31 @@ fn relax(
         if let Some(v) = v.filter(|v| !v.is_finite()) {
             return Err(bad(name, v, "a finite number"));
         }
+    }
+    let o = epiflex::commands::RelaxOptions {
+        perturb,
+        harmonic: count("harmonic", harmonic, 0)?,
+        noise,
+        seed: count("seed", seed, 0)? as u64,
+        method,
+        settings,
+    };
+    if let Some(r) = params
+        .map(|p| p.ring_of(n_cells, strain.unwrap_or(0.0)))
+        .transpose()?
+        .flatten()
+    {
+        if from_state.is_some() {
+            return Err(bad(
+                "from_state",
+                "given",
+                "not for a ring (no ring states yet)",
+            ));
+        }
+        let done = interruptible(py, move || {
+            epiflex::commands::relax_ring(&r, &o, &mut epiflex::minimize::Silent)
+        })?;
+        return Ok((text(&done), None));
     }
     let (p, start) = match from_state {
         Some(s) => {
@@ -632,7 +792,7 @@ fn relax(
             let mut p = match params {
                 Some(m) => epiflex::Params {
                     n_cells: s.params.n_cells,
-                    ..m.inner
+                    ..m.strip()?
                 },
                 None => s.params,
             };
@@ -644,17 +804,13 @@ fn relax(
             let base = params.map_or_else(|| epiflex::Params::new(20), |m| m.inner);
             let p = epiflex::Params {
                 strain: strain.unwrap_or(0.0),
-                ..Params { inner: base }.with_cells(n_cells)?
+                ..Params {
+                    inner: base,
+                    ring: None,
+                }
+                .with_cells(n_cells)?
             };
             p.validate().map_err(err)?;
-            let o = epiflex::commands::RelaxOptions {
-                perturb,
-                harmonic: count("harmonic", harmonic, 0)?,
-                noise,
-                seed: count("seed", seed, 0)? as u64,
-                method,
-                settings,
-            };
             (p, epiflex::commands::relax_start(&p, &o).map_err(err)?)
         }
     };
@@ -671,10 +827,10 @@ fn relax(
     let json = text(&r);
     Ok((
         json,
-        State {
+        Some(State {
             params: p,
             tissue: r.tissue,
-        },
+        }),
     ))
 }
 
@@ -695,6 +851,7 @@ fn branch(
     step_tol: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<(String, String, Vec<State>)> {
+    params.strip()?;
     let p = params.with_cells(n_cells)?;
     let max_points = count("max_points", max_points, 3)?;
     let s = epiflex::branch::BranchSettings {

@@ -63,6 +63,35 @@ def test_threshold_optimum_theory_equal_the_cli():
     assert r.startswith("ThresholdResult(eps_c=") and "phase=" in r
 
 
+def test_rings_relax_and_find_their_threshold_as_the_cli():
+    p = epiflex.Params(geometry="ring", apical="outside", n_cells=30, delta=0.4, lumen_pressure=0.01)
+    assert epiflex.Params(**p.to_dict()) == p and pickle.loads(pickle.dumps(p)) == p
+    assert p.geometry == "ring" and p.apical == "outside" and "geometry='ring'" in repr(p)
+    flags = ("--geometry", "ring", "--apical", "outside", "--n-cells", 30, "--delta", 0.4, "--lumen-pressure", 0.01)
+    r = epiflex.relax(p, noise=0.02, seed=3)
+    assert isinstance(r, epiflex.RingRelaxResult)
+    assert r.to_dict() == cli("relax", *flags, "--noise", 0.02, "--seed", 3)
+    assert r.certificate["certified"] and r.radii["roundness"] < 1e-9
+    t = epiflex.threshold(p)
+    assert isinstance(t, epiflex.RingThresholdResult) and t.to_dict() == cli("threshold", *flags)
+    env = epiflex.Params(geometry="ring", n_cells=320, environment_stiffness=0.01)
+    e = epiflex.threshold(env)
+    assert e.eps_c > 0 and e.mode > 2 and e.to_dict() == cli(
+        "threshold", "--geometry", "ring", "--n-cells", 320, "--environment-stiffness", 0.01
+    )
+    squeezed = epiflex.relax(env, strain=0.5 * e.eps_c, noise=0.01)
+    assert squeezed.terms["environment"] > 0
+    # what a ring cannot be, and what does not take one yet, is said
+    with pytest.raises(epiflex.ParameterError, match="only with geometry"):
+        epiflex.Params(apical="inside")
+    with pytest.raises(epiflex.ParameterError, match="no positive inner radius"):
+        epiflex.Params(geometry="ring", n_cells=8)
+    with pytest.raises(epiflex.ParameterError, match="strip here"):
+        epiflex.optimum(p)
+    with pytest.raises(epiflex.ParameterError, match="control"):
+        epiflex.threshold(epiflex.Params(), control="pressure")
+
+
 def test_relax_returns_arrays_and_takes_a_state_back(tmp_path):
     r = epiflex.relax(epiflex.Params(delta=0.5), 0.05)
     c = cli("relax", "--delta", 0.5, "--strain", 0.05)

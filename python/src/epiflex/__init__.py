@@ -57,6 +57,8 @@ __all__ = [
     "TheoryResult",
     "EnergyResult",
     "RelaxResult",
+    "RingRelaxResult",
+    "RingThresholdResult",
     "BranchResult",
     "MeasureResult",
     "InferResult",
@@ -179,6 +181,25 @@ class RelaxResult(_Result):
         self._data, self.state = s
 
 
+class RingRelaxResult(_Result):
+    """A ring at a certified minimum (``epiflex relax --geometry ring --json``):
+    ``energy``, ``terms`` (the cells' terms, ``lumen``, ``environment``),
+    ``radii`` (mean ``basal`` and ``apical``, ``roundness``), ``lumen_area``,
+    ``cell_area_range``, ``certificate``, ``iterations``, ``params``."""
+
+    __slots__ = ()
+    _shown = ("energy", "radii", "lumen_area", "iterations")
+
+
+class RingThresholdResult(_Result):
+    """A ring's threshold (``epiflex threshold --geometry ring --json``):
+    ``pressure_c`` or ``eps_c``, the angular ``mode`` n, ``tau``, ``phase``,
+    ``radii`` of the circle there, ``params``."""
+
+    __slots__ = ()
+    _shown = ("pressure_c", "eps_c", "mode", "tau", "phase")
+
+
 class BranchResult(_Result):
     """The post-buckling branch (``epiflex branch --json`` as :meth:`to_dict`):
     ``table`` (branch.csv: one row per point, a pandas DataFrame when pandas is
@@ -258,7 +279,8 @@ def threshold(
     mode: int = 1,
     all_modes: bool = False,
     method: str = "bloch",
-) -> ThresholdResult:
+    control: Optional[str] = None,
+) -> Union[ThresholdResult, RingThresholdResult]:
     """The critical strain and mode of one periodic box of ``n_cells`` cells
     (default ``params.n_cells``), by the exact Bloch analysis of the flat state,
     as ``epiflex threshold --json``.
@@ -267,15 +289,24 @@ def threshold(
     the first mode to go unstable instead; ``method`` is "bloch" (exact linear
     stability) or "relax" (the paper's protocol: nonlinear relaxations, slow).
 
+    For a ring (``Params(geometry="ring", ...)``), the threshold over every
+    angular mode as ``epiflex threshold --geometry ring``: ``control`` is
+    "pressure" (the lumen's, lowered) or "strain" (the environment's, raised;
+    the default with an ``environment_stiffness``).
+
     >>> t = threshold(Params(), n_cells=40)
     >>> t.mode, t.phase, round(t.eps_c, 5)
     (1, 'none', 0.0031)
     >>> t.to_dict()["n_cells"]
     40
+    >>> r = threshold(Params(geometry="ring", n_cells=40))
+    >>> r.mode, round(r.pressure_c, 5)
+    (2, -0.02407)
     """
-    return ThresholdResult(
-        json.loads(_epiflex.threshold_json(params, n_cells, mode, all_modes, method))
-    )
+    s = _epiflex.threshold_json(params, n_cells, mode, all_modes, method, control)
+    if params.geometry == "ring":
+        return RingThresholdResult(json.loads(s))
+    return ThresholdResult(json.loads(s))
 
 
 def optimum(
@@ -331,7 +362,7 @@ def relax(
     tol: float = 1e-10,
     step_tol: float = 1e-6,
     max_iter: Optional[int] = None,
-) -> RelaxResult:
+) -> Union[RelaxResult, RingRelaxResult]:
     """Relaxes a tissue to a certified energy minimum at fixed compressive
     ``strain``, as ``epiflex relax --json``: the flat state of ``params`` (N =
     ``n_cells`` or ``params.n_cells``) with an undulation of amplitude
@@ -341,6 +372,16 @@ def relax(
 
     Raises :class:`ConvergenceError` where there is no certified minimum (the
     message says why), :class:`ParameterError` for bad input.
+
+    A ring (``Params(geometry="ring", apical=..., lumen_pressure=...,
+    environment_stiffness=...)``) relaxes from its circle of least energy with
+    the radial mode ``harmonic`` of amplitude ``perturb`` and noise, as
+    ``epiflex relax --geometry ring``; ``strain`` is its environment's. The
+    result is a :class:`RingRelaxResult` (no state object for rings yet).
+
+    >>> ring = relax(Params(geometry="ring", n_cells=40), noise=0.02)
+    >>> ring.certificate["certified"], ring.radii["roundness"] < 1e-9
+    (True, True)
 
     >>> r = relax(Params(delta=0.5), strain=0.05)
     >>> r.min_eigenvalue > 0, r.phase, r.state.apical.dtype
@@ -353,6 +394,8 @@ def relax(
         params, strain, n_cells, from_state, perturb, harmonic, noise, seed,
         method, tol, step_tol, max_iter,
     )
+    if state is None:  # a ring (Params(geometry="ring")): no state object yet
+        return RingRelaxResult(json.loads(s))
     return RelaxResult(json.loads(s), state)
 
 

@@ -35,7 +35,19 @@ class Params:
         stroma_model: str = "winkler",
         stroma_depth: Optional[float] = None,
         stroma_poisson: Optional[float] = None,
+        geometry: str = "strip",
+        apical: Optional[str] = None,
+        lumen_pressure: Optional[float] = None,
+        environment_stiffness: Optional[float] = None,
     ) -> None: ...
+    @property
+    def geometry(self) -> str: ...
+    @property
+    def apical(self) -> Optional[str]: ...
+    @property
+    def lumen_pressure(self) -> float: ...
+    @property
+    def environment_stiffness(self) -> float: ...
     @property
     def gamma(self) -> float: ...
     @property
@@ -100,6 +112,7 @@ def threshold_json(
     mode: int = 1,
     all_modes: bool = False,
     method: str = "bloch",
+    control: Optional[str] = None,
 ) -> str: ...
 def optimum_json(
     params: Params,
@@ -121,7 +134,7 @@ def relax(
     tol: float = 1e-10,
     step_tol: float = 1e-6,
     max_iter: Optional[int] = None,
-) -> Tuple[str, State]: ...
+) -> Tuple[str, Optional[State]]: ...
 def branch(
     params: Params,
     strain_max: float,
