@@ -71,16 +71,45 @@ fn meet(s: Seg, t: Seg, touch: f64) -> bool {
 /// Images shifted by one period enter only where they overlap the tissue's own
 /// bounding box.
 pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
-    let n = t.n_cells();
-    let lx = t.box_length;
+    contacts_in(&t.dofs, Some(t.box_length), limit)
+}
+
+/// [`contacts`] of a closed ring (docs/model.md, "Rings"): its vertex N is its
+/// vertex 0, no periodic image; a deflated ring's surfaces touching across the
+/// lumen are a contact.
+pub fn ring_contacts(x: &[f64], limit: usize) -> Vec<Contact> {
+    contacts_in(x, None, limit)
+}
+
+/// The contacts of the chain of lateral edges `x` ([bx, by, ax, ay] each), in a
+/// periodic box of length `period`, or closed on itself (None).
+fn contacts_in(x: &[f64], period: Option<f64>, limit: usize) -> Vec<Contact> {
+    let n = x.len() / 4;
+    let lx = period.unwrap_or(0.0);
+    // vertex i of the surface at `off`, with the image shift across the seam
+    let vertex = |i: usize, off: usize| -> Point {
+        let k = 4 * (i % n) + off;
+        let shift = if i >= n { lx } else { 0.0 };
+        [x[k] + shift, x[k + 1]]
+    };
     let mut base: Vec<(Edge, Seg)> = Vec::with_capacity(3 * n);
-    for i in 0..n as isize {
-        let k = i as usize;
-        base.push((Edge::Apical(k), (t.apical(i), t.apical(i + 1))));
-        base.push((Edge::Basal(k), (t.basal(i), t.basal(i + 1))));
-        base.push((Edge::Lateral(k), (t.basal(i), t.apical(i))));
+    for k in 0..n {
+        base.push((Edge::Apical(k), (vertex(k, 2), vertex(k + 1, 2))));
+        base.push((Edge::Basal(k), (vertex(k, 0), vertex(k + 1, 0))));
+        base.push((Edge::Lateral(k), (vertex(k, 0), vertex(k, 2))));
     }
-    let touch = 1e-9 * lx / n as f64;
+    // a cell's width: the box over N, or a ring's mean basal edge
+    let width = match period {
+        Some(lx) => lx / n as f64,
+        None => {
+            base.iter()
+                .filter(|(e, _)| matches!(e, Edge::Basal(_)))
+                .map(|(_, s)| (s.1[0] - s.0[0]).hypot(s.1[1] - s.0[1]))
+                .sum::<f64>()
+                / n as f64
+        }
+    };
+    let touch = 1e-9 * width;
     // vertices joined by edges of zero length (a triangular cell's vanished
     // edge) are one point, and edges meeting there are adjacent
     let merged = Merged::new(
@@ -109,8 +138,9 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
     }
     // the placed edges, images included
     let mut placed: Vec<Placed> = Vec::with_capacity(3 * n + 16);
+    let images: &[i8] = if period.is_some() { &[0, -1, 1] } else { &[0] };
     for (k, (_, s)) in base.iter().enumerate() {
-        for img in [0i8, -1, 1] {
+        for &img in images {
             let d = img as f64 * lx;
             let seg = ([s.0[0] + d, s.0[1]], [s.1[0] + d, s.1[1]]);
             let b = bbox(&seg);
@@ -123,7 +153,7 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
             }
         }
     }
-    let pairs = sweep(&placed, 16 * placed.len()).unwrap_or_else(|| grid(&placed, lx / n as f64));
+    let pairs = sweep(&placed, 16 * placed.len()).unwrap_or_else(|| grid(&placed, width));
     let mut found: Vec<(usize, usize, Contact)> = Vec::new();
     for (a, b) in pairs {
         let (pa, pb) = (&placed[a as usize], &placed[b as usize]);
@@ -149,7 +179,10 @@ pub fn contacts(t: &Tissue, limit: usize) -> Vec<Contact> {
                     b: eb,
                     // the midpoint of the first edge, brought into the box [0, Lx)
                     at: [
-                        (0.5 * (s.0[0] + s.1[0])).rem_euclid(lx),
+                        match period {
+                            Some(lx) => (0.5 * (s.0[0] + s.1[0])).rem_euclid(lx),
+                            None => 0.5 * (s.0[0] + s.1[0]),
+                        },
                         0.5 * (s.0[1] + s.1[1]),
                     ],
                 },

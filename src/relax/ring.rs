@@ -64,8 +64,10 @@ impl Objective for RingObjective<'_> {
     fn pinned(&self) -> Vec<usize> {
         self.pinned.clone()
     }
+    /// Upright cells around a lumen, and no two edges touching or crossing (a
+    /// deflated ring's surfaces meeting across the lumen).
     fn admissible(&self, x: &[f64]) -> bool {
-        self.ring(x).check().is_ok()
+        self.ring(x).check().is_ok() && crate::contact::ring_contacts(x, 1).is_empty()
     }
     fn value_noise(&self, x: &[f64]) -> f64 {
         // each site's energy carries a round-off of a few eps |e_site|, summed at
@@ -163,6 +165,12 @@ pub fn relax_ring(
         .minimizer()
         .minimize(&f, start.dofs.clone(), settings, obs)?;
     let ring = f.ring(&out.x);
+    if let Some(c) = crate::contact::ring_contacts(&ring.dofs, 1).first() {
+        return Err(Error::InvalidGeometry {
+            method: method.as_str(),
+            problem: format!("self-contact: {c}"),
+        });
+    }
     let areas = ring.areas();
     let range = areas
         .iter()
@@ -313,6 +321,24 @@ mod tests {
             &mut Silent,
         );
         assert!(matches!(e, Err(Error::NotCertified { .. })), "{e:?}");
+    }
+
+    #[test]
+    fn a_ring_whose_surfaces_meet_across_the_lumen_is_no_state() {
+        let r = RingParams::new(Params::new(40), Apical::Inside);
+        let circle = Ring::stress_free(&r).unwrap();
+        assert!(crate::contact::ring_contacts(&circle.dofs, 1).is_empty());
+        // squash the circle flat until its two sides cross: y -> y / 20 and
+        // then shifted through each other
+        let mut flat = circle.clone();
+        for c in flat.dofs.chunks_exact_mut(2) {
+            c[1] = 0.02 * c[1] - 0.5 * c[1].signum();
+        }
+        let found = crate::contact::ring_contacts(&flat.dofs, 3);
+        assert!(!found.is_empty());
+        let model = RingModel::new(&r).unwrap();
+        let f = RingObjective::new(&model, &circle);
+        assert!(f.admissible(&circle.dofs) && !f.admissible(&flat.dofs));
     }
 
     #[test]
