@@ -271,6 +271,9 @@ fn ring_threshold(a: &ThresholdArgs, ring: &epiflex::params::RingParams) -> Resu
         if let Some(e) = t.eps_c {
             println!("eps_c        {e:.9e}");
         }
+        if let Some(a) = t.lumen_area_c {
+            println!("lumen_area_c {a:.9e}  (the same threshold at a fixed lumen area)");
+        }
         println!("mode         n = {}", t.mode);
         match t.tau {
             Some(tau) => println!("tau          {tau:.6e}  (phase {})", t.phase.as_str()),

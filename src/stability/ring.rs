@@ -260,6 +260,14 @@ pub struct RingThreshold {
     /// The critical strain of the environment, 1 - R_s / R_b*.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub eps_c: Option<f64>,
+    /// With the pressure as control: the lumen area of the circle at P_c, the
+    /// critical area of a ring deflated at fixed lumen area. On the circle the
+    /// area's gradient is a uniform radial displacement, pure n = 0, so a fixed
+    /// area constrains the n = 0 block only, and every other block is the one at
+    /// the constraint's multiplier, the pressure (docs/model.md, "Stability of the
+    /// circle").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lumen_area_c: Option<f64>,
     /// The angular mode n that becomes unstable (2: an ellipse).
     pub mode: usize,
     /// tau = Lambda_n / Y_n of the critical mode: the lateral length's change over
@@ -356,9 +364,12 @@ pub fn ring_threshold(r: &RingParams, control: RingControl) -> Result<RingThresh
         RingControl::Pressure => (Some(critical), None),
         RingControl::Strain => (None, Some(critical)),
     };
+    let lumen_area_c = (control == RingControl::Pressure && mode != 0)
+        .then(|| Ring::circle(pieces.radii(), r.cells.n_cells, r.apical).lumen_area());
     Ok(RingThreshold {
         pressure_c,
         eps_c,
+        lumen_area_c,
         mode,
         tau: shape.tau,
         tau_imag: shape.tau_imag,
@@ -541,6 +552,42 @@ mod tests {
         for w in devs.windows(2) {
             assert!((w[0] / w[1] - 4.0).abs() < 0.8, "{devs:?}");
         }
+    }
+
+    #[test]
+    fn a_fixed_lumen_area_constrains_only_the_breathing_mode() {
+        for apical in [Apical::Inside, Apical::Outside] {
+            let r = ring(24, 0.3, 0.1, -0.01, apical);
+            let radii = circle_radii(&r).unwrap();
+            let circle = Ring::circle(radii, 24, apical);
+            let mut g = vec![0.0; circle.dofs.len()];
+            let off = circle.inner_offset();
+            crate::energy::lumen::lumen_grad(1.0, &circle.dofs, off, apical.sign(), &mut g);
+            // in each vertex's frame: radial, the same at every vertex, no tangential part
+            let local: Vec<[f64; 2]> = (0..24)
+                .map(|j| {
+                    let t = apical.sign() * 2.0 * PI * j as f64 / 24.0;
+                    let (s, c) = t.sin_cos();
+                    let (gx, gy) = (g[4 * j + off], g[4 * j + off + 1]);
+                    [c * gx + s * gy, -s * gx + c * gy]
+                })
+                .collect();
+            assert!(
+                local
+                    .iter()
+                    .all(|v| v[1].abs() < 1e-12 && (v[0] - local[0][0]).abs() < 1e-12)
+            );
+        }
+        let t = ring_threshold(
+            &ring(40, 0.0, 0.0, 0.0, Apical::Inside),
+            RingControl::Pressure,
+        )
+        .unwrap();
+        let a = t.lumen_area_c.unwrap();
+        let at_zero = Ring::stress_free(&ring(40, 0.0, 0.0, 0.0, Apical::Inside))
+            .unwrap()
+            .lumen_area();
+        assert!(a > 0.0 && a < at_zero, "{a} vs {at_zero}");
     }
 
     #[test]
