@@ -12,6 +12,15 @@ use crate::tissue::{AX, BX};
 use serde::Serialize;
 use std::f64::consts::PI;
 
+/// The offset inside each lateral edge's four dofs of the surface that lines
+/// the lumen: the apical vertex's with the apical side inside, the basal's outside.
+pub fn lumen_surface(apical: Apical) -> usize {
+    match apical {
+        Apical::Inside => AX,
+        Apical::Outside => BX,
+    }
+}
+
 /// The state of a ring: its vertices and which side faces its lumen.
 ///
 /// ```
@@ -130,10 +139,7 @@ impl Ring {
 
     /// Offset inside each edge's four dofs of the lumen's surface (apical or basal).
     pub fn inner_offset(&self) -> usize {
-        match self.apical {
-            Apical::Inside => AX,
-            Apical::Outside => BX,
-        }
+        lumen_surface(self.apical)
     }
 
     /// Centroid of the basal vertices.

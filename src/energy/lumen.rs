@@ -25,23 +25,15 @@ pub fn lumen_grad(pressure: f64, x: &[f64], off: usize, orientation: f64, g: &mu
     lumen_energy(pressure, x, off, orientation)
 }
 
-/// The Hessian of [`lumen_energy`] as (row, column, value): d2A/dx_i dy_{i+1} =
-/// 1/2 and d2A/dy_i dx_{i+1} = -1/2, both orders listed; the same entries at
-/// every point (zeros too where P = 0, so the pattern does not depend on P).
-pub fn lumen_hessian_entries(
-    pressure: f64,
-    n: usize,
-    off: usize,
-    orientation: f64,
-    put: &mut impl FnMut(usize, usize, f64),
-) {
+/// The Hessian of [`lumen_energy`]'s share of edges i and i+1, variables
+/// (x_i, y_i, x_{i+1}, y_{i+1}) of the lumen's surface: d2A/dx_i dy_{i+1} = 1/2
+/// and d2A/dy_i dx_{i+1} = -1/2. The same at every point and every pair.
+pub fn lumen_pair_hessian(pressure: f64, orientation: f64) -> nalgebra::Matrix4<f64> {
     let h = -pressure * orientation * 0.5;
-    for i in 0..n {
-        let j = (i + 1) % n;
-        let (xi, yi, xj, yj) = (4 * i + off, 4 * i + off + 1, 4 * j + off, 4 * j + off + 1);
-        put(xi, yj, h);
-        put(yj, xi, h);
-        put(yi, xj, -h);
-        put(xj, yi, -h);
-    }
+    let mut m = nalgebra::Matrix4::zeros();
+    m[(0, 3)] = h;
+    m[(3, 0)] = h;
+    m[(1, 2)] = -h;
+    m[(2, 1)] = -h;
+    m
 }

@@ -1,11 +1,12 @@
 //! The energy of a ring (docs/model.md, "Rings"): the strip's cell terms on a
 //! closed chain ([`Coordinates::closed`]) and the lumen's pressure term.
 
-use super::{Coordinates, Model, Terms, environment, lumen};
+use super::{Coordinates, Model, Terms, dof_index, environment, lumen};
 use crate::error::Result;
 use crate::params::RingParams;
-use crate::ring::Ring;
+use crate::ring::{Ring, lumen_surface};
 use crate::theory::ring::rest_radius;
+use crate::tissue::{BX, BY};
 use nalgebra::SVector;
 use num_dual::{Dual2SVec64, hessian};
 use serde::Serialize;
@@ -79,11 +80,7 @@ impl RingModel {
     }
 
     fn inner(&self) -> (usize, f64) {
-        let off = match self.ring.apical {
-            crate::params::Apical::Inside => crate::tissue::AX,
-            crate::params::Apical::Outside => crate::tissue::BX,
-        };
-        (off, self.ring.apical.sign())
+        (lumen_surface(self.ring.apical), self.ring.apical.sign())
     }
 
     /// Total energy of a ring.
@@ -146,7 +143,7 @@ impl RingModel {
 
     /// The environment's local Hessian of basal edge (b0, b1), variables
     /// (b0x, b0y, b1x, b1y), by dual numbers (exact); zero without an environment.
-    pub fn environment_hessian(&self, b0: [f64; 2], b1: [f64; 2]) -> nalgebra::SMatrix<f64, 4, 4> {
+    fn environment_hessian(&self, b0: [f64; 2], b1: [f64; 2]) -> nalgebra::SMatrix<f64, 4, 4> {
         let k = self.ring.environment_stiffness;
         if k == 0.0 {
             return nalgebra::SMatrix::zeros();
@@ -161,31 +158,44 @@ impl RingModel {
         .2
     }
 
+    /// The ring's own local pieces of site i beyond the cells' ([`Model::for_site`]):
+    /// the lumen's pair of edges i and i+1 and the environment's basal edge i,
+    /// each as its variables (lateral-edge offset from i, component) and its
+    /// 4x4 Hessian; zeros too where P = 0 or k = 0, so the pattern does not
+    /// depend on the values. The sparse Hessian and the Bloch blocks both read them.
+    pub fn for_site_ring_pieces(
+        &self,
+        x: &[f64],
+        i: usize,
+        f: &mut impl FnMut(&[(isize, usize); 4], &nalgebra::Matrix4<f64>),
+    ) {
+        let (off, orientation) = self.inner();
+        let pair = [(0, off), (0, off + 1), (1, off), (1, off + 1)];
+        f(
+            &pair,
+            &lumen::lumen_pair_hessian(self.ring.lumen_pressure, orientation),
+        );
+        let n = x.len() / 4;
+        let j = (i + 1) % n;
+        let (b0, b1) = ([x[4 * i], x[4 * i + 1]], [x[4 * j], x[4 * j + 1]]);
+        let basal = [(0, BX), (0, BY), (1, BX), (1, BY)];
+        f(&basal, &self.environment_hessian(b0, b1));
+    }
+
     /// Every contribution (row, column, value) of the exact Hessian, both orders
     /// off the diagonal, in an order fixed by N.
     pub fn hessian_entries(&self, x: &[f64], mut put: impl FnMut(usize, usize, f64)) {
-        let (off, orientation) = self.inner();
         self.cells
             .hessian_entries_in(x, Coordinates::closed(), &mut put);
-        lumen::lumen_hessian_entries(
-            self.ring.lumen_pressure,
-            x.len() / 4,
-            off,
-            orientation,
-            &mut put,
-        );
-        // the environment's pieces (zeros too without one: the pattern must not
-        // depend on the values)
         let n = x.len() / 4;
-        for (i, b0, b1) in self.each_basal_edge(x) {
-            let h = self.environment_hessian(b0, b1);
-            let j = (i + 1) % n;
-            let dof = [4 * i, 4 * i + 1, 4 * j, 4 * j + 1];
-            for (r, &dr) in dof.iter().enumerate() {
-                for (c, &dc) in dof.iter().enumerate() {
-                    put(dr, dc, h[(r, c)]);
+        for i in 0..n {
+            self.for_site_ring_pieces(x, i, &mut |vars, h| {
+                for (r, &vr) in vars.iter().enumerate() {
+                    for (c, &vc) in vars.iter().enumerate() {
+                        put(dof_index(n, i, vr), dof_index(n, i, vc), h[(r, c)]);
+                    }
                 }
-            }
+            });
         }
     }
 }

@@ -14,7 +14,6 @@ use crate::numeric::brent;
 use crate::params::RingParams;
 use crate::ring::Ring;
 use crate::theory::ring::{RingRadii, circle_radii};
-use crate::tissue::{AX, BX};
 use nalgebra::{Matrix2, Matrix4, Vector4};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -53,34 +52,23 @@ impl RingPieces {
         let circle = Ring::circle(radii, n, r.apical);
         // global-frame couplings of edge o_r to edge o_s, o in -1..=1
         let mut g = [[Matrix4::<f64>::zeros(); 3]; 3];
+        let mut add = |vars: &[(isize, usize)], hess: &dyn Fn(usize, usize) -> f64| {
+            for (a, &(oa, ca)) in vars.iter().enumerate() {
+                for (b, &(ob, cb)) in vars.iter().enumerate() {
+                    g[(oa + 1) as usize][(ob + 1) as usize][(ca, cb)] += hess(a, b);
+                }
+            }
+        };
+        // the cells' pieces of site 0, then the lumen's and the environment's
         model
             .cells()
             .for_site(&circle.dofs, Coordinates::closed(), 0, &mut |lh| {
                 let k = lh.vars.len();
-                for (a, &(oa, ca)) in lh.vars.iter().enumerate() {
-                    for (b, &(ob, cb)) in lh.vars.iter().enumerate() {
-                        g[(oa + 1) as usize][(ob + 1) as usize][(ca, cb)] += lh.hess[a * k + b];
-                    }
-                }
+                add(lh.vars, &|a, b| lh.hess[a * k + b]);
             });
-        // the lumen's pair (edge 0, edge 1) along its surface
-        let off = match r.apical {
-            crate::params::Apical::Inside => AX,
-            crate::params::Apical::Outside => BX,
-        };
-        let h = -r.lumen_pressure * sigma * 0.5;
-        g[1][2][(off, off + 1)] += h; // x_0, y_1
-        g[2][1][(off + 1, off)] += h;
-        g[1][2][(off + 1, off)] -= h; // y_0, x_1
-        g[2][1][(off, off + 1)] -= h;
-        // the environment's piece of basal edge 0 (b_0, b_1)
-        let he = model.environment_hessian(circle.basal(0), circle.basal(1));
-        let vars = [(1, BX), (1, BX + 1), (2, BX), (2, BX + 1)];
-        for (a, &(ea, ca)) in vars.iter().enumerate() {
-            for (b, &(eb, cb)) in vars.iter().enumerate() {
-                g[ea][eb][(ca, cb)] += he[(a, b)];
-            }
-        }
+        model.for_site_ring_pieces(&circle.dofs, 0, &mut |vars, h| {
+            add(vars, &|a, b| h[(a, b)]);
+        });
         let angle = |o: isize| sigma * 2.0 * PI * o as f64 / n as f64;
         let mut by_offset = [Matrix4::<f64>::zeros(); 5];
         for (i, row) in g.iter().enumerate() {
