@@ -148,9 +148,13 @@ pub fn lowest_of_block(h: &Matrix4<C64>) -> f64 {
 /// Thickness modulation of a Bloch eigenvector: tau = Lambda / Y with
 /// Lambda = U_ay - U_by (lateral-length change) and Y = U_by (basal height).
 pub fn mode_tau(u: &Vector4<C64>) -> ModeShape {
-    let y = u[BY];
-    let lam = u[AY] - u[BY];
-    // normalise the arbitrary complex phase so that Y is real and positive
+    shape_of(u[BY], u[AY] - u[BY])
+}
+
+/// The mode shape of an eigenvector's complex amplitudes Y (basal displacement)
+/// and Lambda (lateral-length change), its arbitrary complex phase removed so
+/// that Y is real and positive.
+pub(crate) fn shape_of(y: C64, lam: C64) -> ModeShape {
     let ph = if y.norm() > 0.0 {
         y.conj() / y.norm()
     } else {

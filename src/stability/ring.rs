@@ -13,8 +13,8 @@ use crate::modes::{ModeShape, Phase};
 use crate::numeric::brent;
 use crate::params::RingParams;
 use crate::ring::Ring;
-use crate::theory::ring::{RingRadii, circle_radii};
-use nalgebra::{Matrix2, Matrix4, Vector4};
+use crate::theory::ring::{RingRadii, circle_radii, circle_radii_at};
+use nalgebra::{Matrix2, Matrix3, Matrix4, Matrix4x3, Vector4};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -125,40 +125,59 @@ impl RingPieces {
         }
     }
 
+    /// H(n) restricted to the complement of its rigid motion, where it has one:
+    /// the 3x3 block and the orthonormal basis (Gram-Schmidt of the unit vectors)
+    /// it is written in.
+    fn without_rigid(&self, n: usize, h: &Matrix4<C64>) -> Option<(Matrix3<C64>, Matrix4x3<C64>)> {
+        let rigid = self.rigid(n)?;
+        let mut basis: Vec<Vector4<C64>> = vec![rigid.normalize()];
+        for k in 0..4 {
+            let mut e = Vector4::<C64>::zeros();
+            e[k] = C64::from(1.0);
+            for b in &basis {
+                e -= *b * b.dotc(&e);
+            }
+            if e.norm() > 1e-8 {
+                basis.push(e.normalize());
+            }
+        }
+        let q = Matrix4x3::from_columns(&basis[1..4]);
+        Some((q.adjoint() * h * q, q))
+    }
+
     /// The eigenvalues of H(n) with its rigid motion removed (3 of them for
-    /// n = 0, 1, N - 1; 4 otherwise), ascending, and the eigenvector of the lowest.
+    /// n = 0, 1, N - 1 without an environment; 4 otherwise), ascending, and the
+    /// eigenvector of the lowest.
     pub fn spectrum(&self, n: usize) -> (Vec<f64>, Vector4<C64>) {
         let h = self.block(n);
-        match self.rigid(n) {
+        let (mut v, u): (Vec<f64>, Vector4<C64>) = match self.without_rigid(n, &h) {
             None => {
                 let eig = h.symmetric_eigen();
-                let mut v: Vec<f64> = eig.eigenvalues.iter().copied().collect();
                 let k = eig.eigenvalues.imin();
-                v.sort_by(f64::total_cmp);
-                (v, eig.eigenvectors.column(k).into_owned())
+                (
+                    eig.eigenvalues.iter().copied().collect(),
+                    eig.eigenvectors.column(k).into_owned(),
+                )
             }
-            Some(rigid) => {
-                // an orthonormal basis of the rigid motion's complement (Gram-Schmidt
-                // of the unit vectors), and H restricted to it
-                let mut basis: Vec<Vector4<C64>> = vec![rigid.normalize()];
-                for k in 0..4 {
-                    let mut e = Vector4::<C64>::zeros();
-                    e[k] = C64::from(1.0);
-                    for b in &basis {
-                        e -= *b * b.dotc(&e);
-                    }
-                    if e.norm() > 1e-8 {
-                        basis.push(e.normalize());
-                    }
-                }
-                let q = nalgebra::Matrix4x3::from_columns(&basis[1..4]);
-                let reduced = q.adjoint() * h * q;
+            Some((reduced, q)) => {
                 let eig = reduced.symmetric_eigen();
-                let mut v: Vec<f64> = eig.eigenvalues.iter().copied().collect();
                 let k = eig.eigenvalues.imin();
-                v.sort_by(f64::total_cmp);
-                (v, q * eig.eigenvectors.column(k))
+                (
+                    eig.eigenvalues.iter().copied().collect(),
+                    q * eig.eigenvectors.column(k),
+                )
             }
+        };
+        v.sort_by(f64::total_cmp);
+        (v, u)
+    }
+
+    /// The lowest eigenvalue of H(n), rigid motion removed (no eigenvectors).
+    fn lowest_of(&self, n: usize) -> f64 {
+        let h = self.block(n);
+        match self.without_rigid(n, &h) {
+            None => h.symmetric_eigenvalues().min(),
+            Some((reduced, _)) => reduced.symmetric_eigenvalues().min(),
         }
     }
 
@@ -167,23 +186,15 @@ impl RingPieces {
     /// sign(R_a - R_b) (U_ar - U_br) (docs/model.md, "Rings").
     pub fn mode_shape(&self, n: usize) -> ModeShape {
         let u = self.spectrum(n).1;
-        let y = u[0];
-        let lam = (u[2] - u[0]) * (self.radii.apical - self.radii.basal).signum();
-        // the arbitrary complex phase of the eigenvector: Y real and positive
-        let ph = if y.norm() > 0.0 {
-            y.conj() / y.norm()
-        } else {
-            C64::from(1.0)
-        };
-        let (y, lam) = (y * ph, lam * ph);
-        ModeShape::from_amplitudes([y.re, y.im], [lam.re, lam.im])
+        let sign = (self.radii.apical - self.radii.basal).signum();
+        super::shape_of(u[0], (u[2] - u[0]) * sign)
     }
 
     /// The lowest eigenvalue over the modes n = 0..=N/2 (rigid motions removed)
     /// and its mode.
     pub fn lowest(&self) -> (f64, usize) {
         (0..=self.n_cells / 2)
-            .map(|n| (self.spectrum(n).0[0], n))
+            .map(|n| (self.lowest_of(n), n))
             .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
     }
 }
@@ -191,7 +202,8 @@ impl RingPieces {
 /// The circle of `r` and its Bloch pieces.
 pub fn circle_pieces(r: &RingParams) -> Result<RingPieces> {
     let model = RingModel::new(r)?;
-    Ok(RingPieces::new(&model, circle_radii(r)?))
+    let radii = circle_radii_at(r, model.rest_radius())?;
+    Ok(RingPieces::new(&model, radii))
 }
 
 /// What a ring's threshold varies.

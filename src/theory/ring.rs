@@ -136,8 +136,14 @@ fn radii_of<D: Real>(r: &RingParams, area: D, thickness: D) -> (D, D) {
 /// ```
 pub fn circle_radii(r: &RingParams) -> Result<RingRadii> {
     r.validate()?;
+    circle_radii_at(r, rest_radius(r)?)
+}
+
+/// [`circle_radii`] with the environment's rest radius already known
+/// ([`rest_radius`], which solves for the stress-free circle): for a caller
+/// that holds it (the ring's energy model keeps it), so it is not solved again.
+pub fn circle_radii_at(r: &RingParams, rest: f64) -> Result<RingRadii> {
     let p = &r.cells;
-    let rest = rest_radius(r)?;
     let start = incompressible_radii(r);
     let f = |v: SVector<Dual2SVec64<2>, 2>| {
         let (apical, basal) = radii_of(r, v[0], v[1]);
