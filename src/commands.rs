@@ -245,7 +245,16 @@ fn check_settings(o: &RelaxOptions) -> Result<()> {
     Ok(())
 }
 
-/// The circle of least energy of a ring with the options' angular mode n =
+/// The default iteration budget of each solve of a ring's relaxation: the
+/// method's ([`Method::default_max_iter`]), ten times it at a fixed lumen area
+/// (the penalty's Newton steps are by conjugate gradients, and a buckling ring
+/// leaves its circle along directions of negative curvature in short steps).
+pub fn ring_max_iter(r: &RingParams, method: Method) -> usize {
+    method.default_max_iter() * if r.lumen_area.is_some() { 10 } else { 1 }
+}
+
+/// The circle of least energy of a ring (at a fixed lumen area: the circle of
+/// that lumen, [`Ring::with_lumen_area`]) with the options' angular mode n =
 /// `harmonic` (amplitude `perturb`, along the radius) and noise.
 pub fn ring_start(r: &RingParams, o: &RelaxOptions) -> Result<Ring> {
     let n = r.cells.n_cells;
@@ -256,7 +265,11 @@ pub fn ring_start(r: &RingParams, o: &RelaxOptions) -> Result<Ring> {
             range: format!("0 <= n <= n_cells / 2 = {}", n / 2),
         });
     }
-    Ok(Ring::stress_free(r)?
+    let circle = match r.lumen_area {
+        Some(a) => Ring::with_lumen_area(r, a),
+        None => Ring::stress_free(r)?,
+    };
+    Ok(circle
         .with_mode(o.perturb, o.harmonic)
         .with_noise(o.noise, o.seed))
 }
@@ -264,10 +277,20 @@ pub fn ring_start(r: &RingParams, o: &RelaxOptions) -> Result<Ring> {
 /// `relax --geometry ring`: the ring relaxed from [`ring_start`] to a certified
 /// minimum, or the error.
 pub fn relax_ring(r: &RingParams, o: &RelaxOptions, obs: &mut dyn Observer) -> Result<RelaxedRing> {
+    relax_ring_from(r, &ring_start(r, o)?, o, obs)
+}
+
+/// `relax --geometry ring --from-state`: the ring `start` relaxed with the
+/// parameters `r` (the options' start is not used).
+pub fn relax_ring_from(
+    r: &RingParams,
+    start: &Ring,
+    o: &RelaxOptions,
+    obs: &mut dyn Observer,
+) -> Result<RelaxedRing> {
     check_settings(o)?;
-    let start = ring_start(r, o)?;
     let model = crate::energy::RingModel::new(r)?;
-    crate::relax::ring::relax_ring(&model, &start, o.method, &o.settings, obs)
+    crate::relax::ring::relax_ring(&model, start, o.method, &o.settings, obs)
 }
 
 /// The `relax` command without its pictures: a certified minimum or the error.

@@ -66,6 +66,16 @@ pub enum Error {
         tol: f64,
         energy: f64,
     },
+    /// A fixed lumen area that the multiplier's updates did not reach.
+    #[error(
+        "the lumen area stayed at {area:.12e}, not {target:.12e}, after {updates} updates of its multiplier (pressure {pressure:.6e})"
+    )]
+    LumenAreaUnresolved {
+        target: f64,
+        area: f64,
+        updates: usize,
+        pressure: f64,
+    },
     /// A minimisation stopped at the objective's request (the problem changes there).
     #[error("{method} stopped after {iterations} iterations: {reason}")]
     Interrupted {

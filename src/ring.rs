@@ -75,6 +75,18 @@ impl Ring {
         Ok(Self::circle(circle_radii(r)?, r.cells.n_cells, r.apical))
     }
 
+    /// The circle whose lumen has the area `lumen_area` and whose cells have
+    /// their preferred area a: the start of a ring at a fixed lumen area. The
+    /// lumen's polygon of radius R_in has the area (N/2) R_in^2 sin(2 pi/N), each
+    /// cell (1/2) sin(2 pi/N) |R_b^2 - R_a^2|.
+    pub fn with_lumen_area(r: &RingParams, lumen_area: f64) -> Ring {
+        let n = r.cells.n_cells;
+        let s = (2.0 * PI / n as f64).sin();
+        let inner = (2.0 * lumen_area / (n as f64 * s)).sqrt();
+        let outer = (inner * inner + 2.0 * r.cells.cell_area / s).sqrt();
+        Self::circle(RingRadii::of_sides(r.apical, inner, outer), n, r.apical)
+    }
+
     /// The same with every coordinate moved by a uniform random number in
     /// [-amplitude, amplitude] (ChaCha8, seeded: the same on every machine).
     pub fn with_noise(mut self, amplitude: f64, seed: u64) -> Self {
@@ -99,6 +111,24 @@ impl Ring {
             }
         }
         self
+    }
+
+    /// How many times the basal polygon's tangent turns round, counter-clockwise
+    /// positive: +1 for a simple counter-clockwise loop, -1 clockwise, and any
+    /// other number for a surface that winds twice or folds over itself.
+    pub fn turning_number(&self) -> i64 {
+        let n = self.n_cells();
+        let edge = |i: usize| {
+            let (p, q) = (self.basal(i), self.basal((i + 1) % n));
+            [q[0] - p[0], q[1] - p[1]]
+        };
+        let total: f64 = (0..n)
+            .map(|i| {
+                let (u, v) = (edge(i), edge((i + 1) % n));
+                (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1])
+            })
+            .sum();
+        (total / (2.0 * PI)).round() as i64
     }
 
     /// Number of cells N.
@@ -203,6 +233,19 @@ impl Ring {
                     Apical::Inside => "counter-clockwise",
                     Apical::Outside => "clockwise",
                 }
+            )));
+        }
+        let w = self.turning_number();
+        if w != self.apical.sign() as i64 {
+            return Err(Error::state(format!(
+                "the basal surface does not close once around the lumen: its turning number is \
+                 {w}, not {} (once {} with apical {})",
+                self.apical.sign(),
+                match self.apical {
+                    Apical::Inside => "counter-clockwise",
+                    Apical::Outside => "clockwise",
+                },
+                self.apical.name()
             )));
         }
         let a = self.lumen_area();

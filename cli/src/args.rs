@@ -261,9 +261,44 @@ pub struct RingFlags {
     /// length, rest radius R_s = (1 - strain) R_b* [default: 0, none] (with --geometry ring).
     #[arg(long, allow_negative_numbers = true)]
     pub environment_stiffness: Option<f64>,
+    /// A_L, a fixed lumen area in A0 instead of a pressure: a constraint solved
+    /// exactly, its multiplier reported as the pressure (with --geometry ring).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "lumen_pressure")]
+    pub lumen_area: Option<f64>,
 }
 
 impl RingFlags {
+    /// A state's ring `r` with the cells `cells` and the ring's flags given
+    /// (lumen, environment) in place of its own; its side cannot change.
+    pub fn over(&self, r: RingParams, cells: Params) -> anyhow::Result<RingParams> {
+        let apical = self.apical.map(|a| match a {
+            ApicalArg::Inside => Apical::Inside,
+            ApicalArg::Outside => Apical::Outside,
+        });
+        if let Some(a) = apical.filter(|&a| a != r.apical) {
+            return Err(Usage::new(format!(
+                "--apical {} differs from the state's ring (apical {}): its cells would turn inside out",
+                a.name(),
+                r.apical.name()
+            ))
+            .into());
+        }
+        let mut out = RingParams { cells, ..r };
+        if let Some(p) = self.lumen_pressure {
+            out.lumen_pressure = p;
+            out.lumen_area = None;
+        }
+        if let Some(a) = self.lumen_area {
+            out.lumen_area = Some(a);
+            out.lumen_pressure = 0.0;
+        }
+        if let Some(k) = self.environment_stiffness {
+            out.environment_stiffness = k;
+        }
+        out.validate()?;
+        Ok(out)
+    }
+
     /// The ring's validated parameters with the cells `cells`, or None for the
     /// strip; a ring's flag without `--geometry ring` is a usage error.
     pub fn resolve(&self, cells: Params) -> anyhow::Result<Option<RingParams>> {
@@ -275,6 +310,7 @@ impl RingFlags {
                     self.environment_stiffness.is_some(),
                     "--environment-stiffness",
                 ),
+                (self.lumen_area.is_some(), "--lumen-area"),
             ] {
                 if given {
                     return Err(Usage::new(format!(
@@ -293,6 +329,7 @@ impl RingFlags {
             },
             lumen_pressure: self.lumen_pressure.unwrap_or(0.0),
             environment_stiffness: self.environment_stiffness.unwrap_or(0.0),
+            lumen_area: self.lumen_area,
         };
         r.validate()?;
         Ok(Some(r))

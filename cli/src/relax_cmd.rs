@@ -4,8 +4,9 @@ use super::args::{Material, MethodArg, RingFlags, Usage, count, finite};
 use super::{out_dir, print_json, progress, to_json};
 use anyhow::Result;
 use epiflex::files::write_atomic;
-use epiflex::io::{read_state, write_state};
+use epiflex::io::{read_ring_state, read_state, write_ring_state, write_state};
 use epiflex::minimize::{Method, Settings};
+use epiflex::render::ring::RingPicture;
 use epiflex::render::{Coloring, TissuePicture};
 use epiflex::{Model, Params, commands, plot};
 use std::path::PathBuf;
@@ -47,13 +48,16 @@ pub struct RelaxArgs {
     /// distance to the minimum, which a small force does not bound near a threshold.
     #[arg(long, default_value = "1e-6", allow_negative_numbers = true)]
     pub(crate) step_tol: f64,
-    /// Iteration budget of each solve [default: newton 200, fire 2e6, gd 2e7].
+    /// Iteration budget of each solve [default: newton 200, fire 2e6, gd 2e7; ten
+    /// times that for a ring at a fixed --lumen-area].
     #[arg(long, allow_negative_numbers = true, value_parser = count::<1>)]
     max_iter: Option<usize>,
-    /// Start from this state file: its N and box length; material flags given override its material.
+    /// Start from this state file: its N and box length (a ring's: its N, lumen and
+    /// environment); material flags given override its material, a ring's flags its ring's.
     #[arg(long)]
     from_state: Option<PathBuf>,
-    /// Write the relaxed state (state.json), a summary (summary.json) and a picture (tissue.svg/png) here.
+    /// Write the relaxed state (state.json), a summary (summary.json) and a picture
+    /// (tissue.svg/png; a ring's ring.svg/png) here.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Print JSON instead of a table.
@@ -193,36 +197,71 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
 /// `relax --geometry ring`: from the circle of least energy with the start's
 /// mode and noise to a certified minimum.
 fn relax_ring(a: RelaxArgs) -> Result<()> {
-    for (given, name) in [
-        (a.from_state.is_some(), "--from-state"),
-        (a.out.is_some(), "--out"),
-    ] {
-        if given {
-            return Err(Usage::new(format!(
-                "{name} is not available for rings yet (no ring state files or pictures)"
-            ))
-            .into());
+    let (ring, start) = match &a.from_state {
+        Some(path) => {
+            let (r, start) = read_ring_state(path)?;
+            (
+                a.ring
+                    .over(r, a.material.resolve(None, None, Some(r.cells))?)?,
+                Some(start),
+            )
         }
-    }
-    let cells = a.material.resolve(a.n_cells, a.strain, None)?;
-    let ring = a
-        .ring
-        .resolve(cells)?
-        .ok_or_else(|| anyhow::anyhow!("--geometry ring resolved to a strip"))?;
+        None => {
+            let cells = a.material.resolve(a.n_cells, a.strain, None)?;
+            let ring = a
+                .ring
+                .resolve(cells)?
+                .ok_or_else(|| anyhow::anyhow!("--geometry ring resolved to a strip"))?;
+            (ring, None)
+        }
+    };
     let method: Method = a.method.into();
     let options = commands::RelaxOptions {
         method,
         settings: Settings {
             tol: a.tol,
             step_tol: a.step_tol,
-            max_iter: a.max_iter.unwrap_or(method.default_max_iter()),
+            max_iter: a.max_iter.unwrap_or(commands::ring_max_iter(&ring, method)),
         },
         ..start_options(&a)
     };
     let mut obs = progress::Spinner::new(method.as_str());
-    let r = commands::relax_ring(&ring, &options, &mut obs);
+    let r = match &start {
+        Some(s) => commands::relax_ring_from(&ring, s, &options, &mut obs),
+        None => commands::relax_ring(&ring, &options, &mut obs),
+    };
     obs.finish();
     let r = r?;
+    let mut written = Vec::new();
+    if let Some(dir) = &a.out {
+        let state = dir.join("state.json");
+        write_ring_state(&state, &ring, &r.ring)?;
+        let sum = dir.join("summary.json");
+        write_atomic(&sum, serde_json::to_string_pretty(&to_json(&r))?.as_bytes())?;
+        let c = &ring.cells;
+        let lumen = match ring.lumen_area {
+            Some(a) => format!("A_L = {a}"),
+            None => format!("P = {}", ring.lumen_pressure),
+        };
+        let pic = RingPicture {
+            ring: r.ring.clone(),
+            title: format!(
+                "ring of N = {}, apical {}: Gamma = {}, Delta = {}, B = {}, {lumen}, k = {}, eps = {}",
+                c.n_cells,
+                ring.apical.name(),
+                c.gamma,
+                c.delta,
+                c.bm_rigidity,
+                ring.environment_stiffness,
+                c.strain
+            ),
+            environment: (ring.environment_stiffness > 0.0)
+                .then(|| epiflex::energy::RingModel::new(&ring).map(|m| m.rest_radius()))
+                .transpose()?,
+        };
+        written.extend([state, sum]);
+        written.extend(plot::save(&dir.join("ring"), &pic)?);
+    }
     if a.json {
         print_json(&to_json(&r));
         return Ok(());
@@ -245,10 +284,20 @@ fn relax_ring(a: RelaxArgs) -> Result<()> {
         "radii        basal {:.9}, apical {:.9} (largest deviation from a circle {:.1e})",
         r.radii.basal, r.radii.apical, r.radii.roundness
     );
-    println!("lumen area   {:.9}", r.lumen_area);
+    match r.lumen_area_residual {
+        Some(d) => println!(
+            "lumen area   {:.9} held (residual {d:.1e}); its pressure, the multiplier, {:.9e}",
+            r.lumen_area, r.lumen_pressure
+        ),
+        None => println!(
+            "lumen area   {:.9} at pressure {}",
+            r.lumen_area, r.lumen_pressure
+        ),
+    }
     println!(
         "cell areas   {:.9} to {:.9}",
         r.cell_area_range[0], r.cell_area_range[1]
     );
+    super::print_written(&written);
     Ok(())
 }

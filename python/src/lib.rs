@@ -114,8 +114,8 @@ fn text(x: &impl serde::Serialize) -> String {
 /// "paper" (N w0); stroma_model "winkler", "half-space" or "layer" (with
 /// stroma_depth > 0 and stroma_poisson, 0 <= nu < 0.5, default 0.45);
 /// geometry "strip" or "ring" (a closed ring around a lumen, docs/model.md,
-/// "Rings"), with apical "inside" or "outside", lumen_pressure and
-/// environment_stiffness >= 0 (a ring's only).
+/// "Rings"), with apical "inside" or "outside", lumen_pressure or a fixed
+/// lumen_area > 0, and environment_stiffness >= 0 (a ring's only).
 ///
 /// >>> p = Params(delta=0.5, n_cells=30)
 /// >>> p.delta, p.n_cells, p == Params(gamma=4.0, delta=0.5, n_cells=30)
@@ -138,6 +138,7 @@ struct RingExtra {
     apical: Apical,
     lumen_pressure: f64,
     environment_stiffness: f64,
+    lumen_area: Option<f64>,
 }
 
 fn reference_name(r: StrainReference) -> &'static str {
@@ -181,7 +182,7 @@ fn reference_of(name: &str) -> PyResult<StrainReference> {
 #[pymethods]
 impl Params {
     #[new]
-    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None))]
+    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None, lumen_area=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         gamma: f64,
@@ -199,6 +200,7 @@ impl Params {
         apical: Option<&str>,
         lumen_pressure: Option<f64>,
         environment_stiffness: Option<f64>,
+        lumen_area: Option<f64>,
     ) -> PyResult<Self> {
         let n_cells = cells_of(n_cells)?;
         let reference = reference_of(strain_reference)?;
@@ -220,6 +222,7 @@ impl Params {
                     (apical.is_some(), "apical"),
                     (lumen_pressure.is_some(), "lumen_pressure"),
                     (environment_stiffness.is_some(), "environment_stiffness"),
+                    (lumen_area.is_some(), "lumen_area"),
                 ] {
                     if given {
                         return Err(bad(name, "given", "only with geometry=\"ring\""));
@@ -232,6 +235,7 @@ impl Params {
                     apical: Apical::parse(apical.unwrap_or("inside")).map_err(err)?,
                     lumen_pressure: lumen_pressure.unwrap_or(0.0),
                     environment_stiffness: environment_stiffness.unwrap_or(0.0),
+                    lumen_area,
                 };
                 extra.of(inner, 0.0).validate().map_err(err)?;
                 Some(extra)
@@ -265,6 +269,9 @@ impl Params {
                 r.lumen_pressure,
                 r.environment_stiffness
             );
+            if let Some(a) = r.lumen_area {
+                s += &format!(", lumen_area={a:?}");
+            }
         }
         s + ")"
     }
@@ -291,6 +298,9 @@ impl Params {
             d.set_item("apical", r.apical.name())?;
             d.set_item("lumen_pressure", r.lumen_pressure)?;
             d.set_item("environment_stiffness", r.environment_stiffness)?;
+            if let Some(a) = r.lumen_area {
+                d.set_item("lumen_area", a)?;
+            }
         }
         Ok(d)
     }
@@ -340,6 +350,11 @@ impl Params {
     #[getter]
     fn environment_stiffness(&self) -> f64 {
         self.ring.map_or(0.0, |r| r.environment_stiffness)
+    }
+    /// A ring's fixed lumen area (None at a given pressure, and for the strip).
+    #[getter]
+    fn lumen_area(&self) -> Option<f64> {
+        self.ring.and_then(|r| r.lumen_area)
     }
     #[getter]
     fn gamma(&self) -> f64 {
@@ -446,6 +461,7 @@ impl RingExtra {
             apical: self.apical,
             lumen_pressure: self.lumen_pressure,
             environment_stiffness: self.environment_stiffness,
+            lumen_area: self.lumen_area,
         }
     }
 }
@@ -750,6 +766,17 @@ fn relax(
             return Err(bad(name, v, "a finite number"));
         }
     }
+    let ring = params
+        .map(|p| p.ring_of(n_cells, strain.unwrap_or(0.0)))
+        .transpose()?
+        .flatten();
+    let settings = match (&ring, max_iter) {
+        (Some(r), None) => Settings {
+            max_iter: epiflex::commands::ring_max_iter(r, method),
+            ..settings
+        },
+        _ => settings,
+    };
     let o = epiflex::commands::RelaxOptions {
         perturb,
         harmonic: count("harmonic", harmonic, 0)?,
@@ -758,16 +785,12 @@ fn relax(
         method,
         settings,
     };
-    if let Some(r) = params
-        .map(|p| p.ring_of(n_cells, strain.unwrap_or(0.0)))
-        .transpose()?
-        .flatten()
-    {
+    if let Some(r) = ring {
         if from_state.is_some() {
             return Err(bad(
                 "from_state",
                 "given",
-                "not for a ring (no ring states yet)",
+                "not for a ring from Python yet (the CLI's relax --geometry ring --from-state reads a ring's state file)",
             ));
         }
         let done = interruptible(py, move || {

@@ -81,6 +81,13 @@ def test_rings_relax_and_find_their_threshold_as_the_cli():
     )
     squeezed = epiflex.relax(env, strain=0.5 * e.eps_c, noise=0.01)
     assert squeezed.terms["environment"] > 0
+    # held at the area of the pressure's circle, the multiplier is that pressure
+    held = epiflex.Params(**{**p.to_dict(), "lumen_pressure": 0.0, "lumen_area": r.lumen_area})
+    assert held.lumen_area == r.lumen_area and "lumen_area=" in repr(held)
+    h = epiflex.relax(held, noise=0.02, seed=3)
+    assert abs(h.lumen_pressure - 0.01) < 1e-7 and abs(h.lumen_area_residual) < 1e-10
+    with pytest.raises(epiflex.ParameterError, match="give one of the two"):
+        epiflex.Params(geometry="ring", lumen_pressure=0.1, lumen_area=3.0)
     # what a ring cannot be, and what does not take one yet, is said
     with pytest.raises(epiflex.ParameterError, match="only with geometry"):
         epiflex.Params(apical="inside")

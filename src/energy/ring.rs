@@ -2,7 +2,7 @@
 //! closed chain ([`Coordinates::closed`]) and the lumen's pressure term.
 
 use super::{Coordinates, Model, Terms, dof_index, environment, lumen};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::params::RingParams;
 use crate::ring::{Ring, lumen_surface};
 use crate::theory::ring::rest_radius;
@@ -81,6 +81,45 @@ impl RingModel {
 
     fn inner(&self) -> (usize, f64) {
         (lumen_surface(self.ring.apical), self.ring.apical.sign())
+    }
+
+    /// Checks that `r` is a state of this model: [`Ring::check`] (upright cells,
+    /// a basal surface that closes once, a lumen), its N and orientation, no
+    /// self-contact, no vanished basal edge where the BM bends, a finite energy.
+    pub fn check_state(&self, r: &Ring) -> Result<()> {
+        r.check()?;
+        let p = &self.ring;
+        if r.n_cells() != p.cells.n_cells || r.apical != p.apical {
+            return Err(Error::state(format!(
+                "the ring has {} cells with apical {}, the parameters {} with apical {}",
+                r.n_cells(),
+                r.apical.name(),
+                p.cells.n_cells,
+                p.apical.name()
+            )));
+        }
+        if let Some(c) = crate::contact::ring_contacts(&r.dofs, 1).first() {
+            return Err(Error::state(format!("self-contact: {c}")));
+        }
+        if p.cells.bm_rigidity != 0.0 {
+            let lengths = self
+                .each_basal_edge(&r.dofs)
+                .map(|(_, a, b)| (b[0] - a[0]).hypot(b[1] - a[1]));
+            if let Some((i, l)) = lengths.enumerate().find(|&(_, l)| l <= 1e-9) {
+                return Err(Error::state(format!(
+                    "basal edge {i} has vanished (length {l:.1e}): the BM's bending energy (B > 0) \
+                     is undefined there"
+                )));
+            }
+        }
+        let mut g = vec![0.0; r.dofs.len()];
+        let e = self.energy_gradient(&r.dofs, &mut g);
+        if !e.is_finite() || g.iter().any(|v| !v.is_finite()) {
+            return Err(Error::state(
+                "the energy or force is not finite".to_string(),
+            ));
+        }
+        Ok(())
     }
 
     /// Total energy of a ring.
@@ -182,6 +221,40 @@ impl RingModel {
         f(&basal, &self.environment_hessian(b0, b1));
     }
 
+    /// The lumen's area at x.
+    pub fn lumen_area_of(&self, x: &[f64]) -> f64 {
+        let (off, orientation) = self.inner();
+        // -P A with P = -1 is +A
+        lumen::lumen_energy(-1.0, x, off, orientation)
+    }
+
+    /// Adds the gradient of -P A_lumen at the pressure `pressure` (a fixed lumen
+    /// area's multiplier, docs/model.md, "A fixed lumen") to `g`.
+    pub fn add_lumen_gradient(&self, x: &[f64], pressure: f64, g: &mut [f64]) {
+        let (off, orientation) = self.inner();
+        lumen::lumen_grad(pressure, x, off, orientation, g);
+    }
+
+    /// The Hessian entries of -P A_lumen alone at the pressure `pressure` (the
+    /// constraint's multiplier), in an order fixed by N; they do not depend on x.
+    pub fn lumen_hessian_entries(
+        &self,
+        n: usize,
+        pressure: f64,
+        mut put: impl FnMut(usize, usize, f64),
+    ) {
+        let (off, orientation) = self.inner();
+        let pair = [(0, off), (0, off + 1), (1, off), (1, off + 1)];
+        let h = lumen::lumen_pair_hessian(pressure, orientation);
+        for i in 0..n {
+            for (r, &vr) in pair.iter().enumerate() {
+                for (c, &vc) in pair.iter().enumerate() {
+                    put(dof_index(n, i, vr), dof_index(n, i, vc), h[(r, c)]);
+                }
+            }
+        }
+    }
+
     /// Every contribution (row, column, value) of the exact Hessian, both orders
     /// off the diagonal, in an order fixed by N.
     pub fn hessian_entries(&self, x: &[f64], mut put: impl FnMut(usize, usize, f64)) {
@@ -235,6 +308,7 @@ mod tests {
                     lumen_pressure: pressure,
                     // an environment in most cases, none in a fifth
                     environment_stiffness: if k > 0.1 { k } else { 0.0 },
+                    lumen_area: None,
                 },
             )
     }

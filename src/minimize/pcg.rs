@@ -116,9 +116,10 @@ fn preconditioner(h: &Hessian, nl: &dyn NonLocal, pat: &Pattern) -> Result<Facto
     if let Some(f) = h.factor(0.0) {
         return Ok(f);
     }
+    // past the Gershgorin bound the shifted matrix is diagonally dominant
     let scale = h.gershgorin();
     let mut shift = 1e-10 * scale;
-    while shift <= scale {
+    while shift <= 10.0 * scale {
         if let Some(f) = h.factor(shift) {
             return Ok(f);
         }

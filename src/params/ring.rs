@@ -81,6 +81,11 @@ pub struct RingParams {
     /// length, R_s = (1 - strain) R_b* its rest radius; 0 for none.
     #[serde(default)]
     pub environment_stiffness: f64,
+    /// A fixed lumen area A_L instead of a pressure: a constraint, solved exactly,
+    /// whose multiplier is the pressure (docs/model.md, "A fixed lumen"); then
+    /// `lumen_pressure` stays 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lumen_area: Option<f64>,
 }
 
 impl RingParams {
@@ -91,6 +96,7 @@ impl RingParams {
             apical,
             lumen_pressure: 0.0,
             environment_stiffness: 0.0,
+            lumen_area: None,
         }
     }
 
@@ -104,6 +110,7 @@ impl RingParams {
             },
             lumen_pressure: 0.0,
             environment_stiffness: 0.0,
+            lumen_area: None,
             ..*self
         }
     }
@@ -162,6 +169,26 @@ impl RingParams {
                 self.lumen_pressure.to_string(),
                 "a finite number".into(),
             ));
+        }
+        if let Some(a) = self.lumen_area {
+            if !(a.is_finite() && a > 0.0) {
+                return Err(bad(
+                    "lumen_area",
+                    a.to_string(),
+                    "a finite lumen_area > 0 (any positive area has rings: their cells can \
+                     thin and their surfaces fold)"
+                        .into(),
+                ));
+            }
+            if self.lumen_pressure != 0.0 {
+                return Err(bad(
+                    "lumen_pressure",
+                    self.lumen_pressure.to_string(),
+                    "lumen_pressure = 0 with a fixed lumen_area (the pressure is then the \
+                     constraint's multiplier): give one of the two"
+                        .into(),
+                ));
+            }
         }
         let s = self.sin_half_angle();
         let outer = p.gamma + self.apical.sign() * p.delta;

@@ -5,7 +5,7 @@
 
 use crate::energy::{RingModel, RingTerms};
 use crate::error::{Error, Result};
-use crate::minimize::{Certificate, Method, Objective, Observer, Settings};
+use crate::minimize::{Certificate, Method, NonLocal, Objective, Observer, Settings};
 use crate::params::RingParams;
 use crate::ring::{MeanRadii, Ring};
 use serde::Serialize;
@@ -17,6 +17,31 @@ pub struct RingObjective<'a> {
     model: &'a RingModel,
     n: usize,
     pinned: Vec<usize>,
+    constraint: Option<LumenConstraint>,
+    /// k (dA/dx_j)^2 at the constraint's start: the rank-one term's diagonal,
+    /// its stand-in in the preconditioner.
+    diagonal: Vec<f64>,
+}
+
+/// A fixed lumen area A_L held by an augmented Lagrangian (docs/model.md, "A
+/// fixed lumen"): the objective gains -lambda (A - A_L) + (k/2) (A - A_L)^2, so
+/// its force is that of the pressure lambda - k (A - A_L); lambda is updated
+/// between solves until A = A_L to round-off, and is then the lumen's pressure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LumenConstraint {
+    /// A_L.
+    pub target: f64,
+    /// lambda, the multiplier's current estimate.
+    pub multiplier: f64,
+    /// k, the penalty's stiffness.
+    pub stiffness: f64,
+}
+
+impl LumenConstraint {
+    /// The pressure at lumen area `a`: lambda - k (a - A_L).
+    pub fn pressure(&self, a: f64) -> f64 {
+        self.multiplier - self.stiffness * (a - self.target)
+    }
 }
 
 impl<'a> RingObjective<'a> {
@@ -40,7 +65,24 @@ impl<'a> RingObjective<'a> {
             };
             vec![0, 1, rot]
         };
-        RingObjective { model, n, pinned }
+        RingObjective {
+            model,
+            n,
+            pinned,
+            constraint: None,
+            diagonal: Vec::new(),
+        }
+    }
+
+    /// The same objective with the lumen's area held by `c`, from the point x.
+    pub fn with_constraint(self, c: LumenConstraint, x: &[f64]) -> Self {
+        let mut grad = vec![0.0; x.len()];
+        self.model.add_lumen_gradient(x, -1.0, &mut grad);
+        RingObjective {
+            constraint: Some(c),
+            diagonal: grad.iter().map(|a| c.stiffness * a * a).collect(),
+            ..self
+        }
     }
 
     fn ring(&self, x: &[f64]) -> Ring {
@@ -56,10 +98,25 @@ impl Objective for RingObjective<'_> {
         4 * self.n
     }
     fn gradient(&self, x: &[f64], g: &mut [f64]) -> f64 {
-        self.model.energy_gradient(x, g)
+        let mut e = self.model.energy_gradient(x, g);
+        if let Some(c) = &self.constraint {
+            let d = self.model.lumen_area_of(x) - c.target;
+            e += d * (0.5 * c.stiffness * d - c.multiplier);
+            self.model
+                .add_lumen_gradient(x, c.pressure(c.target + d), g);
+        }
+        e
     }
     fn hessian_entries(&self, x: &[f64], put: &mut dyn FnMut(usize, usize, f64)) {
-        self.model.hessian_entries(x, put);
+        self.model.hessian_entries(x, &mut *put);
+        if let Some(c) = &self.constraint {
+            // the sparse part at the pressure; k grad A grad A^T is the non-local part
+            let p = c.pressure(self.model.lumen_area_of(x));
+            self.model.lumen_hessian_entries(self.n, p, put);
+        }
+    }
+    fn nonlocal(&self) -> Option<&dyn NonLocal> {
+        self.constraint.as_ref().map(|_| self as &dyn NonLocal)
     }
     fn pinned(&self) -> Vec<usize> {
         self.pinned.clone()
@@ -76,9 +133,15 @@ impl Objective for RingObjective<'_> {
         let e = self.model.energy_gradient(x, &mut g);
         let r2 = x.iter().fold(0.0f64, |m, v| m.max(v * v));
         let n = self.n as f64;
-        4.0 * f64::EPSILON
-            * n.sqrt()
-            * (e.abs() / n + 1.0 + self.model.params().lumen_pressure.abs() * r2)
+        let pressure = match &self.constraint {
+            // the penalty's round-off: (|lambda| + k |A - A_L|) eps A, A ~ N r^2
+            Some(c) => {
+                let d = self.model.lumen_area_of(x) - c.target;
+                c.multiplier.abs() + c.stiffness * d.abs()
+            }
+            None => self.model.params().lumen_pressure.abs(),
+        };
+        4.0 * f64::EPSILON * n.sqrt() * (e.abs() / n + 1.0 + pressure * r2)
     }
     /// The gradient of the ring turned by 0.37 of a cell's angle and turned back,
     /// minus the gradient itself: the same forces (the energy is invariant under
@@ -93,9 +156,29 @@ impl Objective for RingObjective<'_> {
         };
         let moved = turn(x, s);
         let mut g2 = vec![0.0; x.len()];
-        self.model.energy_gradient(&moved, &mut g2);
+        self.gradient(&moved, &mut g2);
         let back = turn(&g2, -s);
         Some(back.iter().zip(g).map(|(a, b)| a - b).collect())
+    }
+}
+
+/// The constraint's rank-one part k grad A grad A^T, applied without forming it.
+impl NonLocal for RingObjective<'_> {
+    fn apply(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        let Some(c) = &self.constraint else { return };
+        let mut grad = vec![0.0; x.len()];
+        self.model.add_lumen_gradient(x, -1.0, &mut grad); // +grad A
+        let s = c.stiffness * crate::numeric::dot(&grad, v);
+        out.iter_mut().zip(&grad).for_each(|(o, a)| *o += s * a);
+    }
+
+    /// The rank-one term's diagonal, raised by decades: where the fixed-pressure
+    /// Hessian is indefinite along the breathing mode, which the constraint holds.
+    fn preconditioner_diagonal(&self, level: usize) -> Option<Vec<f64>> {
+        (level < 4).then(|| {
+            let f = 10f64.powi(level as i32);
+            self.diagonal.iter().map(|d| f * d).collect()
+        })
     }
 }
 
@@ -104,8 +187,14 @@ impl Objective for RingObjective<'_> {
 pub struct RelaxedRing {
     /// Total energy, Gamma_l sqrt(A0).
     pub energy: f64,
-    /// The energy per term.
+    /// The energy per term (at a fixed lumen area the lumen's term is 0: the
+    /// constraint does no work).
     pub terms: RingTerms,
+    /// The lumen's pressure: the one given, or a fixed area's multiplier.
+    pub lumen_pressure: f64,
+    /// At a fixed lumen area, A - A_L at the result.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lumen_area_residual: Option<f64>,
     /// Mean radii of both surfaces and the largest deviation from a circle.
     pub radii: MeanRadii,
     /// Area of the lumen.
@@ -124,6 +213,88 @@ pub struct RelaxedRing {
     /// The relaxed state.
     #[serde(skip)]
     pub ring: Ring,
+}
+
+/// Updates of the multiplier before a fixed lumen area gives up.
+const MAX_UPDATES: usize = 60;
+
+/// The augmented Lagrangian's outer loop (docs/model.md, "A fixed lumen"): a
+/// certified minimum at the multiplier lambda, then lambda <- lambda - k (A - A_L),
+/// until |A - A_L| is at the shoelace sum's round-off. The penalty k starts at
+/// 1e3 N (Gamma + 1) / A_L^2 (a thousand times the cells' energy per squared
+/// area, so that each update gains about three digits) and grows a hundredfold
+/// where the fixed-pressure problem is unstable enough to make the objective
+/// indefinite.
+fn hold_lumen_area(
+    model: &RingModel,
+    start: &Ring,
+    target: f64,
+    method: Method,
+    settings: &Settings,
+    obs: &mut dyn Observer,
+) -> Result<(crate::minimize::Outcome, LumenConstraint)> {
+    let n = start.n_cells() as f64;
+    // a start far from the constraint (another state's) scaled about its centre
+    // onto it (the area goes as the square), so that the penalty's forces start
+    // near zero; a seeded circle of the area is left as it is
+    let scaled = {
+        let f = (target / start.lumen_area()).sqrt();
+        let f = if (f - 1.0).abs() > 1e-3 { f } else { 1.0 };
+        let c = start.centre();
+        let dofs = start
+            .dofs
+            .chunks_exact(2)
+            .flat_map(|p| [c[0] + f * (p[0] - c[0]), c[1] + f * (p[1] - c[1])])
+            .collect();
+        Ring {
+            dofs,
+            ..start.clone()
+        }
+    };
+    let start = &scaled;
+    // the least-squares multiplier of the start: grad E = lambda grad A
+    let (mut ge, mut ga) = (vec![0.0; start.dofs.len()], vec![0.0; start.dofs.len()]);
+    model.energy_gradient(&start.dofs, &mut ge);
+    model.add_lumen_gradient(&start.dofs, -1.0, &mut ga);
+    let dot = crate::numeric::dot;
+    let mut c = LumenConstraint {
+        target,
+        multiplier: dot(&ge, &ga) / dot(&ga, &ga),
+        stiffness: 1e3 * n * (model.params().cells.gamma + 1.0) / (target * target),
+    };
+    let mut x = start.dofs.clone();
+    let (mut iterations, mut stiffened) = (0, 0);
+    let r2 = |x: &[f64]| x.iter().fold(0.0f64, |m, v| m.max(v * v));
+    for update in 0..MAX_UPDATES {
+        let f = RingObjective::new(model, start).with_constraint(c, &x);
+        let out = match method.minimizer().minimize(&f, x.clone(), settings, obs) {
+            Ok(out) => out,
+            Err(Error::NotCertified { .. }) if stiffened < 2 => {
+                c.stiffness *= 100.0;
+                stiffened += 1;
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        iterations += out.iterations;
+        let a = model.lumen_area_of(&out.x);
+        let tol = 64.0 * f64::EPSILON * n.sqrt() * r2(&out.x).max(target);
+        if (a - target).abs() <= tol {
+            let out = crate::minimize::Outcome { iterations, ..out };
+            return Ok((out, c));
+        }
+        c.multiplier = c.pressure(a);
+        x = out.x;
+        if update + 1 == MAX_UPDATES {
+            return Err(Error::LumenAreaUnresolved {
+                target,
+                area: a,
+                updates: MAX_UPDATES,
+                pressure: c.multiplier,
+            });
+        }
+    }
+    unreachable!("the loop returns at its last update")
 }
 
 /// Relaxes `start` to a certified minimum of `model` with `method`: an error
@@ -161,9 +332,19 @@ pub fn relax_ring(
         )));
     }
     let f = RingObjective::new(model, start);
-    let out = method
-        .minimizer()
-        .minimize(&f, start.dofs.clone(), settings, obs)?;
+    let (out, pressure, residual) = match model.params().lumen_area {
+        None => {
+            let out = method
+                .minimizer()
+                .minimize(&f, start.dofs.clone(), settings, obs)?;
+            (out, model.params().lumen_pressure, None)
+        }
+        Some(target) => {
+            let (out, c) = hold_lumen_area(model, start, target, method, settings, obs)?;
+            let d = model.lumen_area_of(&out.x) - target;
+            (out, c.pressure(target + d), Some(d))
+        }
+    };
     let ring = f.ring(&out.x);
     if let Some(c) = crate::contact::ring_contacts(&ring.dofs, 1).first() {
         return Err(Error::InvalidGeometry {
@@ -181,6 +362,8 @@ pub fn relax_ring(
     Ok(RelaxedRing {
         energy: terms.total(),
         terms,
+        lumen_pressure: pressure,
+        lumen_area_residual: residual,
         radii: ring.mean_radii(),
         lumen_area: ring.lumen_area(),
         cell_area_range: range,
@@ -232,6 +415,7 @@ mod tests {
                     apical,
                     lumen_pressure: pressure,
                     environment_stiffness: 0.0,
+                    lumen_area: None,
                 };
                 let done = relaxed(&r, 0.03, n as u64)
                     .unwrap_or_else(|e| panic!("{apical:?} N = {n}: {e}"));
@@ -354,5 +538,52 @@ mod tests {
             &mut Silent,
         );
         assert!(e.unwrap_err().to_string().contains("18 cells"));
+    }
+
+    #[test]
+    fn a_fixed_lumen_area_reports_the_pressure_that_gives_it() {
+        // the pressure P's circle has some area A; held at A, the multiplier is P
+        for (apical, pressure) in [(Apical::Inside, 0.1), (Apical::Outside, 0.05)] {
+            let at_p = RingParams {
+                lumen_pressure: pressure,
+                ..RingParams::new(
+                    Params {
+                        delta: 0.3,
+                        ..Params::new(24)
+                    },
+                    apical,
+                )
+            };
+            let free = relaxed(&at_p, 0.01, 3).unwrap();
+            let held = RingParams {
+                lumen_pressure: 0.0,
+                lumen_area: Some(free.lumen_area),
+                ..at_p
+            };
+            let model = RingModel::new(&held).unwrap();
+            let start = Ring::with_lumen_area(&held, free.lumen_area)
+                .with_mode(0.05, 3)
+                .with_noise(0.01, 4);
+            let done = relax_ring(
+                &model,
+                &start,
+                Method::Newton,
+                &Settings::default(),
+                &mut Silent,
+            )
+            .unwrap();
+            assert!(done.certificate.certified);
+            assert!(done.lumen_area_residual.unwrap().abs() < 1e-11 * free.lumen_area);
+            assert!(
+                (done.lumen_pressure - pressure).abs() < 1e-7,
+                "{apical:?}: {} vs {pressure}",
+                done.lumen_pressure
+            );
+            assert!((done.radii.basal - free.radii.basal).abs() < 1e-8);
+            assert!((done.radii.apical - free.radii.apical).abs() < 1e-8);
+            // the same cells' energy; the constraint does no work
+            assert!((done.terms.cells.total() - free.terms.cells.total()).abs() < 1e-9);
+            assert_eq!(done.terms.lumen, 0.0);
+        }
     }
 }

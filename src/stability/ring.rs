@@ -300,6 +300,15 @@ pub fn ring_threshold(r: &RingParams, control: RingControl) -> Result<RingThresh
         });
     }
     r.validate()?;
+    if let Some(a) = r.lumen_area {
+        return Err(Error::InvalidParameter {
+            name: "lumen_area",
+            value: a.to_string(),
+            range: "none for a threshold: the circle's critical lumen area is lumen_area_c of \
+                    the pressure's threshold"
+                .into(),
+        });
+    }
     let at = |v: f64| -> Result<(f64, usize)> { Ok(circle_pieces(&control.set(r, v))?.lowest()) };
     let start = control.value(r);
     let (l0, _) = at(start)?;
@@ -395,6 +404,7 @@ mod tests {
             apical,
             lumen_pressure: pressure,
             environment_stiffness: 0.0,
+            lumen_area: None,
         }
     }
 
@@ -468,6 +478,7 @@ mod tests {
             apical: Apical::Inside,
             lumen_pressure: 0.0,
             environment_stiffness: 0.0,
+            lumen_area: None,
         };
         let t = ring_threshold(&r, RingControl::Pressure).unwrap();
         assert_eq!(t.mode, 2, "N = {n}, B = {b}");
@@ -588,6 +599,49 @@ mod tests {
             .unwrap()
             .lumen_area();
         assert!(a > 0.0 && a < at_zero, "{a} vs {at_zero}");
+    }
+
+    #[test]
+    fn held_below_its_critical_lumen_area_the_circle_buckles_into_the_threshold_s_mode() {
+        use crate::minimize::{Method, Settings, Silent};
+        let r = ring(20, 0.0, 0.0, 0.0, Apical::Inside);
+        let t = ring_threshold(&r, RingControl::Pressure).unwrap();
+        let a_c = t.lumen_area_c.unwrap();
+        let relaxed = |a: f64| {
+            let held = RingParams {
+                lumen_area: Some(a),
+                ..r
+            };
+            let model = crate::energy::RingModel::new(&held).unwrap();
+            let start = Ring::with_lumen_area(&held, a).with_mode(0.02, t.mode);
+            let settings = Settings {
+                max_iter: 3000,
+                ..Settings::default()
+            };
+            crate::relax::ring::relax_ring(&model, &start, Method::Newton, &settings, &mut Silent)
+                .unwrap()
+        };
+        assert!(relaxed(1.03 * a_c).radii.roundness < 1e-8);
+        let buckled = relaxed(0.97 * a_c);
+        assert!(buckled.radii.roundness > 1e-2, "{:?}", buckled.radii);
+        // the basal radius' strongest angular harmonic is the threshold's mode
+        let ring = &buckled.ring;
+        let c = ring.centre();
+        let harmonic = |m: usize| {
+            let (mut re, mut im) = (0.0, 0.0);
+            for i in 0..20 {
+                let b = ring.basal(i);
+                let (dx, dy) = (b[0] - c[0], b[1] - c[1]);
+                let (rad, th) = (dx.hypot(dy), dy.atan2(dx));
+                re += rad * (m as f64 * th).cos();
+                im += rad * (m as f64 * th).sin();
+            }
+            re.hypot(im)
+        };
+        let strongest = (1..=5)
+            .max_by(|&a, &b| harmonic(a).total_cmp(&harmonic(b)))
+            .unwrap();
+        assert_eq!(strongest, t.mode);
     }
 
     #[test]

@@ -22,6 +22,21 @@ pub struct RingRadii {
 }
 
 impl RingRadii {
+    /// The radii of a ring whose inner (lumen's) surface has the radius `inner`
+    /// and outer surface `outer`, with the apical side `apical`.
+    pub fn of_sides(apical: Apical, inner: f64, outer: f64) -> RingRadii {
+        match apical {
+            Apical::Inside => RingRadii {
+                basal: outer,
+                apical: inner,
+            },
+            Apical::Outside => RingRadii {
+                basal: inner,
+                apical: outer,
+            },
+        }
+    }
+
     /// The radius of the surface that lines the lumen.
     pub fn inner(&self) -> f64 {
         self.basal.min(self.apical)
@@ -57,17 +72,7 @@ pub fn incompressible_radii(r: &RingParams) -> RingRadii {
     let sigma = r.apical.sign();
     let u = (p.gamma * p.cell_area / (c * (1.0 - sigma * s * p.delta))).sqrt();
     let sum = p.cell_area / (s * c * u);
-    let (inner, outer) = (0.5 * (sum - u), 0.5 * (sum + u));
-    match r.apical {
-        Apical::Inside => RingRadii {
-            basal: outer,
-            apical: inner,
-        },
-        Apical::Outside => RingRadii {
-            basal: inner,
-            apical: outer,
-        },
-    }
+    RingRadii::of_sides(r.apical, 0.5 * (sum - u), 0.5 * (sum + u))
 }
 
 /// The rest radius R_s = (1 - strain) R_b* of a ring's environment, R_b* the

@@ -1093,3 +1093,93 @@ fn a_relaxed_tissue_imaged_in_microns_is_measured_and_inferred_back() {
         check_pictures(&dir.path().join("pics").join(stem));
     }
 }
+
+#[test]
+fn a_ring_s_relaxation_writes_a_state_that_starts_the_next_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ring");
+    let o = epiflex(&[
+        "relax",
+        "--geometry",
+        "ring",
+        "--n-cells",
+        "24",
+        "--delta",
+        "0.3",
+        "--lumen-pressure",
+        "0.05",
+        "--noise",
+        "0.02",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let first = json(&o);
+    check_pictures(&out.join("ring"));
+    let svg = std::fs::read_to_string(out.join("ring.svg")).unwrap();
+    assert_eq!(svg.matches("class=\"cell\"").count(), 24);
+    let state = out.join("state.json");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&state).unwrap()).unwrap();
+    assert_eq!(s["geometry"], "ring");
+    let state = state.to_str().unwrap();
+    // the relaxed state is its own minimum: back in a few steps, the same energy
+    let again = json(&epiflex(&[
+        "relax",
+        "--geometry",
+        "ring",
+        "--from-state",
+        state,
+        "--json",
+    ]));
+    let e = |v: &serde_json::Value| v["energy"].as_f64().unwrap();
+    assert!((e(&again) - e(&first)).abs() < 1e-10 * e(&first).abs());
+    assert!(again["iterations"].as_u64().unwrap() <= 2);
+    // held at its own area, the multiplier is the pressure it had
+    let area = first["lumen_area"].as_f64().unwrap().to_string();
+    let held = json(&epiflex(&[
+        "relax",
+        "--geometry",
+        "ring",
+        "--from-state",
+        state,
+        "--lumen-area",
+        &area,
+        "--json",
+    ]));
+    assert!(
+        (held["lumen_pressure"].as_f64().unwrap() - 0.05).abs() < 1e-7,
+        "{held}"
+    );
+    // what a ring's state cannot be told
+    for (args, what) in [
+        (
+            vec!["relax", "--from-state", state],
+            "relax --geometry ring --from-state",
+        ),
+        (
+            vec![
+                "relax",
+                "--geometry",
+                "ring",
+                "--from-state",
+                state,
+                "--apical",
+                "outside",
+            ],
+            "inside out",
+        ),
+        (vec!["energy", "--state", state], "a ring's state"),
+    ] {
+        let o = epiflex(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+    }
+    // a broken ring: a basal vertex pulled across the lumen
+    let mut broken = s.clone();
+    broken["basal"][0] = broken["apical"][12].clone();
+    let bad = write(dir.path(), "broken.json", &broken.to_string());
+    let o = epiflex(&["relax", "--geometry", "ring", "--from-state", &bad]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("broken.json"), "{}", stderr(&o));
+}

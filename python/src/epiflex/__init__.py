@@ -185,7 +185,9 @@ class RingRelaxResult(_Result):
     """A ring at a certified minimum (``epiflex relax --geometry ring --json``):
     ``energy``, ``terms`` (the cells' terms, ``lumen``, ``environment``),
     ``radii`` (mean ``basal`` and ``apical``, ``roundness``), ``lumen_area``,
-    ``cell_area_range``, ``certificate``, ``iterations``, ``params``."""
+    ``lumen_pressure`` (given, or a fixed ``lumen_area``'s multiplier) and then
+    ``lumen_area_residual``, ``cell_area_range``, ``certificate``,
+    ``iterations``, ``params``."""
 
     __slots__ = ()
     _shown = ("energy", "radii", "lumen_area", "iterations")

@@ -13,6 +13,8 @@ pub const IN_PHASE: Rgb = Rgb(88, 143, 214);
 pub const ANTI_PHASE: Rgb = Rgb(240, 150, 60);
 /// Colour of cells without a thickness modulation.
 pub const NO_PHASE: Rgb = Rgb(185, 185, 185);
+pub mod ring;
+
 const STROMA: Rgb = Rgb(222, 196, 160);
 const BM: Rgb = Rgb(120, 40, 30);
 /// Light (thin) to dark (thick) cells when coloured by thickness.
@@ -33,6 +35,24 @@ pub fn phase_label(phase: Phase) -> &'static str {
         Phase::In => "in phase (tau > 0): thicker at the crests",
         Phase::Anti => "anti-phase (tau < 0): thicker in the grooves",
         Phase::None => "no thickness modulation",
+    }
+}
+
+/// The colour bar of cell thicknesses `th` (widened to 2e-6 where they are all
+/// equal, so that a uniform tissue has one colour, not a division by zero).
+pub fn thickness_bar(th: &[f64], label: &str) -> ColorBar {
+    let (lo, hi) = th
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = if hi - lo > 1e-9 * hi.abs() {
+        (lo, hi)
+    } else {
+        (lo - 1e-6, hi + 1e-6)
+    };
+    ColorBar {
+        label: label.into(),
+        range: (lo, hi),
+        stops: THICKNESS_STOPS.to_vec(),
     }
 }
 
@@ -130,19 +150,7 @@ impl TissuePicture {
             Coloring::Phase => (vec![phase_color(self.tissue.mode_shape().phase)], None),
             Coloring::Thickness => {
                 let th = self.tissue.cell_thickness();
-                let (lo, hi) = th
-                    .iter()
-                    .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-                let (lo, hi) = if hi - lo > 1e-9 * hi.abs() {
-                    (lo, hi)
-                } else {
-                    (lo - 1e-6, hi + 1e-6)
-                };
-                let bar = ColorBar {
-                    label: "thickness normal to mid-line / sqrt(A0)".into(),
-                    range: (lo, hi),
-                    stops: THICKNESS_STOPS.to_vec(),
-                };
+                let bar = thickness_bar(&th, "thickness normal to mid-line / sqrt(A0)");
                 (th.iter().map(|&v| bar.color(v)).collect(), Some(bar))
             }
         }
