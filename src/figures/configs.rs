@@ -43,6 +43,8 @@ const SWEEPS: &[(&str, &str)] = built_in!("":
     "h_delta_05",
     "h_delta_06",
     "h_delta_16",
+    "ring_pressure",
+    "ring_strip",
     "table1_buck_h",
     "table1_buck_l",
     "table1_stroma_k",
@@ -73,6 +75,9 @@ pub(crate) const PANEL_SPECS: &[(&str, &str)] = built_in!("panels/":
     "branch_amplitude",
     "branch_load",
     "bifurcation",
+    "ring_pressure",
+    "ring_mode",
+    "ring_strip",
 );
 
 /// The names of the shipped sweeps.

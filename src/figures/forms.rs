@@ -92,6 +92,16 @@ pub(crate) const FORMS: &[(&str, &str, Form)] = &[
         "Delta_i = 2^(-1/3) K^(2/3) / (1 - 4B/3)",
         |p, _| th(p).delta_i(),
     ),
+    (
+        "ring_levy",
+        "Levy's 3 D / R^3 of a ring (apical inside), D = B + (2 - Delta^2)/8, R its mid-radius",
+        |p, _| {
+            crate::theory::ring::levy_pressure(&crate::params::RingParams::new(
+                *p,
+                crate::params::Apical::Inside,
+            ))
+        },
+    ),
 ];
 
 fn th(p: &Params) -> Theory {

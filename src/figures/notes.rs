@@ -31,7 +31,10 @@ pub(crate) fn names() -> String {
 /// A check that is a computation of its own (not a series against a form).
 type CheckFn = fn() -> Result<Check>;
 
-const CHECKS: &[(&str, CheckFn)] = &[("subcritical_fold", subcritical_fold)];
+const CHECKS: &[(&str, CheckFn)] = &[
+    ("subcritical_fold", subcritical_fold),
+    ("ring_strip_rate", ring_strip_rate),
+];
 
 /// The check called `name`.
 pub(crate) fn check(name: &str) -> Option<CheckFn> {
@@ -137,6 +140,55 @@ fn subcritical_fold() -> Result<Check> {
         error_model: format!(
             "a yes/no test (0: as predicted). The fold found at strain {}, eps_c = {ec:.6e}",
             fold.map_or("-".into(), |f| format!("{f:.6e}"))
+        ),
+        trend: None,
+        known_disagreement: None,
+    })
+}
+
+/// The ring-to-strip limit's rate (the `ring_strip` panel): the excess of a
+/// confined ring's eps_c over the strip's on the same foundation, fitted as
+/// N^-p over N = 320, 640, 1280; 1/R^2 predicts p = 2.
+fn ring_strip_rate() -> Result<Check> {
+    use crate::params::{Apical, RingParams};
+    use crate::stability::ring::{RingControl, ring_threshold};
+    let k = 0.01;
+    let ns = [320usize, 640, 1280];
+    let mut excess = Vec::new();
+    for &n in &ns {
+        let r = RingParams {
+            environment_stiffness: k,
+            ..RingParams::new(Params::new(n), Apical::Inside)
+        };
+        let ring = ring_threshold(&r, RingControl::Strain)?;
+        let mut strip = Params::new(n);
+        strip.stroma_modulus = k / strip.q1();
+        let s = crate::stability::first_unstable_mode(&strip)?;
+        excess.push(ring.eps_c.unwrap_or(f64::NAN) / s.eps_c - 1.0);
+    }
+    // least squares of ln(excess) on ln N
+    let (x, y): (Vec<f64>, Vec<f64>) = ns
+        .iter()
+        .zip(&excess)
+        .map(|(&n, &e)| ((n as f64).ln(), e.ln()))
+        .unzip();
+    let (mx, my) = (x.iter().sum::<f64>() / 3.0, y.iter().sum::<f64>() / 3.0);
+    let slope = x
+        .iter()
+        .zip(&y)
+        .map(|(a, b)| (a - mx) * (b - my))
+        .sum::<f64>()
+        / x.iter().map(|a| (a - mx) * (a - mx)).sum::<f64>();
+    Ok(Check {
+        what: "rate p of eps_c(ring) / eps_c(strip) - 1 ~ N^-p vs 1/R^2 (p = 2), Delta = 0".into(),
+        regime: "k = 0.01, N = 320, 640, 1280".into(),
+        deviation: (-slope / 2.0 - 1.0).abs(),
+        tolerance: Some(0.1),
+        points: ns.len(),
+        error_model: format!(
+            "the next order, O(1/R^3) against 1/R^2, shifts the fitted p by O(1/R) ~ 1/N \
+             (R = 50 at N = 320): within 10 %. Fitted p = {:.3} from the excesses {:.3e}, {:.3e}, {:.3e}",
+            -slope, excess[0], excess[1], excess[2]
         ),
         trend: None,
         known_disagreement: None,

@@ -13,6 +13,7 @@ use crate::modes::{ModeShape, Phase};
 use crate::numeric::brent;
 use crate::params::RingParams;
 use crate::ring::Ring;
+use crate::schema::Columns;
 use crate::theory::ring::{RingRadii, circle_radii, circle_radii_at};
 use nalgebra::{Matrix2, Matrix3, Matrix4, Matrix4x3, Vector4};
 use serde::Serialize;
@@ -217,6 +218,19 @@ pub enum RingControl {
 }
 
 impl RingControl {
+    /// The control named `s` ("pressure" or "strain").
+    pub fn parse(s: &str) -> Result<RingControl> {
+        match s {
+            "pressure" => Ok(RingControl::Pressure),
+            "strain" => Ok(RingControl::Strain),
+            other => Err(Error::InvalidParameter {
+                name: "control",
+                value: other.into(),
+                range: "pressure or strain".into(),
+            }),
+        }
+    }
+
     fn name(&self) -> &'static str {
         match self {
             RingControl::Pressure => "lumen pressure",
@@ -252,7 +266,7 @@ impl RingControl {
 /// or the environment's strain eps_c) past which the circle is no longer a
 /// minimum, the mode n that goes first, and the circle there (docs/model.md,
 /// "Stability of the circle").
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Columns)]
 pub struct RingThreshold {
     /// The critical lumen pressure (negative: the lumen pulls the ring in).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -281,6 +295,7 @@ pub struct RingThreshold {
     /// The circle's radii at the threshold.
     pub radii: RingRadii,
     /// The inputs (their control's value is the start of the search).
+    #[columns(skip)]
     pub params: RingParams,
 }
 

@@ -258,6 +258,44 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
             }
         }
         Task::Boundary => boundary(c)?,
+        Task::RingThreshold => {
+            let o = Opts::new(
+                c,
+                &[
+                    "apical",
+                    "lumen_pressure",
+                    "environment_stiffness",
+                    "control",
+                    "strip_limit",
+                ],
+            )?;
+            let k = o.f64("environment_stiffness", 0.0, |v| v >= 0.0, "a number >= 0")?;
+            let control = o.string(
+                "control",
+                if k > 0.0 { "strain" } else { "pressure" },
+                &["pressure", "strain"],
+            )?;
+            let strip_limit = o.flag("strip_limit")?;
+            if (control == "strain" || strip_limit) && k == 0.0 {
+                return Err(o.err(
+                    "environment_stiffness",
+                    "a ring's strain (and its strip limit) is the environment's: give \
+                     environment_stiffness > 0"
+                        .into(),
+                ));
+            }
+            TaskSpec::RingThreshold {
+                apical: crate::params::Apical::parse(&o.string(
+                    "apical",
+                    "inside",
+                    &["inside", "outside"],
+                )?)?,
+                lumen_pressure: o.f64("lumen_pressure", 0.0, f64::is_finite, "a number")?,
+                environment_stiffness: k,
+                control: crate::stability::ring::RingControl::parse(&control)?,
+                strip_limit,
+            }
+        }
         Task::Inversion => {
             let o = Opts::new(c, &["from", "to", "xtol"])?;
             let from = o.f64("from", -0.2, |_| true, "a number")?;

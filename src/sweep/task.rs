@@ -11,9 +11,10 @@ use crate::commands::{
     ThresholdReport,
 };
 use crate::error::{Error, Result};
-use crate::params::Params;
+use crate::params::{Apical, Params, RingParams};
 use crate::relax::Relaxed;
 use crate::schema::Columns;
+use crate::stability::ring::{RingControl, RingThreshold, ring_threshold};
 use serde::Serialize;
 use serde_json::Value;
 
@@ -34,11 +35,13 @@ pub enum Task {
     Boundary,
     /// `inversion`: the phase inversion Delta_i at the optimal wavenumber.
     Inversion,
+    /// `ring_threshold`: the threshold of a ring of the point's cells.
+    RingThreshold,
 }
 
 impl Task {
     /// Every task, in the order messages list them.
-    pub const ALL: [Task; 7] = [
+    pub const ALL: [Task; 8] = [
         Task::Threshold,
         Task::Optimum,
         Task::Relax,
@@ -46,6 +49,7 @@ impl Task {
         Task::Theory,
         Task::Boundary,
         Task::Inversion,
+        Task::RingThreshold,
     ];
 
     /// Its name in a config (`task = "..."`).
@@ -58,6 +62,7 @@ impl Task {
             Task::Theory => "theory",
             Task::Boundary => "boundary",
             Task::Inversion => "inversion",
+            Task::RingThreshold => "ring_threshold",
         }
     }
 
@@ -113,6 +118,35 @@ pub enum TaskSpec {
     /// The phase inversion Delta_i at the optimal wavenumber of Delta = 0: the
     /// bracket [from, to] of Delta and the tolerance.
     Inversion { from: f64, to: f64, xtol: f64 },
+    /// The threshold of a ring whose cells are the point's (docs/model.md,
+    /// "Stability of the circle"), with the ring's own parameters and control;
+    /// with `strip_limit`, beside the strip of the same N on a foundation of the
+    /// environment's stiffness.
+    RingThreshold {
+        apical: Apical,
+        lumen_pressure: f64,
+        environment_stiffness: f64,
+        control: RingControl,
+        strip_limit: bool,
+    },
+}
+
+/// The `ring_threshold` task's row: the ring's threshold and, with
+/// `strip_limit`, the strip's of the same N on a Winkler foundation of the
+/// environment's stiffness k (every mode m, K_bar = k), and the ring's excess
+/// eps_c / eps_c(strip) - 1, which falls as 1/R^2 (docs/model.md, "Stability of
+/// the circle").
+#[derive(Debug, Clone, Serialize, Columns)]
+pub struct RingThresholdRow {
+    /// The ring's threshold.
+    #[serde(flatten)]
+    pub threshold: RingThreshold,
+    /// The strip's eps_c.
+    pub strip_eps_c: Option<f64>,
+    /// The strip's first unstable mode m (wavelength N / m cells).
+    pub strip_mode: Option<usize>,
+    /// eps_c(ring) / eps_c(strip) - 1.
+    pub strip_excess: Option<f64>,
 }
 
 /// The `threshold` task's row: the command's, and N_opt where the box is the
@@ -175,6 +209,7 @@ impl TaskSpec {
             TaskSpec::Theory { .. } => TheoryReport::column_names(),
             TaskSpec::Boundary { .. } => BoundaryResult::column_names(),
             TaskSpec::Inversion { .. } => Inversion::column_names(),
+            TaskSpec::RingThreshold { .. } => RingThresholdRow::column_names(),
         }
     }
 
@@ -228,6 +263,35 @@ impl TaskSpec {
                 Ok(json(&r))
             }
             TaskSpec::Inversion { from, to, xtol } => Ok(json(&inversion(p, *from, *to, *xtol)?)),
+            TaskSpec::RingThreshold {
+                apical,
+                lumen_pressure,
+                environment_stiffness,
+                control,
+                strip_limit,
+            } => {
+                let r = RingParams {
+                    lumen_pressure: *lumen_pressure,
+                    environment_stiffness: *environment_stiffness,
+                    ..RingParams::new(*p, *apical)
+                };
+                let threshold = ring_threshold(&r, *control)?;
+                let strip = if *strip_limit {
+                    let mut q = Params { strain: 0.0, ..*p };
+                    q.stroma_modulus = environment_stiffness / q.q1();
+                    let t = crate::stability::first_unstable_mode(&q)?;
+                    Some((t.eps_c, t.mode))
+                } else {
+                    None
+                };
+                let excess = strip.and_then(|(e, _)| threshold.eps_c.map(|r| r / e - 1.0));
+                Ok(json(&RingThresholdRow {
+                    threshold,
+                    strip_eps_c: strip.map(|s| s.0),
+                    strip_mode: strip.map(|s| s.1),
+                    strip_excess: excess,
+                }))
+            }
         }
     }
 }

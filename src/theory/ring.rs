@@ -7,13 +7,14 @@
 use crate::error::{Error, Result};
 use crate::numeric::Real;
 use crate::params::{Apical, RingParams};
+use crate::schema::Columns;
 use nalgebra::SVector;
 use num_dual::{Dual2SVec64, hessian};
 use serde::Serialize;
 use std::f64::consts::PI;
 
 /// The radii of a circular ring's vertices.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Columns)]
 pub struct RingRadii {
     /// Radius of the basal vertices.
     pub basal: f64,
@@ -93,6 +94,27 @@ pub fn rest_radius(r: &RingParams) -> Result<f64> {
 ///   A = s c |R_a^2 - R_b^2|,
 ///
 /// the bending term being the model's B/2 rho^-2 lb with rho = R_b c, the circle
+/// Lévy's buckling pressure of the ring's circle, 3 D / R^3 (the magnitude of
+/// the critical deflating pressure, docs/model.md, "Stability of the circle"),
+/// with the tissue's rigidity D = B + (2 - Delta^2) / 8 and R the mid-radius of
+/// the incompressible stress-free circle ([`incompressible_radii`]): the limit
+/// of a thin ring whose own rigidity dominates.
+///
+/// ```
+/// use epiflex::params::{Apical, RingParams};
+/// use epiflex::theory::ring::levy_pressure;
+/// use epiflex::Params;
+/// let p = levy_pressure(&RingParams::new(Params::new(80), Apical::Inside));
+/// assert!(p > 0.0 && p < 0.01);
+/// ```
+pub fn levy_pressure(r: &RingParams) -> f64 {
+    let c = &r.cells;
+    let d = c.bm_rigidity + (2.0 - c.delta * c.delta) / 8.0;
+    let radii = incompressible_radii(r);
+    let mid = 0.5 * (radii.basal + radii.apical);
+    3.0 * d / mid.powi(3)
+}
+
 /// through the basal edges' midpoints, and the environment's (k/2) (r - R_s)^2 lb.
 pub fn cell_energy<D: Real>(r: &RingParams, rest: f64, apical: D, basal: D) -> D {
     let p = &r.cells;
