@@ -2,13 +2,17 @@
 
 use super::args::Usage;
 use anyhow::Result;
-use epiflex::measure::{Contours, Measurement, Unit, measure};
+use epiflex::measure::any::AnyContours;
+use epiflex::measure::ring::{RingMeasurement, measure_ring};
+use epiflex::measure::{Measurement, Unit, measure};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct MeasureArgs {
     /// CSV of the two contours: columns surface,x,y (surface apical or basal), the
-    /// points of each surface in order along the tissue, in the image's units.
+    /// points of each surface in order along the tissue, in the image's units. A
+    /// ring's (an organoid's, a cyst's): each surface closes on itself, its first
+    /// point repeated as its last.
     contours: PathBuf,
     /// Cells counted in the image: the unit sqrt(A0) from A0 = area between the
     /// surfaces / N.
@@ -43,6 +47,29 @@ fn print(m: &Measurement, units: &str) {
     );
 }
 
+fn print_ring(m: &RingMeasurement, units: &str) {
+    let row = |name: &str, v: &epiflex::measure::Value| {
+        println!("{name:<14} {:>14.6e} +- {:.2e}", v.value, v.sigma);
+    };
+    println!(
+        "a ring, apical {}; centre ({:.6e}, {:.6e}) {units}; lengths in sqrt(A0) = {:.6e} {units}",
+        m.apical, m.centre[0], m.centre[1], m.unit_length
+    );
+    row("basal radius", &m.basal_radius);
+    row("apical radius", &m.apical_radius);
+    row("thickness", &m.thickness);
+    println!(
+        "folds          n = {} (the strongest angular harmonic of the basal radius)",
+        m.folds
+    );
+    row("fold amplitude", &m.fold_amplitude);
+    row("tau", &m.tau);
+    println!(
+        "phase          {} (tau_imag {:.2e}); lumen area {:.6e}; fit rms: basal {:.2e}, thickness {:.2e}",
+        m.phase, m.tau_imag, m.lumen_area, m.rms_basal, m.rms_thickness
+    );
+}
+
 pub fn run(a: MeasureArgs) -> Result<()> {
     let unit = match (a.n_cells, a.cell_area) {
         (Some(n), None) => Unit::Cells(n),
@@ -63,7 +90,25 @@ pub fn run(a: MeasureArgs) -> Result<()> {
         },
         e => e,
     };
-    let c = Contours::from_file(&a.contours).map_err(at_file)?;
+    let c = match AnyContours::from_file(&a.contours).map_err(at_file)? {
+        AnyContours::Open(c) => c,
+        AnyContours::Closed(c) => {
+            if a.out.is_some() {
+                return Err(Usage::new(
+                    "--out writes the measurements infer reads, and infer fits strips only so far: \
+                     a ring's measurements are printed (--json for all of them)",
+                )
+                .into());
+            }
+            let m = measure_ring(&c, unit).map_err(at_file)?;
+            if a.json {
+                super::print_json(&serde_json::to_value(&m)?);
+            } else {
+                print_ring(&m, &a.units);
+            }
+            return Ok(());
+        }
+    };
     let m = measure(&c, unit).map_err(at_file)?;
     if let Some(out) = &a.out {
         let text = m.to_toml(&a.contours.display().to_string(), &a.units);

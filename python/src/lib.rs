@@ -946,23 +946,39 @@ fn measure(
             ));
         }
     };
+    use epiflex::measure::any::AnyContours;
     let (contours, source) = match (path, apical, basal) {
         (Some(path), None, None) => (
-            epiflex::measure::Contours::from_file(&path).map_err(err)?,
+            AnyContours::from_file(&path).map_err(err)?,
             path.display().to_string(),
         ),
         (None, Some(a), Some(b)) => {
-            let pts = |v: Vec<[f64; 2]>| v.into_iter().map(|[x, y]| (x, y)).collect();
+            let pts = |v: Vec<[f64; 2]>| v.into_iter().map(|[x, y]| (x, y)).collect::<Vec<_>>();
             let (a, b) = (pts(rows_of(&a, "apical")?), pts(rows_of(&b, "basal")?));
-            (
-                epiflex::measure::Contours::new(a, b).map_err(err)?,
-                "arrays".to_string(),
-            )
+            let closed =
+                epiflex::measure::ring::is_closed(&a) || epiflex::measure::ring::is_closed(&b);
+            let c = if closed {
+                AnyContours::Closed(epiflex::measure::ring::ClosedContours::new(a, b).map_err(err)?)
+            } else {
+                AnyContours::Open(epiflex::measure::Contours::new(a, b).map_err(err)?)
+            };
+            (c, "arrays".to_string())
         }
         _ => {
             return Err(ParameterError::new_err(
                 "contours: give a CSV path, or apical and basal arrays",
             ));
+        }
+    };
+    let contours = match contours {
+        AnyContours::Open(c) => c,
+        // a ring's measurement has no measurements file (infer fits strips only)
+        AnyContours::Closed(c) => {
+            let m = py
+                .detach(|| epiflex::measure::ring::measure_ring(&c, unit))
+                .map_err(err)?;
+            let json = serde_json::to_string(&m).expect("a measurement serialises");
+            return Ok((json, String::new()));
         }
     };
     let m = py

@@ -99,6 +99,22 @@ def test_rings_relax_and_find_their_threshold_as_the_cli():
         epiflex.threshold(epiflex.Params(), control="pressure")
 
 
+def test_a_ring_s_closed_contours_are_measured_as_the_cli_does():
+    path = os.path.join(ROOT, "examples", "ring-contours.csv")
+    m = epiflex.measure(path, n_cells=160, units="um")
+    assert isinstance(m, epiflex.RingMeasureResult)
+    assert m.to_dict() == cli("measure", path, "--n-cells", 160, "--units", "um")
+    assert m.folds == 6 and m.apical == "inside" and m.tau["sigma"] > 0
+    # the same from arrays: each surface closes on itself
+    t = np.linspace(0.0, 2.0 * np.pi, 201)
+    ring = lambda r0, a: np.c_[(r0 + a * np.cos(2 * t)) * np.cos(t), (r0 + a * np.cos(2 * t)) * np.sin(t)]
+    e = epiflex.measure({"apical": ring(6.0, 0.2), "basal": ring(8.0, 0.5)}, cell_area=1.0)
+    assert e.folds == 2 and e.phase == "in"
+    open_ring = ring(8.0, 0.5)[:-1]
+    with pytest.raises(epiflex.ParameterError, match="does not close"):
+        epiflex.measure({"apical": ring(6.0, 0.2), "basal": open_ring}, cell_area=1.0)
+
+
 def test_relax_returns_arrays_and_takes_a_state_back(tmp_path):
     r = epiflex.relax(epiflex.Params(delta=0.5), 0.05)
     c = cli("relax", "--delta", 0.5, "--strain", 0.05)

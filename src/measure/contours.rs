@@ -38,47 +38,8 @@ impl Contours {
     /// assert_eq!(c.basal.len(), 40);
     /// ```
     pub fn parse(text: &str, path: &Path) -> Result<Contours> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let header = lines
-            .next()
-            .map(|(_, l)| l.trim().to_lowercase())
-            .unwrap_or_default();
-        let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-        if cols != ["surface", "x", "y"] {
-            return Err(bad(
-                path,
-                format!("line 1: header '{header}', expected 'surface,x,y'"),
-            ));
-        }
-        let (mut apical, mut basal) = (Vec::new(), Vec::new());
-        for (i, line) in lines {
-            let f: Vec<&str> = line.split(',').map(str::trim).collect();
-            let row = |msg: String| bad(path, format!("line {}: {msg}", i + 1));
-            if f.len() != 3 {
-                return Err(row(format!("{} fields, expected 3 (surface,x,y)", f.len())));
-            }
-            let num = |s: &str, name: &str| -> Result<f64> {
-                s.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| row(format!("{name} = '{s}' is not a finite number")))
-            };
-            let p = (num(f[1], "x")?, num(f[2], "y")?);
-            match f[0].to_lowercase().as_str() {
-                "apical" => apical.push(p),
-                "basal" => basal.push(p),
-                other => {
-                    return Err(row(format!("surface '{other}', expected apical or basal")));
-                }
-            }
-        }
-        Contours::new(apical, basal).map_err(|e| match e {
-            Error::BadFile { message, .. } => bad(path, message),
-            e => e,
-        })
+        let (apical, basal) = surfaces(text, path)?;
+        Contours::new(apical, basal).map_err(|e| at(e, path))
     }
 
     /// Reads and checks a contours file.
@@ -86,7 +47,62 @@ impl Contours {
         let text = crate::files::read_to_string(path)?;
         Contours::parse(&text, path)
     }
+}
 
+/// An error of the contours named by the file they came from.
+pub(crate) fn at(e: Error, path: &Path) -> Error {
+    match e {
+        Error::BadFile { message, .. } => bad(path, message),
+        e => e,
+    }
+}
+
+/// A surface's points in the image's units.
+pub(crate) type Surface = Vec<(f64, f64)>;
+
+/// The apical and basal points of `surface,x,y` rows, in the file's order.
+pub(crate) fn surfaces(text: &str, path: &Path) -> Result<(Surface, Surface)> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let header = lines
+        .next()
+        .map(|(_, l)| l.trim().to_lowercase())
+        .unwrap_or_default();
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    if cols != ["surface", "x", "y"] {
+        return Err(bad(
+            path,
+            format!("line 1: header '{header}', expected 'surface,x,y'"),
+        ));
+    }
+    let (mut apical, mut basal) = (Vec::new(), Vec::new());
+    for (i, line) in lines {
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let row = |msg: String| bad(path, format!("line {}: {msg}", i + 1));
+        if f.len() != 3 {
+            return Err(row(format!("{} fields, expected 3 (surface,x,y)", f.len())));
+        }
+        let num = |s: &str, name: &str| -> Result<f64> {
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| row(format!("{name} = '{s}' is not a finite number")))
+        };
+        let p = (num(f[1], "x")?, num(f[2], "y")?);
+        match f[0].to_lowercase().as_str() {
+            "apical" => apical.push(p),
+            "basal" => basal.push(p),
+            other => {
+                return Err(row(format!("surface '{other}', expected apical or basal")));
+            }
+        }
+    }
+    Ok((apical, basal))
+}
+
+impl Contours {
     /// Checks two surfaces given as points in order along the tissue.
     pub fn new(apical: Vec<(f64, f64)>, basal: Vec<(f64, f64)>) -> Result<Contours> {
         let here = Path::new("contours");
@@ -179,7 +195,7 @@ pub fn interpolate(s: &[(f64, f64)], x: f64) -> Option<f64> {
 }
 
 /// Whether segments pq and rs intersect (touching included).
-fn segments_meet(p: (f64, f64), q: (f64, f64), r: (f64, f64), s: (f64, f64)) -> bool {
+pub(crate) fn segments_meet(p: (f64, f64), q: (f64, f64), r: (f64, f64), s: (f64, f64)) -> bool {
     let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
         (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
     };

@@ -29,7 +29,9 @@
 //! assert!((m.amplitude.value - 0.5).abs() < 1e-6);
 //! ```
 
+pub mod any;
 pub mod contours;
+pub mod ring;
 
 pub use contours::Contours;
 
@@ -255,26 +257,65 @@ fn area_between(c: &Contours) -> f64 {
         .sum()
 }
 
+/// A surface's harmonic Y = a - i b and the thickness's Lambda = ta - i tb of
+/// the same order: |Y| and tau = Lambda / Y, with sigmas by the delta method
+/// (the two fits' coefficients independent, each with its 2x2 covariance).
+pub(crate) struct Harmonic {
+    pub amplitude: f64,
+    pub amplitude_sigma: f64,
+    pub tau: nalgebra::Complex<f64>,
+    pub tau_sigma: f64,
+}
+
+impl Harmonic {
+    pub(crate) fn of(
+        (a, b): (f64, f64),
+        (ta, tb): (f64, f64),
+        cy: [[f64; 2]; 2],
+        cl: [[f64; 2]; 2],
+    ) -> Harmonic {
+        let y = nalgebra::Complex::new(a, -b);
+        let tau = nalgebra::Complex::new(ta, -tb) / y;
+        let amp = y.norm();
+        let quad = |g: [f64; 2], c: [[f64; 2]; 2]| {
+            g[0] * g[0] * c[0][0] + 2.0 * g[0] * g[1] * c[0][1] + g[1] * g[1] * c[1][1]
+        };
+        // Re(L / Y) = (ta a + tb b) / (a^2 + b^2)
+        let d = a * a + b * b;
+        let re = (ta * a + tb * b) / d;
+        let g_l = [a / d, b / d];
+        let g_y = [(ta - 2.0 * a * re) / d, (tb - 2.0 * b * re) / d];
+        Harmonic {
+            amplitude: amp,
+            amplitude_sigma: quad([a / amp, b / amp], cy).sqrt(),
+            tau,
+            tau_sigma: (quad(g_y, cy) + quad(g_l, cl)).sqrt(),
+        }
+    }
+}
+
+/// A0 in the image's units squared: given, or the area between the surfaces
+/// `between` over the cells counted.
+pub(crate) fn unit_area(unit: Unit, between: f64) -> Result<f64> {
+    match unit {
+        Unit::CellArea(a) if a > 0.0 && a.is_finite() => Ok(a),
+        Unit::Cells(n) if n >= 1 => Ok(between / n as f64),
+        Unit::CellArea(a) => Err(Error::InvalidParameter {
+            name: "cell_area",
+            value: a.to_string(),
+            range: "a positive area, in the image's units squared".into(),
+        }),
+        Unit::Cells(n) => Err(Error::InvalidParameter {
+            name: "n_cells",
+            value: n.to_string(),
+            range: ">= 1 cells counted in the image".into(),
+        }),
+    }
+}
+
 /// The observables of `c` (see the module's doc), in units of sqrt(A0).
 pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
-    let a0 = match unit {
-        Unit::CellArea(a) if a > 0.0 && a.is_finite() => a,
-        Unit::Cells(n) if n >= 1 => area_between(c) / n as f64,
-        Unit::CellArea(a) => {
-            return Err(Error::InvalidParameter {
-                name: "cell_area",
-                value: a.to_string(),
-                range: "a positive area, in the image's units squared".into(),
-            });
-        }
-        Unit::Cells(n) => {
-            return Err(Error::InvalidParameter {
-                name: "n_cells",
-                value: n.to_string(),
-                range: ">= 1 cells counted in the image".into(),
-            });
-        }
-    };
+    let a0 = unit_area(unit, area_between(c))?;
     let u = a0.sqrt();
     let scale =
         |s: &[(f64, f64)]| -> Vec<(f64, f64)> { s.iter().map(|p| (p.0 / u, p.1 / u)).collect() };
@@ -328,32 +369,18 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
     // A for A cos), Lambda likewise of the thickness fit
     let (a1, b1) = (fb.coef[2], fb.coef[3]);
     let (ta1, tb1) = (ft.coef[2], ft.coef[3]);
-    let y = nalgebra::Complex::new(a1, -b1);
-    let l = nalgebra::Complex::new(ta1, -tb1);
-    let amp = y.norm();
-    let tau = l / y;
-    // sigmas by the delta method (the two fits' coefficients independent)
     let var = |f: &Fit, i: usize, j: usize| f.s2() * f.inv[(i, j)];
     // the thickness fit absorbs the apical fit's error in the same basis (its
     // residuals do not show it): its covariance adds (slopes small)
     let var_t = |i: usize, j: usize| var(&ft, i, j) + var(&fa, i, j);
-    let amp_sigma = {
-        let (ga, gb) = (a1 / amp, b1 / amp);
-        (ga * ga * var(&fb, 2, 2) + 2.0 * ga * gb * var(&fb, 2, 3) + gb * gb * var(&fb, 3, 3))
-            .sqrt()
-    };
-    // Re(L / Y) = (ta1 a1 + tb1 b1) / (a1^2 + b1^2)
-    let d = a1 * a1 + b1 * b1;
-    let re = (ta1 * a1 + tb1 * b1) / d;
-    let (g_ta, g_tb) = (a1 / d, b1 / d);
-    let (g_a, g_b) = ((ta1 - 2.0 * a1 * re) / d, (tb1 - 2.0 * b1 * re) / d);
-    let tau_sigma = (g_a * g_a * var(&fb, 2, 2)
-        + 2.0 * g_a * g_b * var(&fb, 2, 3)
-        + g_b * g_b * var(&fb, 3, 3)
-        + g_ta * g_ta * var_t(2, 2)
-        + 2.0 * g_ta * g_tb * var_t(2, 3)
-        + g_tb * g_tb * var_t(3, 3))
-    .sqrt();
+    let cov = |v: &dyn Fn(usize, usize) -> f64| [[v(2, 2), v(2, 3)], [v(3, 2), v(3, 3)]];
+    let h = Harmonic::of(
+        (a1, b1),
+        (ta1, tb1),
+        cov(&|i, j| var(&fb, i, j)),
+        cov(&var_t),
+    );
+    let (amp, amp_sigma, tau, tau_sigma) = (h.amplitude, h.amplitude_sigma, h.tau, h.tau_sigma);
     let m = Measurement {
         wavelength: Value {
             value: lambda,

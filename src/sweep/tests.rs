@@ -469,20 +469,34 @@ fn a_ring_threshold_sweep_runs_rings_of_the_point_s_cells_and_names_its_options(
         row["strip_eps_c"].as_f64().unwrap(),
     );
     assert!((row["strip_excess"].as_f64().unwrap() - (eps / strip - 1.0)).abs() < 1e-12);
-    assert!(row["mode"].as_u64().unwrap().abs_diff(row["strip_mode"].as_u64().unwrap()) <= 1);
+    assert!(
+        row["mode"]
+            .as_u64()
+            .unwrap()
+            .abs_diff(row["strip_mode"].as_u64().unwrap())
+            <= 1
+    );
     for col in ["pressure_c", "radii.basal", "strip_excess"] {
         assert!(c.columns().iter().any(|k| k == col), "{col}");
     }
     assert!(!c.columns().iter().any(|k| k.starts_with("params")));
     let pressure = parse("task = \"ring_threshold\"\n[sweep]\ndelta = [0.0, 0.5]\n").unwrap();
-    let row = pressure.task().run(&crate::params::Params::new(40)).unwrap();
+    let row = pressure
+        .task()
+        .run(&crate::params::Params::new(40))
+        .unwrap();
     assert!(row["pressure_c"].as_f64().unwrap() < 0.0 && row["eps_c"].is_null());
     for (text, what) in [
-        ("[options]\ncontrol = \"strain\"\n", "environment_stiffness > 0"),
+        (
+            "[options]\ncontrol = \"strain\"\n",
+            "environment_stiffness > 0",
+        ),
         ("[options]\napical = \"up\"\n", "apical"),
         ("[options]\nmode = 2\n", "mode"),
     ] {
-        let e = err(&format!("task = \"ring_threshold\"\n[sweep]\ndelta = [0.0]\n{text}"));
+        let e = err(&format!(
+            "task = \"ring_threshold\"\n[sweep]\ndelta = [0.0]\n{text}"
+        ));
         assert!(e.contains(what), "{text}: {e}");
     }
 }

@@ -1183,3 +1183,34 @@ fn a_ring_s_relaxation_writes_a_state_that_starts_the_next_one() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("broken.json"), "{}", stderr(&o));
 }
+
+#[test]
+fn measure_reads_closed_contours_as_a_ring_s() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/ring-contours.csv");
+    let m = json(&epiflex(&[
+        "measure",
+        example,
+        "--n-cells",
+        "160",
+        "--json",
+    ]));
+    assert_eq!(m["geometry"], "ring");
+    assert_eq!(m["folds"], 6);
+    assert!(m["tau"]["sigma"].as_f64().unwrap() > 0.0);
+    // the basal surface left open while the apical closes
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(example).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    let last_basal = lines.iter().rposition(|l| l.starts_with("basal")).unwrap();
+    lines.remove(last_basal);
+    let bad = write(dir.path(), "open.csv", &lines.join("\n"));
+    let o = epiflex(&["measure", &bad, "--n-cells", "160"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("open.csv") && stderr(&o).contains("does not close"),
+        "{}",
+        stderr(&o)
+    );
+    let o = epiflex(&["measure", example, "--n-cells", "160", "--out", "x.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+}

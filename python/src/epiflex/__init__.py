@@ -61,6 +61,7 @@ __all__ = [
     "RingThresholdResult",
     "BranchResult",
     "MeasureResult",
+    "RingMeasureResult",
     "InferResult",
     "__version__",
 ]
@@ -222,6 +223,18 @@ class BranchResult(_Result):
 
     def __setstate__(self, s):
         self._data, self.table, self.states = s
+
+
+class RingMeasureResult(_Result):
+    """The observables of a ring's two closed contours (``epiflex measure
+    --json`` of an organoid's or a cyst's image): ``basal_radius``,
+    ``apical_radius``, ``thickness``, ``fold_amplitude``, ``tau`` (each a dict of
+    ``value`` and ``sigma``), ``folds`` n, ``phase``, ``centre``, ``apical``
+    ("inside" or "outside"), ``lumen_area``, ``harmonics``, ... ``infer`` does
+    not fit rings yet."""
+
+    __slots__ = ()
+    _shown = ("folds", "basal_radius", "thickness", "tau", "phase")
 
 
 class MeasureResult(_Result):
@@ -454,11 +467,13 @@ def measure(
     n_cells: Optional[int] = None,
     cell_area: Optional[float] = None,
     units: str = "px",
-) -> MeasureResult:
+) -> Union["MeasureResult", "RingMeasureResult"]:
     """The observables of an image's two contours, as ``epiflex measure
     --json``: ``contours`` is a CSV path (columns surface,x,y), a pandas
     DataFrame with those columns, or a mapping with ``"apical"`` and ``"basal"``
-    (M, 2) arrays of points in order along the tissue. The unit of length
+    (M, 2) arrays of points in order along the tissue; closed contours (each
+    surface's first point repeated as its last) are a ring's, measured as a
+    :class:`RingMeasureResult`. The unit of length
     sqrt(A0) comes from ``n_cells`` (cells counted) or ``cell_area``.
 
     >>> import numpy as np
@@ -473,7 +488,7 @@ def measure(
 
     if isinstance(contours, (str, os.PathLike)):
         s, toml = _epiflex.measure(None, None, os.fspath(contours), cell_area, n_cells, units)
-        return MeasureResult(json.loads(s), toml)
+        return _measured(json.loads(s), toml)
     if hasattr(contours, "columns"):  # a DataFrame of surface, x, y
 
         def surface(name):
@@ -492,7 +507,14 @@ def measure(
         apical = np.ascontiguousarray(apical, dtype=np.float64)
         basal = np.ascontiguousarray(basal, dtype=np.float64)
     s, toml = _epiflex.measure(apical, basal, None, cell_area, n_cells, units)
-    return MeasureResult(json.loads(s), toml)
+    return _measured(json.loads(s), toml)
+
+
+def _measured(data: Mapping[str, Any], toml: str) -> Any:
+    """A strip's MeasureResult, or a ring's RingMeasureResult (closed contours)."""
+    if data.get("geometry") == "ring":
+        return RingMeasureResult(data)
+    return MeasureResult(data, toml)
 
 
 def infer(
