@@ -796,7 +796,12 @@ fn relax(
         let done = interruptible(py, move || {
             epiflex::commands::relax_ring(&r, &o, &mut epiflex::minimize::Silent)
         })?;
-        return Ok((text(&done), None));
+        // the relaxed ring as its state file's JSON under "_state" (Python takes
+        // it off: the rest is the CLI's --json)
+        let mut v = serde_json::to_value(&done).expect("a result serialises to JSON");
+        v["_state"] = serde_json::to_value(epiflex::io::RingStateFile::new(&r, &done.ring))
+            .expect("a state serialises");
+        return Ok((v.to_string(), None));
     }
     let (p, start) = match from_state {
         Some(s) => {

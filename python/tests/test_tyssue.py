@@ -1,5 +1,7 @@
 """epiflex.tyssue: a state as a periodic planar tyssue Sheet and back; tyssue's
 energy (LineTension + FaceAreaElasticity) equals epiflex's to 1e-15."""
+import json
+
 import numpy as np
 import pytest
 
@@ -7,6 +9,7 @@ import epiflex
 
 tyssue = pytest.importorskip("tyssue")
 from epiflex import tyssue as et  # noqa: E402
+from conftest import cli  # noqa: E402
 
 
 def cell_terms(state):
@@ -78,3 +81,42 @@ def test_sheets_not_from_epiflex_are_refused():
     del sheet.settings["boundaries"]
     with pytest.raises(epiflex.ParameterError, match="boundaries"):
         et.from_sheet(sheet)
+
+
+def ring_cell_terms(r):
+    t = r.terms
+    return t["area"] + t["apical"] + t["basal"] + t["lateral"]
+
+
+@pytest.mark.parametrize(
+    "params, options",
+    [
+        (epiflex.Params(geometry="ring", n_cells=40, delta=0.5), {"noise": 0.02}),  # a circle
+        (epiflex.Params(geometry="ring", apical="outside", n_cells=30, delta=0.4, lumen_pressure=0.01), {}),
+        # held below its critical lumen area: buckled into an ellipse
+        (epiflex.Params(geometry="ring", n_cells=20, lumen_area=0.85), {"harmonic": 2, "perturb": 0.02}),
+        # confined past its threshold by an environment: folded
+        (
+            epiflex.Params(geometry="ring", n_cells=160, delta=0.8, environment_stiffness=0.01),
+            {"strain": 0.09, "harmonic": 6, "perturb": 0.3},
+        ),
+    ],
+)
+def test_a_ring_is_tyssue_s_annular_sheet_with_the_same_energy(params, options, tmp_path):
+    r = epiflex.relax(params, **options)
+    sheet = et.to_sheet(r)
+    n = params.n_cells
+    assert (sheet.Nf, sheet.Nv, sheet.Ne) == (n, 2 * n, 4 * n)
+    assert set(sheet.edge_df["segment"]) == {"apical", "basal", "lateral"}
+    assert set(sheet.vert_df["segment"]) == {"apical", "basal"}
+    assert (sheet.face_df["area"] > 0).all()
+    e, cells = et.energy(sheet), ring_cell_terms(r)
+    assert abs(e - cells) <= 1e-15 * abs(cells) + 1e-15 * n, (e, cells)
+    back = et.from_sheet(sheet)
+    assert back["params"] == r.state["params"]
+    assert np.abs(np.asarray(back["basal"]) - r.basal).max() == 0.0
+    # the CLI takes the sheet's ring back: its own minimum, the same energy
+    path = tmp_path / "ring.json"
+    path.write_text(json.dumps(back))
+    again = cli("relax", "--geometry", "ring", "--from-state", path)
+    assert abs(again["energy"] - r.energy) <= 1e-10 * abs(r.energy)

@@ -188,10 +188,46 @@ class RingRelaxResult(_Result):
     ``radii`` (mean ``basal`` and ``apical``, ``roundness``), ``lumen_area``,
     ``lumen_pressure`` (given, or a fixed ``lumen_area``'s multiplier) and then
     ``lumen_area_residual``, ``cell_area_range``, ``certificate``,
-    ``iterations``, ``params``."""
+    ``iterations``, ``params``; :attr:`state` is the ring's state file,
+    :attr:`basal` and :attr:`apical` its vertices."""
 
-    __slots__ = ()
+    __slots__ = ("_state",)
     _shown = ("energy", "radii", "lumen_area", "iterations")
+
+    def __init__(self, data: Mapping[str, Any], state: Mapping[str, Any]):
+        super().__init__(data)
+        self._state = state
+
+    @property
+    def state(self) -> dict:
+        """The relaxed ring as its state file (``relax --geometry ring --out``'s
+        state.json, which ``--from-state`` reads): ``geometry``, ``params``,
+        ``basal`` and ``apical`` vertex lists."""
+        return self._state
+
+    @property
+    def basal(self):
+        """The basal vertices b_i, an (N, 2) float64 array."""
+        import numpy as np
+
+        return np.asarray(self._state["basal"], dtype=np.float64)
+
+    @property
+    def apical(self):
+        """The apical vertices a_i, an (N, 2) float64 array."""
+        import numpy as np
+
+        return np.asarray(self._state["apical"], dtype=np.float64)
+
+    def save(self, path: PathLike) -> None:
+        """Writes the state file (atomically)."""
+        _write_atomic(path, json.dumps(self._state, indent=2))
+
+    def __getstate__(self):
+        return (self._data, self._state)
+
+    def __setstate__(self, s):
+        self._data, self._state = s
 
 
 class RingThresholdResult(_Result):
@@ -392,7 +428,7 @@ def relax(
     environment_stiffness=...)``) relaxes from its circle of least energy with
     the radial mode ``harmonic`` of amplitude ``perturb`` and noise, as
     ``epiflex relax --geometry ring``; ``strain`` is its environment's. The
-    result is a :class:`RingRelaxResult` (no state object for rings yet).
+    result is a :class:`RingRelaxResult` (its ``state`` the ring's state file).
 
     >>> ring = relax(Params(geometry="ring", n_cells=40), noise=0.02)
     >>> ring.certificate["certified"], ring.radii["roundness"] < 1e-9
@@ -409,8 +445,9 @@ def relax(
         params, strain, n_cells, from_state, perturb, harmonic, noise, seed,
         method, tol, step_tol, max_iter,
     )
-    if state is None:  # a ring (Params(geometry="ring")): no state object yet
-        return RingRelaxResult(json.loads(s))
+    if state is None:  # a ring (Params(geometry="ring")): its state file's dict
+        data = json.loads(s)
+        return RingRelaxResult(data, data.pop("_state"))
     return RelaxResult(json.loads(s), state)
 
 

@@ -10,7 +10,13 @@ The mapping (the model document's energy, tyssue's effectors):
   half-edge, so the apical border half-edge has line_tension Gamma + Delta, the
   basal Gamma - Delta (one half-edge each, ``segment`` "apical" / "basal") and
   each lateral edge is two half-edges at line_tension 1 (``segment`` "lateral");
-* the periodic box: ``settings["boundaries"] = {"x": [x0, x0 + Lx]}``.
+* the periodic box: ``settings["boundaries"] = {"x": [x0, x0 + Lx]}``;
+* a ring (apical inside or outside): the same faces and half-edges closed on
+  themselves, no boundaries, vertices and edges with ``segment`` as tyssue's
+  ``generate_ring`` gives them; its lumen pressure, environment and BM travel
+  in ``settings["epiflex"]``. tyssue's ``LumenAreaElasticity`` is a quadratic
+  penalty on the lumen's area, not a pressure: it does not compare with
+  -P A_lumen, and is not used.
 
 tyssue has no basement-membrane bending nor stroma: with B = K = 0 the energy
 of :func:`energy` (LineTension + FaceAreaElasticity) equals epiflex's; otherwise
@@ -42,12 +48,115 @@ def _wrap(dx, period):
     return dx - period * np.round(dx / period)
 
 
-def to_sheet(state: "_epiflex.State", name: str = "epiflex") -> Any:
-    """The state as a tyssue ``Sheet`` with ``PlanarGeometry`` updated and the
-    effectors' columns set (see the module's mapping)."""
+def _ring_of(state: Any):
+    """A ring's state file dict (a RingRelaxResult's ``state``, or the dict
+    itself), or None for a strip's State."""
+    if isinstance(state, dict) and state.get("geometry") == "ring":
+        return state
+    ring = getattr(state, "state", None)
+    if isinstance(ring, dict) and ring.get("geometry") == "ring":
+        return ring
+    return None
+
+
+def _quads(n: int, gb: float, ga: float):
+    """The half-edges of N quad faces (b_i, b_{i+1}, a_{i+1}, a_i), counter-
+    clockwise, vertex i basal and N + i apical: (srce, trgt, face, tension, segment)."""
+    srce, trgt, face, tension, segment = [], [], [], [], []
+    for i in range(n):
+        j = (i + 1) % n
+        bi, bj, ai, aj = i, j, n + i, n + j
+        for s, t, tens, seg in (
+            (bi, bj, gb, "basal"),
+            (bj, aj, 1.0, "lateral"),
+            (aj, ai, ga, "apical"),
+            (ai, bi, 1.0, "lateral"),
+        ):
+            srce.append(s)
+            trgt.append(t)
+            face.append(i)
+            tension.append(tens)
+            segment.append(seg)
+    return srce, trgt, face, tension, segment
+
+
+def _frames(n: int, gb: float, ga: float, area_modulus: float, cell_area: float):
+    """The edge and face tables of N quad cells (the module's mapping)."""
+    import pandas as pd
+
+    srce, trgt, face, tension, segment = _quads(n, gb, ga)
+    edge = pd.DataFrame(
+        {
+            "srce": srce,
+            "trgt": trgt,
+            "face": face,
+            "line_tension": tension,
+            "is_active": 1,
+            "segment": segment,
+        }
+    )
+    edge.index.name = "edge"
+    cells = pd.DataFrame(
+        {
+            "x": 0.0,
+            "y": 0.0,
+            "area_elasticity": 2.0 * area_modulus,
+            "prefered_area": cell_area,
+            "is_alive": 1,
+        },
+        index=pd.RangeIndex(n, name="face"),
+    )
+    return edge, cells
+
+
+def _ring_sheet(ring: dict, name: str) -> Any:
+    """A ring's state file as tyssue's closed annular sheet: what
+    ``tyssue.generation.shapes.generate_ring`` builds (a planar Sheet whose
+    vertices and edges carry ``segment`` = apical / basal / lateral), built
+    here because that module does not import from tyssue 1.1's wheel (its
+    ``_mesh_generation`` extension is missing)."""
     import numpy as np
     import pandas as pd
     from tyssue import PlanarGeometry, Sheet
+
+    p = ring["params"]
+    b = np.asarray(ring["basal"], dtype=np.float64)
+    a = np.asarray(ring["apical"], dtype=np.float64)
+    n = len(b)
+    xy = np.vstack([b, a])
+    vert = pd.DataFrame(
+        {
+            "x": xy[:, 0],
+            "y": xy[:, 1],
+            "segment": ["basal"] * n + ["apical"] * n,
+            "surface": ["basal"] * n + ["apical"] * n,
+            "index": np.r_[np.arange(n), np.arange(n)],
+        }
+    )
+    vert.index.name = "vert"
+    g, d = p["gamma"], p["delta"]
+    edge, cells = _frames(n, g - d, g + d, p["area_modulus"], p.get("cell_area", 1.0))
+    sheet = Sheet(name, {"vert": vert, "edge": edge, "face": cells}, coords=["x", "y"])
+    # what tyssue has no effector for (the BM, the lumen's pressure, the
+    # environment) travels with the sheet
+    sheet.settings["epiflex"] = {"geometry": "ring", "params": dict(p)}
+    PlanarGeometry.update_all(sheet)
+    PlanarGeometry.update_all(sheet)
+    return sheet
+
+
+def to_sheet(state: Any, name: str = "epiflex") -> Any:
+    """The state as a tyssue ``Sheet`` with ``PlanarGeometry`` updated and the
+    effectors' columns set (see the module's mapping). A ring (a
+    :class:`~epiflex.RingRelaxResult` or its ``state`` dict) becomes tyssue's
+    closed annular sheet: the same faces and half-edges, no boundaries."""
+    import numpy as np
+    import pandas as pd
+    from tyssue import PlanarGeometry, Sheet
+
+    ring = _ring_of(state)
+    if ring is not None:
+        return _ring_sheet(ring, name)
 
     p = state.params
     n = state.n_cells
@@ -66,43 +175,7 @@ def to_sheet(state: "_epiflex.State", name: str = "epiflex") -> Any:
         }
     )
     vert.index.name = "vert"
-    gb, ga = p.gamma - p.delta, p.gamma + p.delta
-    srce, trgt, face, tension, segment = [], [], [], [], []
-    for i in range(n):
-        j = (i + 1) % n
-        bi, bj, ai, aj = i, j, n + i, n + j
-        for s, t, tens, seg in (
-            (bi, bj, gb, "basal"),
-            (bj, aj, 1.0, "lateral"),
-            (aj, ai, ga, "apical"),
-            (ai, bi, 1.0, "lateral"),
-        ):
-            srce.append(s)
-            trgt.append(t)
-            face.append(i)
-            tension.append(tens)
-            segment.append(seg)
-    edge = pd.DataFrame(
-        {
-            "srce": srce,
-            "trgt": trgt,
-            "face": face,
-            "line_tension": tension,
-            "is_active": 1,
-            "segment": segment,
-        }
-    )
-    edge.index.name = "edge"
-    cells = pd.DataFrame(
-        {
-            "x": 0.0,
-            "y": 0.0,
-            "area_elasticity": 2.0 * p.area_modulus,
-            "prefered_area": p.cell_area,
-            "is_alive": 1,
-        },
-        index=pd.RangeIndex(n, name="face"),
-    )
+    edge, cells = _frames(n, p.gamma - p.delta, p.gamma + p.delta, p.area_modulus, p.cell_area)
     sheet = Sheet(name, {"vert": vert, "edge": edge, "face": cells}, coords=["x", "y"])
     sheet.settings["boundaries"] = {"x": [x0, x0 + lx]}
     sheet.settings["epiflex"] = {
@@ -136,15 +209,19 @@ def energy(sheet: Any) -> float:
     return float(model.compute_energy(sheet))
 
 
-def from_sheet(sheet: Any) -> "_epiflex.State":
+def from_sheet(sheet: Any) -> Any:
     """The epiflex state of a sheet made by :func:`to_sheet` (vertices may have
     moved; the topology must be the same): the material from the sheet's
     tensions and area terms where they are uniform, B and K from
-    ``settings["epiflex"]``, the box from ``settings["boundaries"]``."""
+    ``settings["epiflex"]``, the box from ``settings["boundaries"]``. A ring's
+    sheet gives back its state file dict (the parameters it was made with)."""
     import numpy as np
 
     from . import Params, State
 
+    extra = sheet.settings.get("epiflex", {})
+    if extra.get("geometry") == "ring":
+        return _ring_from_sheet(sheet, extra)
     need = {"surface", "index"}
     if not need <= set(sheet.vert_df.columns) or "segment" not in sheet.edge_df.columns:
         raise _epiflex.ParameterError(
@@ -210,3 +287,26 @@ def from_sheet(sheet: Any) -> "_epiflex.State":
         **layer,
     )
     return State(p, np.ascontiguousarray(b), np.ascontiguousarray(a), lx)
+
+
+def _ring_from_sheet(sheet: Any, extra: dict) -> dict:
+    """A ring's state file dict from a sheet made by :func:`to_sheet` of a ring
+    (vertices may have moved): ``relax --geometry ring --from-state`` reads it."""
+    v = sheet.vert_df
+    n = int((v["surface"] == "basal").sum())
+
+    def surface(name):
+        s = v[v["surface"] == name].sort_values("index")
+        if list(s["index"]) != list(range(n)):
+            raise _epiflex.ParameterError(
+                f"sheet: the {name} vertices are not indexed 0..{n - 1} (topology changed?)"
+            )
+        return [[float(x), float(y)] for x, y in zip(s["x"], s["y"])]
+
+    return {
+        "geometry": "ring",
+        "params": dict(extra["params"]),
+        "basal": surface("basal"),
+        "apical": surface("apical"),
+    }
+
