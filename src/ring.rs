@@ -113,6 +113,31 @@ impl Ring {
         self
     }
 
+    /// The k-th angular harmonics about the centre, over the vertex index: of the
+    /// basal radius, Y_k = (2/N) sum_i r_i e^(-i 2 pi k i / N) (A for a radial
+    /// displacement A cos(k theta_i), the circle's modes' normalisation), and of
+    /// the lateral lengths, Lambda_k. tau = Re(Lambda_k / Y_k), as the circle's.
+    pub fn harmonic(&self, k: usize) -> (nalgebra::Complex<f64>, nalgebra::Complex<f64>) {
+        let n = self.n_cells();
+        let c = self.centre();
+        let (mut y, mut l) = (
+            nalgebra::Complex::new(0.0, 0.0),
+            nalgebra::Complex::new(0.0, 0.0),
+        );
+        for i in 0..n {
+            let (b, a) = (self.basal(i), self.apical_vertex(i));
+            let r = (b[0] - c[0]).hypot(b[1] - c[1]);
+            let lateral = (a[0] - b[0]).hypot(a[1] - b[1]);
+            let w = nalgebra::Complex::from_polar(
+                2.0 / n as f64,
+                -2.0 * PI * (k * i % n) as f64 / n as f64,
+            );
+            y += w * r;
+            l += w * lateral;
+        }
+        (y, l)
+    }
+
     /// How many times the basal polygon's tangent turns round, counter-clockwise
     /// positive: +1 for a simple counter-clockwise loop, -1 clockwise, and any
     /// other number for a surface that winds twice or folds over itself.

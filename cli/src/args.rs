@@ -335,3 +335,29 @@ impl RingFlags {
         Ok(Some(r))
     }
 }
+
+/// A ring's control: what `threshold` and `branch` move.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum ControlArg {
+    /// The lumen's pressure, lowered (deflation).
+    Pressure,
+    /// The environment's strain, raised (confinement).
+    Strain,
+}
+
+impl ControlArg {
+    /// The control given, or the default: the strain with an environment, else
+    /// the pressure.
+    pub fn resolve(
+        given: Option<ControlArg>,
+        ring: &RingParams,
+    ) -> epiflex::stability::ring::RingControl {
+        use epiflex::stability::ring::RingControl;
+        match given {
+            Some(ControlArg::Pressure) => RingControl::Pressure,
+            Some(ControlArg::Strain) => RingControl::Strain,
+            None if ring.environment_stiffness > 0.0 => RingControl::Strain,
+            None => RingControl::Pressure,
+        }
+    }
+}

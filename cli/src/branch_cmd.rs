@@ -1,6 +1,6 @@
 //! The `branch` subcommand: the post-buckling branch, its table and pictures.
 
-use super::args::{Material, Usage, count};
+use super::args::{ControlArg, Material, RingFlags, Usage, count};
 use super::{out_dir, print_json, print_written};
 use anyhow::{Result, bail};
 use epiflex::branch::{Branch, BranchPoint, BranchSettings, branch};
@@ -21,9 +21,23 @@ pub struct BranchArgs {
     /// N, cells in the periodic box (= cells per wavelength), integer >= 4 [default: 20]
     #[arg(long, allow_negative_numbers = true)]
     n_cells: Option<i64>,
+    #[command(flatten)]
+    ring: RingFlags,
     /// Strain at which the branch ends, eps_c < strain_max < 1.
-    #[arg(long, allow_negative_numbers = true)]
-    strain_max: f64,
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "to")]
+    strain_max: Option<f64>,
+    /// A ring's control (with --geometry ring): pressure (the lumen's, lowered)
+    /// or strain (the environment's, raised) [default: strain with
+    /// --environment-stiffness, else pressure].
+    #[arg(long, value_enum)]
+    control: Option<ControlArg>,
+    /// A ring's end: the control's value past its threshold where the branch
+    /// ends (a lower pressure, a higher strain; with --geometry ring).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "strain_max")]
+    to: Option<f64>,
+    /// A ring's points from the first to --to.
+    #[arg(long, default_value_t = 12, allow_negative_numbers = true, value_parser = count::<2>)]
+    points: usize,
     /// Distance of the first point from eps_c, as a fraction of strain_max - eps_c (0 < f < 0.5).
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     first_step: f64,
@@ -203,10 +217,27 @@ fn write_outputs(dir: &Path, p: &Params, b: &Branch, shapes: usize) -> Result<Ve
     Ok(written)
 }
 
+/// A branch's JSON with the files written, printed.
+fn json_with_written(b: &impl serde::Serialize, written: &[PathBuf]) {
+    let mut v = super::to_json(b);
+    v["written"] = json!(written);
+    print_json(&v);
+}
+
 pub fn run(a: BranchArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         out_dir("--out", dir)?;
     }
+    if a.ring.geometry == super::args::GeometryArg::Ring {
+        return ring_branch(a);
+    }
+    a.ring.resolve(Params::new(20))?; // a ring's flags without --geometry ring
+    let strain_max = match (a.strain_max, a.to, a.control) {
+        (Some(e), None, None) => e,
+        _ => bail!(Usage::new(
+            "--to and --control are a ring's flags: add --geometry ring (a strip's branch ends at --strain-max)"
+        )),
+    };
     for (name, v) in [("--tol", a.tol), ("--step-tol", a.step_tol)] {
         if !(v.is_finite() && v > 0.0) {
             bail!(Usage::new(format!(
@@ -220,7 +251,7 @@ pub fn run(a: BranchArgs) -> Result<()> {
         max_points: a.max_points,
         tol: a.tol,
         step_tol: a.step_tol,
-        ..BranchSettings::new(a.strain_max)
+        ..BranchSettings::new(strain_max)
     };
     let bar = std::io::stderr().is_terminal().then(|| {
         let bar = ProgressBar::new(1000);
@@ -233,7 +264,7 @@ pub fn run(a: BranchArgs) -> Result<()> {
     let b = branch(&p, &s, &mut |q| {
         let e0 = *start.get_or_insert(q.strain);
         if let Some(bar) = &bar {
-            let f = ((q.strain - e0) / (a.strain_max - e0)).clamp(0.0, 1.0);
+            let f = ((q.strain - e0) / (strain_max - e0)).clamp(0.0, 1.0);
             bar.set_position((1000.0 * f) as u64);
             bar.set_message(format!("eps {:.5} |Y_1| {:.4}", q.strain, q.amplitudes[0]));
         }
@@ -247,9 +278,7 @@ pub fn run(a: BranchArgs) -> Result<()> {
         None => Vec::new(),
     };
     if a.json {
-        let mut v = super::to_json(&b);
-        v["written"] = json!(written);
-        print_json(&v);
+        json_with_written(&b, &written);
     } else {
         println!(
             "threshold    eps_c = {:.9e}; d|Y|^2/d eps = {:.6e} ({})",
@@ -284,9 +313,145 @@ pub fn run(a: BranchArgs) -> Result<()> {
     if !b.complete {
         bail!(
             "the branch stopped before strain_max = {}: {}",
-            a.strain_max,
+            strain_max,
             b.stop
         );
+    }
+    Ok(())
+}
+
+/// `branch --geometry ring`: certified relaxations from the circle's threshold
+/// to --to, a table, and with --out the branch's JSON and its shapes.
+fn ring_branch(a: BranchArgs) -> Result<()> {
+    use epiflex::branch::ring::{RingBranchSettings, ring_branch};
+    use epiflex::render::ring::{RingGrid, RingPicture};
+    let Some(end) = a.to else {
+        bail!(Usage::new(
+            "a ring's branch ends at --to (the control's value past its threshold), not --strain-max"
+        ));
+    };
+    let cells = a.material.resolve(a.n_cells, None, None)?;
+    let ring = a
+        .ring
+        .resolve(cells)?
+        .ok_or_else(|| anyhow::anyhow!("--geometry ring resolved to a strip"))?;
+    let control = ControlArg::resolve(a.control, &ring);
+    for (name, v) in [("--tol", a.tol), ("--step-tol", a.step_tol)] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!(Usage::new(format!(
+                "{name} = {v} is out of range: a positive number"
+            )));
+        }
+    }
+    let s = RingBranchSettings {
+        end,
+        points: a.points,
+        first_step: a.first_step,
+        settings: epiflex::minimize::Settings {
+            tol: a.tol,
+            step_tol: a.step_tol,
+            max_iter: epiflex::commands::ring_max_iter(&ring, epiflex::minimize::Method::Newton),
+        },
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = ProgressBar::new(a.points as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} [{elapsed} < {eta}]")
+                .expect("template"),
+        );
+        bar
+    });
+    let b = ring_branch(&ring, control, &s, &mut |k| {
+        if let Some(bar) = &bar {
+            bar.set_position(k as u64);
+        }
+    });
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let b = b?;
+    let mut written = Vec::new();
+    if let Some(dir) = &a.out {
+        let path = dir.join("branch.json");
+        write_atomic(
+            &path,
+            serde_json::to_string_pretty(&super::to_json(&b))?.as_bytes(),
+        )?;
+        written.push(path);
+        // the shapes at a.shapes points evenly spaced along the branch
+        let k = a.shapes.min(b.points.len()).max(1);
+        let rest = (ring.environment_stiffness > 0.0)
+            .then(|| epiflex::energy::RingModel::new(&ring).map(|m| m.rest_radius()))
+            .transpose()?;
+        let pictures = (0..k)
+            .map(|j| {
+                let i = if k == 1 {
+                    b.points.len() - 1
+                } else {
+                    j * (b.points.len() - 1) / (k - 1)
+                };
+                let q = &b.points[i];
+                RingPicture {
+                    ring: q.ring.clone(),
+                    title: format!(
+                        "{} = {:.5e}: |Y_{}| = {:.4}, mode {}",
+                        match control {
+                            epiflex::stability::ring::RingControl::Pressure => "P",
+                            epiflex::stability::ring::RingControl::Strain => "eps",
+                        },
+                        q.control,
+                        b.mode,
+                        q.amplitude,
+                        q.mode
+                    ),
+                    // the rest radius moves with the strain; drawn at the ring's own
+                    environment: rest.map(|r| match control {
+                        epiflex::stability::ring::RingControl::Strain => {
+                            r / (1.0 - ring.cells.strain) * (1.0 - q.control)
+                        }
+                        epiflex::stability::ring::RingControl::Pressure => r,
+                    }),
+                }
+            })
+            .collect();
+        written.extend(plot::save(&dir.join("shapes"), &RingGrid(pictures))?);
+    }
+    if a.json {
+        json_with_written(&b, &written);
+    } else {
+        println!(
+            "threshold    {} = {:.9e}, mode n = {}; d|Y_n|^2/d|c - c_c| = {}",
+            match control {
+                epiflex::stability::ring::RingControl::Pressure => "pressure_c",
+                epiflex::stability::ring::RingControl::Strain => "eps_c",
+            },
+            b.critical,
+            b.mode,
+            b.amplitude_slope.map_or("-".into(), |c| format!("{c:.6e}"))
+        );
+        println!(
+            "{:>13} {:>16} {:>11} {:>5} {:>10} {:>10} {:>11}",
+            "control", "energy", "|Y_n|", "mode", "tau", "roundness", "lowest eig"
+        );
+        for q in &b.points {
+            println!(
+                "{:>13.6e} {:>16.9} {:>11.5e} {:>5} {:>10} {:>10.3e} {:>11.3e}",
+                q.control,
+                q.energy,
+                q.amplitude,
+                q.mode,
+                q.tau.map_or("-".into(), |t| format!("{t:.3e}")),
+                q.roundness,
+                q.min_eigenvalue
+            );
+            for e in &q.events {
+                println!("  event: {e}");
+            }
+        }
+        print_written(&written);
+    }
+    if let Some(why) = &b.stopped {
+        bail!("the branch stopped before --to = {end}: {why}");
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! The `threshold`, `optimum` and `mode` subcommands.
 
-use super::args::{Material, RingFlags, Usage, count, finite};
+use super::args::{ControlArg, Material, RingFlags, Usage, count, finite};
 use super::{out_dir, print_json, print_written, to_json};
 use anyhow::Result;
 use epiflex::commands;
@@ -36,12 +36,6 @@ pub struct ThresholdArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum ControlArg {
-    Pressure,
-    Strain,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -247,13 +241,8 @@ fn ring_threshold(a: &ThresholdArgs, ring: &epiflex::params::RingParams) -> Resu
         )
         .into());
     }
-    use epiflex::stability::ring::{RingControl, ring_threshold};
-    let control = match a.control {
-        Some(ControlArg::Pressure) => RingControl::Pressure,
-        Some(ControlArg::Strain) => RingControl::Strain,
-        None if ring.environment_stiffness > 0.0 => RingControl::Strain,
-        None => RingControl::Pressure,
-    };
+    use epiflex::stability::ring::ring_threshold;
+    let control = ControlArg::resolve(a.control, ring);
     let t = ring_threshold(ring, control)?;
     if a.json {
         print_json(&to_json(&t));

@@ -839,5 +839,7 @@ impl<'a> Continuation<'a> {
     }
 }
 
+pub mod ring;
+
 #[cfg(test)]
 mod tests;

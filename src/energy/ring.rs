@@ -19,7 +19,7 @@ pub struct RingTerms {
     pub cells: Terms,
     /// -P A_lumen.
     pub lumen: f64,
-    /// The environment's (k/2) (|b_i| - R_s)^2 lb_i.
+    /// The environment's (k/4) [(|b_i| - R_s)^2 + (|b_{i+1}| - R_s)^2] lb_i.
     pub environment: f64,
 }
 

@@ -18,6 +18,8 @@ pub struct RingObjective<'a> {
     n: usize,
     pinned: Vec<usize>,
     constraint: Option<LumenConstraint>,
+    /// Mirror ties (x of vertex N - i moves with x of vertex i), or none.
+    ties: Vec<(usize, usize)>,
     /// k (dA/dx_j)^2 at the constraint's start: the rank-one term's diagonal,
     /// its stand-in in the preconditioner.
     diagonal: Vec<f64>,
@@ -70,8 +72,27 @@ impl<'a> RingObjective<'a> {
             n,
             pinned,
             constraint: None,
+            ties: Vec::new(),
             diagonal: Vec::new(),
         }
+    }
+
+    /// The same objective held mirror-symmetric about the axis through vertex 0:
+    /// the x coordinate of both vertices of lateral edge N - i moves with that
+    /// of edge i (the mirror y -> -y maps one onto the other). A buckled ring's
+    /// pattern can turn against its cells at a cost exponentially small in N/n
+    /// (the strip's sliding); these ties remove that soft mode (and the
+    /// rotation) without changing a minimum that has the mirror symmetry, as
+    /// the seeded modes cos(2 pi n i / N) do.
+    pub fn with_mirror_ties(self) -> Self {
+        let n = self.n;
+        let ties = (1..n)
+            .filter(|&i| i < n - i)
+            .flat_map(|i| {
+                [crate::tissue::BX, crate::tissue::AX].map(|off| (4 * (n - i) + off, 4 * i + off))
+            })
+            .collect();
+        RingObjective { ties, ..self }
     }
 
     /// The same objective with the lumen's area held by `c`, from the point x.
@@ -120,6 +141,9 @@ impl Objective for RingObjective<'_> {
     }
     fn pinned(&self) -> Vec<usize> {
         self.pinned.clone()
+    }
+    fn ties(&self) -> Vec<(usize, usize)> {
+        self.ties.clone()
     }
     /// Upright cells around a lumen, and no two edges touching or crossing (a
     /// deflated ring's surfaces meeting across the lumen).
@@ -321,6 +345,20 @@ pub fn relax_ring(
     settings: &Settings,
     obs: &mut dyn Observer,
 ) -> Result<RelaxedRing> {
+    relax_ring_with(model, start, method, settings, obs, false)
+}
+
+/// [`relax_ring`], held mirror-symmetric where `mirror`
+/// ([`RingObjective::with_mirror_ties`]): a branch's buckled rings, whose
+/// pattern's turning against the cells is a soft mode below the round-off.
+pub fn relax_ring_with(
+    model: &RingModel,
+    start: &Ring,
+    method: Method,
+    settings: &Settings,
+    obs: &mut dyn Observer,
+    mirror: bool,
+) -> Result<RelaxedRing> {
     start.check()?;
     if start.apical != model.params().apical || start.n_cells() != model.params().cells.n_cells {
         return Err(Error::state(format!(
@@ -332,6 +370,7 @@ pub fn relax_ring(
         )));
     }
     let f = RingObjective::new(model, start);
+    let f = if mirror { f.with_mirror_ties() } else { f };
     let (out, pressure, residual) = match model.params().lumen_area {
         None => {
             let out = method

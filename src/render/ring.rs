@@ -77,14 +77,41 @@ impl RingPicture {
     }
 }
 
+/// Width and height of one ring's picture in px.
+const WIDTH: f64 = 20.0 + SIZE + BAR;
+const HEIGHT: f64 = 40.0 + SIZE + 50.0;
+
 impl Figure for RingPicture {
     fn svg(&self) -> String {
-        let (top, left) = (40.0, 20.0);
-        let (width, height) = (left + SIZE + BAR, top + SIZE + 50.0);
-        let mut s = Svg::new(width, height);
+        let mut s = Svg::new(WIDTH, HEIGHT);
+        self.draw(&mut s, 0.0, 0.0);
+        s.finish()
+    }
+}
+
+/// Several rings' pictures in a grid of two columns (a branch's shapes).
+pub struct RingGrid(pub Vec<RingPicture>);
+
+impl Figure for RingGrid {
+    fn svg(&self) -> String {
+        let rows = self.0.len().div_ceil(2).max(1);
+        let cols = self.0.len().clamp(1, 2);
+        let mut s = Svg::new(cols as f64 * WIDTH, rows as f64 * HEIGHT);
+        for (k, p) in self.0.iter().enumerate() {
+            p.draw(&mut s, (k % 2) as f64 * WIDTH, (k / 2) as f64 * HEIGHT);
+        }
+        s.finish()
+    }
+}
+
+impl RingPicture {
+    /// Draws the picture with its top-left corner at (x0, y0) of `s`.
+    pub fn draw(&self, s: &mut Svg, x0: f64, y0: f64) {
+        let (top, left) = (y0 + 40.0, x0 + 20.0);
+        let width = WIDTH;
         let fit = (width - 20.0) / text::width(&self.title, 16.0, false);
         s.text(
-            (0.5 * width, 20.0),
+            (x0 + 0.5 * width, y0 + 20.0),
             &self.title,
             TextStyle::new((16.0 * fit.min(1.0)).max(10.0), Anchor::Middle),
             &[("class", "title".into())],
@@ -168,7 +195,7 @@ impl Figure for RingPicture {
             TextStyle::new(12.0, Anchor::Middle),
             &[],
         );
-        crate::plot::draw_colorbar(&mut s, &bar, left + SIZE + 20.0, top, SIZE);
+        crate::plot::draw_colorbar(s, &bar, left + SIZE + 20.0, top, SIZE);
         let mut legend = String::from("blue: lumen;  dark red line: basement membrane");
         if env {
             legend.push_str(";  beige: environment, dashed: its rest radius R_s");
@@ -179,6 +206,5 @@ impl Figure for RingPicture {
             TextStyle::new(13.0, Anchor::Start),
             &[("class", "legend".into())],
         );
-        s.finish()
     }
 }

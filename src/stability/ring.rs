@@ -231,7 +231,8 @@ impl RingControl {
         }
     }
 
-    fn name(&self) -> &'static str {
+    /// "lumen pressure" or "strain".
+    pub fn name(&self) -> &'static str {
         match self {
             RingControl::Pressure => "lumen pressure",
             RingControl::Strain => "strain",
@@ -245,7 +246,8 @@ impl RingControl {
         }
     }
 
-    fn set(&self, r: &RingParams, v: f64) -> RingParams {
+    /// The ring `r` with this control at the value `v`.
+    pub fn set(&self, r: &RingParams, v: f64) -> RingParams {
         match self {
             RingControl::Pressure => RingParams {
                 lumen_pressure: v,

@@ -1214,3 +1214,64 @@ fn measure_reads_closed_contours_as_a_ring_s() {
     let o = epiflex(&["measure", example, "--n-cells", "160", "--out", "x.toml"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_ring_s_branch_grows_from_its_threshold_and_draws_its_shapes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let b = json(&epiflex(&[
+        "branch",
+        "--geometry",
+        "ring",
+        "--n-cells",
+        "24",
+        "--to",
+        "-0.12",
+        "--points",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(b["mode"], 2);
+    assert_eq!(b["complete"], true);
+    let pts = b["points"].as_array().unwrap();
+    let amp = |i: usize| pts[i]["amplitude"].as_f64().unwrap();
+    assert!(pts.len() == 3 && amp(0) < amp(1) && amp(1) < amp(2));
+    assert!(b["amplitude_slope"].as_f64().unwrap() > 0.0);
+    check_pictures(&out.join("shapes"));
+    for (args, what) in [
+        (
+            vec![
+                "branch",
+                "--geometry",
+                "ring",
+                "--n-cells",
+                "24",
+                "--to",
+                "0.0",
+            ],
+            "past the threshold",
+        ),
+        (
+            vec!["branch", "--n-cells", "24", "--to", "-0.12"],
+            "ring's flags",
+        ),
+        (
+            vec![
+                "branch",
+                "--geometry",
+                "ring",
+                "--n-cells",
+                "24",
+                "--strain-max",
+                "0.1",
+            ],
+            "--to",
+        ),
+    ] {
+        let o = epiflex(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+    }
+}
