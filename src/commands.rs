@@ -334,6 +334,16 @@ pub struct Gradient {
     pub apical: Vec<[f64; 2]>,
 }
 
+impl Gradient {
+    /// The gradient `g` of a dof vector, `[bx, by, ax, ay]` per lateral edge.
+    fn of(g: &[f64]) -> Gradient {
+        Gradient {
+            basal: g.chunks_exact(4).map(|c| [c[0], c[1]]).collect(),
+            apical: g.chunks_exact(4).map(|c| [c[2], c[3]]).collect(),
+        }
+    }
+}
+
 /// The `energy` command of a state (checked first: a state that is no tissue
 /// is an error).
 pub fn energy(p: &Params, t: &crate::tissue::Tissue) -> Result<EnergyReport> {
@@ -344,13 +354,48 @@ pub fn energy(p: &Params, t: &crate::tissue::Tissue) -> Result<EnergyReport> {
     Ok(EnergyReport {
         energy: e,
         terms: model.terms(t),
-        gradient: Gradient {
-            basal: g.chunks_exact(4).map(|c| [c[0], c[1]]).collect(),
-            apical: g.chunks_exact(4).map(|c| [c[2], c[3]]).collect(),
-        },
+        gradient: Gradient::of(&g),
         max_force: crate::energy::max_force(&g),
         load: model.load(t),
         strain: p.strain,
+    })
+}
+
+/// `energy`'s result for a ring's state: the energy, its terms (the cells',
+/// the lumen's, the environment's), the gradient, the largest force, and the
+/// ring's mean radii and lumen area.
+#[derive(Debug, Clone, Serialize)]
+pub struct RingEnergyReport {
+    /// "ring".
+    pub geometry: &'static str,
+    /// The energy E.
+    pub energy: f64,
+    /// E term by term.
+    pub terms: crate::energy::RingTerms,
+    /// dE/dx of every vertex.
+    pub gradient: Gradient,
+    /// The largest per-vertex force.
+    pub max_force: f64,
+    /// Mean radii and the largest deviation from them.
+    pub radii: crate::ring::MeanRadii,
+    /// The lumen's area.
+    pub lumen_area: f64,
+}
+
+/// The `energy` command of a ring's state (checked first, as a state file is).
+pub fn ring_energy(r: &RingParams, ring: &Ring) -> Result<RingEnergyReport> {
+    let model = crate::energy::RingModel::new(r)?;
+    model.check_state(ring)?;
+    let mut g = vec![0.0; ring.dofs.len()];
+    let e = model.energy_gradient(&ring.dofs, &mut g);
+    Ok(RingEnergyReport {
+        geometry: "ring",
+        energy: e,
+        terms: model.terms(ring),
+        gradient: Gradient::of(&g),
+        max_force: crate::energy::max_force(&g),
+        radii: ring.mean_radii(),
+        lumen_area: ring.lumen_area(),
     })
 }
 

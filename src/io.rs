@@ -323,6 +323,12 @@ fn check_vertices(
     Ok(())
 }
 
+/// Whether the state file at `path` is a ring's (`"geometry": "ring"`); an
+/// error where it cannot be read or is not JSON.
+pub fn is_ring_state(path: &Path) -> Result<bool> {
+    Ok(read_json(path)?.1)
+}
+
 /// Reads and validates a ring's state file.
 pub fn read_ring_state(path: &Path) -> Result<(RingParams, Ring)> {
     let (text, ring, invalid) = read_json(path)?;

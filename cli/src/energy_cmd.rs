@@ -3,13 +3,14 @@
 use super::args::Reference;
 use super::{print_json, to_json};
 use anyhow::Result;
-use epiflex::io::read_state;
+use epiflex::io::{is_ring_state, read_ring_state, read_state};
 use epiflex::{Model, commands};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct EnergyArgs {
-    /// State file (JSON: params, box_length, basal, apical).
+    /// State file (JSON: params, box_length, basal, apical; a ring's: geometry
+    /// "ring", params, basal, apical).
     #[arg(long)]
     state: PathBuf,
     /// Print JSON instead of a table.
@@ -21,6 +22,38 @@ pub struct EnergyArgs {
 }
 
 pub fn energy(a: EnergyArgs) -> Result<()> {
+    if is_ring_state(&a.state)? {
+        let (r, ring) = read_ring_state(&a.state)?;
+        let e = commands::ring_energy(&r, &ring)?;
+        if a.json {
+            print_json(&to_json(&e));
+            return Ok(());
+        }
+        let t = &e.terms;
+        println!(
+            "energy      {:.12}  (a ring of {} cells, apical {})",
+            e.energy,
+            r.cells.n_cells,
+            r.apical.name()
+        );
+        for (name, v) in [
+            ("area", t.cells.area),
+            ("apical", t.cells.apical),
+            ("basal", t.cells.basal),
+            ("lateral", t.cells.lateral),
+            ("bending", t.cells.bending),
+            ("lumen", t.lumen),
+            ("environment", t.environment),
+        ] {
+            println!("  {name:<11} {v:.12}");
+        }
+        println!("max force   {:.3e}", e.max_force);
+        println!(
+            "radii       basal {:.9}, apical {:.9}; lumen area {:.9}",
+            e.radii.basal, e.radii.apical, e.lumen_area
+        );
+        return Ok(());
+    }
     let (p, t) = read_state(&a.state, a.strain_reference.into())?;
     let v = to_json(&commands::energy(&p, &t)?);
     // the table prints the same numbers as the JSON

@@ -96,7 +96,7 @@ pub struct RingBranch {
 /// use epiflex::minimize::Settings;
 /// use epiflex::Params;
 /// let r = RingParams::new(Params::new(24), Apical::Inside);
-/// let s = RingBranchSettings { end: -0.13, points: 3, first_step: 0.1, settings: Settings::default() };
+/// let s = RingBranchSettings { end: -0.12, points: 3, first_step: 0.1, settings: Settings::default() };
 /// let b = ring_branch(&r, RingControl::Pressure, &s, &mut |_| {}).unwrap();
 /// assert!(b.complete && b.mode == 2 && b.points[2].amplitude > b.points[0].amplitude);
 /// ```

@@ -1169,19 +1169,28 @@ fn a_ring_s_relaxation_writes_a_state_that_starts_the_next_one() {
             ],
             "inside out",
         ),
-        (vec!["energy", "--state", state], "a ring's state"),
     ] {
         let o = epiflex(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
     }
+    // energy reads a ring's state: the relaxed ring has no force, the same energy
+    let e = json(&epiflex(&["energy", "--state", state, "--json"]));
+    assert_eq!(e["geometry"], "ring");
+    assert!((e["energy"].as_f64().unwrap() - first["energy"].as_f64().unwrap()).abs() < 1e-12);
+    assert!(e["max_force"].as_f64().unwrap() < 1e-9);
     // a broken ring: a basal vertex pulled across the lumen
     let mut broken = s.clone();
     broken["basal"][0] = broken["apical"][12].clone();
     let bad = write(dir.path(), "broken.json", &broken.to_string());
-    let o = epiflex(&["relax", "--geometry", "ring", "--from-state", &bad]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("broken.json"), "{}", stderr(&o));
+    for cmd in [
+        vec!["relax", "--geometry", "ring", "--from-state", &bad],
+        vec!["energy", "--state", &bad],
+    ] {
+        let o = epiflex(&cmd);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains("broken.json"), "{}", stderr(&o));
+    }
 }
 
 #[test]
