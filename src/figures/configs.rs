@@ -78,6 +78,7 @@ pub(crate) const PANEL_SPECS: &[(&str, &str)] = built_in!("panels/":
     "ring_pressure",
     "ring_mode",
     "ring_strip",
+    "ring_branch",
 );
 
 /// The names of the shipped sweeps.

@@ -21,6 +21,7 @@ mod notes;
 mod output;
 mod points;
 mod report;
+mod ring_branch;
 mod spec;
 mod table1;
 
@@ -81,6 +82,12 @@ pub fn write_panel(dir: &Path, p: &PanelOutput, o: &Options) -> Result<PanelReco
         files.extend(plot::save(
             &dir.join(format!("{}_shapes", p.id)),
             &Stack(p.drawings.clone()),
+        )?);
+    }
+    if !p.ring_drawings.is_empty() {
+        files.extend(plot::save(
+            &dir.join(format!("{}_shapes", p.id)),
+            &crate::render::ring::RingGrid(p.ring_drawings.clone()),
         )?);
     }
     let markdown = if p.id == "table1" {

@@ -92,6 +92,8 @@ pub struct PanelOutput {
     pub checks: Vec<Check>,
     /// Tissue drawings, composed into `<id>_shapes.svg/png`.
     pub drawings: Vec<TissuePicture>,
+    /// Ring drawings, composed into `<id>_shapes.svg/png` as a grid.
+    pub ring_drawings: Vec<crate::render::ring::RingPicture>,
     /// Explanations printed under the panel in the report.
     pub notes: Vec<String>,
 }
@@ -114,6 +116,7 @@ impl Builder {
                 csv: format!("{CSV_HEADER}\n"),
                 checks: Vec::new(),
                 drawings: Vec::new(),
+                ring_drawings: Vec::new(),
                 notes: Vec::new(),
             },
         }
@@ -268,6 +271,11 @@ impl Builder {
             stroma: p.stroma_modulus > 0.0,
             coloring: Coloring::Phase,
         });
+    }
+
+    /// A ring's picture (cells coloured by thickness).
+    pub(crate) fn ring_drawing(&mut self, p: crate::render::ring::RingPicture) {
+        self.out.ring_drawings.push(p);
     }
 
     pub(crate) fn finish(self) -> PanelOutput {

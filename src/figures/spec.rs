@@ -69,6 +69,9 @@ pub(crate) struct PanelSpec {
     /// Series of the branches of a `branch` sweep, one per point.
     #[serde(default)]
     pub branches: Vec<BranchesSpec>,
+    /// A ring's branch from its threshold, with its shapes.
+    #[serde(default)]
+    pub ring_branch: Vec<RingBranchSpec>,
     /// Computed checks by name (figures/notes.rs).
     #[serde(default)]
     pub checks: Vec<Spanned<String>>,
@@ -91,6 +94,39 @@ pub(crate) struct BranchesSpec {
     pub tolerance: f64,
     pub regime: String,
     pub error_model: String,
+}
+
+/// A ring's branch (`branch --geometry ring`): |Y_n| against the control's
+/// distance past the threshold, its shapes, and the check that |Y_n|^2 starts
+/// linearly from zero there (a continuous, supercritical onset).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RingBranchSpec {
+    pub label: String,
+    /// The cells' parameters (the CLI's defaults, N = 20, otherwise).
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// "inside" (default) or "outside".
+    #[serde(default)]
+    pub apical: Option<String>,
+    #[serde(default)]
+    pub environment_stiffness: f64,
+    /// "pressure" | "strain"
+    pub control: String,
+    /// The end at c_c + span |c_c| past the threshold.
+    pub span: f64,
+    #[serde(default = "ten")]
+    pub points: usize,
+    /// Shapes drawn, evenly spaced along the branch.
+    #[serde(default = "three")]
+    pub shapes: usize,
+    pub tolerance: f64,
+    pub regime: String,
+    pub error_model: String,
+}
+
+fn ten() -> usize {
+    10
 }
 
 /// Exponents fitted to sweeps: one row each, fitted at `fit_at` and again at
