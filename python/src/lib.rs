@@ -648,14 +648,8 @@ fn threshold_json(
                 "a ring's threshold is over every angular mode: no mode, all_modes or method",
             ));
         }
-        use epiflex::stability::ring::{RingControl, ring_threshold};
-        let control = match control {
-            Some("pressure") => RingControl::Pressure,
-            Some("strain") => RingControl::Strain,
-            None if r.environment_stiffness > 0.0 => RingControl::Strain,
-            None => RingControl::Pressure,
-            Some(other) => return Err(bad("control", other, "pressure or strain")),
-        };
+        use epiflex::stability::ring::ring_threshold;
+        let control = control_of(control, &r)?;
         return py
             .detach(move || ring_threshold(&r, control).map(|t| text(&t)))
             .map_err(err);
@@ -865,6 +859,73 @@ fn relax(
 /// `epiflex branch --json` (as text), its table (branch.csv's text) and the
 /// state of every point. `progress`, if given, is called as progress(strain,
 /// strain_max, points) as points are accepted (every 50 ms at most) and at the end.
+/// A ring's control by name, or the default: the strain with an environment,
+/// else the pressure.
+fn control_of(
+    control: Option<&str>,
+    r: &RingParams,
+) -> PyResult<epiflex::stability::ring::RingControl> {
+    use epiflex::stability::ring::RingControl;
+    match control {
+        Some(c) => RingControl::parse(c).map_err(err),
+        None if r.environment_stiffness > 0.0 => Ok(RingControl::Strain),
+        None => Ok(RingControl::Pressure),
+    }
+}
+
+/// `epiflex branch --geometry ring --json` (as text), each point's ring as its
+/// state file under "_states" (Python takes them off).
+#[pyfunction]
+#[pyo3(signature = (params, to, n_cells=None, control=None, points=12, first_step=1e-3, tol=1e-10, step_tol=1e-6))]
+#[allow(clippy::too_many_arguments)]
+fn ring_branch(
+    py: Python<'_>,
+    params: &Params,
+    to: f64,
+    n_cells: Option<i64>,
+    control: Option<&str>,
+    points: i64,
+    first_step: f64,
+    tol: f64,
+    step_tol: f64,
+) -> PyResult<String> {
+    let Some(r) = params.ring_of(n_cells, 0.0)? else {
+        return Err(bad(
+            "geometry",
+            "strip",
+            "ring here: ring_branch follows a ring (a strip's branch is branch)",
+        ));
+    };
+    let control = control_of(control, &r)?;
+    let s = epiflex::branch::ring::RingBranchSettings {
+        end: to,
+        points: count("points", points, 2)?,
+        first_step,
+        settings: Settings {
+            tol: positive("tol", tol)?,
+            step_tol: positive("step_tol", step_tol)?,
+            max_iter: epiflex::commands::ring_max_iter(&r, epiflex::minimize::Method::Newton),
+        },
+    };
+    let b = interruptible(py, move || {
+        epiflex::branch::ring::ring_branch(&r, control, &s, &mut |_| {})
+    })?;
+    let mut v = serde_json::to_value(&b).expect("a result serialises to JSON");
+    v["_states"] = b
+        .points
+        .iter()
+        .map(|q| {
+            serde_json::to_value(epiflex::io::RingStateFile::new(
+                &control.set(&b.params, q.control),
+                &q.ring,
+            ))
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .expect("a state serialises")
+        .into();
+    Ok(v.to_string())
+}
+
 #[pyfunction]
 #[pyo3(signature = (params, strain_max, n_cells=None, first_step=1e-3, max_points=400, tol=1e-10, step_tol=1e-6, progress=None))]
 #[allow(clippy::too_many_arguments)]
@@ -1092,6 +1153,7 @@ fn _epiflex(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(theory_json, m)?)?;
     m.add_function(wrap_pyfunction!(relax, m)?)?;
     m.add_function(wrap_pyfunction!(branch, m)?)?;
+    m.add_function(wrap_pyfunction!(ring_branch, m)?)?;
     m.add_function(wrap_pyfunction!(measure, m)?)?;
     m.add_function(wrap_pyfunction!(infer_json, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_rows, m)?)?;

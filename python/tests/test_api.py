@@ -102,6 +102,21 @@ def test_rings_relax_and_find_their_threshold_as_the_cli():
         epiflex.threshold(epiflex.Params(), control="pressure")
 
 
+def test_a_ring_s_branch_is_the_cli_s_with_its_states():
+    p = epiflex.Params(geometry="ring", n_cells=24)
+    b = epiflex.ring_branch(p, -0.12, points=3)
+    assert isinstance(b, epiflex.RingBranchResult)
+    c = cli("branch", "--geometry", "ring", "--n-cells", 24, "--to", -0.12, "--points", 3)
+    assert c.pop("written") == [] and b.to_dict() == c
+    assert b.complete and b.mode == 2 and len(b.states) == 3
+    assert b.states[-1]["geometry"] == "ring" and b.states[-1]["params"]["lumen_pressure"] == -0.12
+    assert pickle.loads(pickle.dumps(b)).states == b.states
+    with pytest.raises(epiflex.ParameterError, match="past the threshold"):
+        epiflex.ring_branch(p, 0.0)
+    with pytest.raises(epiflex.ParameterError, match="ring here"):
+        epiflex.ring_branch(epiflex.Params(), -0.1)
+
+
 def test_a_ring_s_closed_contours_are_measured_as_the_cli_does():
     path = os.path.join(ROOT, "examples", "ring-contours.csv")
     m = epiflex.measure(path, n_cells=160, units="um")

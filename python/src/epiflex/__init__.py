@@ -59,6 +59,7 @@ __all__ = [
     "RelaxResult",
     "RingRelaxResult",
     "RingThresholdResult",
+    "RingBranchResult",
     "BranchResult",
     "MeasureResult",
     "RingMeasureResult",
@@ -237,6 +238,34 @@ class RingThresholdResult(_Result):
 
     __slots__ = ()
     _shown = ("pressure_c", "eps_c", "mode", "tau", "phase")
+
+
+class RingBranchResult(_Result):
+    """A ring's branch (``epiflex branch --geometry ring --json``):
+    ``control``, ``critical``, ``mode``, ``amplitude_slope``, ``points`` (each
+    with ``control``, ``energy``, ``amplitude``, ``mode``, ``tau``,
+    ``roundness``, ``lumen_area``, ``min_eigenvalue``, ``events``),
+    ``complete`` and ``stopped``, ``params``; :attr:`states` every point's
+    ring as its state file dict."""
+
+    __slots__ = ("_states",)
+    _shown = ("critical", "mode", "amplitude_slope", "complete")
+
+    def __init__(self, data: Mapping[str, Any], states: Sequence[Mapping[str, Any]]):
+        super().__init__(data)
+        self._states = list(states)
+
+    @property
+    def states(self) -> list:
+        """Each point's ring as its state file dict (``relax --geometry ring
+        --from-state`` reads one)."""
+        return self._states
+
+    def __getstate__(self):
+        return (self._data, self._states)
+
+    def __setstate__(self, s):
+        self._data, self._states = s
 
 
 class BranchResult(_Result):
@@ -496,6 +525,32 @@ def branch(
         if bar is not None:
             bar.finish()
     return BranchResult(json.loads(s), _table(csv_text), states)
+
+
+def ring_branch(
+    params: Params,
+    to: float,
+    *,
+    n_cells: Optional[int] = None,
+    control: Optional[str] = None,
+    points: int = 12,
+    first_step: float = 1e-3,
+    tol: float = 1e-10,
+    step_tol: float = 1e-6,
+) -> RingBranchResult:
+    """Follows a ring (``Params(geometry="ring", ...)``) past its circle's
+    threshold to the control's value ``to``, as ``epiflex branch --geometry
+    ring --json``: ``control`` "pressure" (lowered) or "strain" (raised; the
+    default with an environment), ``points`` certified relaxations held
+    mirror-symmetric.
+
+    >>> b = ring_branch(Params(geometry="ring", n_cells=24), -0.12, points=3)
+    >>> b.complete, b.mode, len(b.states)
+    (True, 2, 3)
+    """
+    s = _epiflex.ring_branch(params, to, n_cells, control, points, first_step, tol, step_tol)
+    data = json.loads(s)
+    return RingBranchResult(data, data.pop("_states"))
 
 
 def measure(

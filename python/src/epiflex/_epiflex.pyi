@@ -148,6 +148,16 @@ def branch(
     step_tol: float = 1e-6,
     progress: Optional[Callable[[float, float, int], None]] = None,
 ) -> Tuple[str, str, List[State]]: ...
+def ring_branch(
+    params: Params,
+    to: float,
+    n_cells: Optional[int] = None,
+    control: Optional[str] = None,
+    points: int = 12,
+    first_step: float = 1e-3,
+    tol: float = 1e-10,
+    step_tol: float = 1e-6,
+) -> str: ...
 def measure(
     apical: Optional[npt.NDArray[np.float64]] = None,
     basal: Optional[npt.NDArray[np.float64]] = None,
