@@ -381,7 +381,7 @@ fn ring_branch(a: BranchArgs) -> Result<()> {
         // the shapes at a.shapes points evenly spaced along the branch
         let k = a.shapes.min(b.points.len()).max(1);
         let rest = (ring.environment_stiffness > 0.0)
-            .then(|| epiflex::energy::RingModel::new(&ring).map(|m| m.rest_radius()))
+            .then(|| epiflex::theory::ring::rest_radius(&ring))
             .transpose()?;
         let pictures = (0..k)
             .map(|j| {

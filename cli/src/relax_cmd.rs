@@ -256,7 +256,7 @@ fn relax_ring(a: RelaxArgs) -> Result<()> {
                 c.strain
             ),
             environment: (ring.environment_stiffness > 0.0)
-                .then(|| epiflex::energy::RingModel::new(&ring).map(|m| m.rest_radius()))
+                .then(|| epiflex::theory::ring::rest_radius(&ring))
                 .transpose()?,
         };
         written.extend([state, sum]);

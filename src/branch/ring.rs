@@ -172,14 +172,14 @@ pub fn ring_branch(
         };
         let ring = done.ring;
         let (y, l) = ring.harmonic(n);
-        let mode = (2..=(r.cells.n_cells / 2).max(2))
-            .max_by(|&a, &b| {
-                ring.harmonic(a)
-                    .0
-                    .norm()
-                    .total_cmp(&ring.harmonic(b).0.norm())
-            })
-            .unwrap_or(n);
+        // each harmonic's amplitude once (the comparator would recompute both)
+        let amps: Vec<(usize, f64)> = (2..=(r.cells.n_cells / 2).max(2))
+            .map(|k| (k, ring.harmonic(k).0.norm()))
+            .collect();
+        let mode = amps
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(n, |a| a.0);
         let radii = ring.mean_radii();
         let mut events = Vec::new();
         if k == 0 && radii.roundness < 1e-8 {

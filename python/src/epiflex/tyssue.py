@@ -222,28 +222,12 @@ def from_sheet(sheet: Any) -> Any:
     extra = sheet.settings.get("epiflex", {})
     if extra.get("geometry") == "ring":
         return _ring_from_sheet(sheet, extra)
-    need = {"surface", "index"}
-    if not need <= set(sheet.vert_df.columns) or "segment" not in sheet.edge_df.columns:
-        raise _epiflex.ParameterError(
-            "sheet: not made by epiflex.tyssue.to_sheet (vert_df needs columns "
-            "'surface' and 'index', edge_df 'segment')"
-        )
+    b, a = _surfaces(sheet)
+    n = len(b)
     box = sheet.settings.get("boundaries", {}).get("x")
     if box is None:
         raise _epiflex.ParameterError("sheet: settings['boundaries']['x'] missing (not periodic)")
     lx = float(box[1] - box[0])
-    v = sheet.vert_df
-    n = int((v["surface"] == "basal").sum())
-
-    def surface(name):
-        s = v[v["surface"] == name].sort_values("index")
-        if list(s["index"]) != list(range(n)):
-            raise _epiflex.ParameterError(
-                f"sheet: the {name} vertices are not indexed 0..{n - 1} (topology changed?)"
-            )
-        return s[["x", "y"]].to_numpy(dtype=np.float64)
-
-    b, a = surface("basal"), surface("apical")
     # a continuous chain: each vertex from the previous by the nearest image
     for i in range(1, n):
         b[i, 0] = b[i - 1, 0] + _wrap(b[i, 0] - b[i - 1, 0], lx)
@@ -266,7 +250,6 @@ def from_sheet(sheet: Any) -> Any:
             f"sheet: lateral line_tension = {tl} must be 1 (the unit of tension, Gamma_l)"
         )
     f = sheet.face_df
-    extra = sheet.settings.get("epiflex", {})
     layer = {}
     if extra.get("stroma_model") == "layer":
         layer = {"stroma_depth": extra["stroma_depth"], "stroma_poisson": extra["stroma_poisson"]}
@@ -289,9 +272,17 @@ def from_sheet(sheet: Any) -> Any:
     return State(p, np.ascontiguousarray(b), np.ascontiguousarray(a), lx)
 
 
-def _ring_from_sheet(sheet: Any, extra: dict) -> dict:
-    """A ring's state file dict from a sheet made by :func:`to_sheet` of a ring
-    (vertices may have moved): ``relax --geometry ring --from-state`` reads it."""
+def _surfaces(sheet: Any):
+    """The basal and apical vertices of a sheet made by :func:`to_sheet`, (N, 2)
+    float64 arrays in index order; an error where its topology changed."""
+    import numpy as np
+
+    need = {"surface", "index"}
+    if not need <= set(sheet.vert_df.columns) or "segment" not in sheet.edge_df.columns:
+        raise _epiflex.ParameterError(
+            "sheet: not made by epiflex.tyssue.to_sheet (vert_df needs columns "
+            "'surface' and 'index', edge_df 'segment')"
+        )
     v = sheet.vert_df
     n = int((v["surface"] == "basal").sum())
 
@@ -301,12 +292,19 @@ def _ring_from_sheet(sheet: Any, extra: dict) -> dict:
             raise _epiflex.ParameterError(
                 f"sheet: the {name} vertices are not indexed 0..{n - 1} (topology changed?)"
             )
-        return [[float(x), float(y)] for x, y in zip(s["x"], s["y"])]
+        return s[["x", "y"]].to_numpy(dtype=np.float64)
 
+    return surface("basal"), surface("apical")
+
+
+def _ring_from_sheet(sheet: Any, extra: dict) -> dict:
+    """A ring's state file dict from a sheet made by :func:`to_sheet` of a ring
+    (vertices may have moved): ``relax --geometry ring --from-state`` reads it."""
+    b, a = _surfaces(sheet)
     return {
         "geometry": "ring",
         "params": dict(extra["params"]),
-        "basal": surface("basal"),
-        "apical": surface("apical"),
+        "basal": b.tolist(),
+        "apical": a.tolist(),
     }
 
