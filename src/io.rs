@@ -204,12 +204,22 @@ pub struct RingStateParams {
     /// A fixed lumen area instead of a pressure.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lumen_area: Option<f64>,
-    /// k (default 0: no environment).
+    /// k or K (default 0: no environment).
     #[serde(default)]
     pub environment_stiffness: f64,
+    /// winkler (default) or elastic.
+    #[serde(default, skip_serializing_if = "is_winkler_environment")]
+    pub environment_model: crate::params::EnvironmentModel,
+    /// The elastic environment's Poisson ratio.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub environment_poisson: Option<f64>,
     /// The environment's strain 1 - R_s / R_b* (default 0).
     #[serde(default)]
     pub strain: f64,
+}
+
+fn is_winkler_environment(m: &crate::params::EnvironmentModel) -> bool {
+    *m == crate::params::EnvironmentModel::Winkler
 }
 
 /// A ring's state file.
@@ -243,6 +253,8 @@ impl RingStateFile {
                 lumen_pressure: r.lumen_pressure,
                 lumen_area: r.lumen_area,
                 environment_stiffness: r.environment_stiffness,
+                environment_model: r.environment_model,
+                environment_poisson: r.environment_poisson,
                 strain: c.strain,
             },
             basal: (0..ring.n_cells()).map(|i| ring.basal(i)).collect(),
@@ -280,6 +292,8 @@ impl RingStateFile {
             lumen_pressure: sp.lumen_pressure,
             lumen_area: sp.lumen_area,
             environment_stiffness: sp.environment_stiffness,
+            environment_model: sp.environment_model,
+            environment_poisson: sp.environment_poisson,
         };
         r.validate().map_err(|e| invalid(format!("params: {e}")))?;
         let mut dofs = Vec::with_capacity(4 * n);

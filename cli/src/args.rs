@@ -2,7 +2,7 @@
 //! that name the allowed range.
 
 use epiflex::minimize::Method;
-use epiflex::params::{Apical, RingParams};
+use epiflex::params::{Apical, EnvironmentModel, RingParams};
 use epiflex::{Params, StrainReference, Stroma};
 
 /// A usage error of the CLI (exit code 2).
@@ -243,6 +243,24 @@ pub enum ApicalArg {
     Outside,
 }
 
+/// A ring environment's model.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum EnvironmentArg {
+    /// Springs on the circle, (k/2) (r - R_s)^2 per unit length.
+    Winkler,
+    /// An elastic continuum outside (or inside) the basal circle.
+    Elastic,
+}
+
+impl EnvironmentArg {
+    fn model(self) -> EnvironmentModel {
+        match self {
+            EnvironmentArg::Winkler => EnvironmentModel::Winkler,
+            EnvironmentArg::Elastic => EnvironmentModel::Elastic,
+        }
+    }
+}
+
 /// The flags of a ring: its geometry, its orientation and its lumen.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RingFlags {
@@ -258,9 +276,20 @@ pub struct RingFlags {
     pub lumen_pressure: Option<f64>,
     /// k, stiffness of an elastic environment around the basal side (a gel, a
     /// stroma, a core) in Gamma_l / A0: (k/2) (|b_i| - R_s)^2 per unit basal
-    /// length, rest radius R_s = (1 - strain) R_b* [default: 0, none] (with --geometry ring).
+    /// length, rest radius R_s = (1 - strain) R_b*; with --environment-model
+    /// elastic the continuum's modulus K = E / (2 (1 - nu^2)) [default: 0, none]
+    /// (with --geometry ring).
     #[arg(long, allow_negative_numbers = true)]
     pub environment_stiffness: Option<f64>,
+    /// winkler (springs on the circle) or elastic (a continuum outside the basal
+    /// circle, or inside it with --apical outside: the strip's half-space on a
+    /// disc, docs/model.md, "A ring's environment") [default: winkler] (with --geometry ring).
+    #[arg(long, value_enum)]
+    pub environment_model: Option<EnvironmentArg>,
+    /// nu, the elastic environment's Poisson ratio, 0 <= nu < 0.5 [default: 0.45]
+    /// (with --environment-model elastic).
+    #[arg(long, allow_negative_numbers = true)]
+    pub environment_poisson: Option<f64>,
     /// A_L, a fixed lumen area in A0 instead of a pressure: a constraint solved
     /// exactly, its multiplier reported as the pressure (with --geometry ring).
     #[arg(long, allow_negative_numbers = true, conflicts_with = "lumen_pressure")]
@@ -295,6 +324,15 @@ impl RingFlags {
         if let Some(k) = self.environment_stiffness {
             out.environment_stiffness = k;
         }
+        if let Some(m) = self.environment_model {
+            out.environment_model = m.model();
+            if out.environment_model == EnvironmentModel::Winkler {
+                out.environment_poisson = None;
+            }
+        }
+        if let Some(nu) = self.environment_poisson {
+            out.environment_poisson = Some(nu);
+        }
         out.validate()?;
         Ok(out)
     }
@@ -311,6 +349,8 @@ impl RingFlags {
                     "--environment-stiffness",
                 ),
                 (self.lumen_area.is_some(), "--lumen-area"),
+                (self.environment_model.is_some(), "--environment-model"),
+                (self.environment_poisson.is_some(), "--environment-poisson"),
             ] {
                 if given {
                     return Err(Usage::new(format!(
@@ -329,6 +369,10 @@ impl RingFlags {
             },
             lumen_pressure: self.lumen_pressure.unwrap_or(0.0),
             environment_stiffness: self.environment_stiffness.unwrap_or(0.0),
+            environment_model: self
+                .environment_model
+                .map_or(EnvironmentModel::Winkler, EnvironmentArg::model),
+            environment_poisson: self.environment_poisson,
             lumen_area: self.lumen_area,
         };
         r.validate()?;

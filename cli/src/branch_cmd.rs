@@ -324,7 +324,7 @@ pub fn run(a: BranchArgs) -> Result<()> {
 /// to --to, a table, and with --out the branch's JSON and its shapes.
 fn ring_branch(a: BranchArgs) -> Result<()> {
     use epiflex::branch::ring::{RingBranchSettings, ring_branch};
-    use epiflex::render::ring::{RingGrid, RingPicture};
+    use epiflex::render::ring::{RestCircle, RingGrid, RingPicture};
     let Some(end) = a.to else {
         bail!(Usage::new(
             "a ring's branch ends at --to (the control's value past its threshold), not --strain-max"
@@ -380,9 +380,6 @@ fn ring_branch(a: BranchArgs) -> Result<()> {
         written.push(path);
         // the shapes at a.shapes points evenly spaced along the branch
         let k = a.shapes.min(b.points.len()).max(1);
-        let rest = (ring.environment_stiffness > 0.0)
-            .then(|| epiflex::theory::ring::rest_radius(&ring))
-            .transpose()?;
         let pictures = (0..k)
             .map(|j| {
                 let i = if k == 1 {
@@ -391,7 +388,7 @@ fn ring_branch(a: BranchArgs) -> Result<()> {
                     j * (b.points.len() - 1) / (k - 1)
                 };
                 let q = &b.points[i];
-                RingPicture {
+                Ok(RingPicture {
                     ring: q.ring.clone(),
                     title: format!(
                         "{} = {:.5e}: |Y_{}| = {:.4}, mode {}",
@@ -404,16 +401,11 @@ fn ring_branch(a: BranchArgs) -> Result<()> {
                         q.amplitude,
                         q.mode
                     ),
-                    // the rest radius moves with the strain; drawn at the ring's own
-                    environment: rest.map(|r| match control {
-                        epiflex::stability::ring::RingControl::Strain => {
-                            r / (1.0 - ring.cells.strain) * (1.0 - q.control)
-                        }
-                        epiflex::stability::ring::RingControl::Pressure => r,
-                    }),
-                }
+                    // the rest radius moves with the strain: the point's own
+                    environment: RestCircle::of(&control.set(&ring, q.control), &q.ring)?,
+                })
             })
-            .collect();
+            .collect::<anyhow::Result<Vec<_>>>()?;
         written.extend(plot::save(&dir.join("shapes"), &RingGrid(pictures))?);
     }
     if a.json {

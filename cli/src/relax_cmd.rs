@@ -6,7 +6,7 @@ use anyhow::Result;
 use epiflex::files::write_atomic;
 use epiflex::io::{read_ring_state, read_state, write_ring_state, write_state};
 use epiflex::minimize::{Method, Settings};
-use epiflex::render::ring::RingPicture;
+use epiflex::render::ring::{RestCircle, RingPicture};
 use epiflex::render::{Coloring, TissuePicture};
 use epiflex::{Model, Params, commands, plot};
 use std::path::PathBuf;
@@ -255,9 +255,7 @@ fn relax_ring(a: RelaxArgs) -> Result<()> {
                 ring.environment_stiffness,
                 c.strain
             ),
-            environment: (ring.environment_stiffness > 0.0)
-                .then(|| epiflex::theory::ring::rest_radius(&ring))
-                .transpose()?,
+            environment: RestCircle::of(&ring, &r.ring)?,
         };
         written.extend([state, sum]);
         written.extend(plot::save(&dir.join("ring"), &pic)?);

@@ -7,7 +7,7 @@
 use epiflex::cancel::Token;
 use epiflex::io::{StateFile, StateParams};
 use epiflex::minimize::{Method, Settings};
-use epiflex::params::{Apical, RingParams};
+use epiflex::params::{Apical, EnvironmentModel, RingParams};
 use epiflex::{StrainReference, Stroma, Tissue};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
@@ -115,7 +115,9 @@ fn text(x: &impl serde::Serialize) -> String {
 /// stroma_depth > 0 and stroma_poisson, 0 <= nu < 0.5, default 0.45);
 /// geometry "strip" or "ring" (a closed ring around a lumen, docs/model.md,
 /// "Rings"), with apical "inside" or "outside", lumen_pressure or a fixed
-/// lumen_area > 0, and environment_stiffness >= 0 (a ring's only).
+/// lumen_area > 0, and environment_stiffness >= 0 with environment_model
+/// "winkler" (springs) or "elastic" (a continuum, its Poisson ratio
+/// environment_poisson, default 0.45) (a ring's only).
 ///
 /// >>> p = Params(delta=0.5, n_cells=30)
 /// >>> p.delta, p.n_cells, p == Params(gamma=4.0, delta=0.5, n_cells=30)
@@ -138,6 +140,8 @@ struct RingExtra {
     apical: Apical,
     lumen_pressure: f64,
     environment_stiffness: f64,
+    environment_model: EnvironmentModel,
+    environment_poisson: Option<f64>,
     lumen_area: Option<f64>,
 }
 
@@ -182,7 +186,7 @@ fn reference_of(name: &str) -> PyResult<StrainReference> {
 #[pymethods]
 impl Params {
     #[new]
-    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None, lumen_area=None))]
+    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None, lumen_area=None, environment_model=None, environment_poisson=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         gamma: f64,
@@ -201,6 +205,8 @@ impl Params {
         lumen_pressure: Option<f64>,
         environment_stiffness: Option<f64>,
         lumen_area: Option<f64>,
+        environment_model: Option<&str>,
+        environment_poisson: Option<f64>,
     ) -> PyResult<Self> {
         let n_cells = cells_of(n_cells)?;
         let reference = reference_of(strain_reference)?;
@@ -223,6 +229,8 @@ impl Params {
                     (lumen_pressure.is_some(), "lumen_pressure"),
                     (environment_stiffness.is_some(), "environment_stiffness"),
                     (lumen_area.is_some(), "lumen_area"),
+                    (environment_model.is_some(), "environment_model"),
+                    (environment_poisson.is_some(), "environment_poisson"),
                 ] {
                     if given {
                         return Err(bad(name, "given", "only with geometry=\"ring\""));
@@ -235,6 +243,11 @@ impl Params {
                     apical: Apical::parse(apical.unwrap_or("inside")).map_err(err)?,
                     lumen_pressure: lumen_pressure.unwrap_or(0.0),
                     environment_stiffness: environment_stiffness.unwrap_or(0.0),
+                    environment_model: EnvironmentModel::parse(
+                        environment_model.unwrap_or("winkler"),
+                    )
+                    .map_err(err)?,
+                    environment_poisson,
                     lumen_area,
                 };
                 extra.of(inner, 0.0).validate().map_err(err)?;
@@ -272,6 +285,12 @@ impl Params {
             if let Some(a) = r.lumen_area {
                 s += &format!(", lumen_area={a:?}");
             }
+            if r.environment_model != EnvironmentModel::Winkler {
+                s += &format!(", environment_model={:?}", r.environment_model.name());
+            }
+            if let Some(nu) = r.environment_poisson {
+                s += &format!(", environment_poisson={nu:?}");
+            }
         }
         s + ")"
     }
@@ -300,6 +319,12 @@ impl Params {
             d.set_item("environment_stiffness", r.environment_stiffness)?;
             if let Some(a) = r.lumen_area {
                 d.set_item("lumen_area", a)?;
+            }
+            if r.environment_model != EnvironmentModel::Winkler {
+                d.set_item("environment_model", r.environment_model.name())?;
+            }
+            if let Some(nu) = r.environment_poisson {
+                d.set_item("environment_poisson", nu)?;
             }
         }
         Ok(d)
@@ -350,6 +375,16 @@ impl Params {
     #[getter]
     fn environment_stiffness(&self) -> f64 {
         self.ring.map_or(0.0, |r| r.environment_stiffness)
+    }
+    /// A ring's environment model, "winkler" or "elastic" (None for the strip).
+    #[getter]
+    fn environment_model(&self) -> Option<&'static str> {
+        self.ring.map(|r| r.environment_model.name())
+    }
+    /// A ring's elastic environment's Poisson ratio (None unless given).
+    #[getter]
+    fn environment_poisson(&self) -> Option<f64> {
+        self.ring.and_then(|r| r.environment_poisson)
     }
     /// A ring's fixed lumen area (None at a given pressure, and for the strip).
     #[getter]
@@ -461,6 +496,8 @@ impl RingExtra {
             apical: self.apical,
             lumen_pressure: self.lumen_pressure,
             environment_stiffness: self.environment_stiffness,
+            environment_model: self.environment_model,
+            environment_poisson: self.environment_poisson,
             lumen_area: self.lumen_area,
         }
     }

@@ -84,6 +84,18 @@ def test_rings_relax_and_find_their_threshold_as_the_cli():
     # seed-dependent, a known limit of the Newton steps there)
     squeezed = epiflex.relax(env, strain=0.5 * e.eps_c)
     assert squeezed.terms["environment"] > 0
+    # an elastic continuum around the ring (the strip's half-space on a disc)
+    gel = epiflex.Params(geometry="ring", n_cells=60, environment_stiffness=0.5,
+                         environment_model="elastic", environment_poisson=0.3)
+    assert epiflex.Params(**gel.to_dict()) == gel and 'environment_model="elastic"' in repr(gel)
+    assert gel.environment_model == "elastic" and gel.environment_poisson == 0.3
+    g = epiflex.threshold(gel)
+    assert g.mode == 4 and g.to_dict() == cli(
+        "threshold", "--geometry", "ring", "--n-cells", 60, "--environment-stiffness", 0.5,
+        "--environment-model", "elastic", "--environment-poisson", 0.3
+    )
+    with pytest.raises(epiflex.ParameterError, match="environment_poisson"):
+        epiflex.Params(geometry="ring", environment_stiffness=0.5, environment_poisson=0.3)
     # held at the area of the pressure's circle, the multiplier is that pressure
     held = epiflex.Params(**{**p.to_dict(), "lumen_pressure": 0.0, "lumen_area": r.lumen_area})
     assert held.lumen_area == r.lumen_area and "lumen_area=" in repr(held)

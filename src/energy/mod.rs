@@ -10,6 +10,7 @@
 
 pub(crate) mod area;
 pub(crate) mod bending;
+pub(crate) mod disc;
 pub(crate) mod environment;
 mod hessian;
 pub(crate) mod lumen;
@@ -17,6 +18,7 @@ mod ring;
 pub(crate) mod stroma;
 pub(crate) mod tension;
 
+pub use disc::Disc;
 pub(crate) use hessian::{dof_index, gather_into};
 pub use ring::{RingModel, RingTerms};
 

@@ -1,6 +1,7 @@
 //! The energy of a ring (docs/model.md, "Rings"): the strip's cell terms on a
 //! closed chain ([`Coordinates::closed`]) and the lumen's pressure term.
 
+use super::disc::Disc;
 use super::{Coordinates, Model, Terms, dof_index, environment, lumen};
 use crate::error::{Error, Result};
 use crate::params::RingParams;
@@ -19,7 +20,8 @@ pub struct RingTerms {
     pub cells: Terms,
     /// -P A_lumen.
     pub lumen: f64,
-    /// The environment's (k/4) [(|b_i| - R_s)^2 + (|b_{i+1}| - R_s)^2] lb_i.
+    /// The environment's: Winkler's (k/4) [(|b_i| - R_s)^2 + (|b_{i+1}| - R_s)^2] lb_i,
+    /// or the elastic continuum's (L / 2N^2) sum_n k_n |rhat_n|^2.
     pub environment: f64,
 }
 
@@ -51,17 +53,28 @@ pub struct RingModel {
     ring: RingParams,
     /// The environment's rest radius R_s (0 without one).
     rest: f64,
+    /// The elastic environment, non-local (none for Winkler springs).
+    disc: Option<Disc>,
 }
 
 impl RingModel {
     /// Validates the ring's parameters ([`RingParams::validate`]).
     pub fn new(r: &RingParams) -> Result<Self> {
         r.validate()?;
+        let rest = rest_radius(r)?;
         Ok(RingModel {
             cells: Model::new(&r.cells)?,
             ring: *r,
-            rest: rest_radius(r)?,
+            rest,
+            disc: r.elastic_environment().then(|| Disc::new(r, rest)),
         })
+    }
+
+    /// The elastic environment, a non-local term (none with Winkler springs or
+    /// without an environment): its Hessian is left out of
+    /// [`RingModel::hessian_entries`] and applied by [`Disc::apply`].
+    pub fn disc(&self) -> Option<&Disc> {
+        self.disc.as_ref()
     }
 
     /// The parameters.
@@ -133,17 +146,20 @@ impl RingModel {
         RingTerms {
             cells: self.cells.local_terms_in(&r.dofs, Coordinates::closed()),
             lumen: lumen::lumen_energy(self.ring.lumen_pressure, &r.dofs, off, orientation),
-            environment: self
-                .each_basal_edge(&r.dofs)
-                .map(|(_, b0, b1)| {
-                    environment::environment_energy(
-                        self.ring.environment_stiffness,
-                        self.rest,
-                        b0,
-                        b1,
-                    )
-                })
-                .sum(),
+            environment: match &self.disc {
+                Some(d) => d.energy_gradient(&r.dofs, None),
+                None => self
+                    .each_basal_edge(&r.dofs)
+                    .map(|(_, b0, b1)| {
+                        environment::environment_energy(
+                            self.ring.environment_stiffness,
+                            self.rest,
+                            b0,
+                            b1,
+                        )
+                    })
+                    .sum(),
+            },
         }
     }
 
@@ -153,7 +169,9 @@ impl RingModel {
         let mut e = self.cells.energy_gradient_in(x, Coordinates::closed(), g);
         e += lumen::lumen_grad(self.ring.lumen_pressure, x, off, orientation, g);
         let k = self.ring.environment_stiffness;
-        if k != 0.0 {
+        if let Some(d) = &self.disc {
+            e += d.energy_gradient(x, Some(g));
+        } else if k != 0.0 {
             let n = x.len() / 4;
             for (i, b0, b1) in self.each_basal_edge(x) {
                 let (ei, [g0, g1]) = environment::environment_grad(k, self.rest, b0, b1);
@@ -181,10 +199,10 @@ impl RingModel {
     }
 
     /// The environment's local Hessian of basal edge (b0, b1), variables
-    /// (b0x, b0y, b1x, b1y), by dual numbers (exact); zero without an environment.
+    /// (b0x, b0y, b1x, b1y), by dual numbers (exact); zero without Winkler springs.
     fn environment_hessian(&self, b0: [f64; 2], b1: [f64; 2]) -> nalgebra::SMatrix<f64, 4, 4> {
         let k = self.ring.environment_stiffness;
-        if k == 0.0 {
+        if k == 0.0 || self.disc.is_some() {
             return nalgebra::SMatrix::zeros();
         }
         let rest = self.rest;
@@ -256,7 +274,8 @@ impl RingModel {
     }
 
     /// Every contribution (row, column, value) of the exact Hessian, both orders
-    /// off the diagonal, in an order fixed by N.
+    /// off the diagonal, in an order fixed by N; without the elastic
+    /// environment's dense part ([`RingModel::disc`]).
     pub fn hessian_entries(&self, x: &[f64], mut put: impl FnMut(usize, usize, f64)) {
         self.cells
             .hessian_entries_in(x, Coordinates::closed(), &mut put);
@@ -290,9 +309,10 @@ mod tests {
             prop::bool::ANY,
             0.0..0.5f64,
             -0.05..0.05f64,
+            prop::bool::ANY,
         )
-            .prop_map(
-                |(n, gamma, delta, b, pressure, inside, k, eps)| RingParams {
+            .prop_map(|(n, gamma, delta, b, pressure, inside, k, eps, elastic)| {
+                RingParams {
                     cells: Params {
                         gamma,
                         delta,
@@ -309,8 +329,15 @@ mod tests {
                     // an environment in most cases, none in a fifth
                     environment_stiffness: if k > 0.1 { k } else { 0.0 },
                     lumen_area: None,
-                },
-            )
+                    // Winkler springs or, in half the cases, an elastic continuum
+                    environment_model: if elastic && k > 0.1 {
+                        crate::params::EnvironmentModel::Elastic
+                    } else {
+                        crate::params::EnvironmentModel::Winkler
+                    },
+                    environment_poisson: (elastic && k > 0.1).then_some(0.1 + 0.7 * k),
+                }
+            })
     }
 
     fn random_ring(r: &RingParams, seed: u64) -> Ring {
@@ -356,6 +383,9 @@ mod tests {
             let n = ring.dofs.len();
             let mut hess = vec![0.0; n * n];
             model.hessian_entries(&ring.dofs, |i, j, v| hess[i * n + j] += v);
+            if let Some(d) = model.disc() {
+                d.dense_entries(&ring.dofs, |i, j, v| hess[i * n + j] += v);
+            }
             let h = 1e-6;
             for k in 0..n {
                 let (mut p, mut m) = (ring.dofs.clone(), ring.dofs.clone());

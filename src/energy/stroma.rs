@@ -45,6 +45,12 @@ impl std::fmt::Debug for Spectral {
     }
 }
 
+impl Clone for Spectral {
+    fn clone(&self) -> Self {
+        Spectral::new(self.kernel.clone())
+    }
+}
+
 impl PartialEq for Spectral {
     fn eq(&self, other: &Self) -> bool {
         self.kernel == other.kernel

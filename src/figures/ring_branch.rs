@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::minimize::Settings;
 use crate::params::{Apical, Params, RingParams};
 use crate::plot::PALETTE as COLORS;
-use crate::render::ring::RingPicture;
+use crate::render::ring::{RestCircle, RingPicture};
 use crate::stability::ring::RingControl;
 
 /// Draws the branch of `spec` (the `k`-th of its panel) of a ring of the cells `p`.
@@ -91,7 +91,7 @@ pub(crate) fn draw(b: &mut Builder, spec: &RingBranchSpec, k: usize, p: Params) 
                 br.mode,
                 q.amplitude
             ),
-            environment: None,
+            environment: RestCircle::of(&control.set(&r, q.control), &q.ring)?,
         });
     }
     Ok(())

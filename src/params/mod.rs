@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 mod ring;
-pub use ring::{Apical, RingParams};
+pub use ring::{Apical, DEFAULT_ENVIRONMENT_POISSON, EnvironmentModel, RingParams};
 
 /// Which length the strain is measured from (docs/model.md, "Stress-free reference and strain").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

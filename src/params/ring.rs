@@ -56,6 +56,60 @@ impl Apical {
     }
 }
 
+/// The model of a ring's elastic environment (docs/model.md, "A ring's environment").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnvironmentModel {
+    /// A Winkler foundation on the circle: (k/2) (r - R_s)^2 per unit basal
+    /// length, k = `environment_stiffness`, centred at the origin.
+    #[default]
+    Winkler,
+    /// An elastic continuum outside the basal circle (apical inside: a gel around
+    /// a cyst) or inside it (apical outside: a core), its surface free of shear:
+    /// the strip's half-space carried to the disc. `environment_stiffness` is then
+    /// its modulus K = E / (2 (1 - nu^2)), as the strip's half-space's; mode n
+    /// feels Michell's stiffness ([`crate::theory::disc::disc_stiffness`]).
+    Elastic,
+}
+
+impl EnvironmentModel {
+    /// "winkler" or "elastic".
+    pub fn name(&self) -> &'static str {
+        match self {
+            EnvironmentModel::Winkler => "winkler",
+            EnvironmentModel::Elastic => "elastic",
+        }
+    }
+
+    /// The model named `s`, with the Poisson ratio `poisson` (elastic only:
+    /// 0 <= nu < 1/2, 0.45 when not given), validated.
+    ///
+    /// ```
+    /// use epiflex::params::EnvironmentModel;
+    /// assert_eq!(EnvironmentModel::parse("elastic").unwrap(), EnvironmentModel::Elastic);
+    /// assert!(EnvironmentModel::parse("half-space").is_err());
+    /// ```
+    pub fn parse(s: &str) -> Result<EnvironmentModel> {
+        match s {
+            "winkler" => Ok(EnvironmentModel::Winkler),
+            "elastic" => Ok(EnvironmentModel::Elastic),
+            other => Err(Error::InvalidParameter {
+                name: "environment_model",
+                value: other.into(),
+                range: "winkler or elastic (an elastic continuum outside or inside the                         basal circle: the strip's half-space on a ring)"
+                    .into(),
+            }),
+        }
+    }
+
+    fn is_winkler(&self) -> bool {
+        *self == EnvironmentModel::Winkler
+    }
+}
+
+/// The Poisson ratio of an elastic environment when none is given.
+pub const DEFAULT_ENVIRONMENT_POISSON: f64 = 0.45;
+
 /// A ring of `cells.n_cells` cells: the strip's cell energy term by term, closed
 /// on itself around a lumen at pressure `lumen_pressure` (docs/model.md, "Rings").
 ///
@@ -78,9 +132,17 @@ pub struct RingParams {
     pub lumen_pressure: f64,
     /// Stiffness k of an elastic environment around the basal side (a gel, a
     /// stroma, a core), in Gamma_l / A0: (k/2) (|b_i| - R_s)^2 per unit basal
-    /// length, R_s = (1 - strain) R_b* its rest radius; 0 for none.
+    /// length, R_s = (1 - strain) R_b* its rest radius; 0 for none. With
+    /// `environment_model` elastic, the continuum's modulus K (the strip's
+    /// half-space K = E / (2 (1 - nu^2)), Gamma_l / A0).
     #[serde(default)]
     pub environment_stiffness: f64,
+    /// Winkler springs (the default) or an elastic continuum.
+    #[serde(default, skip_serializing_if = "EnvironmentModel::is_winkler")]
+    pub environment_model: EnvironmentModel,
+    /// The elastic environment's Poisson ratio nu (elastic only; 0.45 when not given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub environment_poisson: Option<f64>,
     /// A fixed lumen area A_L instead of a pressure: a constraint, solved exactly,
     /// whose multiplier is the pressure (docs/model.md, "A fixed lumen"); then
     /// `lumen_pressure` stays 0.
@@ -96,8 +158,28 @@ impl RingParams {
             apical,
             lumen_pressure: 0.0,
             environment_stiffness: 0.0,
+            environment_model: EnvironmentModel::Winkler,
+            environment_poisson: None,
             lumen_area: None,
         }
+    }
+
+    /// The elastic environment's Poisson ratio (the default when not given).
+    pub fn poisson(&self) -> f64 {
+        self.environment_poisson
+            .unwrap_or(DEFAULT_ENVIRONMENT_POISSON)
+    }
+
+    /// Whether an elastic continuum surrounds the ring (or fills its core).
+    pub fn elastic_environment(&self) -> bool {
+        self.environment_stiffness > 0.0 && self.environment_model == EnvironmentModel::Elastic
+    }
+
+    /// Whether the environment holds the ring's translations: Winkler springs,
+    /// centred at the origin, do; an elastic continuum, centred at the basal
+    /// vertices' mean (its n = 1 stiffness is 0), does not.
+    pub fn held(&self) -> bool {
+        self.environment_stiffness > 0.0 && self.environment_model == EnvironmentModel::Winkler
     }
 
     /// The same ring without lumen pressure, environment or strain: the one whose
@@ -110,6 +192,8 @@ impl RingParams {
             },
             lumen_pressure: 0.0,
             environment_stiffness: 0.0,
+            environment_model: EnvironmentModel::Winkler,
+            environment_poisson: None,
             lumen_area: None,
             ..*self
         }
@@ -148,6 +232,31 @@ impl RingParams {
                  environment's rest radius: give environment_stiffness > 0)"
                     .into(),
             ));
+        }
+        if self.environment_model == EnvironmentModel::Elastic && k == 0.0 {
+            return Err(bad(
+                "environment_model",
+                "elastic".into(),
+                "winkler without an environment (elastic needs environment_stiffness K > 0)".into(),
+            ));
+        }
+        if let Some(nu) = self.environment_poisson {
+            if self.environment_model != EnvironmentModel::Elastic {
+                return Err(bad(
+                    "environment_poisson",
+                    nu.to_string(),
+                    "none unless environment_model is elastic".into(),
+                ));
+            }
+            // nu = 1/2 is left out: a core's breathing stiffness 2 mu / (R (1 - 2 nu))
+            // diverges there
+            if !(nu.is_finite() && (0.0..0.5).contains(&nu)) {
+                return Err(bad(
+                    "environment_poisson",
+                    nu.to_string(),
+                    "0 <= environment_poisson < 0.5".into(),
+                ));
+            }
         }
         if p.stroma_modulus != 0.0 {
             return Err(bad(

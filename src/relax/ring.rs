@@ -50,7 +50,7 @@ impl<'a> RingObjective<'a> {
     /// The objective of `model`, its rigid motions pinned at the state `start`.
     pub fn new(model: &'a RingModel, start: &Ring) -> Self {
         let n = start.n_cells();
-        let pinned = if model.params().environment_stiffness > 0.0 {
+        let pinned = if model.params().held() {
             // the environment, centred at the origin, holds the translations: only
             // the rotation about the origin is free, and it moves b_0 along (-y, x)
             let b0 = start.basal(0);
@@ -137,7 +137,7 @@ impl Objective for RingObjective<'_> {
         }
     }
     fn nonlocal(&self) -> Option<&dyn NonLocal> {
-        self.constraint.as_ref().map(|_| self as &dyn NonLocal)
+        (self.constraint.is_some() || self.model.disc().is_some()).then_some(self as &dyn NonLocal)
     }
     fn pinned(&self) -> Vec<usize> {
         self.pinned.clone()
@@ -186,9 +186,13 @@ impl Objective for RingObjective<'_> {
     }
 }
 
-/// The constraint's rank-one part k grad A grad A^T, applied without forming it.
+/// The dense parts: the elastic environment's ([`crate::energy::Disc::apply`])
+/// and the constraint's rank-one k grad A grad A^T, applied without forming them.
 impl NonLocal for RingObjective<'_> {
     fn apply(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        if let Some(d) = self.model.disc() {
+            d.apply(x, v, out);
+        }
         let Some(c) = &self.constraint else { return };
         let mut grad = vec![0.0; x.len()];
         self.model.add_lumen_gradient(x, -1.0, &mut grad); // +grad A
@@ -198,10 +202,24 @@ impl NonLocal for RingObjective<'_> {
 
     /// The rank-one term's diagonal, raised by decades: where the fixed-pressure
     /// Hessian is indefinite along the breathing mode, which the constraint holds.
+    /// The elastic environment enters only past the first level (its stiffest
+    /// mode's stiffness per vertex on both basal components): where the cells alone are not
+    /// definite (a ring deflated past its threshold, held by the continuum).
     fn preconditioner_diagonal(&self, level: usize) -> Option<Vec<f64>> {
         (level < 4).then(|| {
             let f = 10f64.powi(level as i32);
-            self.diagonal.iter().map(|d| f * d).collect()
+            let mut d: Vec<f64> = if self.diagonal.is_empty() {
+                vec![0.0; 4 * self.n]
+            } else {
+                self.diagonal.iter().map(|d| f * d).collect()
+            };
+            if let (Some(disc), true) = (self.model.disc(), level > 0) {
+                let g = 10f64.powi(level as i32 - 3);
+                for (a, b) in d.iter_mut().zip(disc.vertex_diagonal(self.n)) {
+                    *a += g * b;
+                }
+            }
+            d
         })
     }
 }
@@ -455,6 +473,8 @@ mod tests {
                     lumen_pressure: pressure,
                     environment_stiffness: 0.0,
                     lumen_area: None,
+                    environment_model: crate::params::EnvironmentModel::Winkler,
+                    environment_poisson: None,
                 };
                 let done = relaxed(&r, 0.03, n as u64)
                     .unwrap_or_else(|e| panic!("{apical:?} N = {n}: {e}"));
@@ -496,6 +516,35 @@ mod tests {
             let c = done.ring.centre();
             assert!(c[0].hypot(c[1]) < 1e-6, "{c:?}");
             assert!(done.terms.environment > 0.0 && done.certificate.min_eigenvalue > 0.0);
+        }
+    }
+
+    #[test]
+    fn in_an_elastic_continuum_a_ring_relaxes_to_the_circle_of_its_breathing_mode() {
+        // a gel outside buckles this ring near strain 0.23, a core inside not before
+        // the strain's range ends (stability/ring.rs): at 0.1 both are circles, of
+        // the closed form's breathing mode, from noise, with the translations free
+        // (the continuum is centred at the vertices' mean)
+        for apical in [Apical::Inside, Apical::Outside] {
+            let r = RingParams {
+                cells: Params {
+                    bm_rigidity: 0.2,
+                    strain: 0.1,
+                    ..Params::new(48)
+                },
+                environment_stiffness: 0.5,
+                environment_model: crate::params::EnvironmentModel::Elastic,
+                environment_poisson: Some(0.3),
+                ..RingParams::new(Params::new(48), apical)
+            };
+            let done = relaxed(&r, 0.03, 5).unwrap();
+            let circle = circle_radii(&r).unwrap();
+            assert!(
+                (done.radii.basal - circle.basal).abs() < 1e-7 * circle.basal,
+                "{apical:?}: {:?} vs {circle:?}",
+                done.radii
+            );
+            assert!(done.terms.environment > 0.0 && done.certificate.certified);
         }
     }
 

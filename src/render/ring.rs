@@ -3,6 +3,8 @@
 //! equal scales on both axes (SVG, and PNG through [`crate::plot::save`]).
 
 use super::{BM, STROMA};
+use crate::error::Result;
+use crate::params::RingParams;
 use crate::plot::svg::{Anchor, Rgb, Stroke, Svg, TextStyle};
 use crate::plot::{ColorBar, Figure, text};
 use crate::ring::Ring;
@@ -29,9 +31,43 @@ pub struct RingPicture {
     pub ring: Ring,
     /// Caption.
     pub title: String,
-    /// The environment's rest radius R_s about the origin, drawn dashed with the
-    /// environment shaded beyond the basal surface; None without one.
-    pub environment: Option<f64>,
+    /// The environment's rest circle, drawn dashed with the environment shaded
+    /// beyond the basal surface; None without one.
+    pub environment: Option<RestCircle>,
+}
+
+/// An environment's rest circle: radius R_s about the point it is measured
+/// from (the origin for Winkler springs, the basal vertices' mean for an
+/// elastic continuum: docs/model.md, "A ring's environment").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestCircle {
+    /// Its centre.
+    pub centre: [f64; 2],
+    /// R_s.
+    pub radius: f64,
+}
+
+impl RestCircle {
+    /// The rest circle of the ring `r` in the state `ring`; None without an environment.
+    pub fn of(r: &RingParams, ring: &Ring) -> Result<Option<RestCircle>> {
+        if r.environment_stiffness == 0.0 {
+            return Ok(None);
+        }
+        let n = ring.n_cells();
+        let centre = if r.elastic_environment() {
+            let s = (0..n).fold([0.0, 0.0], |c, i| {
+                let b = ring.basal(i);
+                [c[0] + b[0], c[1] + b[1]]
+            });
+            [s[0] / n as f64, s[1] / n as f64]
+        } else {
+            [0.0, 0.0]
+        };
+        Ok(Some(RestCircle {
+            centre,
+            radius: crate::theory::ring::rest_radius(r)?,
+        }))
+    }
 }
 
 /// Each cell's thickness: the mean length of its two lateral edges.
@@ -68,9 +104,13 @@ impl RingPicture {
             grow(r.basal(i));
             grow(r.apical_vertex(i));
         }
-        if let Some(rs) = self.environment {
-            grow([-rs, -rs]);
-            grow([rs, rs]);
+        if let Some(RestCircle {
+            centre: c,
+            radius: rs,
+        }) = self.environment
+        {
+            grow([c[0] - rs, c[1] - rs]);
+            grow([c[0] + rs, c[1] + rs]);
         }
         let c = [0.5 * (x0 + x1), 0.5 * (y0 + y1)];
         (c, 0.5 * (x1 - x0).max(y1 - y0).max(1e-6) * 1.12)
@@ -161,8 +201,8 @@ impl RingPicture {
         let mut closed = basal.clone();
         closed.push(basal[0]);
         s.polyline(&closed, Stroke::solid(BM, 3.0), &[("class", "bm".into())]);
-        if let Some(rs) = self.environment {
-            let o = px([0.0, 0.0]);
+        if let Some(RestCircle { centre, radius: rs }) = self.environment {
+            let o = px(centre);
             s.circle(
                 o,
                 rs * scale,

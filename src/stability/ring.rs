@@ -31,6 +31,10 @@ pub struct RingPieces {
     radii: RingRadii,
     /// Whether an environment holds the translations.
     held: bool,
+    /// The elastic environment's blocks: L k_n / N on b_r per mode n, and its
+    /// prestress g / R_b on b_t (g = dE/dr_j of the circle), docs/model.md, "A
+    /// ring's environment".
+    disc: Option<(Vec<f64>, f64)>,
 }
 
 /// The rotation taking the frame (e_r, e_t) at angle theta to (x, y), for the
@@ -79,12 +83,20 @@ impl RingPieces {
                 by_offset[(ob - oa + 2) as usize] += local;
             }
         }
+        let disc = model.disc().map(|d| {
+            let radial: Vec<f64> = (0..n).map(|m| d.vertex_stiffness(m, n)).collect();
+            (
+                radial.clone(),
+                radial[0] * (radii.basal - d.rest()) / radii.basal,
+            )
+        });
         RingPieces {
             n_cells: n,
             by_offset,
             sigma,
             radii,
-            held: r.environment_stiffness > 0.0,
+            held: r.held(),
+            disc,
         }
     }
 
@@ -101,7 +113,41 @@ impl RingPieces {
             let e = C64::from_polar(1.0, theta * (k as f64 - 2.0));
             h += a.map(|v| e * v);
         }
+        if let Some((radial, tangential)) = &self.disc {
+            // diag(L k_n / N, g / R_b) on (b_r, b_t), seen through the centring
+            // d_j = b_j - mean(b): the identity except in the translations' modes
+            // n = 1 and N - 1, where it projects out their basal part (1, i s) / sqrt 2
+            let d = Matrix2::new(
+                C64::from(radial[n % self.n_cells]),
+                C64::from(0.0),
+                C64::from(0.0),
+                C64::from(*tangential),
+            );
+            let q = match self.translation(n) {
+                Some(s) => {
+                    let h = 0.5f64.sqrt();
+                    let t = nalgebra::Vector2::new(C64::from(h), C64::new(0.0, s * h));
+                    Matrix2::identity() - t * t.adjoint()
+                }
+                None => Matrix2::identity(),
+            };
+            let add = q.adjoint() * d * q;
+            let mut top = h.fixed_view_mut::<2, 2>(0, 0);
+            top += add;
+        }
         h
+    }
+
+    /// The sign s of a translation (1, i s) in each vertex's (e_r, e_t) in mode n
+    /// (n = 1: sigma, n = N - 1: -sigma), or none in any other mode.
+    fn translation(&self, n: usize) -> Option<f64> {
+        if n == 1 {
+            Some(self.sigma)
+        } else if n + 1 == self.n_cells {
+            Some(-self.sigma)
+        } else {
+            None
+        }
     }
 
     /// The rigid motion in mode n, if any: the rotation (n = 0, tangential
@@ -117,8 +163,7 @@ impl RingPieces {
                 C64::from(0.0),
                 C64::from(ra),
             ))
-        } else if !self.held && (n == 1 || n + 1 == self.n_cells) {
-            let s = if n == 1 { self.sigma } else { -self.sigma };
+        } else if let (false, Some(s)) = (self.held, self.translation(n)) {
             let one = C64::from(1.0);
             Some(Vector4::new(one, i * s, one, i * s))
         } else {
@@ -353,6 +398,12 @@ pub fn ring_threshold(r: &RingParams, control: RingControl) -> Result<RingThresh
                 )));
             }
             v = v.min(0.99);
+            if let Err(e) = control.set(r, v).validate() {
+                return Err(Error::NoThreshold(format!(
+                    "the circle stays stable up to strain {stable}, and the next strain tried \
+                     is out of range ({e})"
+                )));
+            }
         }
         let (l, _) = at(v)?;
         if l <= 0.0 {
@@ -422,15 +473,21 @@ mod tests {
             lumen_pressure: pressure,
             environment_stiffness: 0.0,
             lumen_area: None,
+            environment_model: crate::params::EnvironmentModel::Winkler,
+            environment_poisson: None,
         }
     }
 
     #[test]
     fn the_blocks_hold_the_dense_hessian_s_eigenvalues_and_the_rigid_motions_are_zero() {
         for apical in [Apical::Inside, Apical::Outside] {
-            for k in [0.0, 0.2] {
+            use crate::params::EnvironmentModel::{Elastic, Winkler};
+            for (k, env) in [(0.0, Winkler), (0.2, Winkler), (0.5, Elastic)] {
+                let held = k > 0.0 && env == Winkler;
                 let r = RingParams {
                     environment_stiffness: k,
+                    environment_model: env,
+                    environment_poisson: (env == Elastic).then_some(0.3),
                     cells: Params {
                         strain: if k > 0.0 { 0.01 } else { 0.0 },
                         ..ring(16, 0.7, 0.3, 0.05, apical).cells
@@ -444,6 +501,9 @@ mod tests {
                 let dim = circle.dofs.len();
                 let mut h = DMatrix::<f64>::zeros(dim, dim);
                 model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+                if let Some(d) = model.disc() {
+                    d.dense_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+                }
                 let mut dense: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
                 dense.sort_by(f64::total_cmp);
                 let mut blocks: Vec<f64> = (0..16)
@@ -457,24 +517,24 @@ mod tests {
                 for (a, b) in dense.iter().zip(&blocks) {
                     assert!(
                         (a - b).abs() < 1e-10 * scale,
-                        "{apical:?} k = {k}: {a} vs {b}"
+                        "{apical:?} k = {k} {env:?}: {a} vs {b}"
                     );
                 }
                 // the rigid motions are zero modes of blocks 0 (the rotation) and,
                 // without an environment, 1 and N - 1 (the translations): no others
-                let zeros = if k > 0.0 { 1 } else { 3 };
+                let zeros = if held { 1 } else { 3 };
                 assert!(dense[..zeros].iter().all(|v| v.abs() < 1e-10 * scale));
                 assert!(
                     dense[zeros].abs() > 1e-6 * scale,
-                    "{apical:?} k = {k}: {dense:?}"
+                    "{apical:?} k = {k} {env:?}: {dense:?}"
                 );
-                let modes: &[usize] = if k > 0.0 { &[0] } else { &[0, 1, 15] };
+                let modes: &[usize] = if held { &[0] } else { &[0, 1, 15] };
                 for &n in modes {
                     let v = pieces.rigid(n).unwrap();
                     let hv = pieces.block(n) * v;
                     assert!(hv.norm() < 1e-10 * scale * v.norm(), "{apical:?} n = {n}");
                 }
-                assert_eq!(pieces.rigid(1).is_some(), k == 0.0);
+                assert_eq!(pieces.rigid(1).is_some(), !held);
             }
         }
     }
@@ -496,6 +556,8 @@ mod tests {
             lumen_pressure: 0.0,
             environment_stiffness: 0.0,
             lumen_area: None,
+            environment_model: crate::params::EnvironmentModel::Winkler,
+            environment_poisson: None,
         };
         let t = ring_threshold(&r, RingControl::Pressure).unwrap();
         assert_eq!(t.mode, 2, "N = {n}, B = {b}");
@@ -580,6 +642,89 @@ mod tests {
         for w in devs.windows(2) {
             assert!((w[0] / w[1] - 4.0).abs() < 0.8, "{devs:?}");
         }
+    }
+
+    #[test]
+    fn a_large_ring_in_an_elastic_continuum_tends_to_the_strip_on_its_half_space() {
+        // the continuum's mode n feels k_n -> K n / R, the half-space's K q, so the
+        // first mode has the strip's wavelength; but its breathing stiffness
+        // k_0 = 2 mu / R_s falls with R, so the environment's strain compresses
+        // the ring only in part: eps_env - eps_tissue = Y eps_tissue / (2 mu R)
+        // (hoop force Y eps over R against k_0 R (eps_env - eps_tissue)), and
+        // eps_c / eps_strip - 1 falls as 1/R, not 1/R^2: (ratio - 1) R constant
+        let (k, nu) = (0.05, 0.3);
+        let scaled: Vec<f64> = [640, 1280, 2560]
+            .iter()
+            .map(|&n| {
+                let r = RingParams {
+                    environment_stiffness: k,
+                    environment_model: crate::params::EnvironmentModel::Elastic,
+                    environment_poisson: Some(nu),
+                    ..ring(n, 0.0, 0.0, 0.0, Apical::Inside)
+                };
+                let t = ring_threshold(&r, RingControl::Strain).unwrap();
+                let mut p = Params::new(n);
+                p.stroma = crate::params::Stroma::HalfSpace;
+                p.stroma_modulus = k;
+                let strip = crate::stability::first_unstable_mode(&p).unwrap();
+                assert!(
+                    t.mode.abs_diff(strip.mode) <= 1,
+                    "N = {n}: ring n = {}, strip m = {}",
+                    t.mode,
+                    strip.mode
+                );
+                (t.eps_c.unwrap() / strip.eps_c - 1.0) * t.radii.basal
+            })
+            .collect();
+        assert!(scaled.iter().all(|&d| d > 0.0), "{scaled:?}");
+        for w in scaled.windows(2) {
+            assert!((w[1] / w[0] - 1.0).abs() < 0.05, "{scaled:?}");
+        }
+    }
+
+    #[test]
+    fn past_its_threshold_in_a_gel_a_ring_buckles_into_the_threshold_s_mode() {
+        use crate::minimize::{Method, Settings, Silent};
+        let base = RingParams {
+            cells: Params {
+                bm_rigidity: 0.2,
+                ..Params::new(48)
+            },
+            environment_stiffness: 0.5,
+            environment_model: crate::params::EnvironmentModel::Elastic,
+            environment_poisson: Some(0.3),
+            ..RingParams::new(Params::new(48), Apical::Inside)
+        };
+        let t = ring_threshold(&base, RingControl::Strain).unwrap();
+        // from the threshold's mode, mirror-tied: a certified buckled ring whose
+        // strongest harmonic is that mode
+        let past = RingControl::Strain.set(&base, 1.02 * t.eps_c.unwrap());
+        let model = RingModel::new(&past).unwrap();
+        let start =
+            Ring::circle(circle_radii(&past).unwrap(), 48, Apical::Inside).with_mode(0.05, t.mode);
+        let done = crate::relax::ring::relax_ring_with(
+            &model,
+            &start,
+            Method::Newton,
+            &Settings::default(),
+            &mut Silent,
+            true,
+        )
+        .unwrap();
+        assert!(done.certificate.certified && done.certificate.min_eigenvalue > 0.0);
+        let y = done.ring.harmonic(t.mode).0.norm();
+        assert!(done.radii.roundness > 1e-3 && y > 1e-3, "{:?}", done.radii);
+        for n in (2..=6).filter(|&n| n != t.mode) {
+            assert!(done.ring.harmonic(n).0.norm() < y, "n = {n}");
+        }
+        // a core inside (apical outside), stiffer per mode, holds the circle
+        // over the whole strain range: said, not a panic
+        let core = RingParams {
+            apical: Apical::Outside,
+            ..base
+        };
+        let e = ring_threshold(&core, RingControl::Strain).unwrap_err();
+        assert!(e.to_string().contains("stays stable up to strain"), "{e}");
     }
 
     #[test]

@@ -265,6 +265,8 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
                     "apical",
                     "lumen_pressure",
                     "environment_stiffness",
+                    "environment_model",
+                    "environment_poisson",
                     "control",
                     "strip_limit",
                 ],
@@ -284,6 +286,24 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
                         .into(),
                 ));
             }
+            let model = o.string("environment_model", "winkler", &["winkler", "elastic"])?;
+            let poisson = o.opt_f64(
+                "environment_poisson",
+                |v| (0.0..0.5).contains(&v),
+                "0 <= environment_poisson < 0.5 (with environment_model elastic)",
+            )?;
+            if poisson.is_some() && model != "elastic" {
+                return Err(o.err(
+                    "environment_poisson",
+                    "only with environment_model = \"elastic\"".into(),
+                ));
+            }
+            if model == "elastic" && k == 0.0 {
+                return Err(o.err(
+                    "environment_model",
+                    "elastic needs environment_stiffness K > 0".into(),
+                ));
+            }
             TaskSpec::RingThreshold {
                 apical: crate::params::Apical::parse(&o.string(
                     "apical",
@@ -292,6 +312,8 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
                 )?)?,
                 lumen_pressure: o.f64("lumen_pressure", 0.0, f64::is_finite, "a number")?,
                 environment_stiffness: k,
+                environment_model: crate::params::EnvironmentModel::parse(&model)?,
+                environment_poisson: poisson,
                 control: crate::stability::ring::RingControl::parse(&control)?,
                 strip_limit,
             }

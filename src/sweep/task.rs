@@ -126,6 +126,8 @@ pub enum TaskSpec {
         apical: Apical,
         lumen_pressure: f64,
         environment_stiffness: f64,
+        environment_model: crate::params::EnvironmentModel,
+        environment_poisson: Option<f64>,
         control: RingControl,
         strip_limit: bool,
     },
@@ -133,9 +135,10 @@ pub enum TaskSpec {
 
 /// The `ring_threshold` task's row: the ring's threshold and, with
 /// `strip_limit`, the strip's of the same N on a Winkler foundation of the
-/// environment's stiffness k (every mode m, K_bar = k), and the ring's excess
-/// eps_c / eps_c(strip) - 1, which falls as 1/R^2 (docs/model.md, "Stability of
-/// the circle").
+/// environment's stiffness k (every mode m, K_bar = k) or, for an elastic
+/// continuum, on the half-space of its K, and the ring's excess
+/// eps_c / eps_c(strip) - 1, which falls as 1/R^2 (Winkler) or 1/R (elastic)
+/// (docs/model.md, "Stability of the circle", "A ring's environment").
 #[derive(Debug, Clone, Serialize, Columns)]
 pub struct RingThresholdRow {
     /// The ring's threshold.
@@ -267,18 +270,29 @@ impl TaskSpec {
                 apical,
                 lumen_pressure,
                 environment_stiffness,
+                environment_model,
+                environment_poisson,
                 control,
                 strip_limit,
             } => {
                 let r = RingParams {
                     lumen_pressure: *lumen_pressure,
                     environment_stiffness: *environment_stiffness,
+                    environment_model: *environment_model,
+                    environment_poisson: *environment_poisson,
                     ..RingParams::new(*p, *apical)
                 };
                 let threshold = ring_threshold(&r, *control)?;
                 let strip = if *strip_limit {
                     let mut q = Params { strain: 0.0, ..*p };
-                    q.stroma_modulus = environment_stiffness / q.q1();
+                    // Winkler springs k: the strip's K_bar = k; an elastic
+                    // continuum K: the strip's half-space of the same K
+                    if r.elastic_environment() {
+                        q.stroma = crate::params::Stroma::HalfSpace;
+                        q.stroma_modulus = *environment_stiffness;
+                    } else {
+                        q.stroma_modulus = environment_stiffness / q.q1();
+                    }
                     let t = crate::stability::first_unstable_mode(&q)?;
                     Some((t.eps_c, t.mode))
                 } else {

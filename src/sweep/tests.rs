@@ -480,6 +480,21 @@ fn a_ring_threshold_sweep_runs_rings_of_the_point_s_cells_and_names_its_options(
         assert!(c.columns().iter().any(|k| k == col), "{col}");
     }
     assert!(!c.columns().iter().any(|k| k.starts_with("params")));
+    // an elastic continuum beside the strip on the half-space of its K
+    let gel = parse(
+        "task = \"ring_threshold\"\n[sweep]\ndelta = [0.0]\n[options]\nenvironment_stiffness = 0.05\n\
+         environment_model = \"elastic\"\nenvironment_poisson = 0.3\nstrip_limit = true\n",
+    )
+    .unwrap();
+    let row = gel.task().run(&crate::params::Params::new(640)).unwrap();
+    assert!(
+        row["mode"]
+            .as_u64()
+            .unwrap()
+            .abs_diff(row["strip_mode"].as_u64().unwrap())
+            <= 1
+    );
+    assert!(row["strip_excess"].as_f64().unwrap() > 0.0);
     let pressure = parse("task = \"ring_threshold\"\n[sweep]\ndelta = [0.0, 0.5]\n").unwrap();
     let row = pressure
         .task()
@@ -493,6 +508,14 @@ fn a_ring_threshold_sweep_runs_rings_of_the_point_s_cells_and_names_its_options(
         ),
         ("[options]\napical = \"up\"\n", "apical"),
         ("[options]\nmode = 2\n", "mode"),
+        (
+            "[options]\nenvironment_stiffness = 0.5\nenvironment_poisson = 0.3\n",
+            "only with environment_model",
+        ),
+        (
+            "[options]\nenvironment_model = \"elastic\"\n",
+            "environment_stiffness K > 0",
+        ),
     ] {
         let e = err(&format!(
             "task = \"ring_threshold\"\n[sweep]\ndelta = [0.0]\n{text}"

@@ -721,6 +721,7 @@ pub fn eps_c_estimate(p: &Params, m: usize) -> f64 {
     }
 }
 
+pub mod disc;
 pub mod ring;
 #[cfg(test)]
 mod tests;

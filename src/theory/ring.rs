@@ -94,6 +94,34 @@ pub fn rest_radius(r: &RingParams) -> Result<f64> {
 ///   A = s c |R_a^2 - R_b^2|,
 ///
 /// the bending term being the model's B/2 rho^-2 lb with rho = R_b c, the circle
+/// through the basal edges' midpoints, and the environment's (k/2) (r - R_s)^2 lb
+/// (Winkler's), or pi R_s k_0 (R_b - R_s)^2 / N for an elastic continuum (its
+/// breathing mode's stiffness k_0, [`super::disc::disc_stiffness`]).
+pub fn cell_energy<D: Real>(r: &RingParams, rest: f64, apical: D, basal: D) -> D {
+    let p = &r.cells;
+    let (s, c) = (PI / p.n_cells as f64).sin_cos();
+    let sigma = r.apical.sign();
+    // the orientation's sign keeps the expressions smooth: sigma (R_b - R_a) > 0
+    let area = (basal * basal - apical * apical) * (sigma * s * c);
+    let dev = area - p.cell_area;
+    let inner = if sigma > 0.0 { apical } else { basal };
+    // Winkler's (k/2) (R_b - R_s)^2 lb, or the continuum's breathing mode
+    // (1/2) k_0 (R_b - R_s)^2 pi R_s per cell's share 1/N ("A ring's environment")
+    let environment = if r.elastic_environment() {
+        let side = super::disc::Side::of(r.apical);
+        let k0 = super::disc::disc_stiffness(0, rest, r.environment_stiffness, r.poisson(), side);
+        D::from(PI * rest * k0 / p.n_cells as f64)
+    } else {
+        basal * (r.environment_stiffness * s)
+    };
+    dev * dev * p.area_modulus
+        + (apical * (p.gamma + p.delta) + basal * (p.gamma - p.delta)) * s
+        + (basal - apical) * sigma
+        + basal.recip() * (p.bm_rigidity * s / (c * c))
+        - inner * inner * (r.lumen_pressure * s * c)
+        + (basal - rest) * (basal - rest) * environment
+}
+
 /// Lévy's buckling pressure of the ring's circle, 3 D / R^3 (the magnitude of
 /// the critical deflating pressure, docs/model.md, "Stability of the circle"),
 /// with the tissue's rigidity D = B + (2 - Delta^2) / 8 and R the mid-radius of
@@ -113,23 +141,6 @@ pub fn levy_pressure(r: &RingParams) -> f64 {
     let radii = incompressible_radii(r);
     let mid = 0.5 * (radii.basal + radii.apical);
     3.0 * d / mid.powi(3)
-}
-
-/// through the basal edges' midpoints, and the environment's (k/2) (r - R_s)^2 lb.
-pub fn cell_energy<D: Real>(r: &RingParams, rest: f64, apical: D, basal: D) -> D {
-    let p = &r.cells;
-    let (s, c) = (PI / p.n_cells as f64).sin_cos();
-    let sigma = r.apical.sign();
-    // the orientation's sign keeps the expressions smooth: sigma (R_b - R_a) > 0
-    let area = (basal * basal - apical * apical) * (sigma * s * c);
-    let dev = area - p.cell_area;
-    let inner = if sigma > 0.0 { apical } else { basal };
-    dev * dev * p.area_modulus
-        + (apical * (p.gamma + p.delta) + basal * (p.gamma - p.delta)) * s
-        + (basal - apical) * sigma
-        + basal.recip() * (p.bm_rigidity * s / (c * c))
-        - inner * inner * (r.lumen_pressure * s * c)
-        + basal * (basal - rest) * (basal - rest) * (r.environment_stiffness * s)
 }
 
 /// The radii of the circle whose cells have area `area` and thickness

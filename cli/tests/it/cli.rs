@@ -1191,6 +1191,45 @@ fn a_ring_s_relaxation_writes_a_state_that_starts_the_next_one() {
         assert_eq!(o.status.code(), Some(2));
         assert!(stderr(&o).contains("broken.json"), "{}", stderr(&o));
     }
+    // an elastic environment's flags, named where they do not fit
+    for (args, what) in [
+        (
+            vec!["--environment-model", "elastic"],
+            "add --geometry ring",
+        ),
+        (
+            vec!["--geometry", "ring", "--environment-model", "elastic"],
+            "environment_stiffness K > 0",
+        ),
+        (
+            vec![
+                "--geometry",
+                "ring",
+                "--environment-stiffness",
+                "1",
+                "--environment-poisson",
+                "0.3",
+            ],
+            "unless environment_model is elastic",
+        ),
+        (
+            vec![
+                "--geometry",
+                "ring",
+                "--environment-stiffness",
+                "1",
+                "--environment-model",
+                "elastic",
+                "--environment-poisson",
+                "0.5",
+            ],
+            "0 <= environment_poisson < 0.5",
+        ),
+    ] {
+        let o = epiflex(&[&["relax"][..], &args].concat());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(what), "{args:?}: {}", stderr(&o));
+    }
 }
 
 #[test]
