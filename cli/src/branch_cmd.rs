@@ -412,14 +412,16 @@ fn ring_branch(a: BranchArgs) -> Result<()> {
         json_with_written(&b, &written);
     } else {
         println!(
-            "threshold    {} = {:.9e}, mode n = {}; d|Y_n|^2/d|c - c_c| = {}",
+            "threshold    {} = {:.9e}, mode n = {}; d|Y_n|^2/d|c - c_c| = {} (first points), {} (weakly nonlinear)",
             match control {
                 epiflex::stability::ring::RingControl::Pressure => "pressure_c",
                 epiflex::stability::ring::RingControl::Strain => "eps_c",
             },
             b.critical,
             b.mode,
-            b.amplitude_slope.map_or("-".into(), |c| format!("{c:.6e}"))
+            b.amplitude_slope.map_or("-".into(), |c| format!("{c:.6e}")),
+            b.weakly_nonlinear_slope
+                .map_or("-".into(), |c| format!("{c:.6e}"))
         );
         println!(
             "{:>13} {:>16} {:>11} {:>5} {:>10} {:>10} {:>11}",

@@ -272,6 +272,12 @@ fn ring_threshold(a: &ThresholdArgs, ring: &epiflex::params::RingParams) -> Resu
             "radii        basal {:.9}, apical {:.9} at the threshold",
             t.radii.basal, t.radii.apical
         );
+        if let (Some(c), Some(b)) = (t.amplitude_slope, t.bifurcation) {
+            println!(
+                "d|Y_n|^2/d|c - c_c|  {c:.6e}   ({} bifurcation)",
+                b.as_str()
+            );
+        }
     }
     Ok(())
 }

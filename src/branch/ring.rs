@@ -74,6 +74,10 @@ pub struct RingBranch {
     /// d|Y_n|^2 / d|c - c_c| from the first two points: > 0 where the buckled
     /// ring grows continuously from the circle.
     pub amplitude_slope: Option<f64>,
+    /// The same slope from the circle's derivatives at the threshold (its
+    /// weakly nonlinear coefficient), where derived.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weakly_nonlinear_slope: Option<f64>,
     /// The points, in order.
     pub points: Vec<RingBranchPoint>,
     /// Whether the end was reached.
@@ -166,7 +170,15 @@ pub fn ring_branch(
         let done = match done {
             Ok(d) => d,
             Err(e) => {
-                stopped = Some(format!("at {} = {v:.6e}: {e}", control.name()));
+                // a subcritical threshold has no small-amplitude branch past it
+                let why = match (k, t.bifurcation) {
+                    (0, Some(crate::stability::Bifurcation::Subcritical)) => {
+                        " (the threshold is subcritical, d|Y_n|^2/d|c - c_c| < 0: no small \
+                         buckle exists past it, the ring jumps)"
+                    }
+                    _ => "",
+                };
+                stopped = Some(format!("at {} = {v:.6e}: {e}{why}", control.name()));
                 break;
             }
         };
@@ -223,6 +235,7 @@ pub fn ring_branch(
         critical,
         mode: n,
         amplitude_slope,
+        weakly_nonlinear_slope: t.amplitude_slope,
         complete: stopped.is_none(),
         stopped,
         points,

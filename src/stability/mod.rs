@@ -7,6 +7,8 @@
 //! pieces give every block in O(1) work; no 4N x 4N matrix is ever formed.
 
 pub mod ring;
+mod ring_blocks;
+pub mod ring_weakly;
 mod weakly;
 pub use weakly::{Bifurcation, WeaklyNonlinear, weakly_nonlinear};
 

@@ -583,3 +583,182 @@ fn the_discrete_model_follows_the_theory_in_its_regimes_and_the_phase_prediction
         assert_eq!(pred.phase, want, "Delta = {delta}: theory");
     }
 }
+
+/// The ring's weakly nonlinear coefficient (ring_weakly.rs), against the dense
+/// Hessian, the energy along its path and certified relaxations.
+mod ring_weakly {
+    use crate::energy::RingModel;
+    use crate::minimize::{Method, Settings, Silent};
+    use crate::params::RingParams;
+    use crate::params::{Apical, Params};
+    use crate::ring::Ring;
+    use crate::stability::Bifurcation;
+    use crate::stability::ring::RingControl;
+    use crate::stability::ring::ring_threshold;
+    use crate::stability::ring_weakly::{ring_weakly_nonlinear, third_and_fourth};
+    use crate::theory::ring::circle_radii_at;
+
+    /// |Y_n|^2 / |c - c_c| of a certified, mirror-tied relaxation at c_c + f |c_c|
+    /// past the threshold, from the circle seeded with the mode.
+    fn relaxed_slope(r: &RingParams, control: RingControl, cc: f64, mode: usize, f: f64) -> f64 {
+        let past = if control == RingControl::Pressure {
+            -1.0
+        } else {
+            1.0
+        };
+        let d = f * cc.abs();
+        let q = control.set(r, cc + past * d);
+        let model = RingModel::new(&q).unwrap();
+        let radii = circle_radii_at(&q, model.rest_radius()).unwrap();
+        let start = Ring::circle(radii, q.cells.n_cells, q.apical)
+            .with_mode(0.02 * radii.basal * f.sqrt(), mode);
+        let s = Settings {
+            tol: 1e-12,
+            step_tol: 1e-9,
+            ..Settings::default()
+        };
+        let done = crate::relax::ring::relax_ring_with(
+            &model,
+            &start,
+            Method::Newton,
+            &s,
+            &mut Silent,
+            true,
+        )
+        .unwrap();
+        assert!(done.certificate.min_eigenvalue > 0.0);
+        done.ring.harmonic(mode).0.norm_sqr() / d
+    }
+
+    #[test]
+    fn the_mode_is_null_and_the_correction_solves_the_second_order_equation() {
+        // against the dense Hessian of the circle at the threshold (N = 16)
+        let r = RingParams {
+            cells: Params {
+                delta: 0.6,
+                bm_rigidity: 0.1,
+                ..Params::new(16)
+            },
+            environment_stiffness: 0.02,
+            ..RingParams::new(Params::new(16), Apical::Inside)
+        };
+        let t = ring_threshold(&r, RingControl::Pressure).unwrap();
+        let cc = t.pressure_c.unwrap();
+        let w = ring_weakly_nonlinear(&r, RingControl::Pressure, cc, t.mode).unwrap();
+        let at = RingControl::Pressure.set(&r, cc);
+        let model = RingModel::new(&at).unwrap();
+        let circle = Ring::circle(t.radii, 16, Apical::Inside);
+        let dim = circle.dofs.len();
+        let mut h = nalgebra::DMatrix::<f64>::zeros(dim, dim);
+        model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+        let phi = nalgebra::DVector::from_column_slice(&w.phi);
+        assert!((&h * &phi).norm() < 1e-7, "{}", (&h * &phi).norm());
+        let (rr, e4) = third_and_fourth(&model, &circle, &w.phi);
+        let psi = nalgebra::DVector::from_column_slice(&w.psi);
+        let rv = nalgebra::DVector::from_column_slice(&rr);
+        assert!(
+            (&h * &psi + &rv * 0.5).norm() < 1e-8 * rv.amax(),
+            "{}",
+            (&h * &psi + &rv * 0.5).norm()
+        );
+        // E4 against differences of the energy along phi
+        let e = |s: f64| {
+            model.energy(&Ring {
+                dofs: circle
+                    .dofs
+                    .iter()
+                    .zip(&w.phi)
+                    .map(|(a, b)| a + s * b)
+                    .collect(),
+                apical: Apical::Inside,
+            })
+        };
+        let s = 2e-2;
+        let fd = (e(2.0 * s) - 4.0 * e(s) + 6.0 * e(0.0) - 4.0 * e(-s) + e(-2.0 * s)) / s.powi(4);
+        assert!(
+            (fd - e4).abs() < 1e-3 * e4.abs().max(1.0),
+            "E4 {e4} vs fd {fd}"
+        );
+    }
+
+    #[test]
+    fn the_energy_along_the_second_order_path_is_the_quartic_of_either_sign() {
+        // at c_c, x0 + a phi + a^2 psi has E - E0 = g a^4 / 24 + O(a^6): a check of g
+        // where relaxations cannot follow (subcritical: no small buckle past c_c)
+        let sub = RingParams {
+            cells: Params {
+                delta: 1.0,
+                ..Params::new(40)
+            },
+            environment_stiffness: 0.1,
+            ..RingParams::new(Params::new(40), Apical::Inside)
+        };
+        let sup = RingParams::new(Params::new(24), Apical::Inside);
+        for (r, control, want) in [
+            (sub, RingControl::Strain, Bifurcation::Subcritical),
+            (sup, RingControl::Pressure, Bifurcation::Supercritical),
+        ] {
+            let t = ring_threshold(&r, control).unwrap();
+            let cc = t.pressure_c.or(t.eps_c).unwrap();
+            assert_eq!(t.bifurcation, Some(want));
+            let w = ring_weakly_nonlinear(&r, control, cc, t.mode).unwrap();
+            let at = control.set(&r, cc);
+            let model = RingModel::new(&at).unwrap();
+            let circle = Ring::circle(t.radii, r.cells.n_cells, r.apical);
+            let e = |a: f64| {
+                let dofs = (0..circle.dofs.len())
+                    .map(|k| circle.dofs[k] + a * w.phi[k] + a * a * w.psi[k])
+                    .collect();
+                model.energy(&Ring {
+                    dofs,
+                    apical: r.apical,
+                })
+            };
+            let e0 = e(0.0);
+            // (E(a) - E0) / a^4 at two amplitudes, extrapolated in a^2
+            let q = |a: f64| (e(a) - e0) / a.powi(4);
+            let (a1, a2) = (0.02, 0.04);
+            let fit = (4.0 * q(a1) - q(a2)) / 3.0;
+            let dev = (24.0 * fit / w.quartic - 1.0).abs();
+            assert!(
+                dev < 1e-2,
+                "{want:?}: 24 fit {} vs g {}",
+                24.0 * fit,
+                w.quartic
+            );
+        }
+    }
+
+    #[test]
+    fn the_slope_agrees_with_certified_relaxations_extrapolated_to_threshold() {
+        let deflated = RingParams::new(Params::new(24), Apical::Inside);
+        let confined = RingParams {
+            cells: Params {
+                bm_rigidity: 0.2,
+                delta: 0.5,
+                ..Params::new(60)
+            },
+            environment_stiffness: 0.05,
+            ..RingParams::new(Params::new(60), Apical::Inside)
+        };
+        for (name, r, control) in [
+            ("deflated", deflated, RingControl::Pressure),
+            ("confined", confined, RingControl::Strain),
+        ] {
+            let t = ring_threshold(&r, control).unwrap();
+            let cc = t.pressure_c.or(t.eps_c).unwrap();
+            let w = ring_weakly_nonlinear(&r, control, cc, t.mode).unwrap();
+            let (s1, s4) = (
+                relaxed_slope(&r, control, cc, t.mode, 1e-3),
+                relaxed_slope(&r, control, cc, t.mode, 4e-3),
+            );
+            let c = (4.0 * s1 - s4) / 3.0;
+            let dev = (c / w.amplitude_slope - 1.0).abs();
+            eprintln!(
+                "{name}: n = {}, c = {:.6e}, relax {c:.6e} ({s1:.6e}, {s4:.6e}), dev {dev:.1e}",
+                t.mode, w.amplitude_slope
+            );
+            assert!(dev < 1e-4, "{name}: c = {} vs relax {c}", w.amplitude_slope);
+        }
+    }
+}

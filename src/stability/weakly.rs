@@ -180,33 +180,51 @@ pub fn weakly_nonlinear(p: &Params, t: &Threshold) -> Result<WeaklyNonlinear> {
             ((total - captured).abs() / total).sqrt()
         )));
     }
-    let quartic = e4 - 3.0 * rhr;
-    let c = -6.0 * slope * mode_amplitude * mode_amplitude / quartic;
-    if !c.is_finite() || quartic == 0.0 {
-        return Err(Error::NotApplicable(format!(
-            "the weakly nonlinear coefficient is not defined: quartic coefficient {quartic:e}, \
-             eigenvalue slope {slope:e}"
-        )));
+    WeaklyNonlinear::of(slope, 1.0, mode_amplitude, e4, rhr, phi, psi)
+}
+
+impl WeaklyNonlinear {
+    /// The coefficients from their parts: lambda' = `slope`, `past` the sign of
+    /// the control's change past the threshold (+1 for a strain raised, -1 for a
+    /// pressure lowered), |Y_phi| = `mode_amplitude`, E4 = `e4`, r . H^+ r = `rhr`:
+    /// g = E4 - 3 r . H^+ r and c = -6 lambda' past |Y_phi|^2 / g.
+    pub(super) fn of(
+        slope: f64,
+        past: f64,
+        mode_amplitude: f64,
+        e4: f64,
+        rhr: f64,
+        phi: Vec<f64>,
+        psi: Vec<f64>,
+    ) -> Result<WeaklyNonlinear> {
+        let quartic = e4 - 3.0 * rhr;
+        let c = -6.0 * slope * past * mode_amplitude * mode_amplitude / quartic;
+        if !c.is_finite() || quartic == 0.0 {
+            return Err(Error::NotApplicable(format!(
+                "the weakly nonlinear coefficient is not defined: quartic coefficient {quartic:e}, \
+                 eigenvalue slope {slope:e}"
+            )));
+        }
+        Ok(WeaklyNonlinear {
+            amplitude_slope: c,
+            bifurcation: if c > 0.0 {
+                Bifurcation::Supercritical
+            } else {
+                Bifurcation::Subcritical
+            },
+            eigenvalue_slope: slope,
+            quartic,
+            quartic_direct: e4,
+            mode_amplitude,
+            phi,
+            psi,
+        })
     }
-    Ok(WeaklyNonlinear {
-        amplitude_slope: c,
-        bifurcation: if c > 0.0 {
-            Bifurcation::Supercritical
-        } else {
-            Bifurcation::Subcritical
-        },
-        eigenvalue_slope: slope,
-        quartic,
-        quartic_direct: e4,
-        mode_amplitude,
-        phi,
-        psi,
-    })
 }
 
 /// Pseudo-inverse of a Hermitian 4x4 block: eigenvalues below 1e-10 of the
 /// largest (the translations in m = 0) are dropped.
-fn pinv(h: &Matrix4<C64>) -> Matrix4<C64> {
+pub(super) fn pinv(h: &Matrix4<C64>) -> Matrix4<C64> {
     let eig = h.symmetric_eigen();
     let big = eig.eigenvalues.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let mut out = Matrix4::<C64>::zeros();
