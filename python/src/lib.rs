@@ -665,6 +665,85 @@ fn energy_json(state: &State) -> PyResult<String> {
         .map_err(err)
 }
 
+/// A ring's state file (its JSON text, as `RingRelaxResult.state` holds it)
+/// checked as `relax --geometry ring --from-state` checks one.
+fn ring_state_of(text: &str) -> PyResult<(RingParams, epiflex::ring::Ring)> {
+    let file: epiflex::io::RingStateFile = serde_json::from_str(text).map_err(|e| {
+        err(epiflex::Error::InvalidState {
+            location: None,
+            message: format!("a ring's state: {e}"),
+        })
+    })?;
+    file.checked(None).map_err(err)
+}
+
+/// `epiflex energy --state ring.json --json` of a ring's state (its JSON text).
+#[pyfunction]
+fn ring_energy_json(state: &str) -> PyResult<String> {
+    let (r, ring) = ring_state_of(state)?;
+    epiflex::commands::ring_energy(&r, &ring)
+        .map(|e| text(&e))
+        .map_err(err)
+}
+
+/// `epiflex relax --geometry ring --from-state ... --json` (as text, the
+/// relaxed ring's state under "_state"): the ring `state` (JSON text) relaxed
+/// with its own parameters, or with `params` (a ring of the same N and side).
+#[pyfunction]
+#[pyo3(signature = (state, params=None, method="newton", tol=1e-10, step_tol=1e-6, max_iter=None))]
+fn relax_ring_state(
+    py: Python<'_>,
+    state: &str,
+    params: Option<&Params>,
+    method: &str,
+    tol: f64,
+    step_tol: f64,
+    max_iter: Option<i64>,
+) -> PyResult<String> {
+    let (own, start) = ring_state_of(state)?;
+    let r = match params {
+        None => own,
+        Some(p) => {
+            let Some(r) = p.ring_of(Some(own.cells.n_cells as i64), own.cells.strain)? else {
+                return Err(bad(
+                    "params",
+                    "a strip's",
+                    "a ring's (geometry=\"ring\") for a ring's state",
+                ));
+            };
+            if r.apical != own.apical {
+                return Err(bad(
+                    "apical",
+                    r.apical.name(),
+                    format!(
+                        "the state's side, {} (its cells would turn inside out)",
+                        own.apical.name()
+                    ),
+                ));
+            }
+            r
+        }
+    };
+    let method = method_of(method)?;
+    let o = epiflex::commands::RelaxOptions {
+        method,
+        settings: Settings {
+            tol: positive("tol", tol)?,
+            step_tol: positive("step_tol", step_tol)?,
+            max_iter: counts("max_iter", max_iter, 1)?
+                .unwrap_or(epiflex::commands::ring_max_iter(&r, method)),
+        },
+        ..epiflex::commands::RelaxOptions::default()
+    };
+    let done = interruptible(py, move || {
+        epiflex::commands::relax_ring_from(&r, &start, &o, &mut epiflex::minimize::Silent)
+    })?;
+    let mut v = serde_json::to_value(&done).expect("a result serialises to JSON");
+    v["_state"] = serde_json::to_value(epiflex::io::RingStateFile::new(&r, &done.ring))
+        .expect("a state serialises");
+    Ok(v.to_string())
+}
+
 /// `epiflex threshold --json`, as text.
 #[pyfunction]
 #[pyo3(signature = (params, n_cells=None, mode=1, all_modes=false, method="bloch", control=None))]
@@ -821,7 +900,7 @@ fn relax(
             return Err(bad(
                 "from_state",
                 "given",
-                "not for a ring from Python yet (the CLI's relax --geometry ring --from-state reads a ring's state file)",
+                "a ring's state (a dict, RingRelaxResult.state) for a ring, not a strip's State",
             ));
         }
         let done = interruptible(py, move || {
@@ -1185,6 +1264,8 @@ fn _epiflex(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<State>()?;
     m.add_function(wrap_pyfunction!(state_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(energy_json, m)?)?;
+    m.add_function(wrap_pyfunction!(ring_energy_json, m)?)?;
+    m.add_function(wrap_pyfunction!(relax_ring_state, m)?)?;
     m.add_function(wrap_pyfunction!(threshold_json, m)?)?;
     m.add_function(wrap_pyfunction!(optimum_json, m)?)?;
     m.add_function(wrap_pyfunction!(theory_json, m)?)?;

@@ -114,6 +114,29 @@ def test_rings_relax_and_find_their_threshold_as_the_cli():
         epiflex.threshold(epiflex.Params(), control="pressure")
 
 
+def test_a_ring_s_state_gives_its_energy_and_starts_a_relaxation_as_the_cli(tmp_path):
+    p = epiflex.Params(geometry="ring", n_cells=30, delta=0.3, lumen_pressure=0.01)
+    r = epiflex.relax(p, noise=0.02, seed=1)
+    path = tmp_path / "ring.json"
+    r.save(str(path))
+    e = epiflex.energy(r.state)
+    assert e.to_dict() == cli("energy", "--state", str(path))
+    assert abs(e.energy - r.energy) < 1e-12 and e.max_force < 1e-9
+    again = epiflex.relax(from_state=r.state)
+    assert again.to_dict() == cli("relax", "--geometry", "ring", "--from-state", str(path))
+    assert abs(again.energy - r.energy) < 1e-12
+    # other parameters of the same ring: inflated further
+    more = epiflex.relax(from_state=r.state, params=p.replace(lumen_pressure=0.05))
+    assert more.lumen_area > r.lumen_area and more.certificate["certified"]
+    with pytest.raises(epiflex.ParameterError, match="apical"):
+        epiflex.relax(from_state=r.state, params=p.replace(apical="outside"))
+    with pytest.raises(epiflex.ParameterError, match="strain"):
+        epiflex.relax(from_state=r.state, strain=0.1)
+    broken = dict(r.state, basal=r.state["basal"][:-1])
+    with pytest.raises(epiflex.ParameterError, match="state"):
+        epiflex.energy(broken)
+
+
 def test_a_ring_s_branch_is_the_cli_s_with_its_states():
     p = epiflex.Params(geometry="ring", n_cells=24)
     b = epiflex.ring_branch(p, -0.12, points=3)

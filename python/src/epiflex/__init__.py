@@ -417,14 +417,21 @@ def theory(params: Params, length: Optional[float] = None) -> TheoryResult:
     return TheoryResult(json.loads(_epiflex.theory_json(params, length)))
 
 
-def energy(state: State) -> EnergyResult:
-    """The energy, its terms and gradient of a state, as ``epiflex energy --json``.
+def energy(state: Union[State, dict]) -> EnergyResult:
+    """The energy, its terms and gradient of a state, as ``epiflex energy --json``:
+    a strip's :class:`State`, or a ring's state (the dict of
+    ``RingRelaxResult.state``, checked as its state file is).
 
     >>> r = relax(Params(), strain=0.02)
     >>> e = energy(r.state)
     >>> e.energy == r.energy, e.max_force < 1e-10
     (True, True)
+    >>> ring = relax(Params(geometry="ring", n_cells=30))
+    >>> abs(energy(ring.state).energy - ring.energy) < 1e-12
+    True
     """
+    if isinstance(state, dict):
+        return EnergyResult(json.loads(_epiflex.ring_energy_json(json.dumps(state))))
     return EnergyResult(json.loads(_epiflex.energy_json(state)))
 
 
@@ -433,7 +440,7 @@ def relax(
     strain: Optional[float] = None,
     *,
     n_cells: Optional[int] = None,
-    from_state: Optional[State] = None,
+    from_state: Optional[Union[State, dict]] = None,
     perturb: float = 0.05,
     harmonic: int = 1,
     noise: float = 0.0,
@@ -457,7 +464,9 @@ def relax(
     environment_stiffness=...)``) relaxes from its circle of least energy with
     the radial mode ``harmonic`` of amplitude ``perturb`` and noise, as
     ``epiflex relax --geometry ring``; ``strain`` is its environment's. The
-    result is a :class:`RingRelaxResult` (its ``state`` the ring's state file).
+    result is a :class:`RingRelaxResult` (its ``state`` the ring's state file);
+    ``from_state`` a ring's state relaxes it again, with its own parameters or
+    ``params`` (a ring of the same side), as ``relax --geometry ring --from-state``.
 
     >>> ring = relax(Params(geometry="ring", n_cells=40), noise=0.02)
     >>> ring.certificate["certified"], ring.radii["roundness"] < 1e-9
@@ -470,6 +479,17 @@ def relax(
     >>> abs(again.energy - r.energy) < 1e-12
     True
     """
+    if isinstance(from_state, dict):  # a ring's state file
+        for name, v in (("strain", strain), ("n_cells", n_cells)):
+            if v is not None:
+                raise ParameterError(
+                    f"parameter {name} = {v} is out of range: allowed none with a ring's "
+                    "from_state (its vertices set N, its parameters or params= the rest)"
+                )
+        data = json.loads(_epiflex.relax_ring_state(
+            json.dumps(from_state), params, method, tol, step_tol, max_iter,
+        ))
+        return RingRelaxResult(data, data.pop("_state"))
     s, state = _epiflex.relax(
         params, strain, n_cells, from_state, perturb, harmonic, noise, seed,
         method, tol, step_tol, max_iter,
