@@ -149,6 +149,68 @@ impl Disc {
         Self::add_centred(&w, out);
     }
 
+    /// r = E3[phi, phi, .] (all variables) and E4[phi^4] of the term at x, exact:
+    /// along x + t phi each d_j moves by delta_j = phi_j - mean(phi) (basal), so
+    /// rho_j = |d_j + t delta_j| has the derivatives, with u = e_j . delta_j and
+    /// w^2 = |delta_j|^2 - u^2,
+    ///
+    ///   rho_1 = u,  rho_2 = w^2 / rho,  rho_3 = -3 u w^2 / rho^2,
+    ///   rho_4 = 3 w^2 (4 u^2 - w^2) / rho^3,
+    ///
+    /// and with E = r^T M r / 2 (M the kernel's circulant, applied by FFT),
+    /// E4 = 3 rho_2^T M rho_2 + 4 rho_1^T M rho_3 + r^T M rho_4, and r the
+    /// gradient of E2 = rho_1^T M rho_1 + r^T M rho_2 in x (for the ring's weakly
+    /// nonlinear coefficient, docs/model.md).
+    pub fn third_and_fourth(&self, x: &[f64], phi: &[f64]) -> (Vec<f64>, f64) {
+        let off = Self::offsets(x);
+        let n = off.len();
+        let mean = (0..n).fold([0.0, 0.0], |m, j| {
+            [
+                m[0] + phi[4 * j] / n as f64,
+                m[1] + phi[4 * j + 1] / n as f64,
+            ]
+        });
+        let delta: Vec<[f64; 2]> = (0..n)
+            .map(|j| [phi[4 * j] - mean[0], phi[4 * j + 1] - mean[1]])
+            .collect();
+        let mut d = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut r0 = vec![0.0; n];
+        for j in 0..n {
+            let ((e, rho), dl) = (off[j], delta[j]);
+            let u = e[0] * dl[0] + e[1] * dl[1];
+            let w2 = dl[0] * dl[0] + dl[1] * dl[1] - u * u;
+            r0[j] = rho - self.rest;
+            d[0][j] = u;
+            d[1][j] = w2 / rho;
+            d[2][j] = -3.0 * u * w2 / (rho * rho);
+            d[3][j] = 3.0 * w2 * (4.0 * u * u - w2) / (rho * rho * rho);
+        }
+        let m = |v: &[f64]| {
+            let mut out = vec![0.0; n];
+            self.spectral.apply(self.length, v, &mut out);
+            out
+        };
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let (m0, m1, m2) = (m(&r0), m(&d[0]), m(&d[1]));
+        let e4 = 3.0 * dot(&d[1], &m2) + 4.0 * dot(&d[0], &m(&d[2])) + dot(&r0, &m(&d[3]));
+        // grad_d of E2: 2 (M rho_1)_j grad rho_1j + (M rho_2)_j e_j + (M r)_j grad rho_2j
+        let v: Vec<[f64; 2]> = (0..n)
+            .map(|j| {
+                let ((e, rho), dl) = (off[j], delta[j]);
+                let (u, w2) = (d[0][j], d[1][j] * rho);
+                let perp = [(dl[0] - e[0] * u) / rho, (dl[1] - e[1] * u) / rho];
+                let grad_rho2 = [
+                    -2.0 * u * perp[0] / rho - w2 * e[0] / (rho * rho),
+                    -2.0 * u * perp[1] / rho - w2 * e[1] / (rho * rho),
+                ];
+                [0, 1].map(|c| 2.0 * m1[j] * perp[c] + m2[j] * e[c] + m0[j] * grad_rho2[c])
+            })
+            .collect();
+        let mut r = vec![0.0; x.len()];
+        Self::add_centred(&v, &mut r);
+        (r, e4)
+    }
+
     /// Every entry (row, column, value) of the term's dense Hessian at x, column
     /// by column from [`Disc::apply`]: O(N^2 log N), for dense checks at small N.
     pub fn dense_entries(&self, x: &[f64], mut put: impl FnMut(usize, usize, f64)) {
@@ -243,6 +305,58 @@ mod tests {
                     "{apical:?} n {n}: {e} vs {want}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_third_and_fourth_derivatives_are_the_gradient_s_differences() {
+        // r = E3[phi, phi, .] against the second difference of the gradient along
+        // phi, E4 against the difference of r . phi along phi
+        for apical in [Apical::Inside, Apical::Outside] {
+            let r = params(12, apical, 0.3);
+            let ring = noisy(&r, 4);
+            let disc = Disc::new(
+                &r,
+                0.9 * crate::theory::ring::incompressible_radii(&r).basal,
+            );
+            let x = &ring.dofs;
+            let phi: Vec<f64> = (0..x.len()).map(|k| ((k as f64) * 0.913).sin()).collect();
+            let (r3, e4) = disc.third_and_fourth(x, &phi);
+            let at = |s: f64| -> Vec<f64> { x.iter().zip(&phi).map(|(a, b)| a + s * b).collect() };
+            let grad = |s: f64| {
+                let mut g = vec![0.0; x.len()];
+                disc.energy_gradient(&at(s), Some(&mut g));
+                g
+            };
+            // the second difference at two steps, extrapolated: its O(s^2) error
+            // is large where the ring comes near its centre (apical outside)
+            let second = |s: f64| -> Vec<f64> {
+                let (gp, g0, gm) = (grad(s), grad(0.0), grad(-s));
+                (0..x.len())
+                    .map(|k| (gp[k] - 2.0 * g0[k] + gm[k]) / (s * s))
+                    .collect()
+            };
+            let (fine, coarse) = (second(5e-4), second(1e-3));
+            let scale = r3.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for k in 0..x.len() {
+                let fd = (4.0 * fine[k] - coarse[k]) / 3.0;
+                assert!(
+                    (fd - r3[k]).abs() < 1e-6 * scale,
+                    "{apical:?} {k}: {fd} vs {}",
+                    r3[k]
+                );
+            }
+            // E4 = d/dt (r(x + t phi) . phi): the central difference of the checked r
+            let r_phi = |t: f64| {
+                let (rt, _) = disc.third_and_fourth(&at(t), &phi);
+                rt.iter().zip(&phi).map(|(a, b)| a * b).sum::<f64>()
+            };
+            let d = |h: f64| (r_phi(h) - r_phi(-h)) / (2.0 * h);
+            let fd4 = (4.0 * d(5e-5) - d(1e-4)) / 3.0;
+            assert!(
+                (fd4 - e4).abs() < 1e-6 * e4.abs(),
+                "{apical:?}: E4 {e4} vs {fd4}"
+            );
         }
     }
 

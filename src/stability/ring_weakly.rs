@@ -29,8 +29,7 @@ use std::f64::consts::PI;
 /// `critical`, mode `mode` (from [`super::ring::ring_threshold`]), in the
 /// strip's [`WeaklyNonlinear`] with the control c in place of the strain:
 /// `amplitude_slope` is d|Y_n|^2 / d|c - c_c| (|Y_n| the basal radius's n-th
-/// harmonic, [`Ring::harmonic`]), `eigenvalue_slope` d lambda_n / dc. Not
-/// derived for an elastic continuum (its term is not a sum of local pieces).
+/// harmonic, [`Ring::harmonic`]), `eigenvalue_slope` d lambda_n / dc.
 pub fn ring_weakly_nonlinear(
     r: &RingParams,
     control: RingControl,
@@ -39,13 +38,6 @@ pub fn ring_weakly_nonlinear(
 ) -> Result<WeaklyNonlinear> {
     let at = control.set(r, critical);
     let model = RingModel::new(&at)?;
-    if model.disc().is_some() {
-        return Err(Error::NotApplicable(
-            "the weakly nonlinear coefficient of a ring in an elastic continuum is not derived \
-             (its term is not a sum of local pieces)"
-                .into(),
-        ));
-    }
     let n = at.cells.n_cells;
     if mode == 0 || (3 * mode).is_multiple_of(n) {
         return Err(Error::NotApplicable(format!(
@@ -157,14 +149,20 @@ type D4 = Dual2<Dual2<f64>>;
 type D3 = Dual2<Dual64>;
 
 /// r = E3[phi, phi, .] and E4[phi^4] of the ring at x, exact: the cells' local
-/// pieces and the Winkler springs' on nested dual numbers along phi (the
-/// lumen's term is quadratic: no third or fourth derivative).
+/// pieces and the Winkler springs' on nested dual numbers along phi, the
+/// elastic continuum's from its closed forms ([`crate::energy::Disc::third_and_fourth`];
+/// the lumen's term is quadratic: no third or fourth derivative).
 pub(super) fn third_and_fourth(model: &RingModel, ring: &Ring, phi: &[f64]) -> (Vec<f64>, f64) {
     let x = &ring.dofs;
     let n = ring.n_cells();
     let closed = Coordinates::closed();
     let coef = model.cells().coefficients();
-    let k = model.params().environment_stiffness;
+    // Winkler springs' stiffness; an elastic continuum's is its own below
+    let k = if model.params().held() {
+        model.params().environment_stiffness
+    } else {
+        0.0
+    };
     let rest = model.rest_radius();
     let mut r = vec![0.0; 4 * n];
     let mut e4 = 0.0;
@@ -211,6 +209,11 @@ pub(super) fn third_and_fourth(model: &RingModel, ring: &Ring, phi: &[f64]) -> (
                 &|v| environment::environment_energy(k, rest, [v[0], v[1]], [v[2], v[3]]),
             );
         }
+    }
+    if let Some(disc) = model.disc() {
+        let (rd, ed) = disc.third_and_fourth(x, phi);
+        r.iter_mut().zip(&rd).for_each(|(a, b)| *a += b);
+        e4 += ed;
     }
     (r, e4)
 }

@@ -632,8 +632,9 @@ mod ring_weakly {
 
     #[test]
     fn the_mode_is_null_and_the_correction_solves_the_second_order_equation() {
-        // against the dense Hessian of the circle at the threshold (N = 16)
-        let r = RingParams {
+        // against the dense Hessian of the circle at the threshold (N = 16), in
+        // Winkler springs and in an elastic continuum
+        let springs = RingParams {
             cells: Params {
                 delta: 0.6,
                 bm_rigidity: 0.1,
@@ -642,43 +643,77 @@ mod ring_weakly {
             environment_stiffness: 0.02,
             ..RingParams::new(Params::new(16), Apical::Inside)
         };
-        let t = ring_threshold(&r, RingControl::Pressure).unwrap();
-        let cc = t.pressure_c.unwrap();
-        let w = ring_weakly_nonlinear(&r, RingControl::Pressure, cc, t.mode).unwrap();
-        let at = RingControl::Pressure.set(&r, cc);
-        let model = RingModel::new(&at).unwrap();
-        let circle = Ring::circle(t.radii, 16, Apical::Inside);
-        let dim = circle.dofs.len();
-        let mut h = nalgebra::DMatrix::<f64>::zeros(dim, dim);
-        model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
-        let phi = nalgebra::DVector::from_column_slice(&w.phi);
-        assert!((&h * &phi).norm() < 1e-7, "{}", (&h * &phi).norm());
-        let (rr, e4) = third_and_fourth(&model, &circle, &w.phi);
-        let psi = nalgebra::DVector::from_column_slice(&w.psi);
-        let rv = nalgebra::DVector::from_column_slice(&rr);
-        assert!(
-            (&h * &psi + &rv * 0.5).norm() < 1e-8 * rv.amax(),
-            "{}",
-            (&h * &psi + &rv * 0.5).norm()
-        );
-        // E4 against differences of the energy along phi
-        let e = |s: f64| {
-            model.energy(&Ring {
-                dofs: circle
+        let gel = RingParams {
+            environment_stiffness: 0.1,
+            environment_model: crate::params::EnvironmentModel::Elastic,
+            ..springs
+        };
+        for r in [springs, gel] {
+            let t = ring_threshold(&r, RingControl::Pressure).unwrap();
+            let cc = t.pressure_c.unwrap();
+            let w = ring_weakly_nonlinear(&r, RingControl::Pressure, cc, t.mode).unwrap();
+            let at = RingControl::Pressure.set(&r, cc);
+            let model = RingModel::new(&at).unwrap();
+            let circle = Ring::circle(t.radii, 16, Apical::Inside);
+            let dim = circle.dofs.len();
+            let mut h = nalgebra::DMatrix::<f64>::zeros(dim, dim);
+            model.hessian_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+            if let Some(d) = model.disc() {
+                d.dense_entries(&circle.dofs, |i, j, v| h[(i, j)] += v);
+            }
+            let phi = nalgebra::DVector::from_column_slice(&w.phi);
+            assert!((&h * &phi).norm() < 1e-7, "{}", (&h * &phi).norm());
+            let (rr, e4) = third_and_fourth(&model, &circle, &w.phi);
+            // r against the second difference of the analytic gradient along phi
+            let grad = |t: f64| {
+                let x: Vec<f64> = circle
                     .dofs
                     .iter()
                     .zip(&w.phi)
-                    .map(|(a, b)| a + s * b)
-                    .collect(),
-                apical: Apical::Inside,
-            })
-        };
-        let s = 2e-2;
-        let fd = (e(2.0 * s) - 4.0 * e(s) + 6.0 * e(0.0) - 4.0 * e(-s) + e(-2.0 * s)) / s.powi(4);
-        assert!(
-            (fd - e4).abs() < 1e-3 * e4.abs().max(1.0),
-            "E4 {e4} vs fd {fd}"
-        );
+                    .map(|(a, b)| a + t * b)
+                    .collect();
+                let mut g = vec![0.0; dim];
+                model.energy_gradient(&x, &mut g);
+                g
+            };
+            let st = 1e-3;
+            let (gp, g0, gm) = (grad(st), grad(0.0), grad(-st));
+            let rmax = rr.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for k in 0..dim {
+                let fd = (gp[k] - 2.0 * g0[k] + gm[k]) / (st * st);
+                assert!(
+                    (fd - rr[k]).abs() < 1e-5 * rmax,
+                    "r[{k}]: {} vs {fd}",
+                    rr[k]
+                );
+            }
+            let psi = nalgebra::DVector::from_column_slice(&w.psi);
+            let rv = nalgebra::DVector::from_column_slice(&rr);
+            assert!(
+                (&h * &psi + &rv * 0.5).norm() < 1e-8 * rv.amax(),
+                "{}",
+                (&h * &psi + &rv * 0.5).norm()
+            );
+            // E4 against differences of the energy along phi
+            let e = |s: f64| {
+                model.energy(&Ring {
+                    dofs: circle
+                        .dofs
+                        .iter()
+                        .zip(&w.phi)
+                        .map(|(a, b)| a + s * b)
+                        .collect(),
+                    apical: Apical::Inside,
+                })
+            };
+            let s = 2e-2;
+            let fd =
+                (e(2.0 * s) - 4.0 * e(s) + 6.0 * e(0.0) - 4.0 * e(-s) + e(-2.0 * s)) / s.powi(4);
+            assert!(
+                (fd - e4).abs() < 1e-3 * e4.abs().max(1.0),
+                "E4 {e4} vs fd {fd}"
+            );
+        }
     }
 
     #[test]
@@ -694,9 +729,20 @@ mod ring_weakly {
             ..RingParams::new(Params::new(40), Apical::Inside)
         };
         let sup = RingParams::new(Params::new(24), Apical::Inside);
+        let gel = RingParams {
+            cells: Params {
+                bm_rigidity: 0.2,
+                ..Params::new(48)
+            },
+            environment_stiffness: 0.5,
+            environment_model: crate::params::EnvironmentModel::Elastic,
+            environment_poisson: Some(0.3),
+            ..RingParams::new(Params::new(48), Apical::Inside)
+        };
         for (r, control, want) in [
             (sub, RingControl::Strain, Bifurcation::Subcritical),
             (sup, RingControl::Pressure, Bifurcation::Supercritical),
+            (gel, RingControl::Strain, Bifurcation::Supercritical),
         ] {
             let t = ring_threshold(&r, control).unwrap();
             let cc = t.pressure_c.or(t.eps_c).unwrap();
@@ -741,9 +787,20 @@ mod ring_weakly {
             environment_stiffness: 0.05,
             ..RingParams::new(Params::new(60), Apical::Inside)
         };
+        let gel = RingParams {
+            cells: Params {
+                bm_rigidity: 0.2,
+                ..Params::new(48)
+            },
+            environment_stiffness: 0.5,
+            environment_model: crate::params::EnvironmentModel::Elastic,
+            environment_poisson: Some(0.3),
+            ..RingParams::new(Params::new(48), Apical::Inside)
+        };
         for (name, r, control) in [
             ("deflated", deflated, RingControl::Pressure),
             ("confined", confined, RingControl::Strain),
+            ("confined in a gel", gel, RingControl::Strain),
         ] {
             let t = ring_threshold(&r, control).unwrap();
             let cc = t.pressure_c.or(t.eps_c).unwrap();
