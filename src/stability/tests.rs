@@ -598,6 +598,21 @@ mod ring_weakly {
     use crate::stability::ring_weakly::{ring_weakly_nonlinear, third_and_fourth};
     use crate::theory::ring::circle_radii_at;
 
+    /// A ring of 48 cells in a gel (K = 0.5, nu = 0.3), its threshold in strain
+    /// supercritical at n = 3.
+    fn gel48() -> RingParams {
+        RingParams {
+            cells: Params {
+                bm_rigidity: 0.2,
+                ..Params::new(48)
+            },
+            environment_stiffness: 0.5,
+            environment_model: crate::params::EnvironmentModel::Elastic,
+            environment_poisson: Some(0.3),
+            ..RingParams::new(Params::new(48), Apical::Inside)
+        }
+    }
+
     /// |Y_n|^2 / |c - c_c| of a certified, mirror-tied relaxation at c_c + f |c_c|
     /// past the threshold, from the circle seeded with the mode.
     fn relaxed_slope(r: &RingParams, control: RingControl, cc: f64, mode: usize, f: f64) -> f64 {
@@ -729,16 +744,7 @@ mod ring_weakly {
             ..RingParams::new(Params::new(40), Apical::Inside)
         };
         let sup = RingParams::new(Params::new(24), Apical::Inside);
-        let gel = RingParams {
-            cells: Params {
-                bm_rigidity: 0.2,
-                ..Params::new(48)
-            },
-            environment_stiffness: 0.5,
-            environment_model: crate::params::EnvironmentModel::Elastic,
-            environment_poisson: Some(0.3),
-            ..RingParams::new(Params::new(48), Apical::Inside)
-        };
+        let gel = gel48();
         for (r, control, want) in [
             (sub, RingControl::Strain, Bifurcation::Subcritical),
             (sup, RingControl::Pressure, Bifurcation::Supercritical),
@@ -787,16 +793,7 @@ mod ring_weakly {
             environment_stiffness: 0.05,
             ..RingParams::new(Params::new(60), Apical::Inside)
         };
-        let gel = RingParams {
-            cells: Params {
-                bm_rigidity: 0.2,
-                ..Params::new(48)
-            },
-            environment_stiffness: 0.5,
-            environment_model: crate::params::EnvironmentModel::Elastic,
-            environment_poisson: Some(0.3),
-            ..RingParams::new(Params::new(48), Apical::Inside)
-        };
+        let gel = gel48();
         for (name, r, control) in [
             ("deflated", deflated, RingControl::Pressure),
             ("confined", confined, RingControl::Strain),
