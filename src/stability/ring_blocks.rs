@@ -83,10 +83,8 @@ impl RingPieces {
         }
         let disc = model.disc().map(|d| {
             let radial: Vec<f64> = (0..n).map(|m| d.vertex_stiffness(m, n)).collect();
-            (
-                radial.clone(),
-                radial[0] * (radii.basal - d.rest()) / radii.basal,
-            )
+            let tangential = radial[0] * (radii.basal - d.rest()) / radii.basal;
+            (radial, tangential)
         });
         RingPieces {
             n_cells: n,

@@ -14,7 +14,7 @@
 
 use super::C64;
 use super::ring_blocks::{RingControl, RingPieces, circle_pieces, frame};
-use super::weakly::{WeaklyNonlinear, pinv};
+use super::weakly::{D3, D4, WeaklyNonlinear, piece_derivatives, pinv};
 use crate::energy::{Coordinates, RingModel, dof_index, environment, gather_into};
 use crate::error::{Error, Result};
 use crate::params::RingParams;
@@ -22,7 +22,6 @@ use crate::ring::Ring;
 use crate::theory::ring::circle_radii_at;
 use crate::tissue::{BX, BY};
 use nalgebra::Vector4;
-use num_dual::{Dual2, Dual64};
 use std::f64::consts::PI;
 
 /// The weakly nonlinear coefficients of the threshold of `r` in `control` at
@@ -144,10 +143,6 @@ pub fn ring_weakly_nonlinear(
     WeaklyNonlinear::of(slope, past, mode_amplitude, e4, rhr, phi, psi)
 }
 
-/// The nested duals of the fourth derivative (E4) and of the third (r).
-type D4 = Dual2<Dual2<f64>>;
-type D3 = Dual2<Dual64>;
-
 /// r = E3[phi, phi, .] and E4[phi^4] of the ring at x, exact: the cells' local
 /// pieces and the Winkler springs' on nested dual numbers along phi, the
 /// elastic continuum's from its closed forms ([`crate::energy::Disc::third_and_fourth`];
@@ -167,10 +162,6 @@ pub(super) fn third_and_fourth(model: &RingModel, ring: &Ring, phi: &[f64]) -> (
     let mut r = vec![0.0; 4 * n];
     let mut e4 = 0.0;
     let (mut x0, mut d) = ([0.0; 10], [0.0; 10]);
-    // d^4/dt^4 as d^2/ds1^2 d^2/ds2^2 at t = s1 + s2
-    let s2 = Dual2::<f64>::from_re(0.0).derivative();
-    let t4 = Dual2::new(s2, Dual2::from_re(1.0), Dual2::from_re(0.0));
-    let t3 = Dual2::<Dual64>::from_re(Dual64::from_re(0.0)).derivative();
     const BASAL: [(isize, usize); 4] = [(0, BX), (0, BY), (1, BX), (1, BY)];
     let mut visit = |i: usize,
                      vars: &[(isize, usize)],
@@ -179,21 +170,9 @@ pub(super) fn third_and_fourth(model: &RingModel, ring: &Ring, phi: &[f64]) -> (
         let m = vars.len();
         gather_into(x, closed, i, vars, &mut x0[..m]);
         gather_into(phi, closed, i, vars, &mut d[..m]);
-        let v4: Vec<Dual2<Dual2<f64>>> = (0..m).map(|l| t4 * d[l] + x0[l]).collect();
-        e4 += e4_of(&v4).v2.v2;
-        for q in 0..m {
-            let v3: Vec<Dual2<Dual64>> = (0..m)
-                .map(|l| {
-                    let s = if l == q {
-                        Dual64::from_re(0.0).derivative()
-                    } else {
-                        Dual64::from_re(0.0)
-                    };
-                    t3 * d[l] + Dual2::from_re(s) + x0[l]
-                })
-                .collect();
-            r[dof_index(n, i, vars[q])] += e3_of(&v3).v2.eps;
-        }
+        e4 += piece_derivatives(&x0[..m], &d[..m], e4_of, e3_of, |q, v| {
+            r[dof_index(n, i, vars[q])] += v
+        });
     };
     for i in 0..n {
         for (kind, vars) in coef.pieces() {

@@ -238,6 +238,42 @@ pub(super) fn pinv(h: &Matrix4<C64>) -> Matrix4<C64> {
     out
 }
 
+/// The nested duals of the fourth derivative along phi (E4) and of the third (r).
+pub(super) type D4 = Dual2<Dual2<f64>>;
+pub(super) type D3 = Dual2<Dual64>;
+
+/// One local piece's share of E4[phi^4] (returned) and of r = E3[phi, phi, .]
+/// (each variable q's added by `add(q, value)`): its energy `e4_of` / `e3_of`
+/// at its variables `x0` moved along `d`, on nested dual numbers (d^4/dt^4 as
+/// d^2/ds1^2 d^2/ds2^2 at t = s1 + s2). The strip's and the ring's pieces alike.
+pub(super) fn piece_derivatives(
+    x0: &[f64],
+    d: &[f64],
+    e4_of: impl Fn(&[D4]) -> D4,
+    e3_of: impl Fn(&[D3]) -> D3,
+    mut add: impl FnMut(usize, f64),
+) -> f64 {
+    let m = x0.len();
+    let s2 = Dual2::<f64>::from_re(0.0).derivative();
+    let t4 = Dual2::new(s2, Dual2::from_re(1.0), Dual2::from_re(0.0));
+    let t3 = Dual2::<Dual64>::from_re(Dual64::from_re(0.0)).derivative();
+    let v4: Vec<D4> = (0..m).map(|l| t4 * d[l] + x0[l]).collect();
+    for q in 0..m {
+        let v3: Vec<D3> = (0..m)
+            .map(|l| {
+                let s = if l == q {
+                    Dual64::from_re(0.0).derivative()
+                } else {
+                    Dual64::from_re(0.0)
+                };
+                t3 * d[l] + Dual2::from_re(s) + x0[l]
+            })
+            .collect();
+        add(q, e3_of(&v3).v2.eps);
+    }
+    e4_of(&v4).v2.v2
+}
+
 /// r = E3[phi, phi, .] and E4[phi^4] at the state `t`, exact: every local piece
 /// on dual numbers along phi.
 fn third_and_fourth(model: &Model, t: &Tissue, phi: &[f64]) -> (Vec<f64>, f64) {
@@ -250,32 +286,19 @@ fn third_and_fourth(model: &Model, t: &Tissue, phi: &[f64]) -> (Vec<f64>, f64) {
     let coef = model.coefficients();
     let mut r = vec![0.0; 4 * n];
     let mut e4 = 0.0;
-    let mut x0 = [0.0; 10];
-    let mut d = [0.0; 10];
-    // d^4/dt^4 as d^2/ds1^2 d^2/ds2^2 at t = s1 + s2
-    let s2 = Dual2::<f64>::from_re(0.0).derivative();
-    let t4 = Dual2::new(s2, Dual2::from_re(1.0), Dual2::from_re(0.0));
-    let t3 = Dual2::<Dual64>::from_re(Dual64::from_re(0.0)).derivative();
+    let (mut x0, mut d) = ([0.0; 10], [0.0; 10]);
     for i in 0..n {
         for (kind, vars) in coef.pieces() {
             let k = vars.len();
             gather_into(&t.dofs, fr, i, vars, &mut x0[..k]);
             gather_into(phi, plain, i, vars, &mut d[..k]);
-            let v4: Vec<Dual2<Dual2<f64>>> = (0..k).map(|l| t4 * d[l] + x0[l]).collect();
-            e4 += coef.piece_energy(kind, &v4).v2.v2;
-            for q in 0..k {
-                let v3: Vec<Dual2<Dual64>> = (0..k)
-                    .map(|l| {
-                        let s = if l == q {
-                            Dual64::from_re(0.0).derivative()
-                        } else {
-                            Dual64::from_re(0.0)
-                        };
-                        t3 * d[l] + Dual2::from_re(s) + x0[l]
-                    })
-                    .collect();
-                r[dof_index(n, i, vars[q])] += coef.piece_energy(kind, &v3).v2.eps;
-            }
+            e4 += piece_derivatives(
+                &x0[..k],
+                &d[..k],
+                |v| coef.piece_energy(kind, v),
+                |v| coef.piece_energy(kind, v),
+                |q, v| r[dof_index(n, i, vars[q])] += v,
+            );
         }
     }
     (r, e4)
