@@ -295,7 +295,7 @@ fn branch_table() {
 fn half_space_table() {
     println!("\n| half-space, 1.002 eps_c | mean | ratio |\n|---|---|---|");
     let base = mean_ns("half_space/relax_470_cells_10_wrinkles");
-    for (cells, m) in [(470, 10), (2350, 50)] {
+    for (cells, m) in [(470, 10), (987, 21), (2350, 50)] {
         if let (Some(t), Some(b)) = (
             mean_ns(&format!("half_space/relax_{cells}_cells_{m}_wrinkles")),
             base,

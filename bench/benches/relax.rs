@@ -119,8 +119,10 @@ fn branches(c: &mut Criterion) {
 }
 
 /// Periodic wrinkles on a half-space (K = 0.01) at 1.002 eps_c of N_opt = 47,
-/// relaxed to a certified minimum by Newton-CG, boxes of 10 and 50 wrinkles (the
-/// long boxes of docs/benchmarks.md are minutes: scripts/halfspace.sh).
+/// relaxed to a certified minimum by Newton-CG, boxes of 10, 21 and 50
+/// wrinkles (the long boxes of docs/benchmarks.md are minutes:
+/// scripts/halfspace.sh). EPIFLEX_PRECONDITIONER=sparse: the same with the
+/// sparse factor's Winkler stand-in instead of the stroma's layers.
 fn half_space(c: &mut Criterion) {
     use epiflex::params::Stroma;
     use epiflex::relax::relax_directly;
@@ -132,7 +134,7 @@ fn half_space(c: &mut Criterion) {
         ..Params::new(47)
     };
     let ec = threshold(&one, 1, None).unwrap().eps_c;
-    for m in [10usize, 50] {
+    for m in [10usize, 21, 50] {
         let p = Params {
             n_cells: 47 * m,
             ..one

@@ -84,6 +84,7 @@ impl<'a> Relaxer<'a> {
             other => other,
         })?;
         let target = strain_of(model, start);
+        let cg = crate::minimize::pcg::cg_iterations();
         // far past the threshold from a small start: the minimum lies outside
         // Newton's basin (the buckle must grow from the start's amplitude to about
         // (L/pi) sqrt(eps - eps_c), the inextensible estimate); go there by
@@ -126,7 +127,9 @@ impl<'a> Relaxer<'a> {
                 )?
             }
         };
-        Ok(summarize(model, sol, method, target, strains))
+        let mut r = summarize(model, sol, method, target, strains);
+        r.cg_iterations = crate::minimize::pcg::cg_iterations() - cg;
+        Ok(r)
     }
 }
 

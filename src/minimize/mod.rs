@@ -109,6 +109,17 @@ pub trait NonLocal {
     fn preconditioner_diagonal(&self, _level: usize) -> Option<Vec<f64>> {
         None
     }
+
+    /// The number of sites n when this term is invariant under the shift of
+    /// every variable by dim / n places and acts on one variable of each site
+    /// (a stroma under a periodic chain of cells): conjugate gradients are then
+    /// preconditioned by the sparse part factored together with auxiliary
+    /// layers that hold this term at every wavelength ([`linalg::KernelLayers`]).
+    /// None (the default): by the sparse part's factor with
+    /// [`NonLocal::preconditioner_diagonal`].
+    fn sites(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Stopping rule shared by all minimisers.
@@ -712,6 +723,7 @@ fn factored_pairs(
         p.free(),
         k,
         (50, 1e-14 * h.gershgorin()),
+        &[],
         &mut solve,
         &mut apply,
     )

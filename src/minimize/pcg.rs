@@ -1,10 +1,19 @@
 //! Newton for objectives with a dense non-local Hessian term ([`NonLocal`]): the
 //! step solves H p = -g by preconditioned conjugate gradients, the operator the
-//! sparse part's envelope matrix plus the non-local term by its own (FFT) product,
-//! the preconditioner the envelope Cholesky of the sparse part plus a diagonal
-//! standing in for the non-local term ([`NonLocal::preconditioner_diagonal`]: a
-//! Winkler foundation for the stroma). No dense matrix is formed; each product
-//! is O(N log N), each preconditioning O(N).
+//! sparse part's envelope matrix plus the non-local term by its own (FFT)
+//! product. No dense matrix is formed; each product is O(N log N).
+//!
+//! The preconditioner, where the term is a circulant on one variable per site
+//! (a stroma under a periodic chain: [`NonLocal::sites`]), is the envelope
+//! Cholesky factor of the sparse part together with auxiliary layers whose
+//! Schur complement is the term to ~5e-3 at every wavelength
+//! ([`KernelLayers`]): exact for the cells' non-uniformity, near exact for the
+//! stroma, so CG's iterations hardly grow with the box (docs/benchmarks.md,
+//! "Wrinkles on a half-space stroma"). Otherwise (the ring) it is the sparse
+//! part's factor with a diagonal stand-in for the term
+//! ([`NonLocal::preconditioner_diagonal`]), which misses the term at the long
+//! waves. EPIFLEX_PRECONDITIONER=sparse selects the second everywhere, for
+//! benchmarks side by side.
 //!
 //! The certificate is the same as for the sparse Newton (docs/model.md, "Certified
 //! minimum"): force, Newton step and noise step within their tolerances and the
@@ -12,13 +21,14 @@
 //! direction of non-positive curvature ends them) and inverse iteration confirms
 //! with the lowest eigenvalue.
 
-use super::linalg::{Factor, Hessian, Pattern, lowest_pairs};
+use super::linalg::{Factor, Hessian, KernelLayers, Pattern, SymbolicCholesky, lowest_pairs};
 use super::{
     Certificate, HessianLayout, NonLocal, Objective, Observer, Outcome, Point, Settings,
     certify_polished, checkpoint, conclude,
 };
 use crate::error::{Error, Result};
 use crate::numeric::dot;
+use epiflex_fft::{Complex64, Plan};
 
 /// H v in the reduced variables: the envelope matrix (the sparse part) plus the
 /// non-local term.
@@ -48,6 +58,16 @@ impl Operator<'_> {
     }
 }
 
+thread_local! {
+    static PRODUCTS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// The number of conjugate-gradient iterations (operator products) run on this
+/// thread so far: a cost measure for benchmarks (docs/benchmarks.md).
+pub fn cg_iterations() -> usize {
+    PRODUCTS.with(|c| c.get())
+}
+
 /// How conjugate gradients ended.
 enum CgEnd {
     /// Converged (or out of iterations) inside the radius.
@@ -65,7 +85,7 @@ enum CgEnd {
 /// 1983, Toint 1981): where an iterate would leave the ball or a direction of
 /// non-positive curvature appears, the step goes along that direction to the
 /// boundary. Without one, such a direction ends it ([`CgEnd::Negative`]).
-fn cg(op: &Operator, m: &Factor, b: &[f64], rtol: f64, radius: Option<f64>) -> CgEnd {
+fn cg(op: &Operator, m: &Precond, b: &[f64], rtol: f64, radius: Option<f64>) -> CgEnd {
     let n = b.len();
     let mut x = vec![0.0; n];
     let mut r = b.to_vec();
@@ -78,6 +98,7 @@ fn cg(op: &Operator, m: &Factor, b: &[f64], rtol: f64, radius: Option<f64>) -> C
         if rz.abs() <= target || rz == 0.0 {
             break;
         }
+        PRODUCTS.with(|c| c.set(c.get() + 1));
         let ad = op.apply(&d);
         let curv = dot(&d, &ad);
         let alpha = rz / curv;
@@ -118,17 +139,152 @@ fn cg(op: &Operator, m: &Factor, b: &[f64], rtol: f64, radius: Option<f64>) -> C
 
 /// Solves A p = b by [`cg`] without a radius: Err with the curvature of a
 /// direction d with d.A d <= 0 (A not positive definite).
-fn pcg(op: &Operator, m: &Factor, b: &[f64], rtol: f64) -> std::result::Result<Vec<f64>, f64> {
+fn pcg(op: &Operator, m: &Precond, b: &[f64], rtol: f64) -> std::result::Result<Vec<f64>, f64> {
     match cg(op, m, b, rtol, None) {
         CgEnd::Inside(x) | CgEnd::Boundary(x) => Ok(x),
         CgEnd::Negative(curvature) => Err(curvature),
     }
 }
 
+/// The preconditioner of conjugate gradients (reduced variables).
+enum Precond {
+    /// A factorisation of the sparse part with a stand-in for the non-local term.
+    Sparse(Factor),
+    /// A factorisation of the sparse part with the non-local term's layers, of
+    /// the variables' count (the layers' variables follow them: zero in the
+    /// right-hand side, dropped from the solution, which is the Schur
+    /// complement's solve).
+    Layered(Factor, usize),
+}
+
+impl Precond {
+    fn solve(&self, z: &mut [f64]) {
+        match self {
+            Precond::Sparse(f) => f.solve(z),
+            Precond::Layered(f, dim) => {
+                let mut aug = vec![0.0; f.dim()];
+                aug[..*dim].copy_from_slice(z);
+                f.solve(&mut aug);
+                z.copy_from_slice(&aug[..*dim]);
+            }
+        }
+    }
+}
+
+/// The sparse part's pattern with the non-local term's layers, found once per
+/// objective: where [`NonLocal::sites`] says the term is a scalar circulant.
+pub(crate) struct Layered {
+    pattern: Pattern,
+    chol: SymbolicCholesky,
+    values: Vec<f64>,
+}
+
+impl Layered {
+    /// The layers of `nl` at x with `f`'s pattern, or None where the term is not
+    /// a circulant on one variable per site (or the choice is the plain sparse
+    /// factor: EPIFLEX_PRECONDITIONER=sparse, for benchmarks side by side).
+    pub(crate) fn new(f: &dyn Objective, nl: &dyn NonLocal, x: &[f64]) -> Option<Layered> {
+        if std::env::var("EPIFLEX_PRECONDITIONER").is_ok_and(|v| v == "sparse") {
+            return None;
+        }
+        let dim = f.dim();
+        let n = nl.sites().filter(|&n| n > 1 && dim.is_multiple_of(n))?;
+        let b = dim / n;
+        let (comp, column) = scalar_column(nl, x, n, b)?;
+        let mut z: Vec<Complex64> = (0..n)
+            .map(|j| Complex64::new(column[b * j + comp], 0.0))
+            .collect();
+        Plan::forward(n).process(&mut z);
+        let stiffness: Vec<f64> = z.iter().map(|c| c.re).collect();
+        // where the longest wave's stiffness, the sparse factor's stand-in, is
+        // within a factor 10 of the kernel at every wave longer than four sites
+        // (a layer stroma, whose kernel is nearly constant up to its depth's
+        // wavenumber), CG needs no more iterations with it, and each is cheaper
+        if (1..=n / 4).all(|k| stiffness[k] <= 10.0 * stiffness[1]) {
+            return None;
+        }
+        let layers = KernelLayers::fit(n, b, comp, &stiffness)?;
+        let pattern = Pattern::from_structure(
+            layers.dim(),
+            &|put: &mut dyn FnMut(usize, usize)| {
+                f.hessian_pattern(x, put);
+                layers.structure(put);
+            },
+            &f.pinned(),
+            &f.ties(),
+        );
+        let chol = SymbolicCholesky::new(&pattern)?;
+        let values = layers.values();
+        Some(Layered {
+            pattern,
+            chol,
+            values,
+        })
+    }
+}
+
+/// The component c and the column of `nl` at the unit vector of component c of
+/// site 0, where exactly one component responds and only in itself.
+fn scalar_column(nl: &dyn NonLocal, x: &[f64], n: usize, b: usize) -> Option<(usize, Vec<f64>)> {
+    let mut found = None;
+    for c in 0..b {
+        let mut e = vec![0.0; n * b];
+        e[c] = 1.0;
+        let mut out = vec![0.0; n * b];
+        nl.apply(x, &e, &mut out);
+        let size = out.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if size == 0.0 {
+            continue;
+        }
+        let stray = (0..n * b)
+            .filter(|i| i % b != c)
+            .fold(0.0f64, |m, i| m.max(out[i].abs()));
+        if found.is_some() || stray > 1e-12 * size {
+            return None;
+        }
+        found = Some((c, out));
+    }
+    found
+}
+
+/// The preconditioner at x: the sparse part with the non-local term's layers
+/// where there are ([`Layered`]), else [`sparse_preconditioner`]. `shift` is
+/// added to the diagonal of the variables (shifted eigen-analyses).
+fn preconditioner(
+    f: &dyn Objective,
+    nl: &dyn NonLocal,
+    x: &[f64],
+    (h, pat): (&Hessian, &Pattern),
+    layered: Option<&Layered>,
+    shift: f64,
+) -> Result<Precond> {
+    if let Some(l) = layered {
+        let a = l.chol.assemble(|block| {
+            f.hessian_blocks(x, block);
+            block(&l.values);
+        });
+        let a = if shift != 0.0 {
+            let d: Vec<(usize, f64)> = (0..pat.dim())
+                .filter(|&i| l.pattern.is_free(i))
+                .map(|i| (i, shift))
+                .collect();
+            a.plus_diagonal(&d)
+        } else {
+            a
+        };
+        return shifted_factor(&a).map(|m| Precond::Layered(m, pat.dim()));
+    }
+    if shift != 0.0 {
+        let h = h.plus_diagonal(&free_diagonal(pat, shift));
+        return sparse_preconditioner(&h, nl, pat).map(Precond::Sparse);
+    }
+    sparse_preconditioner(h, nl, pat).map(Precond::Sparse)
+}
+
 /// The sparse part's factorisation with the non-local term's stand-in diagonal,
 /// or shifted up by decades until it exists (a preconditioner need not be the
 /// matrix).
-fn preconditioner(h: &Hessian, nl: &dyn NonLocal, pat: &Pattern) -> Result<Factor> {
+fn sparse_preconditioner(h: &Hessian, nl: &dyn NonLocal, pat: &Pattern) -> Result<Factor> {
     for level in 0.. {
         let Some(d) = nl.preconditioner_diagonal(level) else {
             break;
@@ -143,6 +299,11 @@ fn preconditioner(h: &Hessian, nl: &dyn NonLocal, pat: &Pattern) -> Result<Facto
             return Ok(f);
         }
     }
+    shifted_factor(h)
+}
+
+/// The factor of h, or of h shifted up by decades until it exists.
+fn shifted_factor(h: &Hessian) -> Result<Factor> {
     if let Some(f) = h.factor(0.0) {
         return Ok(f);
     }
@@ -173,7 +334,8 @@ pub(crate) fn solve(
 ) -> Result<Option<Vec<f64>>> {
     let pat = cache.pattern();
     let h = cache.matrix(f, x);
-    let m = preconditioner(&h, nl, pat)?;
+    let layered = Layered::new(f, nl, x);
+    let m = preconditioner(f, nl, x, (&h, pat), layered.as_ref(), 0.0)?;
     let op = Operator {
         nl,
         pat,
@@ -197,7 +359,8 @@ pub(crate) fn lowest_modes(
 ) -> Result<Option<super::linalg::Pairs>> {
     let pat = cache.pattern();
     let h = cache.matrix(f, x);
-    let m = preconditioner(&h.plus_diagonal(&free_diagonal(pat, shift)), nl, pat)?;
+    let layered = Layered::new(f, nl, x);
+    let m = preconditioner(f, nl, x, (&h, pat), layered.as_ref(), shift)?;
     let op = Operator {
         nl,
         pat,
@@ -205,7 +368,7 @@ pub(crate) fn lowest_modes(
         x,
         shift,
     };
-    Ok(operator_pairs(&op, &m, k)
+    Ok(operator_pairs(&op, &m, k, &[])
         .ok()
         .map(|p| p.into_iter().map(|(l, v)| (l - shift, v)).collect()))
 }
@@ -217,8 +380,9 @@ pub(crate) fn lowest_modes(
 /// curvature CG met where the operator is not positive definite.
 fn operator_pairs(
     op: &Operator,
-    m: &Factor,
+    m: &Precond,
     k: usize,
+    start: &[Vec<f64>],
 ) -> std::result::Result<super::linalg::Pairs, f64> {
     let mut negative = None;
     let mut solve = |v: &[f64]| match pcg(op, m, v, 1e-10) {
@@ -233,6 +397,7 @@ fn operator_pairs(
         op.pat.free(),
         k,
         (30, 1e-14 * op.h.gershgorin()),
+        start,
         &mut solve,
         &mut apply,
     );
@@ -240,6 +405,36 @@ fn operator_pairs(
         (Some(p), None) if !p.is_empty() => Ok(p),
         (_, curvature) => Err(curvature.unwrap_or(f64::NEG_INFINITY)),
     }
+}
+
+/// The CG iterations of one solve H p = b at x (reduced variables), with the
+/// layered preconditioner and with the sparse one: (layered, sparse); None
+/// where the term has no layers or H is not positive definite.
+#[cfg(test)]
+pub(crate) fn iterations_side_by_side(
+    f: &dyn Objective,
+    nl: &dyn NonLocal,
+    x: &[f64],
+    b: &[f64],
+) -> Option<(usize, usize)> {
+    let cache = HessianLayout::new(f, x).ok()?;
+    let pat = cache.pattern();
+    let h = cache.matrix(f, x);
+    let layered = Layered::new(f, nl, x)?;
+    let op = Operator {
+        nl,
+        pat,
+        h: &h,
+        x,
+        shift: 0.0,
+    };
+    let count = |m: &Precond| {
+        let before = cg_iterations();
+        pcg(&op, m, b, RTOL).ok().map(|_| cg_iterations() - before)
+    };
+    let with = count(&preconditioner(f, nl, x, (&h, pat), Some(&layered), 0.0).ok()?)?;
+    let without = count(&preconditioner(f, nl, x, (&h, pat), None, 0.0).ok()?)?;
+    Some((with, without))
 }
 
 /// (i, d) for every free variable i.
@@ -261,7 +456,8 @@ pub(crate) fn certify(
 ) -> Result<Certificate> {
     let pat = cache.pattern();
     let h = cache.matrix(f, x);
-    let m = preconditioner(&h, nl, pat)?;
+    let layered = Layered::new(f, nl, x);
+    let m = preconditioner(f, nl, x, (&h, pat), layered.as_ref(), 0.0)?;
     let op = Operator {
         nl,
         pat,
@@ -283,8 +479,8 @@ pub(crate) fn certify(
     // lowest only where the state is certified modulo soft modes or not at all
     // (their block converges slowly where the sidebands cluster, tripling a
     // certificate's cost)
-    let lowest = |k: usize| operator_pairs(&op, &m, k);
-    let pairs = match lowest(1) {
+    let lowest = |k: usize, start: &[Vec<f64>]| operator_pairs(&op, &m, k, start);
+    let pairs = match lowest(1, &[]) {
         Ok(p) => p,
         Err(curvature) => return Ok(not_pd(curvature)),
     };
@@ -328,7 +524,7 @@ pub(crate) fn certify(
     };
     if !c.certified
         && positive_definite
-        && let Ok(pairs) = lowest(3)
+        && let Ok(pairs) = lowest(3, &[pairs[0].1.clone()])
     {
         c.lowest_eigenvalues = pairs.iter().map(|p| p.0).collect();
         c.modulo_soft_modes(
@@ -357,6 +553,7 @@ pub(crate) fn minimize(
 ) -> Result<Outcome> {
     let cache = HessianLayout::new(f, &x0)?;
     let pat = cache.pattern();
+    let layered = Layered::new(f, nl, &x0);
     let mut x = x0;
     let mut g = vec![0.0; f.dim()];
     let mut e = f.gradient(&x, &mut g);
@@ -367,7 +564,7 @@ pub(crate) fn minimize(
     for it in 0.. {
         let mf = checkpoint(name, f, s, obs, Point::at(it, &x, e, &g))?;
         let h = cache.matrix(f, &x);
-        let m = preconditioner(&h, nl, pat)?;
+        let m = preconditioner(f, nl, &x, (&h, pat), layered.as_ref(), 0.0)?;
         let op = Operator {
             nl,
             pat,

@@ -55,8 +55,11 @@ pub fn relax_directly(
     obs: &mut dyn Observer,
 ) -> Result<Relaxed> {
     let target = strain_of(model, start);
+    let cg = crate::minimize::pcg::cg_iterations();
     let sol = solve(model, start, method, settings, obs)?;
-    Ok(summarize(model, sol, method, target, vec![target]))
+    let mut r = summarize(model, sol, method, target, vec![target]);
+    r.cg_iterations = crate::minimize::pcg::cg_iterations() - cg;
+    Ok(r)
 }
 
 /// The strain of the start's box: the parameters' own where the start is in

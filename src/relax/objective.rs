@@ -308,6 +308,11 @@ impl NonLocal for TissueObjective<'_> {
         }
     }
 
+    /// The cells: the chain is periodic and the stroma's kernel translation-invariant.
+    fn sites(&self) -> Option<usize> {
+        self.model.spectral().map(|_| self.n)
+    }
+
     /// The stiffness of mode 2^level on each basal height: a Winkler foundation
     /// as stiff as the stroma at that wavelength.
     fn preconditioner_diagonal(&self, level: usize) -> Option<Vec<f64>> {

@@ -67,6 +67,10 @@ pub struct Relaxed {
     pub soft_mode: Option<crate::minimize::SoftMode>,
     /// Iterations used (summed over the continuation).
     pub iterations: usize,
+    /// Conjugate-gradient iterations of the non-local Newton's solves, summed
+    /// (0 for a local stroma, whose Newton factors its Hessian): the cost of
+    /// the linear algebra (docs/benchmarks.md).
+    pub cg_iterations: usize,
     /// Strains of the continuation, the last the target (one entry when relaxed directly).
     pub continuation: Vec<f64>,
     /// Cells with an edge shorter than 1e-3 of the cell width (triangular cells: valid).
@@ -140,6 +144,7 @@ pub(crate) fn summarize(
         sliding_stiffness: sliding_stiffness(model, &tissue),
         soft_mode: cert.soft_mode,
         iterations,
+        cg_iterations: 0,
         method,
         load: model.load(&tissue),
         strain: target,

@@ -230,10 +230,22 @@ fn a_long_tissue_past_threshold_is_certified_modulo_its_near_symmetry() {
     assert!(m.energy_change <= m.energy_round_off && m.shape_uncertainty > s.step_tol);
     assert!(r.max_force <= s.tol && r.min_eigenvalue > 0.0);
     assert!(r.energy < r.flat_energy - 1e-3 && r.dominant_mode.m == 21);
-    // the flat state there is a saddle: still refused
+    // the flat state there is a saddle: its certificate refuses it (a
+    // relaxation from it leaves along the negative curvature, which CG with the
+    // layered preconditioner finds, for the wrinkled state)
+    use crate::minimize::Objective;
     let flat = Tissue::flat(&p).unwrap();
-    let e = relax_directly(&model, &flat, Method::Newton, &s, &mut Silent).unwrap_err();
-    assert!(e.to_string().contains("not positive definite"), "{e}");
+    let f = TissueObjective::new(&model, flat.box_length);
+    let x = f.variables(&flat);
+    let mut g = vec![0.0; x.len()];
+    f.gradient(&x, &mut g);
+    let c = crate::minimize::certificate_of(&f, &x, &g, &s).unwrap();
+    assert!(
+        !c.certified && !c.positive_definite && c.min_eigenvalue < 0.0,
+        "{c:?}"
+    );
+    let r = relax_directly(&model, &flat, Method::Newton, &s, &mut Silent).unwrap();
+    assert!(r.energy < r.flat_energy - 1e-3 && r.min_eigenvalue > 0.0);
 }
 
 #[test]
@@ -266,4 +278,72 @@ fn past_threshold_the_bed_and_the_fluid_hold_different_wrinkles() {
         (energies[0] - energies[1]).abs() > 1e-9 * energies[0],
         "{energies:?}"
     );
+}
+
+#[test]
+fn the_layered_preconditioner_holds_the_stroma_at_every_wavelength() {
+    // 2000 flat cells on a half-space below threshold, the right-hand side the
+    // forces of a noisy state: one Newton solve by CG takes a handful of
+    // iterations with the stroma's layers in the factor, at least five times as
+    // many with the Winkler stand-in, which misses the stroma at every
+    // wavelength but one. A layer's kernel is nearly constant up to its depth's
+    // wavenumber: the stand-in holds it, and it has no layers
+    use crate::minimize::Objective;
+    use crate::minimize::pcg::iterations_side_by_side;
+    use crate::params::Stroma;
+    for stroma in [
+        Stroma::HalfSpace,
+        Stroma::Layer {
+            depth: 5.0,
+            poisson: 0.45,
+        },
+    ] {
+        let p = Params {
+            stroma_modulus: 0.01,
+            stroma,
+            strain: 0.003,
+            ..Params::new(2000)
+        };
+        let model = Model::new(&p).unwrap();
+        let flat = Tissue::flat(&p).unwrap();
+        let f = TissueObjective::new(&model, flat.box_length);
+        let x = f.variables(&flat);
+        let noisy = f.variables(&flat.with_noise(0.01, 2));
+        let mut g = vec![0.0; x.len()];
+        f.gradient(&noisy, &mut g);
+        let nl = f.nonlocal().expect("a non-local stroma");
+        let side_by_side = iterations_side_by_side(&f, nl, &x, &g);
+        if !matches!(stroma, Stroma::HalfSpace) {
+            assert!(side_by_side.is_none(), "{stroma:?}: {side_by_side:?}");
+            continue;
+        }
+        let (with, without) = side_by_side.expect("layers, and a definite Hessian");
+        assert!(with <= 10 && 5 * with <= without, "{with} vs {without}");
+    }
+}
+
+#[test]
+fn wrinkles_on_a_half_space_cost_few_cg_iterations() {
+    // 10 periodic wrinkles of the optimal 47 cells at 1.002 eps_c: certified in
+    // 18 Newton steps and under 300 CG iterations with the layered
+    // preconditioner (1361 with the Winkler stand-in: docs/benchmarks.md)
+    // (eps_c = 0.0067972 of N = 47 at K = 0.01: stability's tests)
+    use crate::params::Stroma;
+    let p = Params {
+        stroma_modulus: 0.01,
+        stroma: Stroma::HalfSpace,
+        ..Params::new(470)
+    }
+    .with_strain(1.002 * 0.0067972);
+    let model = Model::new(&p).unwrap();
+    let start = Tissue::flat(&p).unwrap().with_harmonic(0.25, 10);
+    let s = Settings::default();
+    let r = relax_directly(&model, &start, Method::Newton, &s, &mut Silent).unwrap();
+    assert_certified(&r, &s);
+    assert!(
+        r.cg_iterations > 0 && r.cg_iterations < 300,
+        "{} CG iterations",
+        r.cg_iterations
+    );
+    assert_eq!(r.dominant_mode.m, 10);
 }

@@ -5,10 +5,12 @@
 
 mod envelope;
 mod lanczos;
+mod layers;
 mod subspace;
 
 pub use envelope::{EnvelopeFactor, Hessian};
 pub use lanczos::lowest_eigenvalues;
+pub use layers::KernelLayers;
 pub use subspace::{Pairs, lowest_pairs};
 
 use envelope::Envelope;

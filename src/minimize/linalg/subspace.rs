@@ -44,12 +44,14 @@ fn orthonormalise(vs: &mut Vec<Vec<f64>>) {
 /// of themselves or `atol` (the products' round-off, which a Ritz value at the
 /// round-off level never settles below) and the subspace turns by less than
 /// 1e-8 (1 - cos: an angle of 1.4e-4, which leaves a rest of 1.4e-4 of a step's
-/// soft component), or after `max_iter` solves of each. None where a solve
-/// fails.
+/// soft component), or after `max_iter` solves of each. The block starts from
+/// the vectors of `start` (a lower k's converged pairs), the rest from fixed
+/// vectors with weight everywhere. None where a solve fails.
 pub fn lowest_pairs(
     free: &[bool],
     k: usize,
     (max_iter, atol): (usize, f64),
+    start: &[Vec<f64>],
     solve: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>,
     apply: &mut dyn FnMut(&[f64]) -> Vec<f64>,
 ) -> Option<Pairs> {
@@ -73,6 +75,12 @@ pub fn lowest_pairs(
                 .collect()
         })
         .collect();
+    for (v, s) in vs.iter_mut().zip(start) {
+        v.iter_mut()
+            .zip(s)
+            .zip(free)
+            .for_each(|((a, &b), &f)| *a = if f { b } else { 0.0 });
+    }
     orthonormalise(&mut vs);
     let mut pairs: Pairs = Vec::new();
     for _ in 0..max_iter {
@@ -156,7 +164,7 @@ mod tests {
         free[3] = false;
         let mut solve = |v: &[f64]| Some(v.iter().zip(&d).map(|(a, b)| a / b).collect());
         let mut apply = |v: &[f64]| v.iter().zip(&d).map(|(a, b)| a * b).collect();
-        let pairs = lowest_pairs(&free, 3, (50, 0.0), &mut solve, &mut apply).unwrap();
+        let pairs = lowest_pairs(&free, 3, (50, 0.0), &[], &mut solve, &mut apply).unwrap();
         assert!((pairs[0].0 - 1e-13).abs() < 1e-20, "{}", pairs[0].0);
         assert!((pairs[1].0 - 2e-12).abs() < 1e-19, "{}", pairs[1].0);
         assert!((pairs[2].0 - 1.0).abs() < 1e-6, "{}", pairs[2].0);
