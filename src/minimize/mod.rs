@@ -721,7 +721,7 @@ fn factored_pairs(
     // (a factor's solve never fails)
     linalg::lowest_pairs(
         p.free(),
-        k,
+        (k, 1),
         (50, 1e-14 * h.gershgorin()),
         &[],
         &mut solve,

@@ -323,6 +323,14 @@ fn shifted_factor(h: &Hessian) -> Result<Factor> {
 
 const RTOL: f64 = 1e-12;
 
+/// Vectors beyond k in the block of the soft subspace (k > 1): the sidebands of
+/// a long box cluster above the soft modes, and the block converges at the
+/// ratio lambda_k / lambda_{k+guard+1}. With 3 instead of 1, 9870 half-space
+/// cells at 1.002 eps_c take 5444 CG iterations instead of 7979 (58 s instead
+/// of 84 s), 987 at 1.2 eps_c 45 Newton steps instead of 210; with 5, no
+/// fewer at 9870 and 13428 at 987.
+const SOFT_GUARD: usize = 3;
+
 /// H^-1 b in the reduced variables of `cache` at x, by PCG; None where the Hessian
 /// shows a direction of non-positive curvature (it is not positive definite).
 pub(crate) fn solve(
@@ -395,7 +403,7 @@ fn operator_pairs(
     let mut apply = |v: &[f64]| op.apply(v);
     let pairs = lowest_pairs(
         op.pat.free(),
-        k,
+        (k, if k > 1 { SOFT_GUARD } else { 1 }),
         (30, 1e-14 * op.h.gershgorin()),
         start,
         &mut solve,

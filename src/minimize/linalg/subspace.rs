@@ -38,8 +38,9 @@ fn orthonormalise(vs: &mut Vec<Vec<f64>>) {
 }
 
 /// The k lowest eigenpairs of A (positive definite on the `free` variables),
-/// given x -> A^-1 x (`solve`, None where it fails) and x -> A x (`apply`): k + 1
-/// vectors iterated (the extra one speeds the convergence of the k-th), Ritz
+/// given x -> A^-1 x (`solve`, None where it fails) and x -> A x (`apply`): k +
+/// `guard` vectors iterated (the extra ones speed the convergence of the k-th:
+/// its rate is lambda_k / lambda_{k+guard+1}), Ritz
 /// pairs of A on their span, until the k Ritz values change by less than 1e-8
 /// of themselves or `atol` (the products' round-off, which a Ritz value at the
 /// round-off level never settles below) and the subspace turns by less than
@@ -49,14 +50,14 @@ fn orthonormalise(vs: &mut Vec<Vec<f64>>) {
 /// vectors with weight everywhere. None where a solve fails.
 pub fn lowest_pairs(
     free: &[bool],
-    k: usize,
+    (k, guard): (usize, usize),
     (max_iter, atol): (usize, f64),
     start: &[Vec<f64>],
     solve: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>,
     apply: &mut dyn FnMut(&[f64]) -> Vec<f64>,
 ) -> Option<Pairs> {
     let dim = free.iter().filter(|&&f| f).count();
-    let b = (k + 1).min(dim);
+    let b = (k + guard).min(dim);
     if b == 0 {
         return Some(Vec::new());
     }
@@ -164,7 +165,7 @@ mod tests {
         free[3] = false;
         let mut solve = |v: &[f64]| Some(v.iter().zip(&d).map(|(a, b)| a / b).collect());
         let mut apply = |v: &[f64]| v.iter().zip(&d).map(|(a, b)| a * b).collect();
-        let pairs = lowest_pairs(&free, 3, (50, 0.0), &[], &mut solve, &mut apply).unwrap();
+        let pairs = lowest_pairs(&free, (3, 1), (50, 0.0), &[], &mut solve, &mut apply).unwrap();
         assert!((pairs[0].0 - 1e-13).abs() < 1e-20, "{}", pairs[0].0);
         assert!((pairs[1].0 - 2e-12).abs() < 1e-19, "{}", pairs[1].0);
         assert!((pairs[2].0 - 1.0).abs() < 1e-6, "{}", pairs[2].0);
