@@ -127,9 +127,7 @@ impl<'a> Relaxer<'a> {
                 )?
             }
         };
-        let mut r = summarize(model, sol, method, target, strains);
-        r.cg_iterations = crate::minimize::pcg::cg_iterations() - cg;
-        Ok(r)
+        Ok(summarize(model, sol, method, (target, strains), cg))
     }
 }
 

@@ -41,7 +41,24 @@ struct Operator<'a> {
     shift: f64,
 }
 
-impl Operator<'_> {
+impl<'a> Operator<'a> {
+    /// The operator at x with the envelope matrix h.
+    fn new(
+        nl: &'a dyn NonLocal,
+        pat: &'a Pattern,
+        h: &'a Hessian,
+        x: &'a [f64],
+        shift: f64,
+    ) -> Self {
+        Operator {
+            nl,
+            pat,
+            h,
+            x,
+            shift,
+        }
+    }
+
     fn apply(&self, v: &[f64]) -> Vec<f64> {
         let mut out = self.h.matvec(v);
         if self.shift != 0.0 {
@@ -171,10 +188,10 @@ impl Precond {
     }
 }
 
-/// The sparse part's pattern with the non-local term's layers, found once per
-/// objective: where [`NonLocal::sites`] says the term is a scalar circulant.
+/// The symbolic factorisation of the sparse part's pattern with the non-local
+/// term's layers, and the layers' values, found once per objective: where
+/// [`NonLocal::sites`] says the term is a scalar circulant.
 pub(crate) struct Layered {
-    pattern: Pattern,
     chol: SymbolicCholesky,
     values: Vec<f64>,
 }
@@ -215,11 +232,7 @@ impl Layered {
         );
         let chol = SymbolicCholesky::new(&pattern)?;
         let values = layers.values();
-        Some(Layered {
-            pattern,
-            chol,
-            values,
-        })
+        Some(Layered { chol, values })
     }
 }
 
@@ -263,12 +276,9 @@ fn preconditioner(
             f.hessian_blocks(x, block);
             block(&l.values);
         });
+        // (the variables come first, free or not as in pat)
         let a = if shift != 0.0 {
-            let d: Vec<(usize, f64)> = (0..pat.dim())
-                .filter(|&i| l.pattern.is_free(i))
-                .map(|i| (i, shift))
-                .collect();
-            a.plus_diagonal(&d)
+            a.plus_diagonal(&free_diagonal(pat, shift))
         } else {
             a
         };
@@ -331,6 +341,21 @@ const RTOL: f64 = 1e-12;
 /// fewer at 9870 and 13428 at 987.
 const SOFT_GUARD: usize = 3;
 
+/// The envelope matrix of the sparse part at x and its preconditioner, with
+/// the non-local term's layers where given.
+fn matrix_and_preconditioner(
+    f: &dyn Objective,
+    nl: &dyn NonLocal,
+    cache: &HessianLayout,
+    x: &[f64],
+    layered: Option<&Layered>,
+    shift: f64,
+) -> Result<(Hessian, Precond)> {
+    let h = cache.matrix(f, x);
+    let m = preconditioner(f, nl, x, (&h, cache.pattern()), layered, shift)?;
+    Ok((h, m))
+}
+
 /// H^-1 b in the reduced variables of `cache` at x, by PCG; None where the Hessian
 /// shows a direction of non-positive curvature (it is not positive definite).
 pub(crate) fn solve(
@@ -340,17 +365,8 @@ pub(crate) fn solve(
     x: &[f64],
     b: &[f64],
 ) -> Result<Option<Vec<f64>>> {
-    let pat = cache.pattern();
-    let h = cache.matrix(f, x);
-    let layered = Layered::new(f, nl, x);
-    let m = preconditioner(f, nl, x, (&h, pat), layered.as_ref(), 0.0)?;
-    let op = Operator {
-        nl,
-        pat,
-        h: &h,
-        x,
-        shift: 0.0,
-    };
+    let (h, m) = matrix_and_preconditioner(f, nl, cache, x, Layered::new(f, nl, x).as_ref(), 0.0)?;
+    let op = Operator::new(nl, cache.pattern(), &h, x, 0.0);
     Ok(pcg(&op, &m, b, RTOL).ok())
 }
 
@@ -365,17 +381,9 @@ pub(crate) fn lowest_modes(
     k: usize,
     shift: f64,
 ) -> Result<Option<super::linalg::Pairs>> {
-    let pat = cache.pattern();
-    let h = cache.matrix(f, x);
-    let layered = Layered::new(f, nl, x);
-    let m = preconditioner(f, nl, x, (&h, pat), layered.as_ref(), shift)?;
-    let op = Operator {
-        nl,
-        pat,
-        h: &h,
-        x,
-        shift,
-    };
+    let (h, m) =
+        matrix_and_preconditioner(f, nl, cache, x, Layered::new(f, nl, x).as_ref(), shift)?;
+    let op = Operator::new(nl, cache.pattern(), &h, x, shift);
     Ok(operator_pairs(&op, &m, k, &[])
         .ok()
         .map(|p| p.into_iter().map(|(l, v)| (l - shift, v)).collect()))
@@ -426,22 +434,15 @@ pub(crate) fn iterations_side_by_side(
     b: &[f64],
 ) -> Option<(usize, usize)> {
     let cache = HessianLayout::new(f, x).ok()?;
-    let pat = cache.pattern();
-    let h = cache.matrix(f, x);
     let layered = Layered::new(f, nl, x)?;
-    let op = Operator {
-        nl,
-        pat,
-        h: &h,
-        x,
-        shift: 0.0,
-    };
-    let count = |m: &Precond| {
+    let count = |l: Option<&Layered>| {
+        let (h, m) = matrix_and_preconditioner(f, nl, &cache, x, l, 0.0).ok()?;
+        let op = Operator::new(nl, cache.pattern(), &h, x, 0.0);
         let before = cg_iterations();
-        pcg(&op, m, b, RTOL).ok().map(|_| cg_iterations() - before)
+        pcg(&op, &m, b, RTOL).ok().map(|_| cg_iterations() - before)
     };
-    let with = count(&preconditioner(f, nl, x, (&h, pat), Some(&layered), 0.0).ok()?)?;
-    let without = count(&preconditioner(f, nl, x, (&h, pat), None, 0.0).ok()?)?;
+    let with = count(Some(&layered))?;
+    let without = count(None)?;
     Some((with, without))
 }
 
@@ -462,17 +463,22 @@ pub(crate) fn certify(
     cache: &HessianLayout,
     s: &Settings,
 ) -> Result<Certificate> {
+    certify_with(f, nl, (x, g), cache, Layered::new(f, nl, x).as_ref(), s)
+}
+
+/// [`certify`] with the layers found once by the minimiser, which certifies up
+/// to four times at its end (a polish each).
+fn certify_with(
+    f: &dyn Objective,
+    nl: &dyn NonLocal,
+    (x, g): (&[f64], &[f64]),
+    cache: &HessianLayout,
+    layered: Option<&Layered>,
+    s: &Settings,
+) -> Result<Certificate> {
     let pat = cache.pattern();
-    let h = cache.matrix(f, x);
-    let layered = Layered::new(f, nl, x);
-    let m = preconditioner(f, nl, x, (&h, pat), layered.as_ref(), 0.0)?;
-    let op = Operator {
-        nl,
-        pat,
-        h: &h,
-        x,
-        shift: 0.0,
-    };
+    let (h, m) = matrix_and_preconditioner(f, nl, cache, x, layered, 0.0)?;
+    let op = Operator::new(nl, pat, &h, x, 0.0);
     let max_force = f.max_force(g);
     let noise = f.gradient_noise(x, g);
     let noise_force = noise.as_ref().map_or(0.0, |d| f.max_force(d));
@@ -571,15 +577,8 @@ pub(crate) fn minimize(
     let mut stalled = 0usize;
     for it in 0.. {
         let mf = checkpoint(name, f, s, obs, Point::at(it, &x, e, &g))?;
-        let h = cache.matrix(f, &x);
-        let m = preconditioner(f, nl, &x, (&h, pat), layered.as_ref(), 0.0)?;
-        let op = Operator {
-            nl,
-            pat,
-            h: &h,
-            x: &x,
-            shift: 0.0,
-        };
+        let (h, m) = matrix_and_preconditioner(f, nl, &cache, &x, layered.as_ref(), 0.0)?;
+        let op = Operator::new(nl, pat, &h, &x, 0.0);
         let gr = pat.reduce(&g);
         let minus: Vec<f64> = gr.iter().map(|v| -v).collect();
         let noise = f.value_noise(&x);
@@ -597,7 +596,7 @@ pub(crate) fn minimize(
             let len = full.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             if !boundary && (mf <= s.tol && len <= s.step_tol || stalled >= 3) {
                 let (x, e, _, c) = certify_polished(f, pat, (x, e, g), &mut |x, g| {
-                    certify(f, nl, x, g, &cache, s)
+                    certify_with(f, nl, (x, g), &cache, layered.as_ref(), s)
                 })?;
                 return conclude(name, x, e, it, c, s);
             }
@@ -637,7 +636,7 @@ pub(crate) fn minimize(
                 stalled += 1;
                 if stalled > 5 || radius < 1e-14 {
                     let (x, e, _, c) = certify_polished(f, pat, (x, e, g), &mut |x, g| {
-                        certify(f, nl, x, g, &cache, s)
+                        certify_with(f, nl, (x, g), &cache, layered.as_ref(), s)
                     })?;
                     return conclude(name, x, e, it, c, s);
                 }

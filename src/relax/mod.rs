@@ -57,9 +57,7 @@ pub fn relax_directly(
     let target = strain_of(model, start);
     let cg = crate::minimize::pcg::cg_iterations();
     let sol = solve(model, start, method, settings, obs)?;
-    let mut r = summarize(model, sol, method, target, vec![target]);
-    r.cg_iterations = crate::minimize::pcg::cg_iterations() - cg;
-    Ok(r)
+    Ok(summarize(model, sol, method, (target, vec![target]), cg))
 }
 
 /// The strain of the start's box: the parameters' own where the start is in

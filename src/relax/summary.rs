@@ -4,6 +4,7 @@
 
 use crate::edges::Edge;
 use crate::energy::{Coordinates, Model};
+use crate::minimize::pcg::cg_iterations;
 use crate::minimize::{Certificate, Method};
 use crate::modes::Phase;
 use crate::params::Params;
@@ -107,13 +108,14 @@ pub struct DominantMode {
 }
 
 /// The summary of a certified solution at strain `target`, reached through the
-/// strains `continuation` (the target alone where relaxed directly).
+/// strains `continuation` (the target alone where relaxed directly), its CG
+/// iterations those of this thread since `cg_from` ([`cg_iterations`]).
 pub(crate) fn summarize(
     model: &Model,
     sol: Solution,
     method: Method,
-    target: f64,
-    continuation: Vec<f64>,
+    (target, continuation): (f64, Vec<f64>),
+    cg_from: usize,
 ) -> Relaxed {
     let Solution {
         tissue,
@@ -128,7 +130,7 @@ pub(crate) fn summarize(
     let shape = tissue.mode_shape();
     let m = tissue.dominant_harmonic();
     let dominant = tissue.mode_shape_of(m);
-    Relaxed {
+    let mut r = Relaxed {
         energy,
         flat_energy,
         amplitude: shape.amplitude,
@@ -159,7 +161,9 @@ pub(crate) fn summarize(
         },
         params: *model.params(),
         tissue,
-    }
+    };
+    r.cg_iterations = cg_iterations() - cg_from;
+    r
 }
 
 /// Rayleigh quotient of the tangential shift of every vertex along its surface:

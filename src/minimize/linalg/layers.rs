@@ -272,6 +272,8 @@ mod tests {
                     "n {n}: {}",
                     l.max_relative_error()
                 );
+                // about one layer per decade of the spectrum (a cheap factor)
+                assert!(l.count() <= 10, "n {n}: {} layers", l.count());
             }
         }
         // Schur complement at mode k by eliminating the layers in the energy:
