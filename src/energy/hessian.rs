@@ -313,11 +313,28 @@ impl Model {
     }
 
     /// Exact Hessian as a dense matrix, O(N^2) memory: for small problems (the
-    /// nonlinear infer's implicit derivatives, tests).
+    /// nonlinear infer's implicit derivatives, tests). It holds every term the
+    /// energy has, the non-local stroma's circulant block on the basal heights
+    /// included (the sparse [`Model::hessian_entries_in`] leaves that block to an
+    /// FFT product).
     pub fn hessian_dense(&self, x: &[f64], lx: f64) -> DMatrix<f64> {
         let n = x.len();
         let mut h = DMatrix::zeros(n, n);
         self.hessian_entries_in(x, Coordinates::absolute(lx), |r, c, v| h[(r, c)] += v);
+        if let Some(sp) = &self.spectral {
+            // the gradient is linear in the basal heights: the block's first column
+            // is the response to a unit height at cell 0, the rest its shifts
+            let cells = n / 4;
+            let mut unit = vec![0.0; cells];
+            unit[0] = 1.0;
+            let mut column = vec![0.0; cells];
+            sp.apply(lx, &unit, &mut column);
+            for j in 0..cells {
+                for k in 0..cells {
+                    h[(4 * j + 1, 4 * k + 1)] += column[(j + cells - k) % cells];
+                }
+            }
+        }
         h
     }
 }

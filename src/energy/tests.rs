@@ -391,6 +391,21 @@ proptest! {
             let fd = central_difference(f, &t.dofs, kk, 1e-6);
             prop_assert!((fd - g[kk]).abs() <= 1e-6 * (1.0 + g[kk].abs()), "dof {kk}: fd {fd} vs {}", g[kk]);
         }
+        // the dense Hessian holds the stroma's block: central differences of the
+        // gradient along each basal height (the block alone is linear: exact to round-off)
+        let hd = model.hessian_dense(&t.dofs, t.box_length);
+        let gradient = |x: &[f64]| { let mut g = vec![0.0; x.len()]; model.energy_gradient(x, t.box_length, &mut g); g };
+        for j in 0..n {
+            let kk = 4 * j + 1;
+            let (mut xp, mut xm) = (t.dofs.clone(), t.dofs.clone());
+            xp[kk] += 1e-6;
+            xm[kk] -= 1e-6;
+            let (gp, gm) = (gradient(&xp), gradient(&xm));
+            for r in 0..t.dofs.len() {
+                let fd = (gp[r] - gm[r]) / 2e-6;
+                prop_assert!((fd - hd[(r, kk)]).abs() <= 1e-5 * (1.0 + fd.abs()), "H[{r}, {kk}]: fd {fd} vs {}", hd[(r, kk)]);
+            }
+        }
         // the load: -dE/dLx under the affine stretch
         let stretched = |s: f64| {
             let mut u = t.clone();

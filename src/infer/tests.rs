@@ -388,6 +388,60 @@ fn implicit_derivatives_of_the_relaxed_shape_agree_with_relaxations() {
     }
 }
 #[test]
+fn implicit_derivatives_on_a_non_local_stroma_agree_with_relaxations() {
+    // the implicit solve's Hessian must hold the stroma's circulant block, as the
+    // gradient it differences does (without it d wavelength / dK was 14 % off on the half-space)
+    for stroma in [
+        crate::params::Stroma::HalfSpace,
+        crate::params::Stroma::Layer {
+            depth: 1.0,
+            poisson: 0.3,
+        },
+    ] {
+        let base = Params {
+            delta: 0.5,
+            stroma,
+            stroma_modulus: 0.05,
+            ..Params::new(20)
+        };
+        let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
+        let truth = Params {
+            strain: 3.0 * ec,
+            ..base
+        };
+        let t = nonlinear::relaxed(&truth).unwrap();
+        let steps: Vec<(&str, f64, f64)> = vec![
+            ("stroma_modulus", truth.stroma_modulus, 1e-6),
+            ("gamma", truth.gamma, 1e-5),
+        ];
+        let j = nonlinear::jacobian(&truth, &t, &steps).unwrap();
+        for (k, &(name, v, h)) in steps.iter().enumerate() {
+            let h = 100.0 * h;
+            let (mut a, mut b) = (truth, truth);
+            a.set_real(name, v + h).unwrap();
+            b.set_real(name, v - h).unwrap();
+            let oa = nonlinear::observe(&nonlinear::relaxed(&a).unwrap()).unwrap();
+            let ob = nonlinear::observe(&nonlinear::relaxed(&b).unwrap()).unwrap();
+            for i in nonlinear::OBSERVED {
+                let fd = (oa[i] - ob[i]) / (2.0 * h);
+                // the measured wavelength depends weakly on the wrinkle's phase
+                // against the cells, a near-symmetry (eigenvalue ~1e-10 on the
+                // layer; the implicit derivative with and without that mode 0.0342
+                // and 0.0360 against the relaxations' 0.0348): its small derivative
+                // in K is uncertain by a few per cent
+                let rel = if i == WL { 5e-2 } else { 2e-3 };
+                assert!(
+                    (j[k][i] - fd).abs() <= rel * fd.abs() + 1e-4,
+                    "{stroma:?}, {name}, {}: implicit {} vs relaxations {fd}",
+                    i.name(),
+                    j[k][i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn a_buckled_tissues_wavelength_is_its_length() {
     let p = Params {
         gamma: 4.08,
