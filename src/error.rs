@@ -180,6 +180,10 @@ pub enum Error {
     /// model cannot produce the data within the bounds.
     #[error("infer: {0}")]
     Fit(String),
+    /// An inference whose measurements no point within the bounds can produce
+    /// (the model has no value of them anywhere it was asked).
+    #[error("infer: the measurements are out of the model's reach: {0}")]
+    OutOfReach(String),
     /// A question without an answer at these parameters (no wavelength to
     /// measure on a flat surface, no optimum in the buckling regime, a degenerate
     /// bifurcation).

@@ -25,6 +25,7 @@ pub(crate) mod nonlinear;
 mod observables;
 pub mod pictures;
 pub mod ring;
+mod start;
 
 pub use observables::{Observable, Values};
 
@@ -800,9 +801,10 @@ impl Problem {
         Ok(self.minimise()?.chi2)
     }
 
-    fn minimise(&self) -> Result<Fitted> {
+    /// Levenberg-Marquardt within the bounds from `x`; a trial point where the
+    /// model has no chi^2 is rejected as one that raises it.
+    fn minimise_from(&self, mut x: Vec<f64>) -> Result<Fitted> {
         let n = self.fit.len();
-        let mut x = self.start();
         let clamp = |x: &mut Vec<f64>| {
             for (v, &(_, lo, hi)) in x.iter_mut().zip(&self.fit) {
                 *v = v.clamp(lo, hi);

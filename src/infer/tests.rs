@@ -97,6 +97,128 @@ fn noiseless_data_give_back_the_parameters() {
     assert_eq!(r.regime, "wrinkling");
 }
 
+/// The problem `synthetic` makes (noiseless), started at each of the box's
+/// midpoint, its corners and three points inside it: the estimates, one row per start.
+fn estimates_from_starts(
+    truth: &Params,
+    fit: &[(&'static str, f64, f64)],
+    obs: &[Observable],
+    length: Option<f64>,
+) -> Vec<Vec<f64>> {
+    let pb = synthetic(truth, fit, obs, 0.01, length, 0);
+    let k = fit.len();
+    let mut starts: Vec<Vec<f64>> = vec![vec![0.5; k]];
+    starts.extend((0..1usize << k).map(|c| (0..k).map(|d| ((c >> d) & 1) as f64).collect()));
+    starts.extend(
+        [0.13, 0.71, 0.42]
+            .iter()
+            .map(|&u| (0..k).map(|d| (u * (d as f64 + 1.7)).fract()).collect()),
+    );
+    starts
+        .par_iter()
+        .map(|u| {
+            let mut p = pb.clone();
+            for (t, &(name, lo, hi)) in u.iter().zip(fit) {
+                p.set_start(name, lo + t * (hi - lo)).unwrap();
+            }
+            let r = p.solve().unwrap_or_else(|e| panic!("from {u:?}: {e}"));
+            fit.iter().map(|&(n, _, _)| r.estimates[n].value).collect()
+        })
+        .collect()
+}
+
+/// A truth, the fit's bounds, the observables and the length.
+type Case = (
+    Params,
+    Vec<(&'static str, f64, f64)>,
+    Vec<Observable>,
+    Option<f64>,
+);
+
+#[test]
+fn fits_from_anywhere_in_a_wide_box_reach_the_same_estimate_in_each_regime() {
+    // Delta-wrinkling with a BM from the wavelength and tau (the box's midpoint
+    // buckles: the fit used to stop there), buckling with a BM from eps_c, tau
+    // and the thickness (the length given), wrinkling on a stroma
+    let cases: [Case; 3] = [
+        (
+            Params {
+                gamma: 4.0,
+                delta: 1.8,
+                bm_rigidity: 0.1,
+                ..Params::new(20)
+            },
+            vec![("delta", 1.0, 3.0), ("bm_rigidity", 0.0, 1.0)],
+            vec![WL, TAU],
+            None,
+        ),
+        (
+            Params {
+                gamma: 4.0,
+                bm_rigidity: 0.2,
+                ..Params::new(20)
+            },
+            vec![("gamma", 1.5, 9.0), ("bm_rigidity", 0.0, 2.0)],
+            vec![EPS, TAU, TH],
+            Some(
+                20.0 * Params {
+                    gamma: 4.0,
+                    ..Params::new(20)
+                }
+                .stress_free_width(),
+            ),
+        ),
+        (
+            Params {
+                gamma: 4.0,
+                stroma_modulus: 0.02,
+                ..Params::new(20)
+            },
+            vec![("gamma", 1.5, 9.0), ("stroma_modulus", 0.001, 1.0)],
+            vec![WL, TAU, TH],
+            None,
+        ),
+    ];
+    for (truth, fit, obs, length) in &cases {
+        let est = estimates_from_starts(truth, fit, obs, *length);
+        for (row, u) in est.iter().enumerate() {
+            for (v, &(name, _, _)) in u.iter().zip(fit.iter()) {
+                let t = truth.real(name).unwrap();
+                assert!(
+                    (v - t).abs() <= 1e-4 * t.abs().max(0.01),
+                    "{fit:?}: start {row}: {name} = {v} against the truth {t}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn measurements_no_point_of_the_bounds_can_produce_are_said_to_be_out_of_reach() {
+    // a bare tissue with a stiff BM buckles everywhere in the bounds, and the
+    // data have no length to set its wavelength
+    let truth = Params {
+        gamma: 4.0,
+        delta: 1.8,
+        bm_rigidity: 0.1,
+        ..Params::new(20)
+    };
+    let mut pb = synthetic(&truth, &[("delta", 1.0, 3.0)], &[WL, TAU], 0.01, None, 0);
+    pb.base.delta = 0.0;
+    pb.fit = vec![("bm_rigidity", 0.5, 1.0)];
+    pb.base.bm_rigidity = 0.75;
+    match pb.solve() {
+        Err(e @ Error::OutOfReach(_)) => {
+            let m = e.to_string();
+            assert!(
+                m.contains("bm_rigidity in [0.5, 1]") && m.contains("need"),
+                "{m}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 #[test]
 fn wrinkling_from_delta_covers_the_truth() {
     let truth = Params {
