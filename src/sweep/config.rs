@@ -14,6 +14,10 @@ use toml::{Spanned, Value};
 /// The largest grid a config may describe.
 pub const MAX_POINTS: usize = 1_000_000_000;
 
+/// The largest grid whose fixed parameters are checked against every point
+/// before it runs ([`Config::parse`]).
+pub const CHECKED_POINTS: usize = 100_000;
+
 type Table = BTreeMap<Spanned<String>, Spanned<Value>>;
 
 #[derive(serde::Deserialize)]
@@ -275,10 +279,12 @@ impl Config {
                 .ok_or_else(|| error_at(source, text, v.span().start, k.get_ref(), msg.into()))
         };
         let mut fixed = Vec::new();
+        let mut fixed_at = Vec::new();
         for (k, v) in ordered(&raw.params) {
             once(k)?;
             let s = one(k, v, "expected one value (a list belongs in [sweep])")?;
             fixed.push((k.get_ref().clone(), s));
+            fixed_at.push((k.get_ref().clone(), v.span().start));
         }
         let mut axes = Vec::new();
         for (k, v) in ordered(&raw.sweep) {
@@ -388,7 +394,46 @@ impl Config {
                 ),
             });
         }
-        Ok(Config { fits, ..c })
+        let c = Config { fits, ..c };
+        c.fixed_parameters_valid_somewhere(&fixed_at)?;
+        Ok(c)
+    }
+
+    /// A fixed parameter out of range at every point of the grid makes every
+    /// point fail: a config error at its key, before any point runs. The grid
+    /// is scanned until a point's parameters validate (the first, in a sound
+    /// sweep); grids over [`CHECKED_POINTS`] points are not scanned, their points
+    /// failing one by one as a swept value out of range does.
+    fn fixed_parameters_valid_somewhere(&self, fixed_at: &[(String, usize)]) -> Result<()> {
+        if self.fixed.is_empty() || self.len() > CHECKED_POINTS {
+            return Ok(());
+        }
+        let mut first = None;
+        for i in 0..self.len() {
+            match params_of(&self.point(i)) {
+                Ok(_) => return Ok(()),
+                Err(e) => {
+                    first.get_or_insert(e);
+                }
+            }
+        }
+        match first {
+            Some(Error::InvalidParameter { name, value, range }) => {
+                match fixed_at.iter().find(|(k, _)| k == name) {
+                    Some((k, at)) => Err(error_at(
+                        &self.source,
+                        &self.text,
+                        *at,
+                        k,
+                        format!(
+                            "{k} = {value} is out of range at every point of the sweep: allowed {range}"
+                        ),
+                    )),
+                    None => Ok(()),
+                }
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The grid with only every `every`-th value of its first axis, and its last

@@ -129,6 +129,17 @@ fn each_config_error_names_the_line_and_the_key() {
             "delta",
         ),
         ("task = \"threshold\"\n[params\n", "test.toml:2:8", ""),
+        // a fixed parameter out of range at every point: before any point runs
+        (
+            "task = \"threshold\"\n[params]\ngamma = -4.0\n[sweep]\ndelta = [0.1, 0.2]\n",
+            "test.toml:3:9",
+            "gamma",
+        ),
+        (
+            "task = \"threshold\"\n[params]\ndelta = 5.0\n[sweep]\ngamma = [2.0, 4.0]\n",
+            "test.toml:3:9",
+            "delta",
+        ),
     ];
     for (text, at, key) in cases {
         let e = err(text);
@@ -176,6 +187,22 @@ fn the_columns_hold_every_output_of_the_commands_json() {
             assert!(!inputs.contains(col), "{task}: {col} is an input too");
         }
     }
+}
+
+#[test]
+fn a_fixed_value_valid_at_some_points_leaves_the_others_to_fail_one_by_one() {
+    // delta = 5 is out of range where gamma = 4 (|delta| < gamma), in range at 6
+    let c = parse("task = \"threshold\"\n[params]\ndelta = 5.0\n[sweep]\ngamma = [4.0, 6.0]\n")
+        .unwrap();
+    let spec = c.task();
+    let cols = spec.columns();
+    let bad = compute(c.config(), spec, &cols, 0);
+    assert_eq!(bad[bad.len() - 2], "failed");
+    let e = err("task = \"threshold\"\n[params]\ngamma = -4.0\n[sweep]\ndelta = [0.1, 0.2]\n");
+    assert!(
+        e.contains("gamma = -4 is out of range at every point") && e.contains("gamma > 0"),
+        "{e}"
+    );
 }
 
 #[test]
