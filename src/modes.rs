@@ -30,6 +30,19 @@ impl Phase {
         }
     }
 
+    /// tau as reported: zero where it is zero within its error (|tau| <=
+    /// [`PHASE_TOL`], the phase "none"), so that round-off is never printed as
+    /// a value.
+    ///
+    /// ```
+    /// use epiflex::modes::Phase;
+    /// assert_eq!(Phase::reported(-1.1e-14), 0.0);
+    /// assert_eq!(Phase::reported(2.4e-4), 2.4e-4);
+    /// ```
+    pub fn reported(tau: f64) -> f64 {
+        if tau.abs() <= PHASE_TOL { 0.0 } else { tau }
+    }
+
     /// "in", "anti" or "none".
     pub fn as_str(&self) -> &'static str {
         match self {
@@ -109,7 +122,7 @@ impl ModeShape {
         let amplitude = y1[0].hypot(y1[1]);
         let (tau, tau_imag) = if amplitude > FLAT_AMPLITUDE {
             let d = y1[0] * y1[0] + y1[1] * y1[1];
-            let re = (lambda1[0] * y1[0] + lambda1[1] * y1[1]) / d;
+            let re = Phase::reported((lambda1[0] * y1[0] + lambda1[1] * y1[1]) / d);
             let im = (lambda1[1] * y1[0] - lambda1[0] * y1[1]) / d;
             (Some(re), Some(im))
         } else {
@@ -129,6 +142,16 @@ impl ModeShape {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tau_at_round_off_is_reported_as_zero_with_no_phase() {
+        // Gamma = 4 alone: the critical mode's tau is -1.1e-14, printed before as a value
+        let m = ModeShape::from_amplitudes([0.3, 0.0], [-3.3e-15, 1e-16]);
+        assert_eq!((m.tau, m.phase), (Some(0.0), Phase::None));
+        let m = ModeShape::from_amplitudes([0.3, 0.0], [7.2e-5, 0.0]);
+        assert_eq!(m.phase, Phase::In);
+        assert!((m.tau.unwrap() - 2.4e-4).abs() < 1e-15);
+    }
 
     #[test]
     fn fourier_recovers_a_cosine_with_phase() {

@@ -96,7 +96,7 @@ pub fn threshold_by_relaxation(p: &Params, guess: Option<f64>) -> Result<Thresho
     let (slope, icpt, _) = line_fit(&pairs(&eps, &amp2));
     let eps_c = -icpt / slope;
     let (_, tau0, _) = line_fit(&pairs(&amp2, &taus));
-    let tau = Some(tau0);
+    let tau = Some(Phase::reported(tau0));
     Ok(Threshold {
         eps_c,
         mu_c: p.with_strain(eps_c).flat_load(),

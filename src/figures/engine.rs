@@ -169,9 +169,19 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: &Options) -> Result<Pan
             }
             let (task, all) = &sweeps[&key];
             let pts = model_points(s, task, all)?;
-            let series = b.model(&s.label, &pts, color);
+            // on a tau axis a point whose tau is zero within its error has no
+            // phase: drawn (and written) apart, in the colour of no phase
+            let (none, phased): (Points, Points) = pts.iter().cloned().partition(|p| {
+                spec.phase_regions
+                    && crate::modes::Phase::of(Some(p.1)) == crate::modes::Phase::None
+            });
+            let series = b.model(&s.label, &phased, color);
             if !s.legend {
                 series.label = None;
+            }
+            if !none.is_empty() {
+                let label = format!("{}: tau = 0 within its error (no phase)", s.label);
+                b.model(&label, &none, render::NO_PHASE);
             }
             models.push(ModelSeries {
                 label: &s.label,

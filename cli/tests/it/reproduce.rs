@@ -396,3 +396,36 @@ fn reproduce_help_names_every_panel() {
         );
     }
 }
+
+#[test]
+fn a_tau_zero_within_its_error_is_drawn_and_written_as_no_phase() {
+    // B = 0 in 4a and 4c: tau is round-off (1e-14), neither phase
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_epiflex"))
+        .args(["reproduce", "--quick", "--only", "4a,4c", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for id in ["4a", "4c"] {
+        let csv = std::fs::read_to_string(out.join(format!("{id}.csv"))).unwrap();
+        let at_zero: Vec<&str> = csv
+            .lines()
+            .filter(|l| l.contains(",model,0.000000000000e0,"))
+            .collect();
+        assert_eq!(at_zero.len(), 1, "{id}: {at_zero:?}");
+        assert!(
+            at_zero[0].starts_with("vertex model: tau = 0 within its error (no phase),model,0.000000000000e0,0.000000000000e0,"),
+            "{id}: {}",
+            at_zero[0]
+        );
+        let svg = std::fs::read_to_string(out.join(format!("{id}.svg"))).unwrap();
+        // the no-phase grey (render::NO_PHASE) marks it, and the legend names it
+        assert!(svg.contains("tau = 0 within its error (no phase)"), "{id}");
+        assert!(
+            svg.contains("rgb(185,185,185)") || svg.contains("#b9b9b9"),
+            "{id}"
+        );
+    }
+}
