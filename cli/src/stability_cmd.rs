@@ -158,8 +158,13 @@ pub fn optimum(a: OptimumArgs) -> Result<()> {
         }
         println!("regime         {:?}", o.regime);
         println!(
-            "N_opt          {}   (range {}..{}, {} N evaluated by {})",
+            "N_opt          {}{}   (range {}..{}, {} N evaluated by {})",
             o.n_opt,
+            if o.n_opt_at_range_end {
+                " (the range's end, not an optimum)"
+            } else {
+                ""
+            },
             o.range.0,
             o.range.1,
             o.scan.len(),

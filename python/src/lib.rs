@@ -601,6 +601,13 @@ impl State {
         let n = self.tissue.n_cells() as isize;
         array(py, (0..n).map(|i| self.tissue.apical(i)).collect())
     }
+    /// Each cell's thickness normal to the tissue's mid-line (the mean of its two
+    /// lateral edges'), an (N,) float64 array: what `relax --svg` and `mode`
+    /// colour the cells by, under the colour bar's label `THICKNESS_LABEL`.
+    #[getter]
+    fn thickness<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_vec(py, self.tissue.cell_thickness())
+    }
     /// The periodic box length Lx.
     #[getter]
     fn box_length(&self) -> f64 {
@@ -1264,6 +1271,7 @@ fn _epiflex(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ParameterError", m.py().get_type::<ParameterError>())?;
     m.add("ConvergenceError", m.py().get_type::<ConvergenceError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("THICKNESS_LABEL", epiflex::render::THICKNESS_LABEL)?;
     m.add_class::<Params>()?;
     m.add_class::<State>()?;
     m.add_function(wrap_pyfunction!(state_from_json, m)?)?;

@@ -177,6 +177,15 @@ def test_relax_returns_arrays_and_takes_a_state_back(tmp_path):
     for a in (s.basal, s.apical):
         assert a.shape == (20, 2) and a.dtype == np.float64 and a.flags["C_CONTIGUOUS"]
     assert s.n_cells == 20 and abs(s.strain - 0.05) < 1e-12
+    # each cell's thickness normal to the mid-line, what the CLI's pictures colour
+    th = s.thickness
+    assert th.shape == (20,) and th.dtype == np.float64 and np.all(th > 0)
+    assert epiflex.THICKNESS_LABEL == "thickness normal to mid-line / sqrt(A0)"
+    flat = epiflex.relax(epiflex.Params(delta=0.5), 0.001).state  # below threshold
+    lateral = np.linalg.norm(flat.apical - flat.basal, axis=1)
+    assert np.allclose(flat.thickness, lateral, rtol=1e-9)
+    # wrinkled, the tilted lateral edges are longer than the thickness they span
+    assert np.all(th <= np.linalg.norm(s.apical - s.basal, axis=1).max() + 1e-12)
     # the state file, and the state back in energy and relax
     path = tmp_path / "state.json"
     s.save(path)
@@ -317,6 +326,19 @@ def test_sweep_equals_the_cli(tmp_path):
     pd.testing.assert_frame_equal(epiflex.sweep(cfg.read_text()), want)
     part = epiflex.sweep(cfg, points=[4, 1])
     assert list(part["point"]) == [4, 1]
+
+
+def test_an_n_opt_at_its_range_s_end_is_no_optimum():
+    # Gamma = 4 alone buckles: eps_c(N) falls to the scan's end, N = 120
+    o = epiflex.optimum(epiflex.Params(gamma=4.0))
+    assert o.regime == "buckling" and o.n_opt_at_range_end and o.n_opt == o.range[1]
+    assert o.tau == 0.0 and o.phase == "none"  # round-off (1e-14) is not a value
+    w = epiflex.optimum(epiflex.Params(gamma=4.0, stroma_modulus=0.01))
+    assert w.regime == "wrinkling" and not w.n_opt_at_range_end
+    df = epiflex.sweep({"task": "optimum", "params": {"gamma": 4.0},
+                        "sweep": {"stroma_modulus": [0.0, 0.01]}})
+    assert np.isnan(df["n_opt"][0]) and df["n_opt"][1] == w.n_opt
+    assert list(df["n_opt_at_range_end"]) == [True, False] or list(df["n_opt_at_range_end"].astype(str)) == ["true", "false"]
 
 
 def test_sweep_shows_progress(capsys):

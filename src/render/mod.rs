@@ -38,6 +38,11 @@ pub fn phase_label(phase: Phase) -> &'static str {
     }
 }
 
+/// The colour bar's label of cells coloured by their thickness normal to the
+/// mid-line ([`crate::tissue::Tissue::cell_thickness`]): the same in every
+/// picture, the CLI's and the Python notebook's.
+pub const THICKNESS_LABEL: &str = "thickness normal to mid-line / sqrt(A0)";
+
 /// The colour bar of cell thicknesses `th` (widened to 2e-6 where they are all
 /// equal, so that a uniform tissue has one colour, not a division by zero).
 pub fn thickness_bar(th: &[f64], label: &str) -> ColorBar {
@@ -150,7 +155,7 @@ impl TissuePicture {
             Coloring::Phase => (vec![phase_color(self.tissue.mode_shape().phase)], None),
             Coloring::Thickness => {
                 let th = self.tissue.cell_thickness();
-                let bar = thickness_bar(&th, "thickness normal to mid-line / sqrt(A0)");
+                let bar = thickness_bar(&th, THICKNESS_LABEL);
                 (th.iter().map(|&v| bar.color(v)).collect(), Some(bar))
             }
         }

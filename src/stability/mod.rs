@@ -510,6 +510,10 @@ pub struct Optimum {
     pub regime: Regime,
     /// N minimising eps_c(N) on the scanned range.
     pub n_opt: usize,
+    /// Whether that minimum is the range's upper end (buckling: eps_c keeps
+    /// falling with N, the box's length sets q): then `n_opt` is the bound, not
+    /// an optimum (the Python sweep's table shows NaN there).
+    pub n_opt_at_range_end: bool,
     /// q0 = 2 pi / (N_opt w0).
     pub q0: f64,
     /// Continuous q0: the minimum of the dispersion eps_c(q) of the infinite chain
@@ -730,6 +734,7 @@ fn assemble(
     Ok(Optimum {
         regime,
         n_opt,
+        n_opt_at_range_end: n_opt == range.1,
         q0: q_of(n_opt),
         q0_continuous: cont.as_ref().map(|c| c.q),
         eps_c_continuous: cont.as_ref().map(|c| c.eps_c),

@@ -34,6 +34,7 @@ from ._epiflex import (
     ParameterError,
     Params,
     State,
+    THICKNESS_LABEL,
     __version__,
 )
 from . import _epiflex
@@ -64,6 +65,7 @@ __all__ = [
     "MeasureResult",
     "RingMeasureResult",
     "InferResult",
+    "THICKNESS_LABEL",
     "__version__",
 ]
 
@@ -686,6 +688,13 @@ def _frame(header: Sequence[str], rows: Sequence[Sequence[str]]):
             cols[name] = np.array(cells, dtype=object)
     if "point" in cols:
         cols["point"] = cols["point"].astype(np.int64)
+    # a value at its search range's end is the bound, not a result (optimum's
+    # n_opt in the buckling regime): NaN in the table, the flag beside it
+    for name in list(cols):
+        flag = cols.get(name + "_at_range_end")
+        if flag is not None and cols[name].dtype == np.float64:
+            at_end = np.array([str(f).lower() in ("true", "1", "1.0") for f in flag])
+            cols[name] = np.where(at_end, np.nan, cols[name])
     try:
         import pandas as pd
     except ImportError:

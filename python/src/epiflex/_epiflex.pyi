@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+THICKNESS_LABEL: str
 
 class ParameterError(ValueError):
     """A parameter or input out of its range; the message names it, its value and the allowed range."""
@@ -103,6 +104,8 @@ class State:
     def basal(self) -> npt.NDArray[np.float64]: ...
     @property
     def apical(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def thickness(self) -> npt.NDArray[np.float64]: ...
     @property
     def box_length(self) -> float: ...
     @property
