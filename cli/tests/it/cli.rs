@@ -1548,3 +1548,15 @@ fn sideband_follows_the_bifurcated_branch_and_says_where_it_stops() {
     let o = epiflex(&c);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// The executable is position-dependent on x86-64 Linux (cli/build.rs): no
+/// relocation of its 188 KB of pointers at every start (docs/benchmarks.md,
+/// "Processes").
+#[cfg(all(target_os = "linux", target_arch = "x86_64", target_env = "gnu"))]
+#[test]
+fn the_binary_is_linked_position_dependent() {
+    let elf = std::fs::read(env!("CARGO_BIN_EXE_epiflex")).unwrap();
+    assert_eq!(&elf[..4], b"\x7fELF");
+    // e_type at offset 16: 2 an executable at a fixed address, 3 position-independent
+    assert_eq!(u16::from_le_bytes([elf[16], elf[17]]), 2);
+}
