@@ -14,14 +14,14 @@ venv=$(realpath -m "${EPIFLEX_VENV:-target/python-venv}")
 [[ -f target/python-pkg/epiflex/_epiflex.abi3.so ]] ||
   { echo "no package in target/python-pkg: run cargo test --release first" >&2; exit 1; }
 cargo build --release --bin epiflex
-cargo bench -p epiflex-bench --bench relax -- 'stability/threshold_(bloch|task_json)_n40'
+cargo bench -p epiflex-bench --bench relax -- 'stability/threshold_(bloch|task_json)_n40|relax_n20_0.5pct_above/newton'
 cd target && "$venv/bin/python" - <<'PY'
 import json, statistics, subprocess, timeit
 import epiflex
 from epiflex import _epiflex
 
-def criterion(name):
-    with open(f"criterion/stability/{name}/new/estimates.json") as f:
+def criterion(name, group="stability"):
+    with open(f"criterion/{group}/{name}/new/estimates.json") as f:
         return json.load(f)["mean"]["point_estimate"] * 1e-9
 
 p = epiflex.Params(n_cells=40)
@@ -38,10 +38,29 @@ rows = [
     ("CLI process: epiflex threshold --n-cells 40 --json",
      mean(lambda: subprocess.run(["release/epiflex", "threshold", "--n-cells", "40", "--json"],
                                  check=True, capture_output=True), 20)),
+    ("Python: epiflex.threshold(p, threshold_only=True)",
+     mean(lambda: epiflex.threshold(p, threshold_only=True), 2000)),
 ]
 base = rows[1][1]
 print("| call, N = 40 | mean | over the Rust task |")
 print("|---|---|---|")
 for name, t in rows:
     print(f"| {name} | {t * 1e6:.2f} µs | {t / base:.3f} x |")
+
+# a relaxation (the criterion reference problem: N = 20 at 1.005 eps_c from the
+# fundamental mode at 0.05), which runs on a worker thread under Ctrl-C's watch
+q = epiflex.Params()
+e = 1.005 * epiflex.threshold(q, n_cells=20).eps_c
+raw = lambda: _epiflex.relax(q, e, 20, None, 0.05, 1, 0.0, 0, "newton", 1e-10, 1e-6, None)
+rows = [
+    ("Rust: relax (criterion)", criterion("newton_tol1e-10", "relax_n20_0.5pct_above")),
+    ("Python: _epiflex.relax (JSON text and the State)", mean(raw, 300)),
+    ("Python: epiflex.relax (a RelaxResult)",
+     mean(lambda: epiflex.relax(q, strain=e, n_cells=20, perturb=0.05, tol=1e-10), 300)),
+]
+print()
+print("| relax, N = 20 at 1.005 eps_c | mean | over Rust |")
+print("|---|---|---|")
+for name, t in rows:
+    print(f"| {name} | {t * 1e6:.2f} µs | {t / rows[0][1]:.3f} x |")
 PY

@@ -32,6 +32,9 @@ pub struct ThresholdOptions {
     pub all_modes: bool,
     /// The paper's protocol (nonlinear relaxations) instead of the Bloch root.
     pub by_relaxation: bool,
+    /// Only the threshold: no first unstable mode over all m, no weakly
+    /// nonlinear coefficient (a caller who wants eps_c alone pays for it alone).
+    pub threshold_only: bool,
 }
 
 impl Default for ThresholdOptions {
@@ -40,6 +43,7 @@ impl Default for ThresholdOptions {
             mode: 1,
             all_modes: false,
             by_relaxation: false,
+            threshold_only: false,
         }
     }
 }
@@ -58,10 +62,13 @@ pub struct ThresholdReport {
     /// The first mode to go unstable over all m (without a Winkler stroma).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_unstable_mode: Option<FirstMode>,
-    /// c = d|Y|^2/d eps at eps_c+ (docs/model.md, "Weakly nonlinear coefficient").
-    pub amplitude_slope: f64,
+    /// c = d|Y|^2/d eps at eps_c+ (docs/model.md, "Weakly nonlinear
+    /// coefficient"); none with [`ThresholdOptions::threshold_only`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude_slope: Option<f64>,
     /// sign(c): supercritical or subcritical.
-    pub bifurcation: Bifurcation,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bifurcation: Option<Bifurcation>,
 }
 
 /// The first unstable mode over all m of a box.
@@ -94,6 +101,13 @@ pub fn threshold(p: &Params, o: &ThresholdOptions) -> Result<ThresholdReport> {
             range: "1 (the relaxation protocol finds the fundamental mode only)".into(),
         });
     }
+    if o.threshold_only && (o.all_modes || o.by_relaxation) {
+        return Err(Error::InvalidParameter {
+            name: "threshold_only",
+            value: "true".into(),
+            range: "with the Bloch root of one mode (not with all_modes or method relax)".into(),
+        });
+    }
     let t = if o.by_relaxation {
         crate::continuation::threshold_by_relaxation(p, None)?
     } else if o.all_modes {
@@ -104,8 +118,17 @@ pub fn threshold(p: &Params, o: &ThresholdOptions) -> Result<ThresholdReport> {
     let winkler = p.stroma == Stroma::Winkler;
     let note = (p.stroma_modulus > 0.0 && winkler && (o.all_modes || o.mode != 1))
         .then_some("K > 0: K_bar = K q1 is tuned to m = 1; other modes are not physical");
+    if o.threshold_only {
+        return Ok(ThresholdReport {
+            threshold: t,
+            note,
+            first_unstable_mode: None,
+            amplitude_slope: None,
+            bifurcation: None,
+        });
+    }
     let first = if (p.stroma_modulus == 0.0 || !winkler) && !o.all_modes && !o.by_relaxation {
-        Some(stability::first_unstable_mode(p)?)
+        Some(stability::first_unstable_mode_knowing(p, &t)?)
     } else {
         None
     };
@@ -120,8 +143,8 @@ pub fn threshold(p: &Params, o: &ThresholdOptions) -> Result<ThresholdReport> {
         threshold: t,
         note,
         first_unstable_mode: first.as_ref().map(FirstMode::of),
-        amplitude_slope: weakly.amplitude_slope,
-        bifurcation: weakly.bifurcation,
+        amplitude_slope: Some(weakly.amplitude_slope),
+        bifurcation: Some(weakly.bifurcation),
     })
 }
 

@@ -29,6 +29,10 @@ pub struct ThresholdArgs {
     /// bloch (exact linear stability) or relax (the paper's protocol: nonlinear relaxations).
     #[arg(long, value_enum, default_value = "bloch")]
     method: ThresholdMethod,
+    /// Only the threshold (eps_c, mu_c, q, tau): not the first unstable mode
+    /// over all m nor the weakly nonlinear coefficient, a tenth of the time.
+    #[arg(long, conflicts_with = "all_modes")]
+    threshold_only: bool,
     /// A ring's control: pressure (the lumen's, lowered) or strain (the
     /// environment's, raised) [default: strain with --environment-stiffness, else pressure].
     #[arg(long, value_enum)]
@@ -112,22 +116,26 @@ pub fn threshold(a: ThresholdArgs) -> Result<()> {
         mode: a.mode,
         all_modes: a.all_modes,
         by_relaxation: matches!(a.method, ThresholdMethod::Relax),
+        threshold_only: a.threshold_only,
     };
     let r = commands::threshold(&p, &o).map_err(|e| match e {
         epiflex::Error::InvalidParameter { name: "mode", .. } if o.by_relaxation => {
             Usage::new("--method relax finds the fundamental mode only (m = 1)").into()
         }
+        epiflex::Error::InvalidParameter {
+            name: "threshold_only",
+            ..
+        } => Usage::new("--threshold-only is the Bloch root of one mode: not with --method relax")
+            .into(),
         e => anyhow::Error::from(e),
     })?;
     if a.json {
         print_json(&to_json(&r));
     } else {
         print_threshold(&r.threshold);
-        println!(
-            "d|Y|^2/d eps  {:.6e}   ({} bifurcation)",
-            r.amplitude_slope,
-            r.bifurcation.as_str()
-        );
+        if let (Some(c), Some(b)) = (r.amplitude_slope, r.bifurcation) {
+            println!("d|Y|^2/d eps  {c:.6e}   ({} bifurcation)", b.as_str());
+        }
         if let Some(f) = &r.first_unstable_mode {
             println!(
                 "first unstable mode over all m: m = {} at eps_c = {:.9e}",

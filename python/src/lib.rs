@@ -51,53 +51,101 @@ fn bad(name: &'static str, value: impl ToString, range: impl Into<String>) -> Py
 /// Ctrl-C cancels the token, the computation stops at its next check, and the
 /// KeyboardInterrupt is raised. (Signals are only seen from the main thread;
 /// elsewhere the computation runs to its end, as Python's own calls do.)
-fn interruptible<T: Send>(
+fn interruptible<T: Send + 'static>(
     py: Python<'_>,
-    f: impl FnOnce() -> epiflex::Result<T> + Send,
+    f: impl FnOnce() -> epiflex::Result<T> + Send + 'static,
 ) -> PyResult<T> {
     interruptible_with(py, f, |_| Ok(()))
 }
 
+/// A job for a worker thread.
+type Job = Box<dyn FnOnce() + Send + 'static>;
+
+/// The idle worker threads, each the sender of its job queue. Starting a thread
+/// with its 8 MB stack for every call cost 170 us, more than half of a small
+/// relaxation's call (docs/benchmarks.md, "A Python call over the same call in
+/// Rust"); a worker is started only when none is idle (calls from several
+/// Python threads at once each get one) and kept for the next call.
+static IDLE: std::sync::Mutex<Vec<mpsc::Sender<Job>>> = std::sync::Mutex::new(Vec::new());
+
+/// An idle worker, or a new one (the stack of the CLI's main thread: deep
+/// recursion is not expected, but the default 2 MB of a spawned thread is less
+/// than the CLI has). A job that panics leaves its worker alive.
+fn worker() -> PyResult<mpsc::Sender<Job>> {
+    if let Some(w) = IDLE.lock().unwrap_or_else(|e| e.into_inner()).pop() {
+        return Ok(w);
+    }
+    let (tx, rx) = mpsc::channel::<Job>();
+    std::thread::Builder::new()
+        .name("epiflex-worker".into())
+        .stack_size(8 << 20)
+        .spawn(move || {
+            for job in rx {
+                let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(job));
+            }
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    Ok(tx)
+}
+
 /// [`interruptible`], calling `tick` with the GIL at every check (a progress
 /// display); an exception from `tick` stops the computation as Ctrl-C does.
-fn interruptible_with<T: Send>(
+fn interruptible_with<T: Send + 'static>(
     py: Python<'_>,
-    f: impl FnOnce() -> epiflex::Result<T> + Send,
+    f: impl FnOnce() -> epiflex::Result<T> + Send + 'static,
     mut tick: impl FnMut(Python<'_>) -> PyResult<()> + Send,
 ) -> PyResult<T> {
     py.detach(|| {
         let token = Token::new();
-        std::thread::scope(|s| {
-            let (tx, rx) = mpsc::channel();
-            let t = token.clone();
-            // the stack of the CLI's main thread (deep recursion is not expected,
-            // but the default 2 MB of a spawned thread is less than the CLI has)
-            std::thread::Builder::new()
-                .stack_size(8 << 20)
-                .spawn_scoped(s, move || {
-                    let _ = tx.send(t.scope(f));
-                })
-                .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
-            loop {
-                match rx.recv_timeout(Duration::from_millis(50)) {
-                    Ok(r) => return r.map_err(err),
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if let Err(e) = Python::attach(|py| {
-                            py.check_signals()?;
-                            tick(py)
-                        }) {
-                            token.cancel();
-                            let _ = rx.recv();
-                            return Err(e);
-                        }
-                    }
-                    Err(mpsc::RecvTimeoutError::Disconnected) => {
-                        return Err(PyRuntimeError::new_err("the computation's thread panicked"));
-                    }
+        let (tx, rx) = mpsc::channel();
+        let t = token.clone();
+        let job: Job = Box::new(move || {
+            let _ = tx.send(t.scope(f));
+        });
+        let w = worker()?;
+        w.send(job)
+            .map_err(|_| PyRuntimeError::new_err("the computation's thread ended"))?;
+        // back to the idle list once this call has its result
+        let _back = ReturnOnDrop(Some(w));
+        wait(&rx, &token, &mut tick)
+    })
+}
+
+/// A worker's sender that returns to the idle list when the call is done.
+struct ReturnOnDrop(Option<mpsc::Sender<Job>>);
+
+impl Drop for ReturnOnDrop {
+    fn drop(&mut self) {
+        if let Some(w) = self.0.take() {
+            IDLE.lock().unwrap_or_else(|e| e.into_inner()).push(w);
+        }
+    }
+}
+
+/// The job's result, checking Python's signals (and `tick`) every 50 ms.
+fn wait<T>(
+    rx: &mpsc::Receiver<epiflex::Result<T>>,
+    token: &Token,
+    tick: &mut impl FnMut(Python<'_>) -> PyResult<()>,
+) -> PyResult<T> {
+    loop {
+        match rx.recv_timeout(Duration::from_millis(50)) {
+            Ok(r) => return r.map_err(err),
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = Python::attach(|py| {
+                    py.check_signals()?;
+                    tick(py)
+                }) {
+                    token.cancel();
+                    let _ = rx.recv();
+                    return Err(e);
                 }
             }
-        })
-    })
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err("the computation's thread panicked"));
+            }
+        }
+    }
 }
 
 /// A JSON value as text (the Python side turns it into dicts).
@@ -754,7 +802,8 @@ fn relax_ring_state(
 
 /// `epiflex threshold --json`, as text.
 #[pyfunction]
-#[pyo3(signature = (params, n_cells=None, mode=1, all_modes=false, method="bloch", control=None))]
+#[pyo3(signature = (params, n_cells=None, mode=1, all_modes=false, method="bloch", control=None, threshold_only=false))]
+#[allow(clippy::too_many_arguments)]
 fn threshold_json(
     py: Python<'_>,
     params: &Params,
@@ -763,6 +812,7 @@ fn threshold_json(
     all_modes: bool,
     method: &str,
     control: Option<&str>,
+    threshold_only: bool,
 ) -> PyResult<String> {
     if let Some(r) = params.ring_of(n_cells, 0.0)? {
         if mode != 1 || all_modes || method != "bloch" {
@@ -794,6 +844,7 @@ fn threshold_json(
         mode: mode as usize,
         all_modes,
         by_relaxation,
+        threshold_only,
     };
     let run = move || epiflex::commands::threshold(&p, &o).map(|r| text(&r));
     if by_relaxation {
@@ -1080,7 +1131,11 @@ fn branch(
     };
     // the last point's strain (as bits) and the points so far, for `progress`
     use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering::Relaxed};
-    let (strain, points) = (AtomicU64::new(f64::NAN.to_bits()), AtomicUsize::new(0));
+    let (strain, points) = (
+        std::sync::Arc::new(AtomicU64::new(f64::NAN.to_bits())),
+        std::sync::Arc::new(AtomicUsize::new(0)),
+    );
+    let (strain_w, points_w) = (strain.clone(), points.clone());
     let mut shown = 0;
     let mut show = |py: Python<'_>| -> PyResult<()> {
         let k = points.load(Relaxed);
@@ -1094,10 +1149,10 @@ fn branch(
     };
     let b = interruptible_with(
         py,
-        || {
+        move || {
             epiflex::branch::branch(&p, &s, &mut |q| {
-                strain.store(q.strain.to_bits(), Relaxed);
-                points.fetch_add(1, Relaxed);
+                strain_w.store(q.strain.to_bits(), Relaxed);
+                points_w.fetch_add(1, Relaxed);
             })
         },
         &mut show,
@@ -1237,7 +1292,8 @@ fn sweep_rows(
         })
         .transpose()?;
     let total = points.as_ref().map_or(c.len(), Vec::len);
-    let done = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let done_w = done.clone();
     let mut shown = usize::MAX;
     let mut show = |py: Python<'_>| -> PyResult<()> {
         let d = done.load(std::sync::atomic::Ordering::Relaxed);
@@ -1251,7 +1307,7 @@ fn sweep_rows(
     };
     let rows = interruptible_with(
         py,
-        || epiflex::sweep::rows(&c, points.as_deref(), Some(&done)),
+        move || epiflex::sweep::rows(&c, points.as_deref(), Some(&done_w)),
         &mut show,
     )?;
     show(py)?;

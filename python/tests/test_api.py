@@ -61,6 +61,13 @@ def test_threshold_optimum_theory_equal_the_cli():
     )
     r = repr(t)
     assert r.startswith("ThresholdResult(eps_c=") and "phase=" in r
+    # the threshold alone: the same root, without the first mode and the slope
+    bare = epiflex.threshold(p, threshold_only=True)
+    assert bare.to_dict() == cli("threshold", "--delta", 0.3, "--n-cells", 40, "--threshold-only")
+    assert bare.eps_c == t.eps_c and bare.tau == t.tau
+    assert "amplitude_slope" not in bare.to_dict() and "first_unstable_mode" not in bare.to_dict()
+    with pytest.raises(epiflex.ParameterError, match="threshold_only"):
+        epiflex.threshold(p, threshold_only=True, method="relax")
 
 
 def test_rings_relax_and_find_their_threshold_as_the_cli():

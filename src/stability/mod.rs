@@ -493,6 +493,28 @@ pub fn first_unstable_mode(p: &Params) -> Result<Threshold> {
     threshold(p, m, Some(eps))
 }
 
+/// [`first_unstable_mode`] knowing the threshold `t` of one mode: where every
+/// other mode m = 1..N/2 is stable at t's strain (its lowest Bloch eigenvalue
+/// above 1e-9 of the area modulus), t's mode is the first, from one evaluation of the
+/// N/2 blocks instead of a root over them (a tenth of the cost at N = 40);
+/// else the root. The lowest eigenvalue of each mode falls monotonically with
+/// the compression of the flat state in every case tested against the root
+/// (`the_first_unstable_mode_knowing_one_threshold_is_the_root`).
+pub fn first_unstable_mode_knowing(p: &Params, t: &Threshold) -> Result<Threshold> {
+    let m0 = t.mode.min(p.n_cells - t.mode);
+    let f = FlatPieces::new(&p.with_strain(t.eps_c))?;
+    // the eigenvalues' round-off is ~1e-13 of the blocks' scale, the area modulus
+    let floor = 1e-9 * p.area_modulus.max(1.0);
+    let others_stable = (1..=p.n_cells / 2)
+        .filter(|&m| m != m0)
+        .all(|m| f.lowest(m).0 > floor);
+    if others_stable {
+        Ok(t.clone())
+    } else {
+        first_unstable_mode(p)
+    }
+}
+
 /// Buckling (the box length sets the mode) or wrinkling (an intrinsic wavelength).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Columns)]
 #[serde(rename_all = "lowercase")]

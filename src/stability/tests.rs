@@ -829,3 +829,30 @@ fn the_bed_and_the_fluid_are_springs_of_their_own_stiffness_at_every_wavelength(
     // the strain the relaxation test uses is 1.5 of it
     assert!((1.5 * reference - 0.0226).abs() < 2e-4, "{reference}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// The shortcut (the other modes stable at one mode's threshold) gives the
+    /// root's first unstable mode over the regimes: buckling, Delta-wrinkling,
+    /// with a BM, on a half-space.
+    #[test]
+    fn the_first_unstable_mode_knowing_one_threshold_is_the_root(
+        n in 6usize..60, gamma in 1.5..8.0f64, d in -0.95..0.95f64, b in 0.0..0.5f64,
+        k in 0.0..0.1f64, half_space in proptest::bool::ANY, mode in 1usize..4,
+    ) {
+        let p = Params {
+            gamma, delta: d * gamma, bm_rigidity: b, stroma_modulus: k,
+            stroma: if half_space { crate::params::Stroma::HalfSpace } else { crate::params::Stroma::Winkler },
+            ..Params::new(n)
+        };
+        let Ok(t) = threshold(&p, mode.min(n / 2), None) else { return Ok(()) };
+        let (Ok(fast), root) = (first_unstable_mode_knowing(&p, &t), first_unstable_mode(&p)) else {
+            return Ok(());
+        };
+        let root = root.unwrap();
+        proptest::prop_assert_eq!(fast.mode, root.mode);
+        proptest::prop_assert!((fast.eps_c - root.eps_c).abs() <= 1e-10 * root.eps_c.abs().max(1e-6),
+            "{} vs {}", fast.eps_c, root.eps_c);
+    }
+}

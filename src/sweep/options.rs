@@ -146,7 +146,14 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
         Task::Threshold => {
             let o = Opts::new(
                 c,
-                &["mode", "all_modes", "method", "at_optimum", "min_cells"],
+                &[
+                    "mode",
+                    "all_modes",
+                    "method",
+                    "at_optimum",
+                    "min_cells",
+                    "threshold_only",
+                ],
             )?;
             let floor = o.opt_usize("min_cells", 3)?;
             let at_optimum = o.flag("at_optimum")?;
@@ -161,6 +168,7 @@ pub(super) fn task_spec(c: &Config) -> Result<TaskSpec> {
                     mode: o.opt_usize("mode", 1)?.unwrap_or(1),
                     all_modes: o.flag("all_modes")?,
                     by_relaxation: o.string("method", "bloch", &["bloch", "relax"])? == "relax",
+                    threshold_only: o.flag("threshold_only")?,
                 },
                 at_optimum: at_optimum.then_some(floor.unwrap_or(3)),
             }

@@ -206,6 +206,27 @@ fn a_fixed_value_valid_at_some_points_leaves_the_others_to_fail_one_by_one() {
 }
 
 #[test]
+fn a_threshold_sweep_can_ask_for_the_threshold_only() {
+    let full = parse("task = \"threshold\"\n[sweep]\ndelta = [0.3]\n").unwrap();
+    let bare =
+        parse("task = \"threshold\"\n[options]\nthreshold_only = true\n[sweep]\ndelta = [0.3]\n")
+            .unwrap();
+    let (fs, bs) = (full.task(), bare.task());
+    let (fc, bc) = (fs.columns(), bs.columns());
+    let (f, b) = (
+        compute(full.config(), fs, &fc, 0),
+        compute(bare.config(), bs, &bc, 0),
+    );
+    let cell = |cols: &[String], row: &[String], name: &str| {
+        // the point, its one input, then the columns
+        row[cols.iter().position(|c| c == name).unwrap() + 2].clone()
+    };
+    assert_eq!(cell(&fc, &f, "eps_c"), cell(&bc, &b, "eps_c"));
+    assert!(!cell(&fc, &f, "amplitude_slope").is_empty());
+    assert!(cell(&bc, &b, "amplitude_slope").is_empty(), "{b:?}");
+}
+
+#[test]
 fn a_failed_point_is_recorded_and_the_others_run() {
     let c = parse("task = \"threshold\"\n[sweep]\ndelta = [0.0, 5.0]\n").unwrap();
     let spec = c.task();

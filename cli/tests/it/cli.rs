@@ -355,6 +355,24 @@ fn threshold_optimum_mode_and_theory_print_their_fields() {
     ]));
     let (a, b) = (v["eps_c"].as_f64().unwrap(), r["eps_c"].as_f64().unwrap());
     assert!((a / b - 1.0).abs() < 0.02, "bloch {a} vs relax {b}");
+    // the threshold alone: the same root, the first mode and the slope left out
+    let bare = json(&epiflex(&[
+        "threshold",
+        "--n-cells",
+        "30",
+        "--delta",
+        "0.4",
+        "--threshold-only",
+        "--json",
+    ]));
+    assert_eq!(bare["eps_c"], v["eps_c"]);
+    assert_eq!(bare["tau"], v["tau"]);
+    for key in ["amplitude_slope", "bifurcation", "first_unstable_mode"] {
+        assert!(bare.get(key).is_none(), "--threshold-only printed {key}");
+    }
+    let out = epiflex(&["threshold", "--n-cells", "30", "--threshold-only"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("eps_c") && !text.contains("d|Y|^2"), "{text}");
 
     let o = json(&epiflex(&["optimum", "--delta", "1.6", "--json"]));
     for key in [

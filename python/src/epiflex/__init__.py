@@ -369,6 +369,7 @@ def threshold(
     all_modes: bool = False,
     method: str = "bloch",
     control: Optional[str] = None,
+    threshold_only: bool = False,
 ) -> Union[ThresholdResult, RingThresholdResult]:
     """The critical strain and mode of one periodic box of ``n_cells`` cells
     (default ``params.n_cells``), by the exact Bloch analysis of the flat state,
@@ -377,6 +378,9 @@ def threshold(
     ``mode`` is the Fourier mode m (wavelength N/m cells); ``all_modes`` finds
     the first mode to go unstable instead; ``method`` is "bloch" (exact linear
     stability) or "relax" (the paper's protocol: nonlinear relaxations, slow).
+    ``threshold_only`` computes the threshold alone (eps_c, mu_c, q, tau): not
+    the first unstable mode over all m nor the weakly nonlinear coefficient
+    (``amplitude_slope``, ``bifurcation``), a tenth of the time.
 
     For a ring (``Params(geometry="ring", ...)``), the threshold over every
     angular mode as ``epiflex threshold --geometry ring``: ``control`` is
@@ -392,7 +396,7 @@ def threshold(
     >>> r.mode, round(r.pressure_c, 5)
     (2, -0.02407)
     """
-    s = _epiflex.threshold_json(params, n_cells, mode, all_modes, method, control)
+    s = _epiflex.threshold_json(params, n_cells, mode, all_modes, method, control, threshold_only)
     if params.geometry == "ring":
         return RingThresholdResult(json.loads(s))
     return ThresholdResult(json.loads(s))

@@ -134,6 +134,7 @@ def threshold_json(
     all_modes: bool = False,
     method: str = "bloch",
     control: Optional[str] = None,
+    threshold_only: bool = False,
 ) -> str: ...
 def optimum_json(
     params: Params,
