@@ -489,6 +489,37 @@ def test_two_threads_agree_with_serial_calls():
     assert [out[0], out[1]] == serial
 
 
+def _workers():
+    """The extension's worker threads of this process (Linux: /proc/self/task)."""
+    import glob
+
+    names = []
+    for comm in glob.glob("/proc/self/task/*/comm"):
+        try:
+            names.append(open(comm).read().strip())
+        except OSError:  # a thread that ended meanwhile
+            pass
+    return names.count("epiflex-worker")
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="Linux's /proc")
+def test_long_calls_reuse_their_worker_threads():
+    # a thread started per call cost 170 us of a 0.8 ms relaxation: workers are kept
+    p = epiflex.Params()
+    before = _workers()
+    for e in (0.013, 0.014, 0.015, 0.016):
+        epiflex.relax(p, e)
+    after = _workers()
+    assert after >= 1 and after <= max(before, 1), (before, after)
+    # calls from two Python threads at once each get one, and keep them
+    ts = [threading.Thread(target=epiflex.relax, args=(p, 0.02)) for _ in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert 1 <= _workers() <= max(before, 2)
+
+
 def test_calls_release_the_gil():
     # a Python thread keeps counting while a relaxation runs
     count = [0]
