@@ -43,6 +43,23 @@ impl Phase {
         if tau.abs() <= PHASE_TOL { 0.0 } else { tau }
     }
 
+    /// The phase of a measured tau of standard error `sigma`: none where the
+    /// sign is not resolved at two standard errors (an image's tau of 0.001 +-
+    /// 0.01 is neither thicker at the crests nor in the grooves).
+    ///
+    /// ```
+    /// use epiflex::modes::Phase;
+    /// assert_eq!(Phase::of_measured(-0.04, 0.005), Phase::Anti);
+    /// assert_eq!(Phase::of_measured(0.001, 0.01), Phase::None);
+    /// ```
+    pub fn of_measured(tau: f64, sigma: f64) -> Phase {
+        if tau.abs() <= 2.0 * sigma.abs() {
+            Phase::None
+        } else {
+            Phase::of(Some(tau))
+        }
+    }
+
     /// "in", "anti" or "none".
     pub fn as_str(&self) -> &'static str {
         match self {

@@ -66,7 +66,8 @@ pub struct Measurement {
     pub thickness: Value,
     pub amplitude: Value,
     pub tau: Value,
-    /// "in" (tau > 0), "anti" (tau < 0).
+    /// "in" (tau > 0), "anti" (tau < 0), "none" (the sign not resolved at two
+    /// standard errors).
     pub phase: &'static str,
     /// Im(Lambda / Y): small against tau where the surfaces are sinusoids in phase
     /// or anti-phase.
@@ -398,7 +399,7 @@ pub fn measure(c: &Contours, unit: Unit) -> Result<Measurement> {
             value: tau.re,
             sigma: tau_sigma,
         },
-        phase: if tau.re > 0.0 { "in" } else { "anti" },
+        phase: crate::modes::Phase::of_measured(tau.re, tau_sigma).as_str(),
         tau_imag: tau.im,
         length: ((basal[basal.len() - 1].0 - basal[0].0).powi(2)
             + (basal[basal.len() - 1].1 - basal[0].1).powi(2))

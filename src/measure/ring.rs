@@ -241,7 +241,8 @@ pub struct RingMeasurement {
     /// |Y_k| for k = 1..K (k = 1: what the centroid leaves).
     pub harmonics: Vec<f64>,
     pub tau: Value,
-    /// "in" (tau > 0), "anti" (tau < 0).
+    /// "in" (tau > 0), "anti" (tau < 0), "none" (the sign not resolved at two
+    /// standard errors).
     pub phase: &'static str,
     pub tau_imag: f64,
     /// The area the inner surface encloses.
@@ -366,7 +367,7 @@ pub fn measure_ring(c: &ClosedContours, unit: Unit) -> Result<RingMeasurement> {
             value: tau.re,
             sigma: tau_sigma,
         },
-        phase: if tau.re > 0.0 { "in" } else { "anti" },
+        phase: crate::modes::Phase::of_measured(tau.re, tau_sigma).as_str(),
         tau_imag: tau.im,
         lumen_area: 0.5 * area2(lumen).abs(),
         unit_length: u,

@@ -58,6 +58,25 @@ fn noiseless_contours_give_the_generating_observables() {
 }
 
 #[test]
+fn a_tau_not_resolved_at_two_standard_errors_has_no_phase() {
+    // no thickness modulation, noisy surfaces: tau is noise about 0 (it was
+    // called "in" or "anti" by its sign)
+    let q = 2.0 * PI / 8.0;
+    let mut none = 0;
+    for seed in 1..=20 {
+        let c = synthetic(q, 0.4, 2.0, 0.0, 3.0, 0.02, seed);
+        let r = measure(&c, Unit::CellArea(1.0)).unwrap();
+        if r.tau.value.abs() <= 2.0 * r.tau.sigma {
+            assert_eq!(r.phase, "none", "{r:?}");
+            none += 1;
+        } else {
+            assert_eq!(r.phase, if r.tau.value > 0.0 { "in" } else { "anti" });
+        }
+    }
+    assert!(none >= 15, "{none} of 20 unresolved");
+}
+
+#[test]
 fn stated_uncertainties_cover_the_noiseless_values() {
     let q = 2.0 * PI / 9.0;
     let c = synthetic(q, 0.5, 2.0, -0.08, 2.5, 0.0, 0);
