@@ -134,11 +134,12 @@ class ThresholdResult(_Result):
 
 class OptimumResult(_Result):
     """The optimal wavelength (``epiflex optimum --json``): ``regime``
-    ("buckling" or "wrinkling"), ``n_opt``, ``q0``, ``eps_c``, ``tau``, the
+    ("buckling" or "wrinkling"), ``n_opt`` (with ``n_opt_at_range_end``: the
+    scan's bound, not an optimum, where buckling), ``q0``, ``eps_c``, ``tau``, the
     continuous optimum ``q0_continuous``, ..., and the scan ``scan``."""
 
     __slots__ = ()
-    _shown = ("regime", "n_opt", "q0", "q0_continuous", "eps_c", "tau", "phase")
+    _shown = ("regime", "n_opt", "n_opt_at_range_end", "q0", "q0_continuous", "eps_c", "tau", "phase")
 
 
 class TheoryResult(_Result):
