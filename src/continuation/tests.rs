@@ -548,12 +548,17 @@ fn a_fold_on_an_elastic_bed_follows_the_weakly_nonlinear_load() {
     // 1.64, 2.07, 2.62, whose fit in (Delta / l)^2 extrapolates to 1.001 at
     // Delta -> 0; width times Delta 1600 on the bed, 813 on the fluid.
     use crate::params::Stroma;
+    use rayon::prelude::*;
     let (bed, box_mode, inf) = fold_box(Stroma::Bed, 10.0, 2000);
     let eps_c = box_mode.eps_c;
+    // the three folds side by side (the test's longest part)
+    let folds: Vec<_> = [16.0, 20.0, 25.0]
+        .par_iter()
+        .map(|&seed| relaxed_fold(&bed, eps_c, inf.q, seed))
+        .collect();
     let mut points = Vec::new();
     let mut bed_width = 0.0;
-    for seed in [16.0, 20.0, 25.0] {
-        let (r, d, width) = relaxed_fold(&bed, eps_c, inf.q, seed);
+    for (r, d, width) in &folds {
         let ratio = (inf.mu_c - r.load) * 64.0 / (1e-3 * d * d);
         points.push(((d * inf.q).powi(2), ratio - 1.0));
         bed_width = width * d;

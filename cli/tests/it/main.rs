@@ -21,3 +21,24 @@ pub fn repo() -> std::path::PathBuf {
         .expect("cli/ has a parent")
         .to_path_buf()
 }
+
+/// One `reproduce --quick --threads 2` run in a temporary folder, shared by the
+/// tests that only read its output (the figures', the report's, and the
+/// 2-thread side of the thread-count comparison): each run costs 8 s of a
+/// 2-core machine.
+pub fn quick_reproduce() -> &'static std::path::Path {
+    use std::sync::OnceLock;
+    static OUT: OnceLock<(tempfile::TempDir, std::path::PathBuf)> = OnceLock::new();
+    &OUT.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_epiflex"))
+            .args(["reproduce", "--quick", "--threads", "2", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (dir, out)
+    })
+    .1
+}

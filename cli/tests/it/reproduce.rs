@@ -78,9 +78,7 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 
 #[test]
 fn quick_reproduce_writes_every_panel_and_a_consistent_report() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    run(&out, "2");
+    let out = super::quick_reproduce();
     for id in PANELS {
         let csv = std::fs::read_to_string(out.join(format!("{id}.csv"))).unwrap();
         let mut lines = csv.lines();
@@ -123,11 +121,11 @@ fn quick_reproduce_writes_every_panel_and_a_consistent_report() {
 
 #[test]
 fn output_is_the_same_for_any_thread_count() {
+    // one thread against the shared run's two
     let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let a = dir.path().join("a");
     run(&a, "1");
-    run(&b, "2");
-    let (fa, fb) = (files(&a), files(&b));
+    let (fa, fb) = (files(&a), files(super::quick_reproduce()));
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
     for (name, bytes) in &fa {
         assert!(bytes == &fb[name], "{name} differs between 1 and 2 threads");
