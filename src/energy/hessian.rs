@@ -312,6 +312,22 @@ impl Model {
         }
     }
 
+    /// H v, the exact Hessian (the non-local stroma's block included, by its FFT
+    /// product) times `v`, at stored coordinates `x` in a box `lx`: O(N log N).
+    pub fn hessian_vector(&self, x: &[f64], lx: f64, v: &[f64]) -> Vec<f64> {
+        let mut hv = vec![0.0; v.len()];
+        self.hessian_entries_in(x, Coordinates::absolute(lx), |r, c, h| hv[r] += h * v[c]);
+        if let Some(sp) = &self.spectral {
+            let vy: Vec<f64> = v.chunks_exact(4).map(|c| c[1]).collect();
+            let mut oy = vec![0.0; vy.len()];
+            sp.apply(lx, &vy, &mut oy);
+            for (j, o) in oy.iter().enumerate() {
+                hv[4 * j + 1] += o;
+            }
+        }
+        hv
+    }
+
     /// Exact Hessian as a dense matrix, O(N^2) memory: for small problems (the
     /// nonlinear infer's implicit derivatives, tests). It holds every term the
     /// energy has, the non-local stroma's circulant block on the basal heights

@@ -3,7 +3,7 @@
 //! the certificate's numbers, and the triangular cells it has.
 
 use crate::edges::Edge;
-use crate::energy::{Coordinates, Model};
+use crate::energy::Model;
 use crate::minimize::pcg::cg_iterations;
 use crate::minimize::{Certificate, Method};
 use crate::modes::Phase;
@@ -170,10 +170,8 @@ pub(crate) fn summarize(
 /// the stiffness of the buckle sliding along the chain.
 pub fn sliding_stiffness(model: &Model, t: &Tissue) -> f64 {
     let s = sliding_vector(t);
-    let mut hs = vec![0.0; s.len()];
-    model.hessian_entries_in(&t.dofs, Coordinates::absolute(t.box_length), |r, c, v| {
-        hs[r] += v * s[c]
-    });
+    // the whole Hessian: on a non-local stroma its block is most of the slide's cost
+    let hs = model.hessian_vector(&t.dofs, t.box_length, &s);
     let ss: f64 = s.iter().map(|v| v * v).sum();
     if ss <= 1e-300 {
         return 0.0;

@@ -347,3 +347,29 @@ fn wrinkles_on_a_half_space_cost_few_cg_iterations() {
     );
     assert_eq!(r.dominant_mode.m, 10);
 }
+
+#[test]
+fn the_sliding_stiffness_is_the_whole_hessian_s_rayleigh_quotient() {
+    // on a half-space most of the slide's cost is the stroma's block, which the
+    // quotient left out (it read -7.6e-4 here, the whole Hessian's +4.2e-3)
+    let base = Params {
+        delta: 0.5,
+        stroma: crate::params::Stroma::HalfSpace,
+        stroma_modulus: 0.05,
+        ..Params::new(24)
+    };
+    let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
+    let p = base.with_strain(3.0 * ec);
+    let r = crate::commands::relax(&p, &Default::default()).unwrap();
+    let model = Model::new(&p).unwrap();
+    let s = sliding_vector(&r.tissue);
+    let h = model.hessian_dense(&r.tissue.dofs, r.tissue.box_length);
+    let v = nalgebra::DVector::from_column_slice(&s);
+    let want = v.dot(&(&h * &v)) / v.dot(&v);
+    assert!(want > 0.0);
+    assert!(
+        (r.sliding_stiffness - want).abs() <= 1e-9 * want.abs(),
+        "{} vs {want}",
+        r.sliding_stiffness
+    );
+}
