@@ -358,9 +358,9 @@ fn the_sliding_stiffness_is_the_whole_hessian_s_rayleigh_quotient() {
         stroma_modulus: 0.05,
         ..Params::new(24)
     };
-    let ec = crate::stability::threshold(&base, 1, None).unwrap().eps_c;
-    let p = base.with_strain(3.0 * ec);
-    let r = crate::commands::relax(&p, &Default::default()).unwrap();
+    // three times its eps_c, 0.019166 (`epiflex threshold`)
+    let p = base.with_strain(0.0575);
+    let r = relaxed(&p, Method::Newton, 1e-10);
     let model = Model::new(&p).unwrap();
     let s = sliding_vector(&r.tissue);
     let h = model.hessian_dense(&r.tissue.dofs, r.tissue.box_length);
