@@ -10,6 +10,7 @@
 
 pub(crate) mod area;
 pub(crate) mod bending;
+pub mod bulk;
 pub(crate) mod disc;
 pub(crate) mod environment;
 mod hessian;
