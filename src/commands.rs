@@ -516,6 +516,16 @@ pub struct TheoryParams {
     pub stroma_modulus: f64,
     pub cell_area: f64,
     pub n_cells: usize,
+    /// The cells' bulk modulus (absent: 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub young_modulus: f64,
+    /// The cells' bulk Poisson ratio (absent without bulk elasticity).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// The `theory` command: the closed forms at tissue length `length` (default
@@ -546,11 +556,21 @@ pub fn theory(p: &Params, length: Option<f64>) -> Result<TheoryReport> {
             eps_at_2pi_over_l: mu.map(|m| m / (2.0 * th.h().powi(2))),
         }
     };
+    let mut closed_forms = th.closed_forms(l);
+    if p.has_bulk() {
+        // the paper's forms are those of cells without bulk elasticity
+        for f in &mut closed_forms {
+            f.applicable = false;
+        }
+        // the plate's length is the stress-free tissue's, N w*, unless given
+        let lp = length.unwrap_or(p.n_cells as f64 * p.stress_free_width());
+        closed_forms.extend(crate::theory::plate::Plate::new(p).closed_forms(lp, p));
+    }
     Ok(TheoryReport {
         length: l,
         h: th.h(),
         prediction: th.predict(l),
-        closed_forms: th.closed_forms(l),
+        closed_forms,
         mu_forms: MuForms {
             series: at(MuForm::Series),
             rational: at(MuForm::Rational),
@@ -563,6 +583,8 @@ pub fn theory(p: &Params, length: Option<f64>) -> Result<TheoryReport> {
             stroma_modulus: p.stroma_modulus,
             cell_area: p.cell_area,
             n_cells: p.n_cells,
+            young_modulus: p.young_modulus,
+            poisson_ratio: p.has_bulk().then_some(p.poisson_ratio),
         },
     })
 }

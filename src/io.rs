@@ -39,6 +39,27 @@ pub struct StateParams {
     /// The stroma's model (absent: Winkler), e.g. {"model": "half-space"}.
     #[serde(default, skip_serializing_if = "is_winkler")]
     pub stroma: Stroma,
+    /// The cells' bulk Young's modulus E (absent: 0, no bulk elasticity).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub young_modulus: f64,
+    /// The cells' bulk Poisson ratio (absent: 0.3).
+    #[serde(
+        default = "default_poisson_ratio",
+        skip_serializing_if = "is_default_poisson"
+    )]
+    pub poisson_ratio: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn default_poisson_ratio() -> f64 {
+    crate::params::DEFAULT_POISSON_RATIO
+}
+
+fn is_default_poisson(v: &f64) -> bool {
+    *v == crate::params::DEFAULT_POISSON_RATIO
 }
 
 fn is_winkler(s: &Stroma) -> bool {
@@ -71,6 +92,8 @@ impl StateParams {
             cell_area: p.cell_area,
             n_cells: p.n_cells as i64,
             stroma: p.stroma,
+            young_modulus: p.young_modulus,
+            poisson_ratio: p.poisson_ratio,
         }
     }
 }
@@ -119,6 +142,8 @@ impl StateFile {
             strain: 0.0,
             reference,
             stroma: sp.stroma,
+            young_modulus: sp.young_modulus,
+            poisson_ratio: sp.poisson_ratio,
         };
         p.validate().map_err(|e| format!("params: {e}"))?;
         p.strain = p.strain_of_box(self.box_length);

@@ -100,6 +100,15 @@ pub struct TheoryMaterial {
     /// a, preferred cell area, > 0 [default: 1]
     #[arg(long, allow_negative_numbers = true)]
     pub cell_area: Option<f64>,
+    /// E, the cells' bulk Young's modulus in Gamma_l / sqrt(A0), >= 0 (plane strain,
+    /// one element a cell; xi = 1 / E is the elastocapillary length in sqrt(A0))
+    /// [default: 0, the paper's cells without bulk elasticity]
+    #[arg(long, allow_negative_numbers = true)]
+    pub young_modulus: Option<f64>,
+    /// nu, the cells' bulk Poisson ratio, -1 < nu < 0.5 (0.5 excluded: the area
+    /// term kappa_A holds the area) [default: 0.3]
+    #[arg(long, allow_negative_numbers = true)]
+    pub poisson_ratio: Option<f64>,
 }
 
 /// The material flags every model command takes (defaults of docs/model.md): the
@@ -197,6 +206,8 @@ impl Material {
         set(&mut p.area_modulus, self.area_modulus);
         set(&mut p.cell_area, t.cell_area);
         set(&mut p.strain, strain);
+        set(&mut p.young_modulus, t.young_modulus);
+        set(&mut p.poisson_ratio, t.poisson_ratio);
         let model = match self.stroma_model {
             StromaArg::Winkler => "winkler",
             StromaArg::HalfSpace => "half-space",

@@ -63,8 +63,13 @@ pub struct BranchArgs {
 
 fn title(p: &Params) -> String {
     format!(
-        "Gamma = {}, Delta = {}, B = {}, K = {}, N = {}",
-        p.gamma, p.delta, p.bm_rigidity, p.stroma_modulus, p.n_cells
+        "Gamma = {}, Delta = {}, B = {}, K = {}{}, N = {}",
+        p.gamma,
+        p.delta,
+        p.bm_rigidity,
+        p.stroma_modulus,
+        p.bulk_words(),
+        p.n_cells
     )
 }
 

@@ -74,6 +74,9 @@ pub fn energy(a: EnergyArgs) -> Result<()> {
         ] {
             println!("  {name:<9} {v:.12}");
         }
+        if p.has_bulk() {
+            println!("  {:<9} {:.12}", "bulk", terms.bulk);
+        }
         println!("max force   {mf:.3e}");
         println!("load mu     {load:.6e}   (-dE/dLx)");
         println!("strain      {:.6e}", p.strain);

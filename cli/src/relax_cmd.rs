@@ -123,11 +123,12 @@ pub fn relax(a: RelaxArgs) -> Result<()> {
         let sum = dir.join("summary.json");
         write_atomic(&sum, serde_json::to_string_pretty(&summary())?.as_bytes())?;
         let title = format!(
-            "Gamma = {}, Delta = {}, B = {}, K = {}, N = {}, eps = {:.4}",
+            "Gamma = {}, Delta = {}, B = {}, K = {}{}, N = {}, eps = {:.4}",
             params.gamma,
             params.delta,
             params.bm_rigidity,
             params.stroma_modulus,
+            params.bulk_words(),
             params.n_cells,
             r.strain
         );

@@ -15,7 +15,7 @@ pub struct ReproduceArgs {
     out: PathBuf,
     /// Only these panels, comma-separated: the paper's
     /// 1d,2a,2b,2c,2d,2e,2f,3b,3c,4a,4b,4c,4d,4e,4f,table1 and those beyond it
-    /// branch_amplitude,branch_load,bifurcation,ring_pressure,ring_mode,ring_strip,ring_branch,long_load,long_amplitude,long_bed;
+    /// branch_amplitude,branch_load,bifurcation,ring_pressure,ring_mode,ring_strip,ring_branch,long_load,long_amplitude,long_bed,crossover_h,crossover_kl,crossover_tau;
     /// the report keeps the other panels already in --out.
     #[arg(long, value_delimiter = ',')]
     only: Option<Vec<String>>,

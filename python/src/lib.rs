@@ -235,7 +235,7 @@ fn reference_of(name: &str) -> PyResult<StrainReference> {
 #[pymethods]
 impl Params {
     #[new]
-    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None, lumen_area=None, environment_model=None, environment_poisson=None))]
+    #[pyo3(signature = (gamma=4.0, delta=0.0, bm_rigidity=0.0, stroma_modulus=0.0, area_modulus=100.0, cell_area=1.0, n_cells=20, strain_reference="stress-free", stroma_model="winkler", stroma_depth=None, stroma_poisson=None, geometry="strip", apical=None, lumen_pressure=None, environment_stiffness=None, lumen_area=None, environment_model=None, environment_poisson=None, young_modulus=0.0, poisson_ratio=0.3))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         gamma: f64,
@@ -256,6 +256,8 @@ impl Params {
         lumen_area: Option<f64>,
         environment_model: Option<&str>,
         environment_poisson: Option<f64>,
+        young_modulus: f64,
+        poisson_ratio: f64,
     ) -> PyResult<Self> {
         let n_cells = cells_of(n_cells)?;
         let reference = reference_of(strain_reference)?;
@@ -268,6 +270,8 @@ impl Params {
             cell_area,
             reference,
             stroma: Stroma::from_parts(stroma_model, stroma_depth, stroma_poisson).map_err(err)?,
+            young_modulus,
+            poisson_ratio,
             ..epiflex::Params::new(n_cells)
         };
         inner.validate().map_err(err)?;
@@ -324,6 +328,12 @@ impl Params {
         if let Stroma::Layer { depth, poisson } = p.stroma {
             s += &format!(", stroma_depth={depth:?}, stroma_poisson={poisson:?}");
         }
+        if p.has_bulk() {
+            s += &format!(
+                ", young_modulus={:?}, poisson_ratio={:?}",
+                p.young_modulus, p.poisson_ratio
+            );
+        }
         if let Some(r) = &self.ring {
             s += &format!(
                 ", geometry='ring', apical={:?}, lumen_pressure={:?}, environment_stiffness={:?}",
@@ -361,6 +371,8 @@ impl Params {
             d.set_item("stroma_depth", depth)?;
             d.set_item("stroma_poisson", poisson)?;
         }
+        d.set_item("young_modulus", p.young_modulus)?;
+        d.set_item("poisson_ratio", p.poisson_ratio)?;
         if let Some(r) = &self.ring {
             d.set_item("geometry", "ring")?;
             d.set_item("apical", r.apical.name())?;
@@ -463,6 +475,16 @@ impl Params {
     #[getter]
     fn cell_area(&self) -> f64 {
         self.inner.cell_area
+    }
+    /// The cells' bulk Young's modulus E (0: no bulk elasticity).
+    #[getter]
+    fn young_modulus(&self) -> f64 {
+        self.inner.young_modulus
+    }
+    /// The cells' bulk Poisson ratio.
+    #[getter]
+    fn poisson_ratio(&self) -> f64 {
+        self.inner.poisson_ratio
     }
     #[getter]
     fn n_cells(&self) -> usize {

@@ -37,6 +37,24 @@ def test_params_behave_as_a_dataclass():
         p.replace(colour=1)
 
 
+def test_bulk_elasticity_is_a_parameter_like_the_others():
+    p = epiflex.Params(young_modulus=50.0, poisson_ratio=0.25, n_cells=40)
+    assert (p.young_modulus, p.poisson_ratio) == (50.0, 0.25)
+    assert "young_modulus=50.0, poisson_ratio=0.25" in repr(p)
+    assert eval(repr(p), {"Params": epiflex.Params}) == p and epiflex.Params(**p.to_dict()) == p
+    assert pickle.loads(pickle.dumps(p)) == p and epiflex.Params().young_modulus == 0.0
+    t = epiflex.threshold(p)
+    assert t.to_dict() == cli("threshold", "--young-modulus", 50, "--poisson-ratio", 0.25, "--n-cells", 40)
+    # stiffer cells buckle later
+    assert t.eps_c > epiflex.threshold(epiflex.Params(n_cells=40)).eps_c
+    with pytest.raises(epiflex.ParameterError, match="poisson_ratio = 0.5"):
+        p.replace(poisson_ratio=0.5)
+    with pytest.raises(epiflex.ParameterError, match="young_modulus = -1"):
+        p.replace(young_modulus=-1.0)
+    with pytest.raises(epiflex.ParameterError, match="young_modulus"):
+        epiflex.Params(young_modulus=1.0, geometry="ring", n_cells=12)
+
+
 def test_threshold_optimum_theory_equal_the_cli():
     p = epiflex.Params(delta=0.3, n_cells=40)
     t = epiflex.threshold(p)

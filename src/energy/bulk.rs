@@ -1,5 +1,4 @@
-//! Bulk elasticity of one cell (issue 24, in progress: the element, not yet a
-//! term of [`super::Model`]): a plane-strain solid of Young's modulus E and
+//! Bulk elasticity of one cell: a plane-strain solid of Young's modulus E and
 //! Poisson ratio nu whose stress-free shape is the cell's rectangle of the
 //! stress-free flat state, w* by h*, so that the stress-free flat state stays
 //! stress-free (docs/model.md, "Bulk elasticity: the element").
@@ -34,7 +33,7 @@ fn reference(width: f64, height: f64) -> [[f64; 2]; 4] {
 
 /// The condensed plane-strain stiffness of one cell's reference rectangle,
 /// per unit depth, and its vertices about the centre.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CellStiffness {
     /// 8 x 8, the dofs (x, y) of the four vertices in the cell's order.
     k: [[f64; 8]; 8],
@@ -44,12 +43,8 @@ pub struct CellStiffness {
 /// The plane-strain elasticity matrix (stresses xx, yy, xy from strains xx, yy,
 /// engineering shear xy).
 fn elasticity(young: f64, poisson: f64) -> [[f64; 3]; 3] {
-    let c = young / ((1.0 + poisson) * (1.0 - 2.0 * poisson));
-    [
-        [c * (1.0 - poisson), c * poisson, 0.0],
-        [c * poisson, c * (1.0 - poisson), 0.0],
-        [0.0, 0.0, c * (1.0 - 2.0 * poisson) / 2.0],
-    ]
+    let (c11, c12, c66) = crate::params::plane_strain_moduli(young, poisson);
+    [[c11, c12, 0.0], [c12, c11, 0.0], [0.0, 0.0, c66]]
 }
 
 /// The strain-displacement rows (xx, yy, xy) at (xi, eta) of the rectangle:
@@ -102,6 +97,34 @@ fn integrated(young: f64, poisson: f64, width: f64, height: f64) -> [[f64; 12]; 
     k
 }
 
+/// One cell's rotation and element displacements ([`CellStiffness::kinematics`]).
+struct Kinematics {
+    cos: f64,
+    sin: f64,
+    norm: f64,
+    v: [[f64; 2]; 4],
+    u: [f64; 8],
+    f: [f64; 8],
+}
+
+impl Kinematics {
+    /// m = sum_k f_k . J^T v_k: the element forces' torque in the rotated frame.
+    fn torque(&self) -> f64 {
+        (0..4)
+            .map(|k| self.f[2 * k] * self.v[k][1] - self.f[2 * k + 1] * self.v[k][0])
+            .sum()
+    }
+
+    /// d theta / d x_j = J R X_j / |(dot, cross)|.
+    fn angle_gradient(&self, xr: [f64; 2]) -> [f64; 2] {
+        let s = [
+            self.cos * xr[0] - self.sin * xr[1],
+            self.sin * xr[0] + self.cos * xr[1],
+        ];
+        [-s[1] / self.norm, s[0] / self.norm]
+    }
+}
+
 impl CellStiffness {
     /// The incompatible-modes element of a `width` by `height` rectangle,
     /// Young's modulus `young` and Poisson ratio `poisson` (-1 < nu < 0.5; the
@@ -124,6 +147,160 @@ impl CellStiffness {
             k,
             reference: reference(width, height),
         }
+    }
+
+    /// The element of the cells of `p`: its stress-free rectangle w* by H*, its
+    /// E and nu; None without bulk elasticity (E = 0).
+    pub fn of(p: &crate::params::Params) -> Option<Self> {
+        p.has_bulk().then(|| {
+            CellStiffness::new(
+                p.young_modulus,
+                p.poisson_ratio,
+                p.stress_free_width(),
+                p.stress_free_height(),
+            )
+        })
+    }
+
+    /// K v. K is symmetric, so its rows are its columns: summed column by
+    /// column, the eight entries accumulate side by side (packed instructions)
+    /// rather than as eight sequential dot products.
+    #[inline]
+    fn times(&self, v: &[f64; 8]) -> [f64; 8] {
+        let mut out = [0.0; 8];
+        for (col, &vc) in self.k.iter().zip(v) {
+            for (o, &kc) in out.iter_mut().zip(col) {
+                *o += kc * vc;
+            }
+        }
+        out
+    }
+
+    /// The rotation and the element's displacements of vertices `x`: (cos, sin,
+    /// |(dot, cross)|, v_k = R^T (x_k - c), u = v - X, f = K u).
+    #[inline]
+    fn kinematics(&self, x: &[[f64; 2]; 4]) -> Kinematics {
+        let c = [
+            0.25 * (x[0][0] + x[1][0] + x[2][0] + x[3][0]),
+            0.25 * (x[0][1] + x[1][1] + x[2][1] + x[3][1]),
+        ];
+        let (mut dot, mut cross) = (0.0, 0.0);
+        for (r, xk) in self.reference.iter().zip(x) {
+            let d = [xk[0] - c[0], xk[1] - c[1]];
+            dot += d[0] * r[0] + d[1] * r[1];
+            cross += d[1] * r[0] - d[0] * r[1];
+        }
+        let norm = (dot * dot + cross * cross).sqrt();
+        let (cos, sin) = (dot / norm, cross / norm);
+        let mut v = [[0.0; 2]; 4];
+        let mut u = [0.0; 8];
+        for k in 0..4 {
+            let d = [x[k][0] - c[0], x[k][1] - c[1]];
+            v[k] = [d[0] * cos + d[1] * sin, d[1] * cos - d[0] * sin];
+            u[2 * k] = v[k][0] - self.reference[k][0];
+            u[2 * k + 1] = v[k][1] - self.reference[k][1];
+        }
+        let f = self.times(&u);
+        Kinematics {
+            cos,
+            sin,
+            norm,
+            v,
+            u,
+            f,
+        }
+    }
+
+    /// The energy and its gradient, by hand (the fast path; checked against
+    /// the dual numbers). With f = K u, m = sum_k f_k x v_k (z of the cross
+    /// product) and t_j = J R X_j / |(dot, cross)| the rotation angle's gradient:
+    /// g_j = R f_j + m t_j (the centroid drops out: sum_k f_k = 0).
+    pub fn energy_gradient(&self, x: &[[f64; 2]; 4]) -> (f64, [[f64; 2]; 4]) {
+        let k = self.kinematics(x);
+        let e = 0.5 * (0..8).map(|r| k.u[r] * k.f[r]).sum::<f64>();
+        let m = k.torque();
+        let mut g = [[0.0; 2]; 4];
+        for (j, gj) in g.iter_mut().enumerate() {
+            let (fx, fy) = (k.f[2 * j], k.f[2 * j + 1]);
+            let t = k.angle_gradient(self.reference[j]);
+            *gj = [
+                k.cos * fx - k.sin * fy + m * t[0],
+                k.sin * fx + k.cos * fy + m * t[1],
+            ];
+        }
+        (e, g)
+    }
+
+    /// The energy, its gradient and its Hessian by hand (8 dofs, the vertices'
+    /// (x, y) in the cell's order). With Q = diag(R^T), w_k = J^T v_k, s_j =
+    /// R X_j, r_j = J R f_j (J the rotation by pi/2):
+    ///
+    ///   H = Q^T K Q + p t^T + t p^T + alpha t t^T,
+    ///   p = Q^T K w + r - (m / |.|) s,  alpha = w^T K w - sum_k f_k . v_k,
+    ///
+    /// from u = R^T(theta) (x - c) - X, theta's Hessian -(s t^T + t s^T) / |.|.
+    pub fn energy_gradient_hessian(&self, x: &[[f64; 2]; 4]) -> (f64, [f64; 8], [[f64; 8]; 8]) {
+        let k = self.kinematics(x);
+        let (cs, sn) = (k.cos, k.sin);
+        let e = 0.5 * (0..8).map(|r| k.u[r] * k.f[r]).sum::<f64>();
+        let m = k.torque();
+        let mut t = [0.0; 8];
+        let mut s = [0.0; 8];
+        let mut w = [0.0; 8];
+        let mut r = [0.0; 8];
+        let mut g = [0.0; 8];
+        let mut fv = 0.0;
+        for j in 0..4 {
+            let xr = self.reference[j];
+            let tj = k.angle_gradient(xr);
+            let (fx, fy) = (k.f[2 * j], k.f[2 * j + 1]);
+            let rf = [cs * fx - sn * fy, sn * fx + cs * fy];
+            t[2 * j] = tj[0];
+            t[2 * j + 1] = tj[1];
+            s[2 * j] = cs * xr[0] - sn * xr[1];
+            s[2 * j + 1] = sn * xr[0] + cs * xr[1];
+            w[2 * j] = k.v[j][1];
+            w[2 * j + 1] = -k.v[j][0];
+            r[2 * j] = -rf[1];
+            r[2 * j + 1] = rf[0];
+            g[2 * j] = rf[0] + m * tj[0];
+            g[2 * j + 1] = rf[1] + m * tj[1];
+            fv += fx * k.v[j][0] + fy * k.v[j][1];
+        }
+        // K Q: column (2j + b) is sum_a K[., 2j + a] R^T[a][b]
+        let rt = [[cs, sn], [-sn, cs]];
+        let mut kq = [[0.0; 8]; 8];
+        for (row, kr) in kq.iter_mut().zip(&self.k) {
+            for j in 0..4 {
+                for b in 0..2 {
+                    row[2 * j + b] = kr[2 * j] * rt[0][b] + kr[2 * j + 1] * rt[1][b];
+                }
+            }
+        }
+        let kw = self.times(&w);
+        let wkw: f64 = (0..8).map(|i| w[i] * kw[i]).sum();
+        let alpha = wkw - fv;
+        let beta = m / k.norm;
+        // p = Q^T K w + r - beta s
+        let mut p = [0.0; 8];
+        for j in 0..4 {
+            for b in 0..2 {
+                let qkw = rt[0][b] * kw[2 * j] + rt[1][b] * kw[2 * j + 1];
+                p[2 * j + b] = qkw + r[2 * j + b] - beta * s[2 * j + b];
+            }
+        }
+        let mut h = [[0.0; 8]; 8];
+        for i in 0..4 {
+            for a in 0..2 {
+                let row = 2 * i + a;
+                for c in 0..8 {
+                    // Q^T K Q: rows 2i + a are sum_b' R^T[b'][a] (KQ)[2i + b'][.]
+                    let qkq = rt[0][a] * kq[2 * i][c] + rt[1][a] * kq[2 * i + 1][c];
+                    h[row][c] = qkq + p[row] * t[c] + t[row] * p[c] + alpha * t[row] * t[c];
+                }
+            }
+        }
+        (e, g, h)
     }
 
     /// The bilinear element with full integration (no incompatible modes): the
@@ -257,6 +434,38 @@ mod tests {
             let q4 = CellStiffness::locking(e, nu, w, h);
             let locked = q4.energy(deformed(&q4, bend, 0.4, [1.0, 2.0]));
             assert!(locked / want > 1.1, "{w} x {h}: {}", locked / want);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The hand-written gradient and Hessian against the dual numbers', on
+        /// random shapes, rotated by up to 3 radians, strained by up to 30 %.
+        #[test]
+        fn the_hand_written_derivatives_are_the_duals(
+            angle in -3.0..3.0f64, d in proptest::collection::vec(-0.15..0.15f64, 8),
+            nu in -0.9..0.49f64, w in 0.3..2.0f64, h in 0.3..3.0f64,
+        ) {
+            let s = CellStiffness::new(3.0, nu, w, h);
+            let x0 = deformed(&s, |_, _| [0.0, 0.0], angle, [0.7, -0.4]);
+            let flat: Vec<f64> = (0..8).map(|k| x0[k / 2][k % 2] + d[k]).collect();
+            let x: [[f64; 2]; 4] = std::array::from_fn(|k| [flat[2 * k], flat[2 * k + 1]]);
+            let v = SVector::<f64, 8>::from_column_slice(&flat);
+            let (e, g, hd) = hessian(|y: SVector<Dual2SVec64<8>, 8>| {
+                s.energy(std::array::from_fn(|k| [y[2 * k], y[2 * k + 1]]))
+            }, &v);
+            let (e1, g1) = s.energy_gradient(&x);
+            let (e2, g2, h2) = s.energy_gradient_hessian(&x);
+            let scale = 1.0 + hd.abs().max();
+            prop_assert!((e1 - e).abs() <= 1e-12 * (1.0 + e.abs()) && (e2 - e).abs() <= 1e-12 * (1.0 + e.abs()));
+            for i in 0..8 {
+                prop_assert!((g1[i / 2][i % 2] - g[i]).abs() <= 1e-11 * scale, "g[{i}]: {} vs {}", g1[i / 2][i % 2], g[i]);
+                prop_assert!((g2[i] - g[i]).abs() <= 1e-11 * scale);
+                for j in 0..8 {
+                    prop_assert!((h2[i][j] - hd[(i, j)]).abs() <= 1e-11 * scale, "H[{i}, {j}]: {} vs {}", h2[i][j], hd[(i, j)]);
+                }
+            }
         }
     }
 

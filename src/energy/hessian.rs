@@ -29,6 +29,8 @@ pub enum TermKind {
     Lateral,
     /// BM bending at basal vertex i.
     Bending,
+    /// Cell i's bulk elasticity (E > 0).
+    Bulk,
 }
 
 /// One local piece of the energy with its exact gradient and Hessian.
@@ -59,6 +61,17 @@ const CELL_VARS: [(isize, usize); 8] = [
 ];
 const LATERAL_VARS: [(isize, usize); 4] = [(0, BX), (0, BY), (0, AX), (0, AY)];
 const BENDING_VARS: [(isize, usize); 6] = [(-1, BX), (-1, BY), (0, BX), (0, BY), (1, BX), (1, BY)];
+/// The cell's vertices in the bulk element's order: b_i, b_{i+1}, a_{i+1}, a_i.
+const BULK_VARS: [(isize, usize); 8] = [
+    (0, BX),
+    (0, BY),
+    (1, BX),
+    (1, BY),
+    (1, AX),
+    (1, AY),
+    (0, AX),
+    (0, AY),
+];
 
 /// Unwrapped values of `vars` around site i.
 fn gather<const M: usize>(
@@ -131,6 +144,10 @@ impl Coefficients {
             TermKind::Bending => {
                 bending::bending_energy(self.bm_rigidity, [v[0], v[1]], [v[2], v[3]], [v[4], v[5]])
             }
+            TermKind::Bulk => match &self.bulk {
+                Some(k) => k.energy(std::array::from_fn(|q| [v[2 * q], v[2 * q + 1]])),
+                None => D::from(0.0),
+            },
         }
     }
 
@@ -143,6 +160,9 @@ impl Coefficients {
         ];
         if self.bm_rigidity != 0.0 {
             v.push((TermKind::Bending, &BENDING_VARS));
+        }
+        if self.bulk.is_some() {
+            v.push((TermKind::Bulk, &BULK_VARS));
         }
         v
     }
@@ -193,7 +213,7 @@ impl Model {
         i: usize,
         f: &mut F,
     ) {
-        let c = self.coef;
+        let c = &self.coef;
         let cell = hessian(
             |v: SVector<D2<8>, 8>| c.cell_piece(&v),
             &gather(x, fr, i, &CELL_VARS),
@@ -210,6 +230,13 @@ impl Model {
                 &gather(x, fr, i, &BENDING_VARS),
             );
             emit(i, TermKind::Bending, &BENDING_VARS, bend, f);
+        }
+        if c.bulk.is_some() {
+            let bulk = hessian(
+                |v: SVector<D2<8>, 8>| c.piece_energy(TermKind::Bulk, v.as_slice()),
+                &gather(x, fr, i, &BULK_VARS),
+            );
+            emit(i, TermKind::Bulk, &BULK_VARS, bulk, f);
         }
     }
 
@@ -236,9 +263,9 @@ impl Model {
         i: usize,
         f: &mut F,
     ) {
-        let c = self.coef;
+        let c = &self.coef;
         let v = gather(x, fr, i, &CELL_VARS);
-        let (value, grad, hess) = analytic::cell(&c, v.as_slice());
+        let (value, grad, hess) = analytic::cell(c, v.as_slice());
         f(&LocalHessian {
             site: i,
             kind: TermKind::Cell,
@@ -264,6 +291,19 @@ impl Model {
                 site: i,
                 kind: TermKind::Bending,
                 vars: &BENDING_VARS,
+                value,
+                grad: &grad,
+                hess: hess.as_flattened(),
+            });
+        }
+        if let Some(k) = &c.bulk {
+            let v = gather(x, fr, i, &BULK_VARS);
+            let xs = std::array::from_fn(|q| [v[2 * q], v[2 * q + 1]]);
+            let (value, grad, hess) = k.energy_gradient_hessian(&xs);
+            f(&LocalHessian {
+                site: i,
+                kind: TermKind::Bulk,
+                vars: &BULK_VARS,
                 value,
                 grad: &grad,
                 hess: hess.as_flattened(),
@@ -300,9 +340,15 @@ impl Model {
     pub fn hessian_structure(&self, n: usize, mut put: impl FnMut(usize, usize)) {
         let dof = |i: usize, v: (isize, usize)| dof_index(n, i, v);
         let bending = self.coef.bm_rigidity != 0.0;
+        let bulk = self.coef.bulk.is_some();
         for i in 0..n {
-            let pieces: [&[(isize, usize)]; 3] = [&CELL_VARS, &LATERAL_VARS, &BENDING_VARS];
-            for vars in pieces.into_iter().take(if bending { 3 } else { 2 }) {
+            let pieces: [(&[(isize, usize)], bool); 4] = [
+                (&CELL_VARS, true),
+                (&LATERAL_VARS, true),
+                (&BENDING_VARS, bending),
+                (&BULK_VARS, bulk),
+            ];
+            for (vars, _) in pieces.into_iter().filter(|p| p.1) {
                 for &r in vars {
                     for &c in vars {
                         put(dof(i, r), dof(i, c));

@@ -1,7 +1,9 @@
 //! The vertex-model energy (docs/model.md, "Energy"; paper, Materials and Methods):
 //!
 //! e = sum_i [ kA (A_i - a)^2 + (Gamma+Delta)/2 la_i + (Gamma-Delta)/2 lb_i + l_i
-//!           + B/2 rho_i^-2 (lb_{i-1} + lb_i)/2 + K_bar/2 yb_i^2 lb_i ]
+//!           + B/2 rho_i^-2 (lb_{i-1} + lb_i)/2 + K_bar/2 yb_i^2 lb_i + W_i ]
+//!
+//! with W_i the cell's bulk elastic energy when E > 0 ([`bulk`]).
 //!
 //! Each term lives in its own module, written once generic over the number
 //! type ([`crate::numeric::Real`]): with `f64` it is the energy, with num-dual's dual numbers
@@ -48,6 +50,8 @@ pub struct Coefficients {
     pub k_bar: f64,
     /// The fluid's K, per unit projected length (0 for the other stromas).
     pub k_fluid: f64,
+    /// The cells' bulk element (None for E = 0).
+    pub bulk: Option<bulk::CellStiffness>,
 }
 
 /// Energy per term, summed over the tissue.
@@ -65,12 +69,14 @@ pub struct Terms {
     pub bending: f64,
     /// K_bar/2 yb_i^2 lb_i
     pub stroma: f64,
+    /// The cells' bulk elastic energy (0 for E = 0).
+    pub bulk: f64,
 }
 
 impl Terms {
     /// Sum of all terms.
     pub fn total(&self) -> f64 {
-        self.area + self.apical + self.basal + self.lateral + self.bending + self.stroma
+        self.area + self.apical + self.basal + self.lateral + self.bending + self.stroma + self.bulk
     }
 }
 
@@ -221,13 +227,15 @@ impl Coefficients {
             bm_rigidity: p.bm_rigidity,
             k_bar: p.winkler_k_bar(),
             k_fluid: p.fluid_k(),
+            bulk: bulk::CellStiffness::of(p),
         }
     }
 
-    /// The six terms of site i, generic: cell i's area, apical, basal and
-    /// stroma terms, lateral edge i, and BM bending at basal vertex i.
+    /// The seven terms of site i, generic: cell i's area, apical, basal and
+    /// stroma terms, lateral edge i, BM bending at basal vertex i and cell i's
+    /// bulk elasticity.
     #[inline]
-    fn site_terms<D: Real>(&self, s: &Site<D>) -> [D; 6] {
+    fn site_terms<D: Real>(&self, s: &Site<D>) -> [D; 7] {
         let area = area::area_energy(
             self.area_modulus,
             self.cell_area,
@@ -249,7 +257,11 @@ impl Coefficients {
         if self.k_fluid != 0.0 {
             stroma += stroma::fluid_energy(self.k_fluid, s.b, s.bn);
         }
-        [area, apical, basal, lateral, bending, stroma]
+        let bulk = match &self.bulk {
+            Some(k) => k.energy([s.b, s.bn, s.an, s.a]),
+            None => D::from(0.0),
+        };
+        [area, apical, basal, lateral, bending, stroma, bulk]
     }
 
     /// Total energy of a dof vector, generic over the number type.
@@ -382,7 +394,7 @@ impl Model {
 
     /// The local terms of stored coordinates in a frame (the non-local stroma left out).
     pub fn local_terms_in(&self, x: &[f64], fr: Coordinates<f64>) -> Terms {
-        let mut s = [0.0; 6];
+        let mut s = [0.0; 7];
         for i in 0..x.len() / 4 {
             for (acc, v) in s.iter_mut().zip(self.coef.site_terms(&site(x, fr, i))) {
                 *acc += v;
@@ -395,6 +407,7 @@ impl Model {
             lateral: s[3],
             bending: s[4],
             stroma: s[5],
+            bulk: s[6],
         }
     }
 
@@ -543,6 +556,16 @@ impl Model {
             gi[2 + k] = f * da[3][k] - c.apical * ua[k] + ul[k];
         }
         gn[0] += gf;
+        if let Some(k) = &c.bulk {
+            let (eb, gb) = k.energy_gradient(&[s.b, s.bn, s.an, s.a]);
+            e += eb;
+            for q in 0..2 {
+                gi[q] += gb[0][q];
+                gn[q] += gb[1][q];
+                gn[2 + q] += gb[2][q];
+                gi[2 + q] += gb[3][q];
+            }
+        }
         let mut gp = [0.0; 2];
         if c.bm_rigidity != 0.0 {
             let (eb, gu, gv) =

@@ -33,8 +33,10 @@ fn params_strategy() -> impl Strategy<Value = Params> {
             Just(Stroma::Bed),
             Just(Stroma::Fluid)
         ],
+        // bulk elasticity: off in a third of the cases
+        (prop_oneof![Just(0.0), 0.1..30.0f64], -0.8..0.49f64),
     )
-        .prop_map(|(n, gamma, delta, b, k, a, eps, stroma)| Params {
+        .prop_map(|(n, gamma, delta, b, k, a, eps, stroma, (e, nu))| Params {
             gamma,
             delta,
             bm_rigidity: b,
@@ -42,6 +44,8 @@ fn params_strategy() -> impl Strategy<Value = Params> {
             stroma,
             cell_area: a,
             strain: eps,
+            young_modulus: e,
+            poisson_ratio: nu,
             ..Params::new(n)
         })
 }
@@ -198,16 +202,18 @@ fn flat_energy_per_cell_tends_to_gamma_over_h_plus_h() {
 
 #[test]
 fn stress_free_state_has_zero_force_and_zero_load() {
-    for (gamma, delta, b, k) in [
-        (4.0, 0.0, 0.0, 0.0),
-        (3.5, 0.7, 0.3, 0.2),
-        (6.0, -1.0, 1.0, 1.0),
+    for (gamma, delta, b, k, e) in [
+        (4.0, 0.0, 0.0, 0.0, 0.0),
+        (3.5, 0.7, 0.3, 0.2, 0.0),
+        (6.0, -1.0, 1.0, 1.0, 0.0),
+        (4.0, 0.5, 0.3, 0.2, 50.0),
     ] {
         let p = Params {
             gamma,
             delta,
             bm_rigidity: b,
             stroma_modulus: k,
+            young_modulus: e,
             ..Params::new(9)
         };
         let model = Model::new(&p).unwrap();
@@ -221,25 +227,54 @@ fn stress_free_state_has_zero_force_and_zero_load() {
 
 #[test]
 fn flat_load_matches_the_analytic_derivative() {
-    // E_flat(Lx) = N [kA (wH - a)^2 + Gamma w + H] with H relaxed: mu = H/w - Gamma.
-    for eps in [-0.02, 0.003, 0.05] {
+    // E_flat(Lx) = N [kA (wH - a)^2 + Gamma w + H] with H relaxed: mu = H/w - Gamma;
+    // with bulk elasticity the closed forms of docs/model.md, "Bulk elasticity:
+    // the flat state"
+    for (eps, young, nu) in [
+        (-0.02, 0.0, 0.3),
+        (0.003, 0.0, 0.3),
+        (0.05, 0.0, 0.3),
+        (0.003, 5.0, 0.3),
+        (0.04, 200.0, -0.4),
+        (-0.03, 40.0, 0.45),
+    ] {
         let p = Params {
             strain: eps,
             delta: 0.4,
+            young_modulus: young,
+            poisson_ratio: nu,
             ..Params::new(15)
         };
         let model = Model::new(&p).unwrap();
         let t = Tissue::flat(&p).unwrap();
         let w = p.flat_width();
-        let expected = p.flat_height(w) / w - p.gamma;
-        assert!((model.load(&t) - expected).abs() < 1e-11);
+        let expected = p.flat_load();
+        if young == 0.0 {
+            assert_eq!(expected, p.flat_height(w) / w - p.gamma);
+        }
+        assert!(
+            (model.load(&t) - expected).abs() < 1e-11 * (1.0 + young),
+            "{young}: {} vs {expected}",
+            model.load(&t)
+        );
+        // the flat state's height is relaxed: no force on any vertex
+        let mut g = vec![0.0; t.dofs.len()];
+        model.energy_gradient(&t.dofs, t.box_length, &mut g);
+        assert!(
+            max_force(&g) < 1e-11 * (1.0 + young),
+            "{young}: force {}",
+            max_force(&g)
+        );
         // and by a central difference of the flat energy in the box length
         let e = |lx: f64| model.energy(&Tissue::flat_in_box(&p, lx));
         let h = 1e-6;
         let fd = -(e(t.box_length + h) - e(t.box_length - h)) / (2.0 * h);
-        assert!((fd - expected).abs() < 1e-6);
-        // mu = 2 h^2 eps to leading order
-        if eps > 0.0 && eps < 0.01 {
+        assert!(
+            (fd - expected).abs() < 1e-6 * (1.0 + young),
+            "{young}: {fd} vs {expected}"
+        );
+        // mu = 2 h^2 eps to leading order without bulk elasticity
+        if eps > 0.0 && eps < 0.01 && young == 0.0 {
             assert!((expected / (2.0 * p.gamma * eps) - 1.0).abs() < 0.05);
         }
     }

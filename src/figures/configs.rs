@@ -82,6 +82,9 @@ pub(crate) const PANEL_SPECS: &[(&str, &str)] = built_in!("panels/":
     "long_load",
     "long_amplitude",
     "long_bed",
+    "crossover_h",
+    "crossover_kl",
+    "crossover_tau",
 );
 
 /// The names of the shipped sweeps.

@@ -212,6 +212,12 @@ pub(crate) fn run(id: &'static str, spec: &PanelSpec, o: &Options) -> Result<Pan
     for lb in &spec.long_box {
         super::long_box::draw(&mut b, lb, with(&Params::new(20), &lb.params)?)?;
     }
+    for c in &spec.crossover {
+        super::crossover::draw(&mut b, c, with(&Params::new(20), &c.params)?)?;
+    }
+    for c in &spec.inversion {
+        super::crossover::draw_inversion(&mut b, c, with(&Params::new(20), &c.params)?)?;
+    }
     let find = |label: &str| models.iter().find(|m| m.label == label).expect("checked");
     for c in &spec.compare {
         compare(&mut b, c, find(c.series.get_ref()))?;

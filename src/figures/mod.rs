@@ -14,6 +14,7 @@
 
 mod beyond;
 mod configs;
+mod crossover;
 mod engine;
 mod forms;
 mod justify;

@@ -75,6 +75,12 @@ pub(crate) struct PanelSpec {
     /// A long box far past threshold: periodic wrinkles against a localised fold.
     #[serde(default)]
     pub long_box: Vec<LongBoxSpec>,
+    /// Table 1's exponents across the elastocapillary crossover.
+    #[serde(default)]
+    pub crossover: Vec<CrossoverSpec>,
+    /// The phase inversion Delta_i across the elastocapillary crossover.
+    #[serde(default)]
+    pub inversion: Vec<InversionSpec>,
     /// Computed checks by name (figures/notes.rs).
     #[serde(default)]
     pub checks: Vec<Spanned<String>>,
@@ -137,6 +143,44 @@ fn ten() -> usize {
 /// length of `deltas`: the load (`show = "load"`) or the envelope
 /// (`"amplitude"`) against the strain, the states drawn, and the check of the
 /// folds' load against P_c - K Delta^2 / 16.
+/// Table 1's exponents fitted on the model at several bulk moduli
+/// (figures/crossover.rs), from the epithelium's column to the plate's.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CrossoverSpec {
+    /// The cells' parameters (the CLI's defaults otherwise).
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// Which rows: those fitted against any of "L", "h", "K".
+    pub against: Vec<String>,
+    /// The bulk moduli E, increasing (the x axis is E h / Gamma_l = h / xi).
+    pub young_moduli: Vec<f64>,
+    /// At the smallest E, against the epithelium's exponents.
+    pub tolerance_epithelium: f64,
+    /// At the largest E, against the plate's.
+    pub tolerance_plate: f64,
+    pub regime: String,
+    pub error_model: String,
+}
+
+/// Where the optimum's tau changes sign in Delta, at several bulk moduli
+/// (figures/crossover.rs).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct InversionSpec {
+    /// The cells' parameters (the CLI's defaults otherwise; K > 0).
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// The bulk moduli E, increasing.
+    pub young_moduli: Vec<f64>,
+    /// Where Delta_i is looked for.
+    pub delta_range: [f64; 2],
+    /// Delta_i at the smallest E against the paper's.
+    pub tolerance: f64,
+    pub regime: String,
+    pub error_model: String,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct LongBoxSpec {

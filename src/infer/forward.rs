@@ -74,8 +74,13 @@ fn wavenumber(p: &Params, length: Option<f64>) -> Result<(Regime, f64)> {
 /// The parameters in a few words.
 pub fn describe(p: &Params) -> String {
     let g = |v: f64| format!("{}", (v * 1e4).round() / 1e4);
+    let bulk = if p.has_bulk() {
+        format!(", E = {}, nu = {}", g(p.young_modulus), g(p.poisson_ratio))
+    } else {
+        String::new()
+    };
     format!(
-        "Gamma = {}, Delta = {}, B = {}, K = {}",
+        "Gamma = {}, Delta = {}, B = {}, K = {}{bulk}",
         g(p.gamma),
         g(p.delta),
         g(p.bm_rigidity),

@@ -200,6 +200,43 @@ pub struct Params {
     /// How the stroma responds (Winkler unless chosen).
     #[serde(default)]
     pub stroma: Stroma,
+    /// The cells' bulk Young's modulus E >= 0, in Gamma_l / sqrt(A0)
+    /// (docs/model.md, "Bulk elasticity"); 0, the default, is the paper's model.
+    #[serde(default)]
+    pub young_modulus: f64,
+    /// The cells' bulk Poisson ratio, -1 < nu < 1/2 (0.3 when not given; it
+    /// matters only with E > 0).
+    #[serde(default = "default_poisson_ratio")]
+    pub poisson_ratio: f64,
+}
+
+/// The bulk Poisson ratio when none is given.
+pub const DEFAULT_POISSON_RATIO: f64 = 0.3;
+
+fn default_poisson_ratio() -> f64 {
+    DEFAULT_POISSON_RATIO
+}
+
+/// Largest E h / Gamma_l accepted (E the bulk modulus, h the stress-free
+/// height): beyond it the surface tensions, which set the flat state and the
+/// Bloch roots' sign, fall below 1e-10 of the bulk stiffness and double
+/// precision no longer resolves them (docs/model.md, "Bulk elasticity").
+pub const MAX_BULK_RATIO: f64 = 1e6;
+
+/// The plane-strain moduli (C11, C12, C66) of an isotropic solid, stresses
+/// from strains: sigma_xx = C11 e_xx + C12 e_yy, sigma_xy = 2 C66 e_xy.
+///
+/// ```
+/// let (c11, c12, c66) = epiflex::params::plane_strain_moduli(1.0, 0.0);
+/// assert_eq!((c11, c12, c66), (1.0, 0.0, 0.5));
+/// ```
+pub fn plane_strain_moduli(young: f64, poisson: f64) -> (f64, f64, f64) {
+    let c = young / ((1.0 + poisson) * (1.0 - 2.0 * poisson));
+    (
+        c * (1.0 - poisson),
+        c * poisson,
+        young / (2.0 * (1.0 + poisson)),
+    )
 }
 
 /// The parameters by name: the real numbers of the material and the strain
@@ -225,7 +262,8 @@ macro_rules! parameters {
 }
 
 parameters!(
-    real: gamma, delta, bm_rigidity, stroma_modulus, cell_area, area_modulus, strain;
+    real: gamma, delta, bm_rigidity, stroma_modulus, cell_area, area_modulus, strain,
+        young_modulus, poisson_ratio;
     other: "n_cells", "strain_reference", "stroma_model", "stroma_depth", "stroma_poisson"
 );
 
@@ -246,6 +284,8 @@ impl Params {
             strain: 0.0,
             reference: StrainReference::StressFree,
             stroma: Stroma::Winkler,
+            young_modulus: 0.0,
+            poisson_ratio: DEFAULT_POISSON_RATIO,
         }
     }
 
@@ -272,6 +312,8 @@ impl Params {
         finite("area_modulus", self.area_modulus)?;
         finite("cell_area", self.cell_area)?;
         finite("strain", self.strain)?;
+        finite("young_modulus", self.young_modulus)?;
+        finite("poisson_ratio", self.poisson_ratio)?;
         if self.gamma <= 0.0 {
             return Err(bad("gamma", self.gamma, "gamma > 0"));
         }
@@ -304,6 +346,21 @@ impl Params {
                 return Err(bad("stroma_poisson", poisson, "0 <= stroma_poisson < 0.5"));
             }
         }
+        if self.young_modulus < 0.0 {
+            return Err(bad(
+                "young_modulus",
+                self.young_modulus,
+                "young_modulus >= 0 (in Gamma_l / sqrt(A0))",
+            ));
+        }
+        if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
+            return Err(bad(
+                "poisson_ratio",
+                self.poisson_ratio,
+                "-1 < poisson_ratio < 0.5 (0.5, incompressible, is the area term's: \
+                 kappa_A holds the area)",
+            ));
+        }
         if self.area_modulus <= 0.0 {
             return Err(bad("area_modulus", self.area_modulus, "area_modulus > 0"));
         }
@@ -329,6 +386,20 @@ impl Params {
                 format!(
                     "area_modulus > {:.6} for these gamma and cell_area (else no flat stress-free state)",
                     0.75 / (self.cell_area * w_min)
+                ),
+            ));
+        }
+        // The bulk stiffness must leave the tensions resolved (after the
+        // stress-free state's existence: h needs it).
+        let ratio = self.young_modulus * self.stress_free_height();
+        if ratio > MAX_BULK_RATIO {
+            return Err(bad(
+                "young_modulus",
+                self.young_modulus,
+                format!(
+                    "young_modulus <= {:.6e} for these parameters (E h / Gamma_l <= {MAX_BULK_RATIO:e}: \
+                     stiffer cells leave the surface tensions below double precision's resolution)",
+                    MAX_BULK_RATIO / self.stress_free_height()
                 ),
             ));
         }
@@ -408,16 +479,62 @@ impl Params {
         self.box_length() / self.n_cells as f64
     }
 
-    /// Height of a flat cell of width w with the area term relaxed: H = a/w - 1/(2 kA w^2).
+    /// Height of a flat cell of width w with its height relaxed: H = a/w - 1/(2 kA w^2)
+    /// without bulk elasticity; with it, the root of the cell's energy's H
+    /// derivative, linear in H (docs/model.md, "Bulk elasticity: the flat state"):
+    ///
+    ///   H = (2 kA a w - 1 - w* C12 e_x + w* C11) / (2 kA w^2 + C11 w* / H*),
+    ///
+    /// e_x = w / w* - 1, C11 and C12 the plane-strain moduli.
     pub fn flat_height(&self, w: f64) -> f64 {
-        self.cell_area / w - 1.0 / (2.0 * self.area_modulus * w * w)
+        if self.young_modulus == 0.0 {
+            return self.cell_area / w - 1.0 / (2.0 * self.area_modulus * w * w);
+        }
+        let (c11, c12, _) = plane_strain_moduli(self.young_modulus, self.poisson_ratio);
+        let (ws, hs) = (self.stress_free_width(), self.stress_free_height());
+        let ex = w / ws - 1.0;
+        (2.0 * self.area_modulus * self.cell_area * w - 1.0 - ws * c12 * ex + ws * c11)
+            / (2.0 * self.area_modulus * w * w + c11 * ws / hs)
     }
 
-    /// In-plane load of the flat state at the current strain, mu = -dE/dLx = H/w - Gamma
-    /// (the area term relaxed; zero at the stress-free state).
+    /// In-plane load of the flat state at the current strain, mu = -dE/dLx (the
+    /// height relaxed; zero at the stress-free state): H/w - Gamma without bulk
+    /// elasticity; with it (docs/model.md, "Bulk elasticity: the flat state")
+    ///
+    ///   mu = (H/w) (1 + w* (C12 e_x + C11 e_y)) - Gamma - H* (C11 e_x + C12 e_y),
+    ///
+    /// e_x = w / w* - 1, e_y = H / H* - 1.
     pub fn flat_load(&self) -> f64 {
         let w = self.flat_width();
-        self.flat_height(w) / w - self.gamma
+        let h = self.flat_height(w);
+        if self.young_modulus == 0.0 {
+            return h / w - self.gamma;
+        }
+        let (c11, c12, _) = plane_strain_moduli(self.young_modulus, self.poisson_ratio);
+        let (ws, hs) = (self.stress_free_width(), self.stress_free_height());
+        let (ex, ey) = (w / ws - 1.0, h / hs - 1.0);
+        (h / w) * (1.0 + ws * (c12 * ex + c11 * ey)) - self.gamma - hs * (c11 * ex + c12 * ey)
+    }
+
+    /// Whether the cells have bulk elasticity (E > 0).
+    pub fn has_bulk(&self) -> bool {
+        self.young_modulus != 0.0
+    }
+
+    /// ", E = .., nu = .." for a title or a message, empty without bulk elasticity.
+    ///
+    /// ```
+    /// use epiflex::Params;
+    /// assert_eq!(Params::new(10).bulk_words(), "");
+    /// let p = Params { young_modulus: 20.0, ..Params::new(10) };
+    /// assert_eq!(p.bulk_words(), ", E = 20, nu = 0.3");
+    /// ```
+    pub fn bulk_words(&self) -> String {
+        if self.has_bulk() {
+            format!(", E = {}, nu = {}", self.young_modulus, self.poisson_ratio)
+        } else {
+            String::new()
+        }
     }
 
     /// Wavenumber of the box's fundamental mode in the theory's frame, q1 = 2 pi / (N w0).

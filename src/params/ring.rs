@@ -216,6 +216,15 @@ impl RingParams {
             value,
             range,
         };
+        if p.has_bulk() {
+            // the cells' reference rectangles are the strip's: a ring's wedges
+            // would carry a prestress (docs/model.md, "Bulk elasticity")
+            return Err(bad(
+                "young_modulus",
+                p.young_modulus.to_string(),
+                "young_modulus = 0 for a ring (bulk elasticity is a term of the strip only)".into(),
+            ));
+        }
         let k = self.environment_stiffness;
         if !(k.is_finite() && k >= 0.0) {
             return Err(bad(

@@ -842,4 +842,6 @@ pub fn max_mode_amplitude(p: &Params, t: &Threshold, limit: f64) -> Result<f64> 
 }
 
 #[cfg(test)]
+mod bulk_tests;
+#[cfg(test)]
 mod tests;

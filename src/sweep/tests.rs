@@ -571,3 +571,25 @@ fn a_ring_threshold_sweep_runs_rings_of_the_point_s_cells_and_names_its_options(
         assert!(e.contains(what), "{text}: {e}");
     }
 }
+
+#[test]
+fn bulk_elasticity_sweeps_like_any_real_parameter_and_stiffens_the_strip() {
+    let c = parse(
+        "task = \"threshold\"\n[params]\nn_cells = 40\npoisson_ratio = 0.25\n[sweep]\n\
+         young_modulus = [0.0, 1.0, 10.0, 100.0]\n",
+    )
+    .unwrap();
+    let spec = c.task();
+    let cols = spec.columns();
+    // after the point and its inputs (n_cells, poisson_ratio, young_modulus)
+    let at = 1 + c.config().point(0).len() + cols.iter().position(|k| k == "eps_c").unwrap();
+    let eps: Vec<f64> = (0..4)
+        .map(|i| compute(c.config(), spec, &cols, i)[at].parse().unwrap())
+        .collect();
+    assert!(eps.windows(2).all(|w| w[1] > w[0]), "{eps:?}");
+    // a fixed Poisson ratio out of its range fails the config, not each point
+    let bad = parse(
+        "task = \"threshold\"\n[params]\npoisson_ratio = 0.6\n[sweep]\nyoung_modulus = [1.0, 2.0]\n",
+    );
+    assert!(bad.is_err_and(|e| e.to_string().contains("poisson_ratio")));
+}

@@ -693,19 +693,29 @@ pub fn delta_c(b: f64) -> f64 {
     (2.0 * (1.0 + 4.0 * b)).sqrt()
 }
 
-/// Buckling or wrinkling in the theory.
+/// Buckling or wrinkling in the theory (with bulk elasticity, the plate's
+/// rigidity added to B's: an estimate, docs/model.md, "Bulk elasticity: the
+/// continuum limit").
 pub fn theory_wrinkles(p: &Params) -> bool {
-    let t = Theory::new(p);
+    let t = estimating(p);
     t.k > 0.0 || t.delta.abs() > t.delta_c()
+}
+
+/// The theory of `p`, the plate's bending rigidity counted as the BM's.
+fn estimating(p: &Params) -> Theory {
+    let mut t = Theory::new(p);
+    if p.has_bulk() {
+        t.b += plate::Plate::new(p).plate_rigidity;
+    }
+    t
 }
 
 /// The theory's estimate of the optimal wavenumber (None for buckling).
 pub fn q0_estimate(p: &Params) -> Option<f64> {
-    let t = Theory::new(p);
     if !theory_wrinkles(p) {
         return None;
     }
-    t.q0(MuForm::Series).ok().flatten()
+    estimating(p).q0(MuForm::Series).ok().flatten()
 }
 
 /// The theory's estimate of eps_c for mode m of N cells: mu_series(q_m) / (2 h^2),
@@ -713,7 +723,12 @@ pub fn q0_estimate(p: &Params) -> Option<f64> {
 pub fn eps_c_estimate(p: &Params, m: usize) -> f64 {
     let t = Theory::new(p);
     let q = 2.0 * PI * m as f64 / p.theory_length();
-    let e = t.mu_series(q) / (2.0 * t.h().powi(2));
+    let e = if p.has_bulk() {
+        let plate = plate::Plate::new(p);
+        (t.mu_series(q) + plate.plate_rigidity * q * q) / plate.stretching()
+    } else {
+        t.mu_series(q) / (2.0 * t.h().powi(2))
+    };
     if e.is_finite() {
         e.clamp(-0.5, 0.5)
     } else {
@@ -722,6 +737,7 @@ pub fn eps_c_estimate(p: &Params, m: usize) -> f64 {
 }
 
 pub mod disc;
+pub mod plate;
 pub mod ring;
 #[cfg(test)]
 mod tests;

@@ -121,6 +121,20 @@ fn each_invalid_parameter_exits_2_and_names_it() {
         (&["--strain", "1"], "strain"),
         (&["--strain", "-1.5"], "strain"),
         (&["--gamma", "nan"], "gamma"),
+        (&["--young-modulus", "-1"], "young_modulus"),
+        (&["--young-modulus", "1e7"], "young_modulus"),
+        (
+            &["--young-modulus", "1", "--poisson-ratio", "0.5"],
+            "poisson_ratio",
+        ),
+        (
+            &["--young-modulus", "1", "--poisson-ratio", "-1"],
+            "poisson_ratio",
+        ),
+        (
+            &["--young-modulus", "1", "--geometry", "ring"],
+            "young_modulus",
+        ),
     ];
     for (args, name) in cases {
         let mut all = vec!["relax"];
