@@ -373,3 +373,40 @@ fn the_sliding_stiffness_is_the_whole_hessian_s_rayleigh_quotient() {
         r.sliding_stiffness
     );
 }
+
+#[test]
+fn stiff_cells_on_a_stroma_relax_from_noise_to_a_certified_wrinkle_far_past_threshold() {
+    // 400 cells of bulk modulus E = 10 on an elastic bed (six wavelengths), at
+    // three times the continuum's threshold 2 sqrt(K D) / Y, from seeded noise
+    let base = Params {
+        young_modulus: 10.0,
+        delta: 0.5,
+        stroma_modulus: 0.01,
+        stroma: crate::params::Stroma::Bed,
+        ..Params::new(400)
+    };
+    let plate = crate::theory::plate::Plate::new(&base);
+    let eps_c = plate.mu_c_foundation().unwrap() / plate.stretching();
+    let p = base.with_strain(3.0 * eps_c);
+    let model = Model::new(&p).unwrap();
+    let start = Tissue::flat(&p).unwrap().with_noise(0.01, 7);
+    let r = relax_directly(
+        &model,
+        &start,
+        Method::Newton,
+        &Settings::default(),
+        &mut Silent,
+    )
+    .unwrap();
+    assert!(r.min_eigenvalue > 0.0, "{}", r.min_eigenvalue);
+    // wrinkled at the continuum's wavelength, q0 = (K / D)^(1/4): m = q0 Lx / (2 pi)
+    let m = plate.q0_foundation().unwrap() * p.box_length() / (2.0 * std::f64::consts::PI);
+    let d = &r.dominant_mode;
+    assert!((d.m as f64 - m).abs() <= 1.0, "m = {} vs {m}", d.m);
+    assert!(d.amplitude > 0.5, "wrinkled: |Y_m| {}", d.amplitude);
+    assert!(r.energy < r.flat_energy);
+    // Delta = 0.5 above the crossover's Delta_i at E h = 20: anti-phase
+    assert_eq!(d.phase, Phase::Anti);
+    // the bulk term is in the energy the relaxation minimised
+    assert!(model.terms(&r.tissue).bulk > 0.0);
+}

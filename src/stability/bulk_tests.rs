@@ -162,3 +162,39 @@ fn the_flat_state_of_stiff_cells_stays_resolved_and_too_stiff_ones_are_refused()
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_plate_on_the_paper_s_winkler_stroma_buckles_into_the_box_mode_nearest_its_q0() {
+    // K_s = K_bar = K q1, the box's spring: a stiff strip (E = 1e4) of 2000 cells,
+    // K chosen so that q0 = (K_bar / D)^(1/4) is ten times the box's q1
+    let base = Params {
+        young_modulus: 1e4,
+        ..Params::new(2000)
+    };
+    let d = Plate::new(&base).rigidity();
+    let q0 = 10.0 * base.q1();
+    let p = Params {
+        stroma_modulus: d * q0.powi(4) / base.q1(),
+        ..base
+    };
+    let plate = Plate::new(&p);
+    assert!(rel(plate.foundation, p.stroma_modulus * p.q1()) < 1e-12);
+    assert!(rel(plate.q0_foundation().unwrap(), q0) < 1e-12);
+    let t = first_unstable_mode(&p).unwrap();
+    // the model's frame: q_m = 2 pi m / Lx at the threshold's box
+    let lx = p.with_strain(t.eps_c).box_length();
+    let q_model = 2.0 * PI * t.mode as f64 / lx;
+    let spacing = 2.0 * PI / lx;
+    assert!(
+        (q_model - q0).abs() <= spacing,
+        "mode {} (q {q_model}) vs q0 {q0}",
+        t.mode
+    );
+    // the box's modes sit off q0 by up to half a spacing: mu(q) is flat there
+    let mu = plate.mu_c_foundation().unwrap();
+    assert!(
+        rel(t.mu_c, mu) < 0.01,
+        "mu_c {} vs 2 sqrt(K_s D) = {mu}",
+        t.mu_c
+    );
+}
