@@ -13,6 +13,13 @@ fn near_threshold_the_branch_has_the_weakly_nonlinear_slope() {
             bm_rigidity: 0.1,
             ..Params::new(24)
         },
+        // cells with bulk elasticity: the element's third and fourth derivatives
+        // enter the slope through the dual numbers
+        Params {
+            delta: 0.5,
+            young_modulus: 5.0,
+            ..Params::new(24)
+        },
     ] {
         let th = threshold(&p, 1, None).unwrap();
         let s = BranchSettings {
