@@ -1592,3 +1592,42 @@ fn the_binary_is_linked_position_dependent() {
     // e_type at offset 16: 2 an executable at a fixed address, 3 position-independent
     assert_eq!(u16::from_le_bytes([elf[16], elf[17]]), 2);
 }
+
+#[test]
+fn cells_with_bulk_elasticity_relax_write_their_modulus_and_read_it_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bulk");
+    let (young, strain) = ("10", "0.04");
+    let r = json(&epiflex(&[
+        "relax",
+        "--n-cells",
+        "40",
+        "--young-modulus",
+        young,
+        "--poisson-ratio",
+        "0.25",
+        "--strain",
+        strain,
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]));
+    assert!(r["amplitude"].as_f64().unwrap() > 0.1, "{r}");
+    let state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("state.json")).unwrap()).unwrap();
+    assert_eq!(state["params"]["young_modulus"], 10.0);
+    assert_eq!(state["params"]["poisson_ratio"], 0.25);
+    // the state's energy, read back with its modulus, is the relaxation's, and
+    // the bulk term is part of it
+    let e = json(&epiflex(&[
+        "energy",
+        "--state",
+        out.join("state.json").to_str().unwrap(),
+        "--json",
+    ]));
+    let (a, b) = (e["energy"].as_f64().unwrap(), r["energy"].as_f64().unwrap());
+    assert!((a - b).abs() < 1e-9 * b.abs(), "{a} vs {b}");
+    assert!(e["terms"]["bulk"].as_f64().unwrap() > 0.0, "{e}");
+    let title = std::fs::read_to_string(out.join("tissue.svg")).unwrap();
+    assert!(title.contains("E = 10, nu = 0.25"));
+}
