@@ -218,9 +218,10 @@ fn default_poisson_ratio() -> f64 {
 }
 
 /// Largest E h / Gamma_l accepted (E the bulk modulus, h the stress-free
-/// height): beyond it the surface tensions, which set the flat state and the
-/// Bloch roots' sign, fall below 1e-10 of the bulk stiffness and double
-/// precision no longer resolves them (docs/model.md, "Bulk elasticity").
+/// height): beyond it the surface tensions are a part in 1e6 or less of the
+/// tissue's stiffness, the tissue is the classic plate (`theory` gives it),
+/// and the cells' stiff modes push the soft ones toward their round-off
+/// (docs/model.md, "Bulk elasticity").
 pub const MAX_BULK_RATIO: f64 = 1e6;
 
 /// The plane-strain moduli (C11, C12, C66) of an isotropic solid, stresses
@@ -398,7 +399,8 @@ impl Params {
                 self.young_modulus,
                 format!(
                     "young_modulus <= {:.6e} for these parameters (E h / Gamma_l <= {MAX_BULK_RATIO:e}: \
-                     stiffer cells leave the surface tensions below double precision's resolution)",
+                     in stiffer cells the tensions are below a part in 1e6 of the stiffness, the \
+                     classic plate's limit, see `epiflex theory`)",
                     MAX_BULK_RATIO / self.stress_free_height()
                 ),
             ));
