@@ -339,18 +339,12 @@ impl Model {
     /// Hessian.
     pub fn hessian_structure(&self, n: usize, mut put: impl FnMut(usize, usize)) {
         let dof = |i: usize, v: (isize, usize)| dof_index(n, i, v);
-        let bending = self.coef.bm_rigidity != 0.0;
-        let bulk = self.coef.bulk.is_some();
+        // the pieces every site carries, in for_site's order
+        let pieces = self.coef.pieces();
         for i in 0..n {
-            let pieces: [(&[(isize, usize)], bool); 4] = [
-                (&CELL_VARS, true),
-                (&LATERAL_VARS, true),
-                (&BENDING_VARS, bending),
-                (&BULK_VARS, bulk),
-            ];
-            for (vars, _) in pieces.into_iter().filter(|p| p.1) {
-                for &r in vars {
-                    for &c in vars {
+            for (_, vars) in &pieces {
+                for &r in *vars {
+                    for &c in *vars {
                         put(dof(i, r), dof(i, c));
                     }
                 }

@@ -339,9 +339,10 @@ fn the_hand_written_bending_hessian_holds_on_a_straight_chain() {
 
 #[test]
 fn the_hessian_structure_lists_the_entries_in_their_order() {
-    for b in [0.0, 0.3] {
+    for (b, e) in [(0.0, 0.0), (0.3, 0.0), (0.3, 10.0)] {
         let p = Params {
             bm_rigidity: b,
+            young_modulus: e,
             ..Params::new(7)
         };
         let model = Model::new(&p).unwrap();

@@ -9,7 +9,7 @@ use super::spec::{CrossoverSpec, InversionSpec};
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::plot::PALETTE as COLORS;
-use crate::stability::{minimum_wavenumber, threshold};
+use crate::stability::{AtWavenumber, minimum_wavenumber, threshold};
 use crate::theory::plate::Plate;
 
 /// One exponent of Table 1: what is fitted against what, and both columns.
@@ -123,9 +123,7 @@ fn sweep(p: &Params, young: f64, against: &str) -> Result<Vec<(f64, [f64; 3])>> 
                     stroma_modulus: k,
                     ..cells
                 };
-                let q0 = (k / (2.0 * Plate::new(&q).rigidity())).cbrt();
-                let hi = (3.0 * q0).min(0.9 * std::f64::consts::PI / q.w0());
-                let a = minimum_wavenumber(&q, q0 / 3.0, hi)?;
+                let a = optimum_near(&q, (k / (2.0 * Plate::new(&q).rigidity())).cbrt())?;
                 Ok((k, [a.mu_c, a.eps_c, a.q]))
             })
             .collect(),
@@ -270,13 +268,19 @@ fn fraction(v: f64) -> String {
     format!("{v}")
 }
 
-/// tau of the continuous optimum of `p` (the paper's stroma, bracketed by the
-/// theory's q0 with the plate's rigidity counted as the BM's).
+/// The continuous optimum of `p` on the paper's stroma within a factor 3 of
+/// the estimate `q0` (below the chain's largest wavenumber).
+fn optimum_near(p: &Params, q0: f64) -> Result<AtWavenumber> {
+    let hi = (3.0 * q0).min(0.9 * std::f64::consts::PI / p.w0());
+    minimum_wavenumber(p, q0 / 3.0, hi)
+}
+
+/// tau of the continuous optimum of `p`, bracketed by the theory's q0 (the
+/// plate's rigidity counted as the BM's: defined at any Delta).
 fn optimum_tau(p: &Params) -> Result<f64> {
     let q0 = crate::theory::q0_estimate(p)
         .ok_or_else(|| Error::NotApplicable(format!("no wrinkling wavenumber at {p:?}")))?;
-    let hi = (3.0 * q0).min(0.9 * std::f64::consts::PI / p.w0());
-    let a = minimum_wavenumber(p, q0 / 3.0, hi)?;
+    let a = optimum_near(p, q0)?;
     a.tau
         .ok_or_else(|| Error::NotApplicable(format!("no tau at q0 = {:.4e}", a.q)))
 }

@@ -210,6 +210,17 @@ pub struct Params {
     pub poisson_ratio: f64,
 }
 
+/// What the flat state's closed forms need of the bulk element
+/// ([`Params::flat_height`], [`Params::flat_load`]).
+struct BulkReference {
+    c11: f64,
+    c12: f64,
+    /// w*
+    width: f64,
+    /// H* = Gamma w*
+    height: f64,
+}
+
 /// The bulk Poisson ratio when none is given.
 pub const DEFAULT_POISSON_RATIO: f64 = 0.3;
 
@@ -489,14 +500,32 @@ impl Params {
     ///
     /// e_x = w / w* - 1, C11 and C12 the plane-strain moduli.
     pub fn flat_height(&self, w: f64) -> f64 {
-        if self.young_modulus == 0.0 {
-            return self.cell_area / w - 1.0 / (2.0 * self.area_modulus * w * w);
+        match self.bulk_reference() {
+            None => self.cell_area / w - 1.0 / (2.0 * self.area_modulus * w * w),
+            Some(b) => {
+                let ex = w / b.width - 1.0;
+                (2.0 * self.area_modulus * self.cell_area * w - 1.0 - b.width * b.c12 * ex
+                    + b.width * b.c11)
+                    / (2.0 * self.area_modulus * w * w + b.c11 * b.width / b.height)
+            }
+        }
+    }
+
+    /// The bulk element's plane-strain moduli and reference rectangle (the
+    /// stress-free w* by H*, one Newton solve for both), None without bulk
+    /// elasticity.
+    fn bulk_reference(&self) -> Option<BulkReference> {
+        if !self.has_bulk() {
+            return None;
         }
         let (c11, c12, _) = plane_strain_moduli(self.young_modulus, self.poisson_ratio);
-        let (ws, hs) = (self.stress_free_width(), self.stress_free_height());
-        let ex = w / ws - 1.0;
-        (2.0 * self.area_modulus * self.cell_area * w - 1.0 - ws * c12 * ex + ws * c11)
-            / (2.0 * self.area_modulus * w * w + c11 * ws / hs)
+        let width = self.stress_free_width();
+        Some(BulkReference {
+            c11,
+            c12,
+            width,
+            height: self.gamma * width,
+        })
     }
 
     /// In-plane load of the flat state at the current strain, mu = -dE/dLx (the
@@ -509,13 +538,15 @@ impl Params {
     pub fn flat_load(&self) -> f64 {
         let w = self.flat_width();
         let h = self.flat_height(w);
-        if self.young_modulus == 0.0 {
-            return h / w - self.gamma;
+        match self.bulk_reference() {
+            None => h / w - self.gamma,
+            Some(b) => {
+                let (ex, ey) = (w / b.width - 1.0, h / b.height - 1.0);
+                (h / w) * (1.0 + b.width * (b.c12 * ex + b.c11 * ey))
+                    - self.gamma
+                    - b.height * (b.c11 * ex + b.c12 * ey)
+            }
         }
-        let (c11, c12, _) = plane_strain_moduli(self.young_modulus, self.poisson_ratio);
-        let (ws, hs) = (self.stress_free_width(), self.stress_free_height());
-        let (ex, ey) = (w / ws - 1.0, h / hs - 1.0);
-        (h / w) * (1.0 + ws * (c12 * ex + c11 * ey)) - self.gamma - hs * (c11 * ex + c12 * ey)
     }
 
     /// Whether the cells have bulk elasticity (E > 0).

@@ -72,6 +72,14 @@ impl Theory {
         (self.gamma * self.a).sqrt()
     }
 
+    /// c2 = B - Delta^2 H^4 / (8 Gamma^2) + 1/4, the series' q^2 coefficient:
+    /// the epithelium's bending rigidity.
+    pub fn bending_coefficient(&self) -> f64 {
+        let (d, hh) = (self.delta, self.h() * self.h());
+        let h4 = hh * hh;
+        self.b - d * d * h4 / (8.0 * (self.gamma * self.gamma)) + 0.25
+    }
+
     /// Small-q series of mu(q), generic (main text eq. critical_mu; SI mu^a).
     pub fn mu_series<D: Real>(&self, q: D) -> D {
         let (g, d, b, k) = (self.gamma, self.delta, self.b, self.k);
@@ -79,7 +87,7 @@ impl Theory {
         let h4 = hh * hh;
         let g2 = g * g;
         let c1 = hh * k * (h4 + 2.0 * d * hh - 2.0) / (8.0 * g2);
-        let c2 = b - d * d * h4 / (8.0 * g2) + 0.25;
+        let c2 = self.bending_coefficient();
         let c3 = h4 * k * (g2 + h4 + 10.0) / (32.0 * g2 * g2);
         let c4 = (4.0 * b * g2 * hh * (h4 + 2.0 * d * hh - 2.0) + hh * h4 * (g2 - d * d))
             / (32.0 * g2 * g2);

@@ -58,11 +58,10 @@ impl Plate {
         debug_assert!((c11 - c12 - 2.0 * c66).abs() <= 1e-9 * c11.max(1.0));
         let th = super::Theory::new(p);
         let hh = th.h() * th.h();
-        let c2 = p.bm_rigidity - p.delta * p.delta * hh * hh / (8.0 * p.gamma * p.gamma) + 0.25;
         Plate {
             h,
             plate_rigidity: e * h.powi(3) / (12.0 * (1.0 - nu * nu)),
-            epithelium_rigidity: c2,
+            epithelium_rigidity: th.bending_coefficient(),
             plate_stretching: (c11a - c12a * c12a / c11a) * h,
             epithelium_stretching: 2.0 * hh,
             foundation: match p.stroma {
