@@ -1,6 +1,9 @@
 //! Energy + gradient, Hessian and one Newton iteration, against N.
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::Measurement;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
 use epiflex::minimize::{HessianLayout, Method, Settings, Silent};
 use epiflex::relax::TissueObjective;
 use epiflex::{Model, Params, Tissue};
@@ -57,6 +60,31 @@ fn relax(f: &TissueObjective, start: &Tissue, s: &Settings) -> usize {
         .iterations
 }
 
+/// Benches, in group `g`, the exact Hessian of `t` as Newton assembles it (every
+/// local piece by hand-written second derivatives, summed into the
+/// factorisation's envelope) and a Newton relaxation of the model's stretched
+/// state ([`stretched`]), printing its iterations.
+fn hessian_and_relaxation<M: Measurement>(
+    g: &mut BenchmarkGroup<M>,
+    model: &Model,
+    t: &Tissue,
+    hessian: BenchmarkId,
+    relaxation: BenchmarkId,
+    label: &str,
+) {
+    let f = TissueObjective::pinned_at(model, t);
+    let u = f.variables(t);
+    let cache = HessianLayout::new(&f, &u).unwrap();
+    g.bench_function(hessian, |b| b.iter(|| cache.matrix(&f, black_box(&u))));
+    // positive definite: each iteration one gradient, one Hessian, one numerical
+    // factorisation (the symbolic one is reused), one solve
+    let (stretched, start, s) = stretched(model);
+    // the noise has no mirror symmetry: no tie, the translations pinned only
+    let f = TissueObjective::new(&stretched, start.box_length).untied();
+    println!("{label}: {} iterations", relax(&f, &start, &s));
+    g.bench_function(relaxation, |b| b.iter(|| relax(&f, &start, &s)));
+}
+
 fn energy_gradient(c: &mut Criterion) {
     let mut g = c.benchmark_group("energy_gradient");
     for n in [10usize, 100, 1000, 10000] {
@@ -76,32 +104,14 @@ fn hessian_and_newton_step(c: &mut Criterion) {
     for n in [10usize, 100, 1000, 10000] {
         let (model, t) = state(n);
         g.throughput(Throughput::Elements(n as u64));
-        // the exact Hessian as Newton assembles it: every local piece by hand-written
-        // second derivatives, summed into the factorisation's envelope
-        let f = TissueObjective::pinned_at(&model, &t);
-        let u = f.variables(&t);
-        let cache = HessianLayout::new(&f, &u).unwrap();
-        g.bench_with_input(BenchmarkId::new("hessian", n), &n, |b, _| {
-            b.iter(|| cache.matrix(&f, black_box(&u)))
-        });
-        // a Newton relaxation of a stretched (stable) state with noise: the Hessian is
-        // positive definite, so each iteration is one gradient, one Hessian, one
-        // numerical factorisation (the symbolic one is reused), one solve
-        let (stretched, start, s) = stretched(&model);
-        // the noise has no mirror symmetry: no tie, the translations pinned only
-        let f = TissueObjective::new(&stretched, start.box_length).untied();
-        println!(
-            "newton_relax_stretched/{n}: {} iterations",
-            relax(&f, &start, &s)
+        hessian_and_relaxation(
+            &mut g,
+            &model,
+            &t,
+            BenchmarkId::new("hessian", n),
+            BenchmarkId::new("relax_stretched", n),
+            &format!("newton_relax_stretched/{n}"),
         );
-        g.bench_with_input(BenchmarkId::new("relax_stretched", n), &n, |b, _| {
-            b.iter(|| {
-                Method::Newton
-                    .minimizer()
-                    .minimize(&f, f.variables(&start), &s, &mut Silent)
-                    .unwrap()
-            })
-        });
     }
     g.finish();
 }
@@ -118,26 +128,14 @@ fn bulk(c: &mut Criterion) {
         g.bench_function(format!("energy_gradient_{name}"), |b| {
             b.iter(|| model.energy_gradient(black_box(&t.dofs), t.box_length, &mut grad))
         });
-        let f = TissueObjective::pinned_at(&model, &t);
-        let u = f.variables(&t);
-        let cache = HessianLayout::new(&f, &u).unwrap();
-        g.bench_function(format!("hessian_{name}"), |b| {
-            b.iter(|| cache.matrix(&f, black_box(&u)))
-        });
-        let (stretched, start, s) = stretched(&model);
-        let f = TissueObjective::new(&stretched, start.box_length).untied();
-        println!(
-            "bulk/newton_relax_stretched_{name}: {} iterations",
-            relax(&f, &start, &s)
+        hessian_and_relaxation(
+            &mut g,
+            &model,
+            &t,
+            BenchmarkId::from_parameter(format!("hessian_{name}")),
+            BenchmarkId::from_parameter(format!("newton_relax_stretched_{name}")),
+            &format!("bulk/newton_relax_stretched_{name}"),
         );
-        g.bench_function(format!("newton_relax_stretched_{name}"), |b| {
-            b.iter(|| {
-                Method::Newton
-                    .minimizer()
-                    .minimize(&f, f.variables(&start), &s, &mut Silent)
-                    .unwrap()
-            })
-        });
     }
     g.finish();
 }
